@@ -1,0 +1,7 @@
+//! # bayesteer
+//!
+//! The pipelines that compose the simulator, the network and the supervisor:
+//! `collect` (expert laps to a dataset), `train` (dataset to a model file),
+//! `drive` (a model, a track and a supervisor to a log and a report) and
+//! `eval` (drive over many tracks). The `bayesteer` binary is a thin clap
+//! front end over them.

@@ -1,0 +1,5 @@
+//! The `bayesteer` command line.
+
+fn main() {
+    println!("bayesteer {}", env!("CARGO_PKG_VERSION"));
+}

@@ -1,0 +1,17 @@
+//! # bayesteer-sim
+//!
+//! The world a bayesteer car drives in: the track model (segments sampled to
+//! stations, the project's TOML format and the TORCS importer), the rapier2d
+//! car world with its bicycle-model tire forces, the SCR-style LIDAR, the
+//! expert and safety drivers, and the MCAP logs that datasets and drives are
+//! written to.
+//!
+//! Everything that looks at geometry is local in arc length: queries take a
+//! hint `s` and a window, so that a self-crossing track (TORCS's Wheel 2)
+//! behaves as it does in TORCS.
+
+pub mod error;
+pub mod track;
+
+pub use error::{Result, SimError};
+pub use track::{Track, TrackSpec};
