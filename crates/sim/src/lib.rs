@@ -10,6 +10,7 @@
 //! hint `s` and a window, so that a self-crossing track (TORCS's Wheel 2)
 //! behaves as it does in TORCS.
 
+pub mod driver;
 pub mod error;
 pub mod track;
 
