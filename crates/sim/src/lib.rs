@@ -10,9 +10,13 @@
 //! hint `s` and a window, so that a self-crossing track (TORCS's Wheel 2)
 //! behaves as it does in TORCS.
 
+pub mod car;
 pub mod driver;
 pub mod error;
+pub mod lidar;
+pub mod log;
 pub mod track;
+pub mod world;
 
 pub use error::{Result, SimError};
 pub use track::{Track, TrackSpec};

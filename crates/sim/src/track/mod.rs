@@ -3,11 +3,18 @@
 //! closure of the loop, and the local queries the world, the LIDAR and the
 //! drivers use (projection to track coordinates, edge and wall chunks).
 
+pub mod builtin;
+pub mod catalog;
 mod chunks;
+pub mod crossing;
+pub mod info;
 mod query;
+pub mod render;
 mod segment;
 mod station;
 mod subsegment;
+pub mod toml_format;
+pub mod torcs;
 
 pub use chunks::{Boundary, CHUNK_LENGTH, Chunk};
 pub use query::Projection;

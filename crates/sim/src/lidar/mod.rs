@@ -1,0 +1,1 @@
+//! The SCR-style range finders: `LidarParams` and scans against the chunked track boundaries.

@@ -1,0 +1,1 @@
+//! MCAP logs with Foxglove schemas (JSON encoding): datasets and drive logs, and the dataset reader.

@@ -1,0 +1,1 @@
+//! The project's own tracks from tracks/, embedded in the binary.

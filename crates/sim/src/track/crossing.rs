@@ -1,0 +1,1 @@
+//! Detecting whether a track crosses itself (non-local edge intersections).

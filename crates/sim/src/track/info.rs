@@ -1,0 +1,1 @@
+//! The summary figures of a track (`bayesteer tracks info`).

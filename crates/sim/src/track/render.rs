@@ -1,0 +1,1 @@
+//! Drawing a track from above to PNG.

@@ -1,0 +1,1 @@
+//! The project's own TOML track format (documented in tracks/README.md).
