@@ -178,12 +178,7 @@ pub fn load(path: &Path) -> Result<TrackSpec> {
             "not a TORCS track: no \"Main Track\" section",
         ));
     };
-    let version = tree.num("Header", "version").unwrap_or(0.0);
-    let geom = if version >= 4.0 {
-        v4::read(main, &origin)?
-    } else {
-        v3::read(main, &origin)?
-    };
+    let geom = read_geometry(&tree, main, &origin)?;
     let friction = surfaces::main_friction(&tree, main, data_dir().as_deref(), &origin)?;
     Ok(TrackSpec {
         name: track_name(path),
@@ -193,6 +188,25 @@ pub fn load(path: &Path) -> Result<TrackSpec> {
         friction,
         segments: geom.segments,
     })
+}
+
+/// Reads the segments as a version 3 or 4 file, as "Header/version" says;
+/// a file without a version is read by the layout of its segment list.
+fn read_geometry(tree: &params::Params, main: &params::Section, origin: &str) -> Result<Geometry> {
+    match tree.num("Header", "version") {
+        Some(v) if v == 4.0 => v4::read(main, origin),
+        Some(v) if v == 3.0 => v3::read(main, origin),
+        _ if main.child("Track Segments").is_some() => v4::read(main, origin),
+        _ if main.child("segments").is_some() => v3::read(main, origin),
+        version => Err(SimError::track(
+            origin,
+            format!(
+                "not a TORCS track: \"Main Track\" has neither \"Track Segments\" (version 4) \
+                 nor \"segments\" (version 3){}",
+                version.map_or(String::new(), |v| format!("; Header/version is {v}"))
+            ),
+        )),
+    }
 }
 
 /// What [`v3::read`] and [`v4::read`] produce.
