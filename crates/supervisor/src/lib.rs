@@ -5,3 +5,28 @@
 //! odd counts), named triggers, and the handover state machine with
 //! hysteresis. Pure: it sees numbers per tick and the tick index, never a
 //! clock or a model.
+//!
+//! - [`metrics`]: [`TickMetrics`] from a slice of samples (population std,
+//!   signed CoV clamped near a zero mean, odd counts).
+//! - [`trigger`]: [`Trigger`], `cov:3`, `std:0.05`, `relstd:0.03:0.02`,
+//!   `never`, parsed from and written to strings.
+//! - [`state`]: the [`HandoverMachine`] and its [`State`] enum, with the
+//!   diagram.
+//! - [`supervisor`]: [`Supervisor::tick`] per tick, [`Supervisor::finish`]
+//!   for the [`Summary`].
+
+pub mod config;
+pub mod error;
+pub mod metrics;
+pub mod state;
+pub mod summary;
+pub mod supervisor;
+pub mod trigger;
+
+pub use config::{PAPER_HYSTERESIS_TICKS, SupervisorConfig};
+pub use error::{Result, SupervisorError};
+pub use metrics::{COV_CAP, MIN_SAMPLES, Sample, TickMetrics, check_sample_count};
+pub use state::{HandoverEvent, HandoverMachine, Input, Mode, Reason, State};
+pub use summary::{Handover, Summary};
+pub use supervisor::{Supervisor, TickOutcome};
+pub use trigger::{PAPER_COV_THRESHOLD, Trigger};

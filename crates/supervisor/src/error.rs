@@ -1,0 +1,97 @@
+//! The error type of bayesteer-supervisor: every way its input can be wrong
+//! (a trigger string, a configuration, the samples or the time of a tick), each
+//! naming the string, parameter or tick at fault. Nothing in this crate panics
+//! on user input.
+
+/// Result alias of bayesteer-supervisor.
+pub type Result<T, E = SupervisorError> = std::result::Result<T, E>;
+
+/// The trigger forms [`crate::Trigger`] parses, quoted in error messages.
+pub const TRIGGER_FORMS: &str =
+    "cov:THRESHOLD (e.g. cov:3), std:THRESHOLD (e.g. std:0.05), relstd:RATIO:FLOOR (e.g. relstd:0.03:0.02) or never";
+
+/// Everything that can go wrong in the supervisor crate.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SupervisorError {
+    /// The name before the first `:` of a trigger string is not a trigger.
+    #[error("unknown trigger {name:?} in {input:?}: expected {TRIGGER_FORMS}")]
+    UnknownTrigger {
+        /// The whole trigger string as given.
+        input: String,
+        /// The name that was not recognised.
+        name: String,
+    },
+    /// A trigger string names a known trigger but its parameters are wrong.
+    #[error("bad trigger {input:?}: {reason}")]
+    BadTrigger {
+        /// The whole trigger string as given (or the trigger as written back).
+        input: String,
+        /// What is wrong and what was expected instead.
+        reason: String,
+    },
+    /// A hysteresis length is zero.
+    #[error("{param} must be at least 1 tick, got 0")]
+    ZeroTicks {
+        /// The configuration field at fault (`on_ticks` or `off_ticks`).
+        param: &'static str,
+    },
+    /// Fewer Monte Carlo samples than a spread needs.
+    #[error("need at least {min} MC samples per tick to measure a spread, got {got}")]
+    TooFewSamples {
+        /// How many samples were given (or configured).
+        got: usize,
+        /// The least number accepted, [`crate::MIN_SAMPLES`].
+        min: usize,
+    },
+    /// A Monte Carlo sample is NaN or infinite.
+    #[error("MC sample {index} is {value}, not a finite number")]
+    NonFiniteSample {
+        /// Position of the sample in the slice.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// A hand-made [`crate::TickMetrics`] holds a value the state machine
+    /// must never see.
+    #[error("tick metric {field} = {value} is invalid: {expected}")]
+    InvalidMetric {
+        /// The field at fault.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
+    /// The arc length passed with a tick is NaN or infinite.
+    #[error("s = {value} at tick {tick} is not a finite number")]
+    NonFiniteS {
+        /// The tick it came with.
+        tick: u64,
+        /// Its value.
+        value: f64,
+    },
+    /// Ticks must come one after another: after tick n comes tick n + 1.
+    #[error("tick {got} out of order: the tick after {last} must be {expected}")]
+    TickOutOfOrder {
+        /// The last tick processed.
+        last: u64,
+        /// The tick that should have come next.
+        expected: u64,
+        /// The tick that came.
+        got: u64,
+    },
+    /// The run was finished at a tick earlier than one already processed.
+    #[error("final tick {got} is before the last tick processed, {last}")]
+    FinalTickBeforeLast {
+        /// The last tick processed.
+        last: u64,
+        /// The final tick given to `finish`.
+        got: u64,
+    },
+    /// A tick or a second `finish` after the run was finished.
+    #[error("the run already finished at tick {final_tick}: no tick or finish may follow")]
+    Finished {
+        /// The final tick given to `finish`.
+        final_tick: u64,
+    },
+}

@@ -1,0 +1,148 @@
+//! What a run amounts to: the handovers, the ticks in each mode and the
+//! uncertainty totals, ready to go into a report (serde `Serialize`).
+//!
+//! Tick counting follows the state machine: a tick counts in the mode that
+//! was in force for its action, so the tick of a handover counts as manual
+//! and the tick of the return as autonomous, and a handover's `ticks` is
+//! `end_tick - start_tick`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::metrics::TickMetrics;
+use crate::state::{HandoverEvent, Mode};
+use crate::trigger::Trigger;
+
+/// One spell of the safety driver at the wheel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Handover {
+    /// The tick the safety driver took over.
+    pub start_tick: u64,
+    /// The car's arc length at that tick, m.
+    pub start_s: f64,
+    /// The tick the network drove again; `None` while (or if the run ended)
+    /// still in manual.
+    pub end_tick: Option<u64>,
+    /// The car's arc length at `end_tick`, m.
+    pub end_s: Option<f64>,
+    /// Ticks driven by the safety driver in this spell.
+    pub ticks: u64,
+}
+
+/// The summary of a run (or of the run so far).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// The trigger used, as its string.
+    pub trigger: Trigger,
+    /// Consecutive triggered ticks that hand over, ticks.
+    pub on_ticks: u32,
+    /// Consecutive clear ticks that hand back, ticks.
+    pub off_ticks: u32,
+    /// Ticks processed.
+    pub ticks: u64,
+    /// Ticks with the network at the wheel.
+    pub autonomous_ticks: u64,
+    /// Ticks with the safety driver at the wheel.
+    pub manual_ticks: u64,
+    /// Ticks on which the trigger held (whoever drove).
+    pub triggered_ticks: u64,
+    /// Ticks whose CoV was clamped (mean near zero).
+    pub cov_saturated_ticks: u64,
+    /// Number of handovers to the safety driver.
+    pub handover_count: usize,
+    /// Every handover, in order.
+    pub handovers: Vec<Handover>,
+    /// Every transition, in order (a handover and its return are two).
+    pub events: Vec<HandoverEvent>,
+    /// The mode in force at the end.
+    pub final_mode: Mode,
+    /// True when the run ended with the safety driver at the wheel (the last
+    /// handover is then open).
+    pub ended_in_manual: bool,
+    /// Sum of the per-tick odd counts.
+    pub odd_total: u64,
+    /// Mean over ticks of the per-tick std, steering units; `None` without
+    /// ticks.
+    pub mean_std: Option<f64>,
+    /// Largest per-tick std, steering units; `None` without ticks.
+    pub max_std: Option<f64>,
+    /// The first tick processed.
+    pub first_tick: Option<u64>,
+    /// The last tick processed.
+    pub last_tick: Option<u64>,
+    /// The final tick given to `finish`; `None` before.
+    pub final_tick: Option<u64>,
+    /// The car's arc length given to `finish`, m.
+    pub final_s: Option<f64>,
+}
+
+/// Running totals, updated once per tick without allocating (a handover
+/// pushes one record, amortised).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct Totals {
+    pub ticks: u64,
+    pub autonomous_ticks: u64,
+    pub manual_ticks: u64,
+    pub triggered_ticks: u64,
+    pub cov_saturated_ticks: u64,
+    pub odd_total: u64,
+    pub std_sum: f64,
+    pub max_std: f64,
+    pub first_tick: Option<u64>,
+    pub handovers: Vec<Handover>,
+}
+
+impl Totals {
+    /// Counts one processed tick.
+    pub fn record(
+        &mut self,
+        tick: u64,
+        metrics: &TickMetrics,
+        triggered: bool,
+        mode: Mode,
+        event: Option<&HandoverEvent>,
+    ) {
+        self.first_tick.get_or_insert(tick);
+        self.ticks += 1;
+        self.triggered_ticks += u64::from(triggered);
+        self.cov_saturated_ticks += u64::from(metrics.cov_saturated);
+        self.odd_total += u64::from(metrics.odd_count);
+        self.std_sum += metrics.std;
+        self.max_std = self.max_std.max(metrics.std);
+        if let Some(e) = event {
+            match e.to {
+                Mode::Manual => self.handovers.push(Handover {
+                    start_tick: e.tick,
+                    start_s: e.s,
+                    end_tick: None,
+                    end_s: None,
+                    ticks: 0,
+                }),
+                Mode::Autonomous => {
+                    if let Some(open) = self.handovers.last_mut() {
+                        open.end_tick = Some(e.tick);
+                        open.end_s = Some(e.s);
+                    }
+                }
+            }
+        }
+        match mode {
+            Mode::Autonomous => self.autonomous_ticks += 1,
+            Mode::Manual => {
+                self.manual_ticks += 1;
+                if let Some(open) = self.handovers.last_mut() {
+                    open.ticks += 1;
+                }
+            }
+        }
+    }
+
+    /// Mean of the per-tick std, `None` without ticks.
+    pub fn mean_std(&self) -> Option<f64> {
+        (self.ticks > 0).then(|| self.std_sum / self.ticks as f64)
+    }
+
+    /// Largest per-tick std, `None` without ticks.
+    pub fn max_std(&self) -> Option<f64> {
+        (self.ticks > 0).then_some(self.max_std)
+    }
+}

@@ -1,0 +1,168 @@
+//! The supervisor: per tick, metrics from the MC samples, the trigger, the
+//! handover state machine and the running totals, in one call.
+//!
+//! ```
+//! use bayesteer_supervisor::{Mode, Supervisor, SupervisorConfig};
+//!
+//! let config = SupervisorConfig { trigger: "std:0.1".parse()?, on_ticks: 2, off_ticks: 2 };
+//! let mut sup = Supervisor::new(config)?;
+//! let wide = [0.0_f32, 0.5, -0.5];
+//! let narrow = [0.30_f32, 0.31, 0.29];
+//! assert_eq!(sup.tick(0, 0.0, &wide)?.mode, Mode::Autonomous);
+//! let out = sup.tick(1, 0.05, &wide)?; // second consecutive triggered tick
+//! assert_eq!(out.mode, Mode::Manual);
+//! assert!(out.event.is_some());
+//! sup.tick(2, 0.10, &narrow)?;
+//! assert_eq!(sup.tick(3, 0.15, &narrow)?.mode, Mode::Autonomous);
+//! let summary = sup.finish(3, 0.15)?;
+//! assert_eq!(summary.handover_count, 1);
+//! assert_eq!(summary.handovers[0].end_tick, Some(3));
+//! # Ok::<(), bayesteer_supervisor::SupervisorError>(())
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::SupervisorConfig;
+use crate::error::Result;
+use crate::metrics::{Sample, TickMetrics};
+use crate::state::{HandoverEvent, HandoverMachine, Input, Mode, State};
+use crate::summary::{Summary, Totals};
+
+/// What one tick decided.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TickOutcome {
+    /// The tick index.
+    pub tick: u64,
+    /// The car's arc length along the track, m, as passed in.
+    pub s: f64,
+    /// The uncertainty metrics of this tick's samples.
+    pub metrics: TickMetrics,
+    /// Whether the trigger held on this tick.
+    pub triggered: bool,
+    /// Who steers this tick (after any transition on it).
+    pub mode: Mode,
+    /// The transition made on this tick, if any.
+    pub event: Option<HandoverEvent>,
+    /// Running total of odd counts, this tick included.
+    pub odd_total: u64,
+}
+
+/// Watches the MC spread tick by tick and decides who drives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Supervisor {
+    config: SupervisorConfig,
+    machine: HandoverMachine,
+    totals: Totals,
+    events: Vec<HandoverEvent>,
+    final_tick_s: Option<(u64, f64)>,
+}
+
+impl Supervisor {
+    /// A supervisor in autonomous mode; errors if the configuration is
+    /// invalid (a bad trigger parameter, a zero tick count).
+    pub fn new(config: SupervisorConfig) -> Result<Self> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            machine: HandoverMachine::new(config.on_ticks, config.off_ticks)?,
+            totals: Totals::default(),
+            events: Vec::new(),
+            final_tick_s: None,
+        })
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &SupervisorConfig {
+        &self.config
+    }
+
+    /// The mode in force (the one the last tick decided).
+    pub fn mode(&self) -> Mode {
+        self.machine.mode()
+    }
+
+    /// The state machine's state, counts included.
+    pub fn state(&self) -> State {
+        self.machine.state()
+    }
+
+    /// Every transition so far, in order.
+    pub fn events(&self) -> &[HandoverEvent] {
+        &self.events
+    }
+
+    /// Running total of odd counts.
+    pub fn odd_total(&self) -> u64 {
+        self.totals.odd_total
+    }
+
+    /// One tick from its MC samples (`f32` or `f64`, at least 2, finite).
+    ///
+    /// `tick` must follow the previous one by exactly 1; `s` is the car's arc
+    /// length, m, recorded only. On error nothing changes. Allocates nothing
+    /// except one event and one handover record when the mode changes.
+    pub fn tick<S: Sample>(&mut self, tick: u64, s: f64, samples: &[S]) -> Result<TickOutcome> {
+        let metrics = TickMetrics::from_samples(samples)?;
+        self.tick_metrics(tick, s, metrics)
+    }
+
+    /// One tick from metrics computed elsewhere; they are validated first.
+    pub fn tick_metrics(&mut self, tick: u64, s: f64, metrics: TickMetrics) -> Result<TickOutcome> {
+        metrics.validate()?;
+        let triggered = self.config.trigger.holds(&metrics);
+        let input = if triggered { Input::Held } else { Input::Clear };
+        let event = self.machine.transition(input, tick, s)?;
+        let mode = self.machine.mode();
+        self.totals
+            .record(tick, &metrics, triggered, mode, event.as_ref());
+        if let Some(e) = event {
+            self.events.push(e);
+        }
+        Ok(TickOutcome {
+            tick,
+            s,
+            metrics,
+            triggered,
+            mode,
+            event,
+            odd_total: self.totals.odd_total,
+        })
+    }
+
+    /// Ends the run at `final_tick` (not before the last tick processed) and
+    /// arc length `final_s`, m, and returns its summary. A run ending in
+    /// manual leaves its last handover open. No tick may follow.
+    pub fn finish(&mut self, final_tick: u64, final_s: f64) -> Result<Summary> {
+        self.machine.finish(final_tick, final_s)?;
+        self.final_tick_s = Some((final_tick, final_s));
+        Ok(self.summary())
+    }
+
+    /// The summary so far (allocates: it copies the handovers and events).
+    pub fn summary(&self) -> Summary {
+        let t = &self.totals;
+        let final_mode = self.machine.mode();
+        Summary {
+            trigger: self.config.trigger,
+            on_ticks: self.config.on_ticks,
+            off_ticks: self.config.off_ticks,
+            ticks: t.ticks,
+            autonomous_ticks: t.autonomous_ticks,
+            manual_ticks: t.manual_ticks,
+            triggered_ticks: t.triggered_ticks,
+            cov_saturated_ticks: t.cov_saturated_ticks,
+            handover_count: t.handovers.len(),
+            handovers: t.handovers.clone(),
+            events: self.events.clone(),
+            final_mode,
+            ended_in_manual: final_mode == Mode::Manual,
+            odd_total: t.odd_total,
+            mean_std: t.mean_std(),
+            max_std: t.max_std(),
+            first_tick: t.first_tick,
+            last_tick: self.machine.last_tick(),
+            final_tick: self.final_tick_s.map(|(tick, _)| tick),
+            final_s: self.final_tick_s.map(|(_, s)| s),
+        }
+    }
+}

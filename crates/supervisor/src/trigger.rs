@@ -1,0 +1,270 @@
+//! Triggers: the named, configured rule that says whether one tick's metrics
+//! are "too uncertain". The handover state machine counts consecutive ticks
+//! on which the trigger holds.
+//!
+//! - `cov:T`: holds when `abs(cov) > T` (percent); the paper's rule is
+//!   `cov:3`, and `cov` alone means `cov:3`.
+//! - `std:T`: holds when `std > T` (absolute spread, steering units).
+//! - `relstd:R:F`: holds when `std > R * max(abs(mean), F)` (relative spread
+//!   with a floor).
+//! - `never`: never holds; the supervisor monitors and never hands over.
+//!
+//! `relstd` is built to be sound near a zero mean: where `|mean| >= F` it is
+//! the CoV rule with threshold `100 * R` (`relstd:0.03:0.02` is `cov:3` there),
+//! and where the mean steer is near zero, on straights, it becomes the
+//! absolute rule `std > R * F` instead of firing on any spread at all, as the
+//! CoV rule does when `100 * std / mean` blows up.
+//!
+//! Thresholds are finite and not negative; `cov` thresholds must be below
+//! [`COV_CAP`] so that a saturated CoV always counts as beyond them; the
+//! `relstd` floor must be positive (a zero floor would bring back the CoV
+//! problem). [`Display`](std::fmt::Display) writes the string
+//! [`FromStr`](std::str::FromStr) reads, with the shortest decimal that reads
+//! back to the same number; serde uses the same string.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, SupervisorError};
+use crate::metrics::{COV_CAP, TickMetrics};
+
+/// The paper's CoV threshold, percent.
+pub const PAPER_COV_THRESHOLD: f64 = 3.0;
+
+/// When a tick counts as too uncertain.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum Trigger {
+    /// `cov:T`: `|cov| > threshold`, the paper's rule.
+    Cov {
+        /// CoV threshold, percent; 0 <= threshold < [`COV_CAP`].
+        threshold: f64,
+    },
+    /// `std:T`: `std > threshold`.
+    Std {
+        /// Standard deviation threshold, steering units; >= 0.
+        threshold: f64,
+    },
+    /// `relstd:R:F`: `std > ratio * max(|mean|, floor)`.
+    RelStd {
+        /// Allowed std per unit of |mean| (0.03 is 3 % CoV); >= 0.
+        ratio: f64,
+        /// The |mean| below which the threshold stops shrinking, steering
+        /// units; > 0.
+        floor: f64,
+    },
+    /// `never`: monitors, never hands over.
+    Never,
+}
+
+impl Default for Trigger {
+    /// The paper's `cov:3`.
+    fn default() -> Self {
+        Trigger::Cov {
+            threshold: PAPER_COV_THRESHOLD,
+        }
+    }
+}
+
+impl Trigger {
+    /// Whether the trigger holds for one tick's metrics.
+    pub fn holds(&self, m: &TickMetrics) -> bool {
+        match *self {
+            Trigger::Cov { threshold } => m.cov.abs() > threshold,
+            Trigger::Std { threshold } => m.std > threshold,
+            Trigger::RelStd { ratio, floor } => m.std > ratio * m.mean.abs().max(floor),
+            Trigger::Never => false,
+        }
+    }
+
+    /// Checks the parameters (a trigger built in code, not parsed, may hold
+    /// anything): the rules of the module doc.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |reason: String| SupervisorError::BadTrigger {
+            input: self.to_string(),
+            reason,
+        };
+        match *self {
+            Trigger::Cov { threshold } => {
+                check_value("threshold", threshold, Bound::NonNegative).map_err(bad)?;
+                if threshold >= COV_CAP {
+                    return Err(bad(format!(
+                        "threshold must be below the CoV cap {COV_CAP}, got {threshold}"
+                    )));
+                }
+            }
+            Trigger::Std { threshold } => {
+                check_value("threshold", threshold, Bound::NonNegative).map_err(bad)?;
+            }
+            Trigger::RelStd { ratio, floor } => {
+                check_value("ratio", ratio, Bound::NonNegative).map_err(bad)?;
+                check_value("floor", floor, Bound::Positive).map_err(bad)?;
+            }
+            Trigger::Never => {}
+        }
+        Ok(())
+    }
+}
+
+/// The lower bound a parameter must respect.
+#[derive(Clone, Copy)]
+enum Bound {
+    NonNegative,
+    Positive,
+}
+
+/// Checks one finite, bounded parameter; the error text names it.
+fn check_value(name: &str, v: f64, bound: Bound) -> std::result::Result<(), String> {
+    if !v.is_finite() {
+        return Err(format!("{name} must be a finite number, got {v}"));
+    }
+    match bound {
+        Bound::NonNegative if v < 0.0 => Err(format!("{name} must be >= 0, got {v}")),
+        Bound::Positive if v <= 0.0 => Err(format!("{name} must be > 0, got {v}")),
+        _ => Ok(()),
+    }
+}
+
+/// Parses one parameter text; the error text names it and the expected form.
+fn parse_value(name: &str, text: &str, form: &str) -> std::result::Result<f64, String> {
+    if text.is_empty() {
+        return Err(format!("{name} is missing; expected {form}"));
+    }
+    text.parse::<f64>()
+        .map_err(|_| format!("{name} {text:?} is not a number; expected {form}"))
+}
+
+impl FromStr for Trigger {
+    type Err = SupervisorError;
+
+    fn from_str(input: &str) -> Result<Self> {
+        let trimmed = input.trim();
+        let mut parts = trimmed.split(':');
+        let name = parts.next().unwrap_or_default();
+        let args: Vec<&str> = parts.collect();
+        let bad = |reason: String| SupervisorError::BadTrigger {
+            input: input.to_string(),
+            reason,
+        };
+        let arity = |form: &str, n: usize| -> Result<()> {
+            if args.len() == n {
+                Ok(())
+            } else {
+                Err(bad(format!(
+                    "expected {form} ({n} parameter{}), got {}",
+                    if n == 1 { "" } else { "s" },
+                    args.len()
+                )))
+            }
+        };
+        let trigger = match name {
+            "cov" if args.is_empty() => Trigger::default(),
+            "cov" => {
+                let form = "cov:THRESHOLD, e.g. cov:3";
+                arity(form, 1)?;
+                Trigger::Cov {
+                    threshold: parse_value("threshold", args[0], form).map_err(bad)?,
+                }
+            }
+            "std" => {
+                let form = "std:THRESHOLD, e.g. std:0.05";
+                arity(form, 1)?;
+                Trigger::Std {
+                    threshold: parse_value("threshold", args[0], form).map_err(bad)?,
+                }
+            }
+            "relstd" => {
+                let form = "relstd:RATIO:FLOOR, e.g. relstd:0.03:0.02";
+                arity(form, 2)?;
+                Trigger::RelStd {
+                    ratio: parse_value("ratio", args[0], form).map_err(bad)?,
+                    floor: parse_value("floor", args[1], form).map_err(bad)?,
+                }
+            }
+            "never" => {
+                arity("never", 0)?;
+                Trigger::Never
+            }
+            _ => {
+                return Err(SupervisorError::UnknownTrigger {
+                    input: input.to_string(),
+                    name: name.to_string(),
+                });
+            }
+        };
+        trigger.validate().map_err(|e| match e {
+            SupervisorError::BadTrigger { reason, .. } => bad(reason),
+            other => other,
+        })?;
+        Ok(trigger)
+    }
+}
+
+impl fmt::Display for Trigger {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Trigger::Cov { threshold } => write!(f, "cov:{threshold}"),
+            Trigger::Std { threshold } => write!(f, "std:{threshold}"),
+            Trigger::RelStd { ratio, floor } => write!(f, "relstd:{ratio}:{floor}"),
+            Trigger::Never => write!(f, "never"),
+        }
+    }
+}
+
+impl TryFrom<String> for Trigger {
+    type Error = SupervisorError;
+
+    fn try_from(s: String) -> Result<Self> {
+        s.parse()
+    }
+}
+
+impl From<Trigger> for String {
+    fn from(t: Trigger) -> Self {
+        t.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn m(mean: f64, std: f64) -> TickMetrics {
+        let (cov, cov_saturated) = crate::metrics::coefficient_of_variation(mean, std);
+        TickMetrics {
+            mean,
+            std,
+            cov,
+            cov_saturated,
+            odd_count: 0,
+        }
+    }
+
+    #[test]
+    fn cov_rule_is_symmetric_in_the_sign_of_the_mean() {
+        let t = Trigger::default();
+        assert!(t.holds(&m(-0.1, 0.0031))); // cov = -3.1
+        assert!(t.holds(&m(0.1, 0.0031)));
+        assert!(!t.holds(&m(-0.1, 0.0029)));
+        assert!(!t.holds(&m(100.0, 3.0))); // exactly 3 is not beyond 3
+    }
+
+    #[test]
+    fn relstd_is_cov_away_from_zero_and_absolute_near_it() {
+        let t: Trigger = "relstd:0.03:0.02".parse().unwrap();
+        // |mean| = 0.5 >= floor: std > 0.015, i.e. |cov| > 3.
+        assert!(t.holds(&m(-0.5, 0.016)));
+        assert!(!t.holds(&m(-0.5, 0.014)));
+        // mean 0: std > 0.03 * 0.02 = 0.0006, where cov:3 fires on any spread.
+        assert!(!t.holds(&m(0.0, 0.0005)));
+        assert!(Trigger::default().holds(&m(0.0, 0.0005)));
+        assert!(t.holds(&m(0.0, 0.0007)));
+    }
+
+    #[test]
+    fn never_never_holds() {
+        assert!(!Trigger::Never.holds(&m(0.0, 1e9)));
+    }
+}
