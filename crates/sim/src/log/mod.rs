@@ -1,1 +1,59 @@
-//! MCAP logs with Foxglove schemas (JSON encoding): datasets and drive logs, and the dataset reader.
+//! MCAP logs with Foxglove schemas (JSON encoding): datasets and drive
+//! logs, and the dataset reader.
+//!
+//! `bayesteer collect` writes a *dataset* log, `bayesteer drive` a *drive*
+//! log; both are MCAP files (uncompressed chunks, indexed, with a summary)
+//! that Foxglove opens and any MCAP reader reads. Every channel has schema
+//! encoding `jsonschema` and message encoding `json`; log times are
+//! simulated time in ns since the start of the run, and message timestamps
+//! are the same time as `{sec, nsec}`.
+//!
+//! # Topics
+//!
+//! | topic | schema | when | content |
+//! |---|---|---|---|
+//! | `/scan` | `foxglove.LaserScan` | every logged tick | the sensor's ranges in beam order, frame `car`, `start_angle` / `end_angle` the first and last beam |
+//! | `/tf` | `foxglove.FrameTransform` | every logged tick | pose of `car` in `track` (z = 0, yaw about +z) |
+//! | `/command` | `bayesteer.Command` | every logged tick | the driver's command and the state it saw ([`CommandRecord`]) |
+//! | `/rays` | `foxglove.SceneUpdate` | every [`LogParams::rays_every`] ticks | the beams as line segments in frame `car` (Foxglove draws `/scan` at equal spacing, SCR's beams are not) |
+//! | `/track` | `foxglove.SceneUpdate` | once, t = 0 | the track's lines ([`TrackLine`]) in frame `track` |
+//! | `/uncertainty` | `bayesteer.Uncertainty` | every tick of a drive | mean, std, CoV, odd counts, mode ([`UncertaintyRecord`]); a non-finite value is `null` |
+//! | `/handover` | `bayesteer.Handover` | each supervisor transition | tick, s, from, to, reason ([`HandoverRecord`]) |
+//! | `/log` | `foxglove.Log` | events | text, e.g. each handover |
+//!
+//! `/scan`, `/tf` and `/command` of one tick share its log time; that is
+//! how the dataset reader pairs a scan with its steering.
+//!
+//! # Metadata
+//!
+//! One MCAP metadata record named `bayesteer` ([`LogMetadata`]): `format`,
+//! `kind` (`dataset` or `drive`), `sensor` (JSON), `car` (JSON), `track`,
+//! `seed`, `program_version`, and free-form extras (`speeds`, `driver`, ...).
+//!
+//! # Safety of files
+//!
+//! [`LogWriter`] writes `<path>.partial` and renames it to `<path>` in
+//! [`LogWriter::finish`]: a file at `<path>` is always complete. It refuses
+//! to overwrite `<path>` unless forced. [`read_dataset`] reports a cut-off
+//! file with the byte of the cut and the complete samples before it;
+//! [`read_dataset_recover`] keeps those samples.
+
+mod channels;
+mod dataset;
+pub mod foxglove;
+mod metadata;
+mod reader;
+mod recover;
+mod scene;
+pub mod schemas;
+mod writer;
+
+pub use channels::{
+    CAR_FRAME, COMMAND, CommandRecord, HANDOVER, HandoverRecord, LOG, RAYS, SCAN, TF, TRACK,
+    TRACK_FRAME, Topic, UNCERTAINTY, UncertaintyRecord,
+};
+pub use dataset::{Dataset, FileRows, read_dataset};
+pub use metadata::{FORMAT, LogKind, LogMetadata, METADATA_NAME};
+pub use recover::{Truncation, read_dataset_recover};
+pub use scene::TrackLine;
+pub use writer::{CarPose, LogParams, LogSummary, LogWriter, TickRecord, partial_path};

@@ -1,0 +1,190 @@
+//! The topics bayesteer logs and the records of its own channels
+//! (`bayesteer.Command`, `bayesteer.Uncertainty`, `bayesteer.Handover`).
+//!
+//! The records are plain data: the world, the drivers and the supervisor
+//! fill them in; the [`super::LogWriter`] serialises them as JSON. A
+//! non-finite float serialises as `null` (serde_json's rule); the writer
+//! refuses that for a [`CommandRecord`], and the uncertainty schema allows
+//! it (the CoV is undefined where the mean is 0).
+
+use serde::{Deserialize, Serialize};
+
+use super::schemas::{self, SchemaDef};
+
+/// A topic: its name and the schema of its messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Topic {
+    /// Topic name, e.g. `/scan`.
+    pub name: &'static str,
+    /// Schema of its messages.
+    pub schema: SchemaDef,
+}
+
+/// `/scan`: `foxglove.LaserScan` in frame `car`, one per logged tick. The
+/// ranges are the sensor's, in beam order (the dataset's inputs).
+pub const SCAN: Topic = Topic {
+    name: "/scan",
+    schema: schemas::LASER_SCAN,
+};
+/// `/tf`: `foxglove.FrameTransform`, parent `track`, child `car`, per tick.
+pub const TF: Topic = Topic {
+    name: "/tf",
+    schema: schemas::FRAME_TRANSFORM,
+};
+/// `/track`: `foxglove.SceneUpdate` with the track's edges and walls, once
+/// at t = 0, frame `track`.
+pub const TRACK: Topic = Topic {
+    name: "/track",
+    schema: schemas::SCENE_UPDATE,
+};
+/// `/rays`: `foxglove.SceneUpdate`, the beams as line segments in frame
+/// `car` (every few ticks; a LaserScan can only show equally spaced beams,
+/// and SCR's are not).
+pub const RAYS: Topic = Topic {
+    name: "/rays",
+    schema: schemas::SCENE_UPDATE,
+};
+/// `/command`: `bayesteer.Command`, per tick, same log time as its `/scan`.
+pub const COMMAND: Topic = Topic {
+    name: "/command",
+    schema: schemas::COMMAND,
+};
+/// `/uncertainty`: `bayesteer.Uncertainty`, per tick of a drive.
+pub const UNCERTAINTY: Topic = Topic {
+    name: "/uncertainty",
+    schema: schemas::UNCERTAINTY,
+};
+/// `/handover`: `bayesteer.Handover`, one per supervisor transition.
+pub const HANDOVER: Topic = Topic {
+    name: "/handover",
+    schema: schemas::HANDOVER,
+};
+/// `/log`: `foxglove.Log`, human-readable events (handovers among them).
+pub const LOG: Topic = Topic {
+    name: "/log",
+    schema: schemas::LOG,
+};
+
+/// Frame of the track (world) coordinates.
+pub const TRACK_FRAME: &str = "track";
+/// Frame of the car (x forward, y left, origin at the car's centre).
+pub const CAR_FRAME: &str = "car";
+
+/// `bayesteer.Command`: what the driver commanded at one tick and the state
+/// it saw.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommandRecord {
+    /// Control tick index.
+    pub tick: u64,
+    /// Steering command in [-1, 1], +1 full left.
+    pub steer: f64,
+    /// Throttle in [0, 1].
+    pub throttle: f64,
+    /// Brake in [0, 1].
+    pub brake: f64,
+    /// Forward speed, m/s.
+    pub speed: f64,
+    /// SCR trackPos: 0 on the centreline, +1 at the left edge.
+    pub track_pos: f64,
+    /// SCR angle: track tangent heading minus car yaw, rad.
+    pub angle: f64,
+    /// Arc length along the centreline, m.
+    pub s: f64,
+    /// Speed the longitudinal controller aims for, m/s.
+    pub target_speed: f64,
+    /// Name of the driver that gave the command, e.g. `pid`.
+    pub driver: String,
+}
+
+impl CommandRecord {
+    /// The first field that is out of range or not finite, as
+    /// `(name, value, allowed)`.
+    pub(crate) fn first_invalid(&self) -> Option<(&'static str, f64, &'static str)> {
+        let unit = [
+            ("steer", self.steer, -1.0, 1.0),
+            ("throttle", self.throttle, 0.0, 1.0),
+            ("brake", self.brake, 0.0, 1.0),
+        ];
+        for (name, v, lo, hi) in unit {
+            if !(lo..=hi).contains(&v) {
+                let allowed = if lo < 0.0 { "[-1, 1]" } else { "[0, 1]" };
+                return Some((name, v, allowed));
+            }
+        }
+        let free = [
+            ("speed", self.speed),
+            ("track_pos", self.track_pos),
+            ("angle", self.angle),
+            ("s", self.s),
+            ("target_speed", self.target_speed),
+        ];
+        free.into_iter()
+            .find(|(_, v)| !v.is_finite())
+            .map(|(name, v)| (name, v, "a finite number"))
+    }
+}
+
+/// `bayesteer.Uncertainty`: the spread of the MC steering prediction at one
+/// tick and the supervisor's mode. Non-finite floats are written as `null`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct UncertaintyRecord {
+    /// Control tick index.
+    pub tick: u64,
+    /// Mean of the MC steering samples.
+    pub mean: f64,
+    /// Standard deviation of the MC steering samples.
+    pub std: f64,
+    /// Coefficient of variation, 100 * std / mean (signed); `null` in the
+    /// log where not finite.
+    pub cov: f64,
+    /// Samples farther than 2 std from the mean at this tick.
+    pub odd_count: u32,
+    /// Running total of odd counts.
+    pub odd_total: u64,
+    /// Supervisor mode, e.g. `autonomous` or `manual`.
+    pub mode: String,
+}
+
+/// `bayesteer.Handover`: one supervisor transition.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HandoverRecord {
+    /// Control tick of the transition.
+    pub tick: u64,
+    /// Arc length at the transition, m.
+    pub s: f64,
+    /// Mode before.
+    pub from: String,
+    /// Mode after.
+    pub to: String,
+    /// Why, e.g. `|cov| > 3 for 50 ticks`.
+    pub reason: String,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_cov_is_null() {
+        let u = UncertaintyRecord {
+            cov: f64::INFINITY,
+            ..Default::default()
+        };
+        let v: serde_json::Value = serde_json::to_value(&u).unwrap();
+        assert!(v["cov"].is_null());
+        assert_eq!(v["mean"], 0.0);
+    }
+
+    #[test]
+    fn invalid_command_fields_are_named() {
+        let mut c = CommandRecord::default();
+        assert_eq!(c.first_invalid(), None);
+        c.brake = 1.5;
+        assert_eq!(c.first_invalid().unwrap().0, "brake");
+        c.brake = 0.0;
+        c.s = f64::NAN;
+        assert_eq!(c.first_invalid().unwrap().0, "s");
+    }
+}
