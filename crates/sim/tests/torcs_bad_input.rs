@@ -42,7 +42,8 @@ fn load_err(body: &str) -> String {
     msg
 }
 
-const STR_OK: &str = r#"<section name="s0"><attstr name="type" val="str"/><attnum name="lg" val="100"/></section>"#;
+const STR_OK: &str =
+    r#"<section name="s0"><attstr name="type" val="str"/><attnum name="lg" val="100"/></section>"#;
 const WIDTH: &str = r#"<attnum name="width" val="12" unit="m"/>"#;
 
 fn seg(name: &str, inner: &str) -> String {
@@ -51,19 +52,25 @@ fn seg(name: &str, inner: &str) -> String {
 
 #[test]
 fn malformed_xml() {
-    let msg = load_err(r#"<params><section name="Main Track"><attnum name="width" val="1"></section></params>"#);
+    let msg = load_err(
+        r#"<params><section name="Main Track"><attnum name="width" val="1"></section></params>"#,
+    );
     assert!(msg.contains("malformed XML"), "{msg}");
 }
 
 #[test]
 fn unterminated_doctype() {
-    let msg = load_err(r#"<?xml version="1.0"?><!DOCTYPE params [ <!ENTITY a SYSTEM "a.xml"> <params/>"#);
+    let msg =
+        load_err(r#"<?xml version="1.0"?><!DOCTYPE params [ <!ENTITY a SYSTEM "a.xml"> <params/>"#);
     assert!(msg.contains("DOCTYPE"), "{msg}");
 }
 
 #[test]
 fn unknown_segment_type() {
-    let s = seg("twisty", r#"<attstr name="type" val="zigzag"/><attnum name="lg" val="10"/>"#);
+    let s = seg(
+        "twisty",
+        r#"<attstr name="type" val="zigzag"/><attnum name="lg" val="10"/>"#,
+    );
     let msg = load_err(&v4(WIDTH, &format!("{STR_OK}{s}")));
     assert!(msg.contains("'twisty'") && msg.contains("zigzag"), "{msg}");
 }
@@ -71,20 +78,50 @@ fn unknown_segment_type() {
 #[test]
 fn zero_negative_and_non_finite_lengths_and_radii() {
     let cases = [
-        (r#"<attstr name="type" val="str"/><attnum name="lg" val="0"/>"#, "lg"),
-        (r#"<attstr name="type" val="str"/><attnum name="lg" val="-5"/>"#, "lg"),
-        (r#"<attstr name="type" val="str"/><attnum name="lg" val="nan"/>"#, "lg"),
+        (
+            r#"<attstr name="type" val="str"/><attnum name="lg" val="0"/>"#,
+            "lg",
+        ),
+        (
+            r#"<attstr name="type" val="str"/><attnum name="lg" val="-5"/>"#,
+            "lg",
+        ),
+        (
+            r#"<attstr name="type" val="str"/><attnum name="lg" val="nan"/>"#,
+            "lg",
+        ),
         (r#"<attstr name="type" val="str"/>"#, "lg"),
-        (r#"<attstr name="type" val="lft"/><attnum name="radius" val="0"/><attnum name="arc" val="90" unit="deg"/>"#, "radius"),
-        (r#"<attstr name="type" val="rgt"/><attnum name="radius" val="-40"/><attnum name="arc" val="90" unit="deg"/>"#, "radius"),
-        (r#"<attstr name="type" val="lft"/><attnum name="radius" val="nan"/><attnum name="arc" val="90" unit="deg"/>"#, "radius"),
-        (r#"<attstr name="type" val="lft"/><attnum name="radius" val="50"/><attnum name="end radius" val="inf"/><attnum name="arc" val="90" unit="deg"/>"#, "end radius"),
-        (r#"<attstr name="type" val="lft"/><attnum name="radius" val="50"/><attnum name="arc" val="0" unit="deg"/>"#, "arc"),
-        (r#"<attstr name="type" val="lft"/><attnum name="radius" val="50"/>"#, "arc"),
+        (
+            r#"<attstr name="type" val="lft"/><attnum name="radius" val="0"/><attnum name="arc" val="90" unit="deg"/>"#,
+            "radius",
+        ),
+        (
+            r#"<attstr name="type" val="rgt"/><attnum name="radius" val="-40"/><attnum name="arc" val="90" unit="deg"/>"#,
+            "radius",
+        ),
+        (
+            r#"<attstr name="type" val="lft"/><attnum name="radius" val="nan"/><attnum name="arc" val="90" unit="deg"/>"#,
+            "radius",
+        ),
+        (
+            r#"<attstr name="type" val="lft"/><attnum name="radius" val="50"/><attnum name="end radius" val="inf"/><attnum name="arc" val="90" unit="deg"/>"#,
+            "end radius",
+        ),
+        (
+            r#"<attstr name="type" val="lft"/><attnum name="radius" val="50"/><attnum name="arc" val="0" unit="deg"/>"#,
+            "arc",
+        ),
+        (
+            r#"<attstr name="type" val="lft"/><attnum name="radius" val="50"/>"#,
+            "arc",
+        ),
     ];
     for (inner, key) in cases {
         let msg = load_err(&v4(WIDTH, &format!("{STR_OK}{}", seg("bad one", inner))));
-        assert!(msg.contains("'bad one'") && msg.contains(&format!("\"{key}\"")), "{inner}: {msg}");
+        assert!(
+            msg.contains("'bad one'") && msg.contains(&format!("\"{key}\"")),
+            "{inner}: {msg}"
+        );
     }
 }
 
@@ -107,7 +144,10 @@ fn a_missing_width_is_fifteen_metres_as_in_torcs_but_a_bad_one_is_an_error() {
     for w in ["0", "-3", "nan"] {
         let main = format!(r#"<attnum name="width" val="{w}"/>"#);
         let msg = load_err(&v4(&main, STR_OK));
-        assert!(msg.contains("Main Track") && msg.contains("\"width\""), "{w}: {msg}");
+        assert!(
+            msg.contains("Main Track") && msg.contains("\"width\""),
+            "{w}: {msg}"
+        );
     }
 }
 
@@ -119,25 +159,43 @@ fn unknown_unit_names_section_and_attribute() {
     );
     let msg = load_err(&v4(WIDTH, &s));
     assert!(
-        msg.contains("Main Track/Track Segments/long one") && msg.contains("\"lg\"") && msg.contains("furlong"),
+        msg.contains("Main Track/Track Segments/long one")
+            && msg.contains("\"lg\"")
+            && msg.contains("furlong"),
         "{msg}"
     );
 }
 
 #[test]
 fn a_number_that_is_not_one() {
-    let s = seg("s", r#"<attstr name="type" val="str"/><attnum name="lg" val="long"/>"#);
+    let s = seg(
+        "s",
+        r#"<attstr name="type" val="str"/><attnum name="lg" val="long"/>"#,
+    );
     let msg = load_err(&v4(WIDTH, &s));
-    assert!(msg.contains("\"lg\"") && msg.contains("not a number"), "{msg}");
+    assert!(
+        msg.contains("\"lg\"") && msg.contains("not a number"),
+        "{msg}"
+    );
 }
 
 #[test]
 fn an_xml_file_that_is_not_a_track() {
-    let msg = load_err(r#"<?xml version="1.0"?><params name="car"><section name="Engine"><attnum name="inertia" val="0.2"/></section></params>"#);
-    assert!(msg.contains("not a TORCS track") && msg.contains("Main Track"), "{msg}");
-    let msg = load_err(r#"<params><section name="Main Track"><attnum name="width" val="10"/></section></params>"#);
+    let msg = load_err(
+        r#"<?xml version="1.0"?><params name="car"><section name="Engine"><attnum name="inertia" val="0.2"/></section></params>"#,
+    );
+    assert!(
+        msg.contains("not a TORCS track") && msg.contains("Main Track"),
+        "{msg}"
+    );
+    let msg = load_err(
+        r#"<params><section name="Main Track"><attnum name="width" val="10"/></section></params>"#,
+    );
     assert!(msg.contains("Track Segments"), "{msg}");
-    let msg = load_err(&v4(WIDTH, r#"<section name="note"><attnum name="lg" val="10"/></section>"#));
+    let msg = load_err(&v4(
+        WIDTH,
+        r#"<section name="note"><attnum name="lg" val="10"/></section>"#,
+    ));
     assert!(msg.contains("no segment"), "{msg}");
 }
 
@@ -161,11 +219,23 @@ fn names_not_found_or_ambiguous() {
     let e = torcs::resolve_in(dir.path(), "nowhere").unwrap_err();
     assert!(matches!(e, SimError::TrackNotFound { .. }), "{e}");
     let msg = e.to_string();
-    assert!(msg.contains("torcs:nowhere") && msg.contains(&dir.path().display().to_string()), "{msg}");
-    let msg = torcs::resolve_in(dir.path(), "road/nowhere").unwrap_err().to_string();
+    assert!(
+        msg.contains("torcs:nowhere") && msg.contains(&dir.path().display().to_string()),
+        "{msg}"
+    );
+    let msg = torcs::resolve_in(dir.path(), "road/nowhere")
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("road/nowhere"), "{msg}");
-    let msg = torcs::resolve_in(dir.path(), "twin").unwrap_err().to_string();
-    assert!(msg.contains("ambiguous") && msg.contains("torcs:oval/twin") && msg.contains("torcs:road/twin"), "{msg}");
+    let msg = torcs::resolve_in(dir.path(), "twin")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("ambiguous")
+            && msg.contains("torcs:oval/twin")
+            && msg.contains("torcs:road/twin"),
+        "{msg}"
+    );
     assert!(torcs::resolve_in(dir.path(), "road/twin").is_ok());
     for bad in ["", "..", "a/b/c", "../x"] {
         assert!(torcs::resolve_in(dir.path(), bad).is_err(), "{bad:?}");

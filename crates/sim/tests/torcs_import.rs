@@ -41,6 +41,8 @@ const fn r(
     }
 }
 
+/// REFERENCE.md's table: track, subsegs, length m, width m, wall m, minR m, gap m.
+#[rustfmt::skip]
 const REFERENCE: [Reference; 14] = [
     r("road/forza", 1509, 5784.10, 11.0, (15.0, 69.0), 16.5, 0.150),
     r("road/e-track-4", 709, 7041.68, 15.0, (28.0, 52.0), 70.0, 0.008),
@@ -93,13 +95,19 @@ fn every_reference_track_matches_torcs() {
             }
         };
         let n = t.subsegments().len();
-        check(n == rf.subsegs, format!("{n} sub-segments, TORCS {}", rf.subsegs));
+        check(
+            n == rf.subsegs,
+            format!("{n} sub-segments, TORCS {}", rf.subsegs),
+        );
         let l = t.length();
         check(
             (l - rf.length).abs() <= 0.1,
             format!("length {l:.3} m, TORCS {}", rf.length),
         );
-        check(t.width() == rf.width, format!("width {}, TORCS {}", t.width(), rf.width));
+        check(
+            t.width() == rf.width,
+            format!("width {}, TORCS {}", t.width(), rf.width),
+        );
         let mr = t.min_radius();
         check(
             (mr - rf.min_r).abs() <= 0.1,
@@ -114,7 +122,10 @@ fn every_reference_track_matches_torcs() {
         let (lo, hi) = walls.fold((f64::INFINITY, 0.0_f64), |(a, b), w| (a.min(w), b.max(w)));
         check(
             (lo - rf.wall.0).abs() <= 0.5 && (hi - rf.wall.1).abs() <= 0.5,
-            format!("wall-to-wall {lo:.2}-{hi:.2} m, TORCS {}-{}", rf.wall.0, rf.wall.1),
+            format!(
+                "wall-to-wall {lo:.2}-{hi:.2} m, TORCS {}-{}",
+                rf.wall.0, rf.wall.1
+            ),
         );
         eprintln!(
             "{:16} subsegs {n:5} length {l:9.3} min R {mr:7.2} gap {gap:.4} walls {lo:.2}-{hi:.2}",

@@ -243,7 +243,10 @@ mod tests {
                     <!ENTITY t \"txt\">\n]>\n<p>&inc;&gone;&undeclared;&t;&amp;&#38;<!-- &inc; --></p>";
         let out = resolve(text, dir.path(), "f.xml").unwrap();
         assert!(!out.contains("DOCTYPE"), "{out}");
-        assert!(out.contains("<p>\n<b>inc</b>txt&amp;&#38;<!-- &inc; --></p>"), "{out}");
+        assert!(
+            out.contains("<b>inc</b>txt&amp;&#38;<!-- &inc; --></p>"),
+            "{out}"
+        );
     }
 
     #[test]

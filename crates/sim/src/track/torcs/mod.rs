@@ -27,7 +27,8 @@ use crate::track::TrackSpec;
 /// Environment variable naming the TORCS data folder.
 pub const TORCS_DIR_ENV: &str = "BAYESTEER_TORCS_DIR";
 /// Folders searched for TORCS data when [`TORCS_DIR_ENV`] is unset, in order.
-pub const DEFAULT_TORCS_DIRS: [&str; 2] = ["/usr/share/games/torcs", "/usr/local/share/games/torcs"];
+pub const DEFAULT_TORCS_DIRS: [&str; 2] =
+    ["/usr/share/games/torcs", "/usr/local/share/games/torcs"];
 
 /// One installed TORCS track.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -194,8 +195,8 @@ pub fn load(path: &Path) -> Result<TrackSpec> {
 /// a file without a version is read by the layout of its segment list.
 fn read_geometry(tree: &params::Params, main: &params::Section, origin: &str) -> Result<Geometry> {
     match tree.num("Header", "version") {
-        Some(v) if v == 4.0 => v4::read(main, origin),
-        Some(v) if v == 3.0 => v3::read(main, origin),
+        Some(4.0) => v4::read(main, origin),
+        Some(3.0) => v3::read(main, origin),
         _ if main.child("Track Segments").is_some() => v4::read(main, origin),
         _ if main.child("segments").is_some() => v3::read(main, origin),
         version => Err(SimError::track(

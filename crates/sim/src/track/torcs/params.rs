@@ -205,9 +205,9 @@ pub fn parse_number(s: &str) -> Option<f64> {
     if let Some(hex) = lower.strip_prefix("0x") {
         let digits: String = hex.chars().take_while(|c| c.is_ascii_hexdigit()).collect();
         if !digits.is_empty() {
-            let v = digits
-                .chars()
-                .fold(0.0, |acc, c| acc * 16.0 + f64::from(c.to_digit(16).unwrap_or(0)));
+            let v = digits.chars().fold(0.0, |acc, c| {
+                acc * 16.0 + f64::from(c.to_digit(16).unwrap_or(0))
+            });
             return Some(sign * v);
         }
     }
@@ -272,6 +272,12 @@ mod tests {
     fn unknown_unit_names_file_section_and_attribute() {
         let xml = r#"<params><section name="A"><attnum name="w" val="1" unit="furlong"/></section></params>"#;
         let e = Params::parse(xml, "f.xml").unwrap_err().to_string();
-        assert!(e.contains("f.xml") && e.contains("\"A\"") && e.contains("\"w\"") && e.contains("furlong"), "{e}");
+        assert!(
+            e.contains("f.xml")
+                && e.contains("\"A\"")
+                && e.contains("\"w\"")
+                && e.contains("furlong"),
+            "{e}"
+        );
     }
 }

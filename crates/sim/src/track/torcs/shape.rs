@@ -24,7 +24,9 @@ pub fn shape_and_steps(seg: &Section, global_step_len: f64, origin: &str) -> Res
         match v {
             None => Err(err(format!("has no \"{key}\""))),
             Some(v) if v.is_finite() && v > 0.0 => Ok(v),
-            Some(v) => Err(err(format!("\"{key}\" must be positive and finite, got {v}"))),
+            Some(v) => Err(err(format!(
+                "\"{key}\" must be positive and finite, got {v}"
+            ))),
         }
     };
     let kind = seg.str("type").unwrap_or("");
@@ -40,7 +42,11 @@ pub fn shape_and_steps(seg: &Section, global_step_len: f64, origin: &str) -> Res
                 v => positive("end radius", v)?,
             };
             let angle = positive("arc", seg.num("arc"))?;
-            let turn = if kind == "lft" { Turn::Left } else { Turn::Right };
+            let turn = if kind == "lft" {
+                Turn::Left
+            } else {
+                Turn::Right
+            };
             let l32 = (radius as f32 + end_radius as f32) / 2.0 * angle as f32;
             (
                 Shape::Arc {
@@ -120,7 +126,10 @@ pub fn main_width(main: &Section, origin: &str) -> Result<f64> {
         Some(w) if w.is_finite() && w > 0.0 => Ok(w),
         Some(w) => Err(SimError::track(
             origin,
-            format!("section \"{}\": \"width\" must be positive and finite, got {w}", main.path),
+            format!(
+                "section \"{}\": \"width\" must be positive and finite, got {w}",
+                main.path
+            ),
         )),
     }
 }

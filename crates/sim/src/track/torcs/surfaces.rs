@@ -1,6 +1,6 @@
 //! The friction of a track's main surface: Main Track's "surface" looked up
-//! among the track file's own surfaces ("Surfaces/<name>", or
-//! "Surfaces/List/<name>" in version 3 files, which includes the
+//! among the track file's own surfaces (`Surfaces/<name>`, or
+//! `Surfaces/List/<name>` in version 3 files, which includes the
 //! `surfaces.xml` pulled in through the `&default-surfaces;` entity), else in
 //! `data/tracks/surfaces.xml` of the TORCS data folder; 1.0 when the surface
 //! or its "friction" is not found.
@@ -17,7 +17,12 @@ pub const DEFAULT_FRICTION: f64 = 1.0;
 /// tree is `tree` (`main` its "Main Track" section), with `data_dir` the
 /// TORCS data folder if any. A friction that is not positive and finite is
 /// an error naming the surface.
-pub fn main_friction(tree: &Params, main: &Section, data_dir: Option<&Path>, origin: &str) -> Result<f64> {
+pub fn main_friction(
+    tree: &Params,
+    main: &Section,
+    data_dir: Option<&Path>,
+    origin: &str,
+) -> Result<f64> {
     let Some(name) = main.str("surface") else {
         return Ok(DEFAULT_FRICTION);
     };

@@ -5,10 +5,10 @@
 //! Side widths carry forward: a segment's side start width is its "start
 //! width", else the previous segment's end width; "width" defaults to the
 //! start width and "end width" to "width", so "width" alone tapers from the
-//! previous end width. The first segment's previous end width is "Main
-//! Track/<side> Side/width" (its start and end widths are ignored, as in
+//! previous end width. The first segment's previous end width is
+//! `Main Track/<side> Side/width` (its start and end widths are ignored, as in
 //! TORCS). Border widths persist from segment to segment, starting from
-//! "Main Track/<side> Border/width". Barriers are graphical only (the wall
+//! `Main Track/<side> Border/width`. Barriers are graphical only (the wall
 //! stands at the outer edge of the outermost strip), so they are not read.
 
 use super::Geometry;
@@ -36,8 +36,18 @@ pub fn read(main: &Section, origin: &str) -> Result<Geometry> {
     let mut border = [0.0; 2];
     for (i, (side, bord)) in SIDES.iter().enumerate() {
         let get = |sect: &str| main.child(sect).and_then(|s| s.num("width"));
-        side_end[i] = strip_width(get(side).unwrap_or(0.0), &format!("{side} width"), main_name, origin)?;
-        border[i] = strip_width(get(bord).unwrap_or(0.0), &format!("{bord} width"), main_name, origin)?;
+        side_end[i] = strip_width(
+            get(side).unwrap_or(0.0),
+            &format!("{side} width"),
+            main_name,
+            origin,
+        )?;
+        border[i] = strip_width(
+            get(bord).unwrap_or(0.0),
+            &format!("{bord} width"),
+            main_name,
+            origin,
+        )?;
     }
     let mut segments = Vec::new();
     for seg in list.children().iter().filter(|s| s.str("type").is_some()) {
