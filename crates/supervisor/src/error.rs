@@ -7,8 +7,7 @@
 pub type Result<T, E = SupervisorError> = std::result::Result<T, E>;
 
 /// The trigger forms [`crate::Trigger`] parses, quoted in error messages.
-pub const TRIGGER_FORMS: &str =
-    "cov:THRESHOLD (e.g. cov:3), std:THRESHOLD (e.g. std:0.05), relstd:RATIO:FLOOR (e.g. relstd:0.03:0.02) or never";
+pub const TRIGGER_FORMS: &str = "cov:THRESHOLD (e.g. cov:3), std:THRESHOLD (e.g. std:0.05), relstd:RATIO:FLOOR (e.g. relstd:0.03:0.02) or never";
 
 /// Everything that can go wrong in the supervisor crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

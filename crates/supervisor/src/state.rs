@@ -234,7 +234,12 @@ impl HandoverMachine {
     pub fn transition(&mut self, input: Input, tick: u64, s: f64) -> Result<Option<HandoverEvent>> {
         self.check_time(input, tick, s)?;
         let (next, reason) = match (self.state, input) {
-            (State::Finished { tick: final_tick, .. }, _) => {
+            (
+                State::Finished {
+                    tick: final_tick, ..
+                },
+                _,
+            ) => {
                 return Err(SupervisorError::Finished { final_tick });
             }
             (state, Input::Finish) => (

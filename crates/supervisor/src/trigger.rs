@@ -19,7 +19,7 @@
 //! [`COV_CAP`] so that a saturated CoV always counts as beyond them; the
 //! `relstd` floor must be positive (a zero floor would bring back the CoV
 //! problem). [`Display`](std::fmt::Display) writes the string
-//! [`FromStr`](std::str::FromStr) reads, with the shortest decimal that reads
+//! [`FromStr`] reads, with the shortest decimal that reads
 //! back to the same number; serde uses the same string.
 
 use std::fmt;

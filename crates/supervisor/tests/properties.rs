@@ -1,0 +1,183 @@
+//! Property tests of the hysteresis, the summary bookkeeping, the metrics
+//! and the trigger strings.
+
+use bayesteer_supervisor::{
+    COV_CAP, Mode, Supervisor, SupervisorConfig, TickMetrics, TickOutcome, Trigger,
+};
+use proptest::prelude::*;
+
+/// Metrics whose `std:0.5` verdict is `triggered`.
+fn metrics(triggered: bool) -> TickMetrics {
+    let std = if triggered { 1.0 } else { 0.0 };
+    TickMetrics {
+        mean: 0.3,
+        std,
+        cov: 100.0 * std / 0.3,
+        cov_saturated: false,
+        odd_count: u32::from(triggered),
+    }
+}
+
+/// Runs a script of held / clear ticks from tick `start`.
+fn run(on: u32, off: u32, start: u64, script: &[bool]) -> (Vec<TickOutcome>, Supervisor) {
+    let mut sup = Supervisor::new(SupervisorConfig {
+        trigger: Trigger::Std { threshold: 0.5 },
+        on_ticks: on,
+        off_ticks: off,
+    })
+    .unwrap();
+    let out = script
+        .iter()
+        .enumerate()
+        .map(|(i, &held)| {
+            let tick = start + i as u64;
+            sup.tick_metrics(tick, tick as f64 * 0.05, metrics(held))
+                .unwrap()
+        })
+        .collect();
+    (out, sup)
+}
+
+proptest! {
+    #[test]
+    fn no_switch_before_k_consecutive_ticks(
+        on in 1u32..8, off in 1u32..8, start in 0u64..1000,
+        script in proptest::collection::vec(any::<bool>(), 0..300),
+    ) {
+        let (out, _) = run(on, off, start, &script);
+        let mut mode = Mode::Autonomous;
+        for (i, o) in out.iter().enumerate() {
+            prop_assert_eq!(o.event.is_some(), o.mode != mode, "tick {}", o.tick);
+            if let Some(e) = o.event {
+                prop_assert_eq!((e.tick, e.from, e.to), (o.tick, mode, o.mode));
+                // The k ticks ending here all agreed, and (since the mode held
+                // before) the run began no earlier than the previous switch.
+                let (k, want) = match e.to {
+                    Mode::Manual => (on as usize, true),
+                    Mode::Autonomous => (off as usize, false),
+                };
+                prop_assert!(i + 1 >= k, "switched after {} ticks, K = {}", i + 1, k);
+                prop_assert!(script[i + 1 - k..=i].iter().all(|&h| h == want));
+            }
+            mode = o.mode;
+        }
+    }
+
+    #[test]
+    fn k_consecutive_ticks_always_switch(
+        on in 1u32..8, off in 1u32..8,
+        script in proptest::collection::vec(any::<bool>(), 0..300),
+    ) {
+        // Wherever a run of K agreeing ticks ends in the opposite mode's
+        // favour, the mode must be the new one by then.
+        let (out, _) = run(on, off, 0, &script);
+        for (i, o) in out.iter().enumerate() {
+            let k_on = on as usize;
+            let k_off = off as usize;
+            if i + 1 >= k_on && script[i + 1 - k_on..=i].iter().all(|&h| h) {
+                prop_assert_eq!(o.mode, Mode::Manual, "tick {}", i);
+            }
+            if i + 1 >= k_off && script[i + 1 - k_off..=i].iter().all(|&h| !h) {
+                prop_assert_eq!(o.mode, Mode::Autonomous, "tick {}", i);
+            }
+        }
+    }
+
+    #[test]
+    fn handovers_return_or_the_run_ends_in_manual_and_ticks_add_up(
+        on in 1u32..8, off in 1u32..8,
+        script in proptest::collection::vec(any::<bool>(), 0..300),
+    ) {
+        let (out, mut sup) = run(on, off, 7, &script);
+        let last = 7 + script.len() as u64;
+        let s = sup.finish(last, 0.0).unwrap();
+        prop_assert_eq!(s.ticks, script.len() as u64);
+        prop_assert_eq!(s.autonomous_ticks + s.manual_ticks, s.ticks);
+        prop_assert_eq!(
+            s.manual_ticks,
+            out.iter().filter(|o| o.mode == Mode::Manual).count() as u64
+        );
+        prop_assert_eq!(s.handovers.iter().map(|h| h.ticks).sum::<u64>(), s.manual_ticks);
+        prop_assert_eq!(s.events.len(), s.handover_count * 2 - usize::from(s.ended_in_manual));
+        for (i, h) in s.handovers.iter().enumerate() {
+            let is_last = i + 1 == s.handovers.len();
+            match h.end_tick {
+                Some(end) => {
+                    prop_assert_eq!(h.ticks, end - h.start_tick);
+                    prop_assert!(!(is_last && s.ended_in_manual));
+                }
+                None => prop_assert!(is_last && s.ended_in_manual),
+            }
+        }
+        for pair in s.events.windows(2) {
+            prop_assert_ne!(pair[0].to, pair[1].to);
+        }
+        if let Some(first) = s.events.first() {
+            prop_assert_eq!(first.to, Mode::Manual);
+        }
+        prop_assert_eq!(s.odd_total, script.iter().filter(|&&h| h).count() as u64);
+    }
+
+    #[test]
+    fn never_never_switches(
+        samples in proptest::collection::vec(
+            proptest::collection::vec(-1.0f64..1.0, 2..40), 1..100),
+    ) {
+        let mut sup = Supervisor::new(SupervisorConfig {
+            trigger: Trigger::Never, on_ticks: 1, off_ticks: 1,
+        }).unwrap();
+        for (t, s) in samples.iter().enumerate() {
+            let o = sup.tick(t as u64, 0.0, s).unwrap();
+            prop_assert_eq!(o.mode, Mode::Autonomous);
+            prop_assert!(!o.triggered);
+        }
+        prop_assert!(sup.events().is_empty());
+    }
+
+    #[test]
+    fn metrics_are_finite_and_consistent(
+        samples in proptest::collection::vec(-1.0f64..1.0, 2..64),
+        shift in prop_oneof![Just(0.0), -1e-9f64..1e-9, -1.0f64..1.0],
+    ) {
+        let xs: Vec<f64> = samples.iter().map(|x| x * 0.1 + shift).collect();
+        let m = TickMetrics::from_samples(&xs).unwrap();
+        prop_assert!(m.validate().is_ok());
+        prop_assert!(m.mean.is_finite() && m.std.is_finite() && m.std >= 0.0);
+        prop_assert!(m.cov.is_finite() && m.cov.abs() <= COV_CAP);
+        if m.std > 0.0 {
+            prop_assert_eq!(m.cov < 0.0, m.mean < 0.0, "cov {} mean {}", m.cov, m.mean);
+        } else {
+            prop_assert_eq!(m.cov, 0.0);
+        }
+        // Chebyshev: fewer than N / 4 samples lie beyond 2 population std,
+        // none at all for N <= 5.
+        prop_assert!(4 * m.odd_count as usize <= xs.len());
+        if xs.len() <= 5 {
+            prop_assert_eq!(m.odd_count, 0);
+        }
+        let xs32: Vec<f32> = xs.iter().map(|&x| x as f32).collect();
+        let m32 = TickMetrics::from_samples(&xs32).unwrap();
+        prop_assert!(m32.validate().is_ok());
+    }
+
+    #[test]
+    fn trigger_strings_round_trip(
+        kind in 0u8..4, a in 0.0f64..1e5, b in 1e-9f64..10.0,
+    ) {
+        let t = match kind {
+            0 => Trigger::Cov { threshold: a },
+            1 => Trigger::Std { threshold: a },
+            2 => Trigger::RelStd { ratio: a, floor: b },
+            _ => Trigger::Never,
+        };
+        let back: Trigger = t.to_string().parse().unwrap();
+        prop_assert_eq!(back, t);
+        let json = serde_json::to_string(&t).unwrap();
+        prop_assert_eq!(serde_json::from_str::<Trigger>(&json).unwrap(), t);
+    }
+
+    #[test]
+    fn garbage_never_panics(s in "\\PC{0,20}") {
+        let _ = s.parse::<Trigger>();
+    }
+}
