@@ -19,6 +19,8 @@ use crate::error::{Result, SimError};
 
 /// Deepest nesting of included files (a guard against an entity cycle).
 const MAX_DEPTH: usize = 8;
+/// Largest resolved document, bytes (a guard against runaway inclusion).
+const MAX_BYTES: usize = 64 << 20;
 
 /// What an entity stands for.
 enum Entity {
@@ -87,8 +89,8 @@ fn subset_end(s: &str) -> Option<usize> {
         match quote {
             Some(q) if b == q => quote = None,
             Some(_) => {}
-            None if s[i..].starts_with("<!--") => {
-                i += s[i..].find("-->")? + 2;
+            None if bytes[i..].starts_with(b"<!--") => {
+                i += s.get(i..)?.find("-->")? + 2;
             }
             None if b == b'"' || b == b'\'' => quote = Some(b),
             None if b == b']' => return Some(i),
@@ -194,6 +196,15 @@ fn substitute(
                             let inner_dir = p.parent().unwrap_or(Path::new("."));
                             let resolved = resolve_depth(&inner, inner_dir, origin, depth + 1)?;
                             out.push_str(strip_xml_decl(&resolved));
+                            if out.len() > MAX_BYTES {
+                                return Err(SimError::track(
+                                    origin,
+                                    format!(
+                                        "entity &{name}; expands the file beyond {} MiB",
+                                        MAX_BYTES >> 20
+                                    ),
+                                ));
+                            }
                         }
                     }
                     _ => {} // undeclared, unreadable or too deep: dropped
@@ -247,6 +258,20 @@ mod tests {
             out.contains("<b>inc</b>txt&amp;&#38;<!-- &inc; --></p>"),
             "{out}"
         );
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn never_panics(parts in proptest::collection::vec(
+            proptest::sample::select(vec![
+                "<!DOCTYPE", "[", "]", ">", "<!--", "-->", "&", ";", "a", "é", "\"",
+                "<!ENTITY", " SYSTEM ", " PUBLIC ", "'", "<![CDATA[", "]]>", "&amp;", "&#38;",
+            ]),
+            0..40,
+        )) {
+            let text: String = parts.concat();
+            let _ = resolve(&text, Path::new("/nonexistent"), "f.xml");
+        }
     }
 
     #[test]

@@ -11,6 +11,12 @@
 //! missing ones dropped) → [`params`] (the section tree, units, first
 //! duplicate wins) → [`v4`] or [`v3`] (segments and side strips) →
 //! [`surfaces`] (friction of the main surface).
+//!
+//! Choices where TORCS is lenient: a missing Main Track "width" is 15 m as
+//! in TORCS (a zero, negative or non-numeric one is an error); a missing or
+//! non-positive `lg`, `radius` or `arc` is an error naming the segment (TORCS
+//! would build a degenerate segment); an unknown unit is an error naming the
+//! section and attribute; negative strip widths mean no strip, as in TORCS.
 
 pub mod entities;
 pub mod params;
