@@ -1,0 +1,134 @@
+//! The scalar type the network math is generic over: `f32` trains and
+//! predicts, `f64` runs the very same code in the gradient checks.
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// A floating-point scalar (`f32` or `f64`) with the few operations and the
+/// GEMM kernel the layers need.
+pub trait Real:
+    Copy
+    + Send
+    + Sync
+    + 'static
+    + Debug
+    + Default
+    + PartialOrd
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+{
+    /// 0.
+    const ZERO: Self;
+    /// 1.
+    const ONE: Self;
+    /// Conversion from `f64` (rounding for `f32`).
+    fn from_f64(v: f64) -> Self;
+    /// Conversion to `f64` (exact).
+    fn to_f64(self) -> f64;
+    /// e^self.
+    fn exp(self) -> Self;
+    /// Natural logarithm.
+    fn ln(self) -> Self;
+    /// ln(1 + self), accurate near 0.
+    fn ln_1p(self) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// Whether the value is neither NaN nor infinite.
+    fn is_finite(self) -> bool;
+    /// One standard normal draw (ziggurat, `rand_distr::StandardNormal`).
+    fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> Self;
+    /// `C = alpha * A * B + beta * C` with explicit row and column strides
+    /// (in elements); A is m x k, B is k x n, C is m x n. Panics if a stride
+    /// pattern reaches outside a slice (an internal invariant, never user
+    /// input). Implemented in `gemm.rs` over `matrixmultiply`.
+    #[allow(clippy::too_many_arguments)]
+    fn gemm_strided(
+        m: usize,
+        k: usize,
+        n: usize,
+        alpha: Self,
+        a: &[Self],
+        a_strides: (usize, usize),
+        b: &[Self],
+        b_strides: (usize, usize),
+        beta: Self,
+        c: &mut [Self],
+        c_strides: (usize, usize),
+    );
+}
+
+macro_rules! impl_real {
+    ($t:ty) => {
+        impl Real for $t {
+            const ZERO: Self = 0.0;
+            const ONE: Self = 1.0;
+            #[inline]
+            fn from_f64(v: f64) -> Self {
+                v as $t
+            }
+            #[inline]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline]
+            fn exp(self) -> Self {
+                <$t>::exp(self)
+            }
+            #[inline]
+            fn ln(self) -> Self {
+                <$t>::ln(self)
+            }
+            #[inline]
+            fn ln_1p(self) -> Self {
+                <$t>::ln_1p(self)
+            }
+            #[inline]
+            fn sqrt(self) -> Self {
+                <$t>::sqrt(self)
+            }
+            #[inline]
+            fn abs(self) -> Self {
+                <$t>::abs(self)
+            }
+            #[inline]
+            fn is_finite(self) -> bool {
+                <$t>::is_finite(self)
+            }
+            #[inline]
+            fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> Self {
+                StandardNormal.sample(rng)
+            }
+            fn gemm_strided(
+                m: usize,
+                k: usize,
+                n: usize,
+                alpha: Self,
+                a: &[Self],
+                a_strides: (usize, usize),
+                b: &[Self],
+                b_strides: (usize, usize),
+                beta: Self,
+                c: &mut [Self],
+                c_strides: (usize, usize),
+            ) {
+                crate::gemm::gemm_checked(
+                    m, k, n, alpha, a, a_strides, b, b_strides, beta, c, c_strides,
+                )
+            }
+        }
+    };
+}
+
+impl_real!(f32);
+impl_real!(f64);
