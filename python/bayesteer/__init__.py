@@ -3,8 +3,35 @@ supervisor hands the wheel to a safety driver when the network is unsure.
 
 The heavy lifting is in the Rust extension :mod:`bayesteer._core`; this
 package adds the Gymnasium environment, plots and the paper reproduction.
+
+Errors: every error bayesteer raises is a :class:`BayesteerError` (one
+subclass per kind), except missing files (:class:`FileNotFoundError` and the
+other :class:`OSError` subclasses), wrong shapes (:class:`ValueError`) and
+wrong types (:class:`TypeError`).
 """
 
-from bayesteer._core import __version__
+from bayesteer._core import (
+    BayesteerError,
+    ConfigError,
+    DatasetError,
+    ModelError,
+    SimulationError,
+    SupervisorError,
+    Track,
+    TrackError,
+    __version__,
+    list_tracks,
+)
 
-__all__ = ["__version__"]
+__all__ = [
+    "BayesteerError",
+    "ConfigError",
+    "DatasetError",
+    "ModelError",
+    "SimulationError",
+    "SupervisorError",
+    "Track",
+    "TrackError",
+    "__version__",
+    "list_tracks",
+]

@@ -3,6 +3,14 @@
 //! The Python extension module of bayesteer: thin pyo3 wrappers over the
 //! `bayesteer` pipelines and the simulator, network and supervisor types.
 //! The typed Python package around it lives in `python/bayesteer`.
+//!
+//! One file per concept: [`errors`] (the exception hierarchy and the mapping
+//! of every Rust error onto it), [`json`] (dicts to and from serde structs),
+//! [`track`] (`Track`, `list_tracks`).
+
+pub mod errors;
+pub mod json;
+pub mod track;
 
 use pyo3::prelude::*;
 
@@ -10,5 +18,8 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<track::PyTrack>()?;
+    m.add_function(wrap_pyfunction!(track::list_tracks, m)?)?;
     Ok(())
 }

@@ -1,0 +1,165 @@
+//! The Python exception hierarchy of bayesteer and the mapping from every
+//! Rust error enum onto it.
+//!
+//! ```text
+//! BayesteerError
+//!  ├─ TrackError        bad track file or name (SimError::Track, ::TrackNotFound)
+//!  ├─ ConfigError       a parameter or configuration out of range
+//!  ├─ SimulationError   an action the world cannot take
+//!  ├─ DatasetError      a log or dataset file that is malformed or not ours
+//!  ├─ ModelError        a model file that cannot be used
+//!  └─ SupervisorError   ticks out of order, a finished run
+//! ```
+//!
+//! Operating-system errors become the matching `OSError` subclass (a missing
+//! file is `FileNotFoundError`) with the file name set; wrong shapes raise
+//! `ValueError` and wrong types `TypeError`, both built by [`shape_error`]
+//! and [`type_error`] so that they name what was expected.
+
+use std::path::Path;
+
+use bayesteer_sim::SimError;
+use bayesteer_supervisor::SupervisorError as SupError;
+use pyo3::create_exception;
+use pyo3::exceptions::{
+    PyException, PyFileExistsError, PyFileNotFoundError, PyOSError, PyPermissionError,
+    PyTypeError, PyValueError,
+};
+use pyo3::prelude::*;
+
+create_exception!(
+    bayesteer,
+    BayesteerError,
+    PyException,
+    "The root of every error bayesteer raises (besides OSError, ValueError and TypeError)."
+);
+create_exception!(
+    bayesteer,
+    TrackError,
+    BayesteerError,
+    "A track file is malformed or geometrically wrong, or no track has that name."
+);
+create_exception!(
+    bayesteer,
+    ConfigError,
+    BayesteerError,
+    "A parameter or configuration value is out of range."
+);
+create_exception!(
+    bayesteer,
+    SimulationError,
+    BayesteerError,
+    "The world cannot do what was asked (an action out of range, a step before reset)."
+);
+create_exception!(
+    bayesteer,
+    DatasetError,
+    BayesteerError,
+    "A dataset or log file is malformed, truncated or not bayesteer's."
+);
+create_exception!(
+    bayesteer,
+    ModelError,
+    BayesteerError,
+    "A model file cannot be read, or a model cannot be trained or used."
+);
+create_exception!(
+    bayesteer,
+    SupervisorError,
+    BayesteerError,
+    "The supervisor was fed ticks out of order or used after it finished."
+);
+
+/// Adds the exception classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("BayesteerError", py.get_type::<BayesteerError>())?;
+    m.add("TrackError", py.get_type::<TrackError>())?;
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("DatasetError", py.get_type::<DatasetError>())?;
+    m.add("ModelError", py.get_type::<ModelError>())?;
+    m.add("SupervisorError", py.get_type::<SupervisorError>())?;
+    Ok(())
+}
+
+/// An error of one of the Rust crates that has a Python exception.
+pub trait ToPyErr {
+    /// The Python exception for this error.
+    fn to_py(self) -> PyErr;
+}
+
+/// `result.py()?` turns any crate's `Result` into a `PyResult`.
+pub trait OrPyErr<T> {
+    /// The value, or the error as its Python exception.
+    fn py(self) -> PyResult<T>;
+}
+
+impl<T, E: ToPyErr> OrPyErr<T> for Result<T, E> {
+    fn py(self) -> PyResult<T> {
+        self.map_err(ToPyErr::to_py)
+    }
+}
+
+impl ToPyErr for SimError {
+    fn to_py(self) -> PyErr {
+        let msg = self.to_string();
+        match self {
+            SimError::Io { path, source } => io_error(&path, &source),
+            SimError::Track { .. } | SimError::TrackNotFound { .. } => TrackError::new_err(msg),
+            SimError::InvalidParam { .. } => ConfigError::new_err(msg),
+            SimError::InvalidAction(_) => SimulationError::new_err(msg),
+            SimError::Log { .. } => DatasetError::new_err(msg),
+        }
+    }
+}
+
+impl ToPyErr for SupError {
+    fn to_py(self) -> PyErr {
+        let msg = self.to_string();
+        match self {
+            SupError::UnknownTrigger { .. }
+            | SupError::BadTrigger { .. }
+            | SupError::ZeroTicks { .. }
+            | SupError::TooFewSamples { .. } => ConfigError::new_err(msg),
+            SupError::NonFiniteSample { .. }
+            | SupError::InvalidMetric { .. }
+            | SupError::NonFiniteS { .. } => PyValueError::new_err(msg),
+            SupError::TickOutOfOrder { .. }
+            | SupError::FinalTickBeforeLast { .. }
+            | SupError::Finished { .. } => SupervisorError::new_err(msg),
+        }
+    }
+}
+
+/// The `OSError` subclass Python itself would raise for `err` on `path`,
+/// with `filename` set: `FileNotFoundError` for a missing file.
+pub fn io_error(path: &Path, err: &std::io::Error) -> PyErr {
+    let file = path.display().to_string();
+    if let Some(errno) = err.raw_os_error() {
+        // OSError(errno, strerror, filename) picks the subclass from errno.
+        return PyOSError::new_err((errno, err.to_string(), file));
+    }
+    let msg = format!("{file}: {err}");
+    match err.kind() {
+        std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(msg),
+        std::io::ErrorKind::PermissionDenied => PyPermissionError::new_err(msg),
+        std::io::ErrorKind::AlreadyExists => PyFileExistsError::new_err(msg),
+        _ => PyOSError::new_err(msg),
+    }
+}
+
+/// A `ValueError` saying what shape `what` must have and what it had.
+pub fn shape_error(what: &str, expected: &str, found: &[usize]) -> PyErr {
+    PyValueError::new_err(format!("{what}: expected shape {expected}, got {found:?}"))
+}
+
+/// A `TypeError` saying what `what` must be and what it was.
+pub fn type_error(what: &str, expected: &str, found: &Bound<'_, PyAny>) -> PyErr {
+    let ty = found
+        .get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".into());
+    PyTypeError::new_err(format!("{what}: expected {expected}, got {ty}"))
+}

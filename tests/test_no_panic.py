@@ -1,0 +1,76 @@
+"""No Rust panic reaches Python from any input.
+
+Every public function and method of the extension gets a battery of bad
+arguments (wrong types, NaN, infinities, huge and negative numbers, empty and
+odd strings, arrays of the wrong shape and dtype). Each call must either
+succeed or raise an ordinary exception; pyo3 turns a Rust panic into
+``pyo3_runtime.PanicException`` (a ``BaseException``), which fails the test.
+"""
+
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import numpy as np
+import pytest
+
+import bayesteer
+
+BAD_SCALARS: list[Any] = [
+    None, float("nan"), float("inf"), -float("inf"), -1, 0, 1e300, -1e300, 2**70,
+    -(2**70), True, "", "x" * 10_000, "torcs:", "torcs:../../etc/passwd", "\0",
+    "/", b"bytes", [], {}, object(), np.float32("nan"),
+]
+BAD_ARRAYS: list[Any] = [
+    np.zeros(0), np.zeros((3, 3)), np.full(19, np.nan), np.zeros(19, dtype=np.int8),
+    np.array(["a", "b"]), np.zeros((2, 0)), np.ones(10**6),
+]
+BAD_VALUES = BAD_SCALARS + BAD_ARRAYS
+
+
+def assert_no_panic(fn: Callable[..., Any], argsets: Iterable[tuple[Any, ...]]) -> None:
+    for args in argsets:
+        try:
+            fn(*args)
+        except Exception:
+            pass
+        except BaseException as e:  # PanicException derives from BaseException
+            if type(e).__name__ == "PanicException":
+                pytest.fail(f"{getattr(fn, '__qualname__', fn)}{args!r} panicked: {e}")
+            raise
+
+
+def one_arg() -> list[tuple[Any, ...]]:
+    return [(v,) for v in BAD_VALUES]
+
+
+@pytest.fixture(scope="module")
+def track() -> bayesteer.Track:
+    return bayesteer.Track.load("oakfield")
+
+
+def test_track_functions(track: bayesteer.Track, tmp_path) -> None:
+    odd_files = []
+    for name, text in [("a.toml", ""), ("b.toml", "[[segment]]\n"), ("c.xml", "<x>"),
+                       ("d.xml", ""), ("e.toml", "width = -1\nclosed = true\n"),
+                       ("f.txt", "hello"), ("g.toml", "\xff\xfe")]:
+        p = tmp_path / name
+        p.write_text(text)
+        odd_files.append((p,))
+    (tmp_path / "dir.toml").mkdir()
+    odd_files.append((tmp_path / "dir.toml",))
+    assert_no_panic(bayesteer.Track.load, one_arg() + odd_files)
+    assert_no_panic(track.pose_at, one_arg())
+    assert_no_panic(bayesteer.list_tracks, [()])
+    for method in [track.info, track.stations, track.edges]:
+        assert_no_panic(method, [()])
+
+
+def test_the_harness_catches_a_panic() -> None:
+    class PanicException(BaseException):  # stands in for pyo3_runtime's
+        pass
+
+    def panics(_: Any) -> None:
+        raise PanicException("boom")
+
+    with pytest.raises(pytest.fail.Exception, match="panicked"):
+        assert_no_panic(panics, [(1,)])
