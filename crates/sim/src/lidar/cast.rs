@@ -27,7 +27,7 @@ pub(crate) fn scan(
             }
             let origin = Vector::new((x - c.centre[0]) as f32, (y - c.centre[1]) as f32);
             let ray = Ray::new(origin, Vector::new(dx as f32, dy as f32));
-            if let Some(t) = c.shape.cast_local_ray(&ray, b as f32, true) {
+            if let Some(t) = c.shape.cast_local_ray(&ray, b as f32, false) {
                 b = b.min(t as f64);
             }
         }
