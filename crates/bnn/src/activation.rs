@@ -31,6 +31,7 @@ pub fn softplus<T: Real>(x: T) -> T {
 }
 
 /// The logistic sigmoid 1 / (1 + e^-x) = d softplus / dx.
+#[cfg(test)]
 #[inline]
 pub fn sigmoid<T: Real>(x: T) -> T {
     softplus_and_sigmoid(x).1

@@ -1,0 +1,126 @@
+//! The training configuration: a typed serde struct (unknown fields are an
+//! error) whose `Default` is the paper-like setting.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{BnnError, Result};
+
+/// How a model is trained. Every field has a default, so a TOML table may
+/// name only what it changes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Maximum number of epochs (passes over the training split).
+    pub epochs: usize,
+    /// Early stopping: stop after this many epochs without a new best
+    /// validation loss (0 = never stop early). The best epoch's weights are
+    /// restored either way.
+    pub patience: usize,
+    /// Minibatch size (rows).
+    pub batch_size: usize,
+    /// Adam step size.
+    pub learning_rate: f64,
+    /// Std of the N(0, prior_std^2) prior on every weight and bias (BNN).
+    pub prior_std: f64,
+    /// Initial posterior std softplus(rho) of every weight and bias (BNN).
+    /// Not too small, or the predictive spread never grows off the data.
+    pub posterior_std_init: f64,
+    /// Monte Carlo weight draws per step, L (BNN).
+    pub mc_samples: usize,
+    /// Weight draws for the validation loss each epoch (BNN; the same
+    /// draws every epoch, so epochs compare fairly).
+    pub val_mc_samples: usize,
+    /// Observation noise std of the Gaussian likelihood (target units,
+    /// steering command in [-1, 1]): fixed, or the initial value if learned.
+    pub noise_std: f64,
+    /// Learn the observation noise (as ln std) instead of keeping it fixed.
+    pub learn_noise: bool,
+    /// Fraction of the rows held out for validation (the rest trains).
+    pub val_fraction: f64,
+    /// Seed of every random draw (split, init, shuffling, weight noise).
+    pub seed: u64,
+    /// Worker threads per step; results are identical for any count.
+    pub threads: usize,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            epochs: 500,
+            patience: 20,
+            batch_size: 256,
+            learning_rate: 1e-3,
+            prior_std: 1.0,
+            posterior_std_init: 0.05,
+            mc_samples: 1,
+            val_mc_samples: 4,
+            noise_std: 0.1,
+            learn_noise: true,
+            val_fraction: 0.1,
+            seed: 0,
+            threads: 1,
+        }
+    }
+}
+
+fn bad<T>(field: &'static str, value: impl ToString, reason: &'static str) -> Result<T> {
+    Err(BnnError::Config { field, value: value.to_string(), reason })
+}
+
+fn positive(field: &'static str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 { Ok(()) } else { bad(field, v, "must be finite and > 0") }
+}
+
+impl TrainConfig {
+    /// Checks every value's range.
+    pub fn validate(&self) -> Result<()> {
+        if self.epochs == 0 {
+            return bad("epochs", self.epochs, "must be at least 1");
+        }
+        if self.batch_size == 0 {
+            return bad("batch_size", self.batch_size, "must be at least 1");
+        }
+        if self.mc_samples == 0 {
+            return bad("mc_samples", self.mc_samples, "must be at least 1");
+        }
+        if self.val_mc_samples == 0 {
+            return bad("val_mc_samples", self.val_mc_samples, "must be at least 1");
+        }
+        if self.threads == 0 {
+            return bad("threads", self.threads, "must be at least 1");
+        }
+        positive("learning_rate", self.learning_rate)?;
+        positive("prior_std", self.prior_std)?;
+        positive("posterior_std_init", self.posterior_std_init)?;
+        positive("noise_std", self.noise_std)?;
+        if !(self.val_fraction > 0.0 && self.val_fraction < 1.0) {
+            return bad("val_fraction", self.val_fraction, "must be strictly between 0 and 1");
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_bad_values_name_the_field() {
+        TrainConfig::default().validate().unwrap();
+        let c = TrainConfig { learning_rate: f64::NAN, ..Default::default() };
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("learning_rate"), "{e}");
+        let c = TrainConfig { val_fraction: 1.0, ..Default::default() };
+        assert!(c.validate().unwrap_err().to_string().contains("val_fraction"));
+        let c = TrainConfig { batch_size: 0, ..Default::default() };
+        assert!(c.validate().unwrap_err().to_string().contains("batch_size"));
+    }
+
+    #[test]
+    fn unknown_fields_are_rejected_and_partial_json_fills_defaults() {
+        let c: TrainConfig = serde_json::from_str(r#"{"epochs": 3}"#).unwrap();
+        assert_eq!(c.epochs, 3);
+        assert_eq!(c.batch_size, 256);
+        assert!(serde_json::from_str::<TrainConfig>(r#"{"epoch": 3}"#).is_err());
+    }
+}

@@ -1,0 +1,315 @@
+//! Model files: one safetensors file per model, tensors in little-endian
+//! f32, metadata in the header's `__metadata__` string map.
+//!
+//! Tensors, for each layer `i` (0 = first, `y = x W + b`, W stored
+//! `[n_in, n_out]`):
+//!
+//! | kind | tensor | shape |
+//! |---|---|---|
+//! | bnn | `layers.{i}.weight_mu`, `layers.{i}.weight_rho` | `[n_in, n_out]` |
+//! | bnn | `layers.{i}.bias_mu`, `layers.{i}.bias_rho` | `[n_out]` |
+//! | dnn | `layers.{i}.weight` | `[n_in, n_out]` |
+//! | dnn | `layers.{i}.bias` | `[n_out]` |
+//! | both | `input_mean`, `input_std` | `[n_inputs]` |
+//!
+//! Posterior std = softplus(rho) = ln(1 + e^rho). Metadata keys (values are
+//! strings; JSON where structured): `format` = `bayesteer-model`,
+//! `format_version` = `1`, `kind` (`bnn`/`dnn`), `layer_sizes` (JSON
+//! array), `prior` (JSON `{"distribution": "normal", "mean": 0, "std": s}`),
+//! `noise_std`, `input_standardisation` (JSON `{"mean": [..], "std": [..]}`,
+//! equal to the tensors), `sensor_config` (JSON, opaque), `train_config`
+//! (JSON), `seed`, `epochs_run`, `best_val_loss`, `program_version`.
+//!
+//! Writing goes to a temporary file in the target folder, then a rename;
+//! an existing file is only replaced when asked.
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use safetensors::tensor::{Dtype, SafeTensorError, SafeTensors, TensorView};
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use crate::config::TrainConfig;
+use crate::error::{BnnError, Result};
+use crate::history::History;
+use crate::layout::{Kind, ParamLayout, validate_layer_sizes};
+use crate::model::Model;
+use crate::standardise::Standardiser;
+
+/// The `format` metadata value that marks a bayesteer model.
+pub const FORMAT: &str = "bayesteer-model";
+/// The `format_version` this crate writes and reads.
+pub const FORMAT_VERSION: &str = "1";
+/// Headers longer than this are not taken for safetensors (bytes).
+const MAX_HEADER: u64 = 100_000_000;
+
+/// What a model file records besides the network itself.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelMetadata {
+    /// The sensor configuration the training data came from (opaque JSON
+    /// from the caller; driving with another one is the caller's error).
+    pub sensor_config: Value,
+    /// The training configuration (JSON of a [`TrainConfig`]).
+    pub train_config: Value,
+    /// The training seed.
+    pub seed: u64,
+    /// Epochs that ran.
+    pub epochs_run: usize,
+    /// Best validation loss (the epoch whose weights are stored).
+    pub best_val_loss: f64,
+    /// Version of the program that wrote the file.
+    pub program_version: String,
+}
+
+impl ModelMetadata {
+    /// Metadata of a finished training run; `program_version` is this
+    /// crate's version (overwrite it with the binary's if preferred).
+    pub fn from_training(config: &TrainConfig, history: &History, sensor_config: Value) -> Self {
+        ModelMetadata {
+            sensor_config,
+            train_config: serde_json::to_value(config).unwrap_or(Value::Null),
+            seed: config.seed,
+            epochs_run: history.epochs_run(),
+            best_val_loss: history.best_val_loss,
+            program_version: env!("CARGO_PKG_VERSION").to_string(),
+        }
+    }
+}
+
+/// (name, shape, offset into params) of every network tensor.
+fn tensor_specs(layout: &ParamLayout) -> Vec<(String, Vec<usize>, usize)> {
+    let d = layout.dense_len;
+    let mut v = Vec::new();
+    for (i, s) in layout.slots.iter().enumerate() {
+        let ws = vec![s.n_in, s.n_out];
+        let bs = vec![s.n_out];
+        match layout.kind {
+            Kind::Bnn => {
+                v.push((format!("layers.{i}.weight_mu"), ws.clone(), s.w));
+                v.push((format!("layers.{i}.weight_rho"), ws, d + s.w));
+                v.push((format!("layers.{i}.bias_mu"), bs.clone(), s.b));
+                v.push((format!("layers.{i}.bias_rho"), bs, d + s.b));
+            }
+            Kind::Dnn => {
+                v.push((format!("layers.{i}.weight"), ws, s.w));
+                v.push((format!("layers.{i}.bias"), bs, s.b));
+            }
+        }
+    }
+    v
+}
+
+fn le_bytes(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+impl Model {
+    /// Writes the model and `meta` to `path` (safetensors). Fails with
+    /// [`BnnError::FileExists`] if the file exists and `force` is false.
+    pub fn save(&self, path: &Path, meta: &ModelMetadata, force: bool) -> Result<()> {
+        let io = |source| BnnError::Io { path: path.to_path_buf(), source };
+        if !force && path.exists() {
+            return Err(BnnError::FileExists { path: path.to_path_buf() });
+        }
+        let mut owned: Vec<(String, Vec<usize>, Vec<u8>)> = tensor_specs(&self.layout)
+            .into_iter()
+            .map(|(name, shape, off)| {
+                let len: usize = shape.iter().product();
+                (name, shape, le_bytes(&self.params[off..off + len]))
+            })
+            .collect();
+        let n_in = self.n_inputs();
+        owned.push(("input_mean".into(), vec![n_in], le_bytes(&self.standardiser.mean)));
+        owned.push(("input_std".into(), vec![n_in], le_bytes(&self.standardiser.std)));
+        let ser = |reason: String| BnnError::Serialise { path: path.to_path_buf(), reason };
+        let views = owned
+            .iter()
+            .map(|(n, s, b)| TensorView::new(Dtype::F32, s.clone(), b).map(|v| (n.clone(), v)))
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .map_err(|e| ser(e.to_string()))?;
+        let j = |v: &Value| v.to_string();
+        let header: HashMap<String, String> = [
+            ("format", FORMAT.to_string()),
+            ("format_version", FORMAT_VERSION.to_string()),
+            ("kind", self.kind().as_str().to_string()),
+            ("layer_sizes", j(&json!(self.layer_sizes()))),
+            ("prior", j(&json!({"distribution": "normal", "mean": 0.0, "std": self.prior_std}))),
+            ("noise_std", self.noise_std.to_string()),
+            ("input_standardisation", j(&json!({"mean": self.standardiser.mean, "std": self.standardiser.std}))),
+            ("sensor_config", j(&meta.sensor_config)),
+            ("train_config", j(&meta.train_config)),
+            ("seed", meta.seed.to_string()),
+            ("epochs_run", meta.epochs_run.to_string()),
+            ("best_val_loss", meta.best_val_loss.to_string()),
+            ("program_version", meta.program_version.clone()),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        let bytes = safetensors::serialize(views, Some(header)).map_err(|e| ser(e.to_string()))?;
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
+        tmp.write_all(&bytes).map_err(io)?;
+        tmp.as_file().sync_all().map_err(io)?;
+        if force {
+            tmp.persist(path).map_err(|e| io(e.error))?;
+        } else {
+            tmp.persist_noclobber(path).map_err(|e| {
+                if e.error.kind() == std::io::ErrorKind::AlreadyExists {
+                    BnnError::FileExists { path: path.to_path_buf() }
+                } else {
+                    io(e.error)
+                }
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Reads a model file written by [`Model::save`].
+    pub fn load(path: &Path) -> Result<(Model, ModelMetadata)> {
+        let bytes = std::fs::read(path).map_err(|source| BnnError::Io { path: path.to_path_buf(), source })?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// Parses model-file bytes; `path` only names the source in errors.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<(Model, ModelMetadata)> {
+        let st = open(bytes, path)?;
+        let (_, header) = SafeTensors::read_metadata(bytes).map_err(|e| corrupt(path, e))?;
+        let empty = HashMap::new();
+        let md = header.metadata().as_ref().unwrap_or(&empty);
+        if md.get("format").map(String::as_str) != Some(FORMAT) {
+            return Err(BnnError::ForeignFile { path: path.to_path_buf(), expected: FORMAT });
+        }
+        let r = MetaReader { path, md };
+        let version = r.str("format_version")?;
+        if version != FORMAT_VERSION {
+            return Err(r.bad("format_version", format!("version {version} is not supported (this build reads {FORMAT_VERSION})")));
+        }
+        let kind = match r.str("kind")? {
+            "bnn" => Kind::Bnn,
+            "dnn" => Kind::Dnn,
+            other => return Err(r.bad("kind", format!("`{other}` is neither `bnn` nor `dnn`"))),
+        };
+        let sizes: Vec<usize> = r.json("layer_sizes")?;
+        validate_layer_sizes(&sizes).map_err(|e| r.bad("layer_sizes", e.to_string()))?;
+        let prior: Value = r.json("prior")?;
+        let prior_std = prior
+            .get("std")
+            .and_then(Value::as_f64)
+            .ok_or_else(|| r.bad("prior", "no numeric `std`".into()))? as f32;
+        let noise_std: f32 = r.num("noise_std")?;
+        let stand: Standardiser = r.json("input_standardisation")?;
+        let meta = ModelMetadata {
+            sensor_config: r.json("sensor_config")?,
+            train_config: r.json("train_config")?,
+            seed: r.num("seed")?,
+            epochs_run: r.num("epochs_run")?,
+            best_val_loss: r.num("best_val_loss")?,
+            program_version: r.str("program_version")?.to_string(),
+        };
+        let layout = ParamLayout::new(kind, &sizes, false).map_err(|e| r.bad("layer_sizes", e.to_string()))?;
+        let mut params = vec![0.0f32; layout.len];
+        for (name, shape, off) in tensor_specs(&layout) {
+            let v = read_tensor(&st, path, &name, &shape)?;
+            params[off..off + v.len()].copy_from_slice(&v);
+        }
+        let n_in = sizes[0];
+        let standardiser = Standardiser {
+            mean: read_tensor(&st, path, "input_mean", &[n_in])?,
+            std: read_tensor(&st, path, "input_std", &[n_in])?,
+        };
+        if standardiser != stand {
+            return Err(r.bad("input_standardisation", "does not match the `input_mean` / `input_std` tensors".into()));
+        }
+        if let Some(i) = standardiser.std.iter().position(|&s| !(s > 0.0)) {
+            return Err(r.bad("input_standardisation", format!("std of input {i} is not positive")));
+        }
+        let model = Model::from_parts(kind, &sizes, params, standardiser, prior_std, noise_std)?;
+        Ok((model, meta))
+    }
+}
+
+fn corrupt(path: &Path, e: SafeTensorError) -> BnnError {
+    let p = path.to_path_buf();
+    match e {
+        SafeTensorError::MetadataIncompleteBuffer => BnnError::Truncated {
+            path: p,
+            reason: "the tensor data does not match the header's offsets".into(),
+        },
+        other => BnnError::CorruptHeader { path: p, reason: other.to_string() },
+    }
+}
+
+/// Frames the bytes as safetensors, telling "not safetensors", "truncated"
+/// and "corrupted header" apart.
+fn open<'a>(bytes: &'a [u8], path: &Path) -> Result<SafeTensors<'a>> {
+    let p = || path.to_path_buf();
+    let Some(head) = bytes.get(..8) else {
+        return Err(BnnError::NotSafetensors { path: p(), reason: format!("{} bytes, shorter than the 8-byte header length", bytes.len()) });
+    };
+    let n = u64::from_le_bytes(head.try_into().unwrap_or([0; 8]));
+    if n > MAX_HEADER || n < 2 {
+        return Err(BnnError::NotSafetensors { path: p(), reason: format!("implausible header length {n}") });
+    }
+    if bytes.get(8) != Some(&b'{') {
+        return Err(BnnError::NotSafetensors { path: p(), reason: "the header does not start with `{`".into() });
+    }
+    if 8 + n > bytes.len() as u64 {
+        return Err(BnnError::Truncated {
+            path: p(),
+            reason: format!("the header claims {n} bytes but the file has {}", bytes.len()),
+        });
+    }
+    SafeTensors::deserialize(bytes).map_err(|e| corrupt(path, e))
+}
+
+fn read_tensor(st: &SafeTensors<'_>, path: &Path, name: &str, shape: &[usize]) -> Result<Vec<f32>> {
+    let t = st.tensor(name).map_err(|_| BnnError::MissingTensor { path: path.to_path_buf(), name: name.into() })?;
+    let mismatch = |expected: String, found: String| BnnError::TensorMismatch {
+        path: path.to_path_buf(),
+        name: name.into(),
+        expected,
+        found,
+    };
+    if t.dtype() != Dtype::F32 {
+        return Err(mismatch("dtype F32".into(), format!("dtype {:?}", t.dtype())));
+    }
+    if t.shape() != shape {
+        return Err(mismatch(format!("shape {shape:?}"), format!("shape {:?}", t.shape())));
+    }
+    let v: Vec<f32> = t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(mismatch("finite values".into(), format!("{} at element {i}", v[i])));
+    }
+    Ok(v)
+}
+
+/// Typed access to the metadata map with errors naming the key.
+struct MetaReader<'a> {
+    path: &'a Path,
+    md: &'a HashMap<String, String>,
+}
+
+impl MetaReader<'_> {
+    fn bad(&self, key: &str, reason: String) -> BnnError {
+        BnnError::Metadata { path: PathBuf::from(self.path), key: key.into(), reason }
+    }
+    fn str(&self, key: &str) -> Result<&str> {
+        self.md.get(key).map(String::as_str).ok_or_else(|| self.bad(key, "missing".into()))
+    }
+    fn json<T: serde::de::DeserializeOwned>(&self, key: &str) -> Result<T> {
+        serde_json::from_str(self.str(key)?).map_err(|e| self.bad(key, e.to_string()))
+    }
+    fn num<T: std::str::FromStr>(&self, key: &str) -> Result<T>
+    where
+        T::Err: std::fmt::Display,
+    {
+        let s = self.str(key)?;
+        s.parse().map_err(|e: T::Err| self.bad(key, format!("`{s}`: {e}")))
+    }
+}

@@ -1,0 +1,257 @@
+//! Monte Carlo prediction with the local reparameterisation.
+//!
+//! For one input `x`, the MC sample `s` of a BNN draws its own weights; at
+//! each layer its pre-activations given the layer's input `h_s` are then
+//! exactly `N(h_s mu_W + mu_b, h_s^2 sigma_W^2 + sigma_b^2)` independently
+//! per unit. Sampling those (not the weights) gives exactly the
+//! distribution weight sampling gives, for two GEMMs per layer on the n
+//! samples stacked as rows. The first layer's moments are shared by all
+//! samples of an input and computed once.
+//!
+//! Draw order (same seed, same samples): per layer, row-major over
+//! `(input, sample, unit)`. Samples are of the network output `f(x; w)`
+//! (epistemic spread), without the observation noise.
+//!
+//! A [`Predictor`] owns its RNG and scratch buffers: after the first call
+//! (or [`Predictor::reserve`]) with at most that many rows, a prediction
+//! allocates nothing.
+
+use rand::SeedableRng;
+use rand::rngs::Xoshiro256PlusPlus;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::activation::{relu_forward, softplus};
+use crate::error::{BnnError, Result};
+use crate::layer_bayes::{local_moments, local_sample};
+use crate::layer_dense::dense_forward;
+use crate::layout::{Kind, LayerSlot};
+use crate::model::Model;
+use crate::standardise::Standardiser;
+
+/// The MC prediction for one input.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Prediction {
+    /// Mean of the samples (target units: steering command).
+    pub mean: f32,
+    /// Sample standard deviation (n - 1 denominator; 0 for n = 1 and for
+    /// the DNN).
+    pub std: f32,
+    /// The n samples of the network output (DNN: n copies of the output).
+    pub samples: Vec<f32>,
+}
+
+impl Prediction {
+    /// Fills `mean` and `std` from `samples`.
+    pub(crate) fn summarise(&mut self) {
+        let n = self.samples.len();
+        let mean = self.samples.iter().map(|&v| v as f64).sum::<f64>() / n.max(1) as f64;
+        let var = if n > 1 {
+            self.samples.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / (n - 1) as f64
+        } else {
+            0.0
+        };
+        self.mean = mean as f32;
+        self.std = var.sqrt() as f32;
+    }
+}
+
+/// A seeded MC predictor with reusable buffers (see the module doc).
+#[derive(Clone, Debug)]
+pub struct Predictor {
+    kind: Kind,
+    sizes: Vec<usize>,
+    slots: Vec<LayerSlot>,
+    /// Means, dense layout `[D]`.
+    mu: Vec<f32>,
+    /// Variances sigma^2 = softplus(rho)^2, dense layout `[D]` (BNN).
+    var: Vec<f32>,
+    standardiser: Standardiser,
+    rng: Xoshiro256PlusPlus,
+    /// Standardised inputs `[inputs, n_in]`.
+    xs: Vec<f32>,
+    /// `[inputs * n, max_width]` each: activations, squares, means, variances.
+    h: Vec<f32>,
+    h2: Vec<f32>,
+    m: Vec<f32>,
+    v: Vec<f32>,
+}
+
+impl Predictor {
+    /// A predictor for `model` whose draws come from `seed`.
+    pub fn new(model: &Model, seed: u64) -> Self {
+        let d = model.layout.dense_len;
+        let var = match model.kind() {
+            Kind::Bnn => model.params[d..2 * d]
+                .iter()
+                .map(|&r| {
+                    let s = softplus(r);
+                    s * s
+                })
+                .collect(),
+            Kind::Dnn => Vec::new(),
+        };
+        Predictor {
+            kind: model.kind(),
+            sizes: model.layout.sizes.clone(),
+            slots: model.layout.slots.clone(),
+            mu: model.params[..d].to_vec(),
+            var,
+            standardiser: model.standardiser.clone(),
+            rng: Xoshiro256PlusPlus::seed_from_u64(seed),
+            xs: Vec::new(),
+            h: Vec::new(),
+            h2: Vec::new(),
+            m: Vec::new(),
+            v: Vec::new(),
+        }
+    }
+
+    /// Restarts the random stream from `seed`.
+    pub fn reseed(&mut self, seed: u64) {
+        self.rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    }
+
+    /// Sizes the buffers for `inputs` inputs of `n` samples each, so later
+    /// calls within that size allocate nothing.
+    pub fn reserve(&mut self, inputs: usize, n: usize) {
+        let w = self.sizes.iter().copied().max().unwrap_or(1);
+        let rows = inputs * n;
+        for b in [&mut self.h, &mut self.h2, &mut self.m, &mut self.v] {
+            if b.len() < rows * w {
+                b.resize(rows * w, 0.0);
+            }
+        }
+        if self.xs.len() < inputs * self.sizes[0] {
+            self.xs.resize(inputs * self.sizes[0], 0.0);
+        }
+    }
+
+    fn check(&self, x: &[f32], inputs: usize, n: usize) -> Result<()> {
+        let n_in = self.sizes[0];
+        if n == 0 {
+            return Err(BnnError::PredictInput("the number of samples n must be at least 1".into()));
+        }
+        if x.len() != inputs * n_in {
+            return Err(BnnError::PredictInput(format!(
+                "expected {inputs} input(s) of {n_in} values ({} in all), got {}",
+                inputs * n_in,
+                x.len()
+            )));
+        }
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(BnnError::PredictInput(format!(
+                "value {} of input {} is {}",
+                i % n_in,
+                i / n_in,
+                x[i]
+            )));
+        }
+        Ok(())
+    }
+
+    /// Runs the network on `inputs` rows of `x`; the `inputs * n` outputs
+    /// (input-major) end up in `self.h[..inputs * n]`.
+    fn run(&mut self, x: &[f32], inputs: usize, n: usize) {
+        self.reserve(inputs, n);
+        let n_in = self.sizes[0];
+        for (o, row) in self.xs.chunks_exact_mut(n_in).zip(x.chunks_exact(n_in)) {
+            self.standardiser.apply(row, o);
+        }
+        let last = self.slots.len() - 1;
+        match self.kind {
+            Kind::Dnn => {
+                self.h[..inputs * n_in].copy_from_slice(&self.xs[..inputs * n_in]);
+                for (l, s) in self.slots.iter().enumerate() {
+                    let (w, b) = (&self.mu[s.w_range()], &self.mu[s.b_range()]);
+                    dense_forward(&self.h, inputs, s.n_in, s.n_out, w, b, &mut self.m);
+                    if l < last {
+                        relu_forward(&mut self.m[..inputs * s.n_out]);
+                    }
+                    std::mem::swap(&mut self.h, &mut self.m);
+                }
+                for i in (0..inputs).rev() {
+                    let y = self.h[i];
+                    self.h[i * n..(i + 1) * n].fill(y);
+                }
+            }
+            Kind::Bnn => {
+                for (l, s) in self.slots.iter().enumerate() {
+                    let (wm, bm) = (&self.mu[s.w_range()], &self.mu[s.b_range()]);
+                    let (wv, bv) = (&self.var[s.w_range()], &self.var[s.b_range()]);
+                    let rows_out = inputs * n;
+                    if l == 0 {
+                        // moments shared by the n samples of each input
+                        local_moments(&self.xs, inputs, s.n_in, s.n_out, wm, wv, bm, bv, &mut self.h2, &mut self.m, &mut self.v);
+                        let k = s.n_out;
+                        for i in 0..inputs {
+                            for sd in &mut self.v[i * k..(i + 1) * k] {
+                                *sd = sd.sqrt();
+                            }
+                            let (mi, si) = (&self.m[i * k..(i + 1) * k], &self.v[i * k..(i + 1) * k]);
+                            for smp in 0..n {
+                                let z = &mut self.h[(i * n + smp) * k..(i * n + smp + 1) * k];
+                                for ((z, &m), &sd) in z.iter_mut().zip(mi).zip(si) {
+                                    let e: f32 = StandardNormal.sample(&mut self.rng);
+                                    *z = m + sd * e;
+                                }
+                            }
+                        }
+                    } else {
+                        local_moments(&self.h, rows_out, s.n_in, s.n_out, wm, wv, bm, bv, &mut self.h2, &mut self.m, &mut self.v);
+                        let k = rows_out * s.n_out;
+                        local_sample(&self.m[..k], &self.v[..k], &mut self.rng, &mut self.h[..k]);
+                    }
+                    if l < last {
+                        relu_forward(&mut self.h[..rows_out * s.n_out]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Mean, std and `n` samples for one input `x[n_in]`, written into
+    /// `out` (whose `samples` buffer is reused: no allocation once it and
+    /// this predictor have grown to `n`).
+    pub fn predict_into(&mut self, x: &[f32], n: usize, out: &mut Prediction) -> Result<()> {
+        self.check(x, 1, n)?;
+        self.run(x, 1, n);
+        out.samples.clear();
+        out.samples.extend_from_slice(&self.h[..n]);
+        out.summarise();
+        Ok(())
+    }
+
+    /// Mean, std and `n` samples for one input `x[n_in]`.
+    pub fn predict(&mut self, x: &[f32], n: usize) -> Result<Prediction> {
+        let mut p = Prediction { samples: Vec::with_capacity(n), ..Default::default() };
+        self.predict_into(x, n, &mut p)?;
+        Ok(p)
+    }
+
+    /// Predictions for `inputs` rows of `x[inputs, n_in]`, `n` samples each
+    /// (independent draws per input), in one batched pass.
+    pub fn predict_batch(&mut self, x: &[f32], inputs: usize, n: usize) -> Result<Vec<Prediction>> {
+        self.check(x, inputs, n)?;
+        self.run(x, inputs, n);
+        Ok((0..inputs)
+            .map(|i| {
+                let mut p = Prediction { samples: self.h[i * n..(i + 1) * n].to_vec(), ..Default::default() };
+                p.summarise();
+                p
+            })
+            .collect())
+    }
+}
+
+impl Model {
+    /// A seeded [`Predictor`] for this model (keep it for repeated calls).
+    pub fn predictor(&self, seed: u64) -> Predictor {
+        Predictor::new(self, seed)
+    }
+
+    /// One-off prediction for one input with the draws seeded by `seed`
+    /// (allocates; the control loop should hold a [`Predictor`]).
+    pub fn predict(&self, x: &[f32], n: usize, seed: u64) -> Result<Prediction> {
+        self.predictor(seed).predict(x, n)
+    }
+}
