@@ -1,5 +1,9 @@
-//! The `bayesteer` command line.
+//! The `bayesteer` command line: a thin clap front end over the pipelines
+//! of the `bayesteer` library and the track tools of `bayesteer-sim`. See
+//! [`cli`] for the commands and `bayesteer --help` for their use.
 
-fn main() {
-    println!("bayesteer {}", env!("CARGO_PKG_VERSION"));
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::main()
 }

@@ -128,8 +128,10 @@ pub fn crossings(track: &Track, params: &CrossingParams) -> Vec<Crossing> {
     out
 }
 
-/// The intersection point of two segments, if they meet (end points
-/// included; parallel segments are taken not to cross).
+/// The intersection point of two segments, if they meet. Each piece is
+/// taken half-open (its start point in, its end point out), so a crossing
+/// exactly at a station is counted once, not once per adjacent piece;
+/// parallel pieces are taken not to cross.
 fn intersect(p: &Piece, q: &Piece) -> Option<(f64, f64)> {
     let r = [p.b[0] - p.a[0], p.b[1] - p.a[1]];
     let s = [q.b[0] - q.a[0], q.b[1] - q.a[1]];
@@ -140,6 +142,6 @@ fn intersect(p: &Piece, q: &Piece) -> Option<(f64, f64)> {
     let w = [q.a[0] - p.a[0], q.a[1] - p.a[1]];
     let t = (w[0] * s[1] - w[1] * s[0]) / den;
     let u = (w[0] * r[1] - w[1] * r[0]) / den;
-    ((0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u))
+    ((0.0..1.0).contains(&t) && (0.0..1.0).contains(&u))
         .then(|| (p.a[0] + t * r[0], p.a[1] + t * r[1]))
 }

@@ -80,7 +80,7 @@ impl View {
 }
 
 /// Height of the band under the track that holds the scale bar, px.
-const LEGEND_PX: f64 = 40.0;
+const LEGEND_PX: f64 = 48.0;
 
 fn render(track: &Track, params: &RenderParams) -> Result<Pixmap> {
     if !(64..=16384).contains(&params.max_size_px) {
@@ -123,7 +123,7 @@ fn render(track: &Track, params: &RenderParams) -> Result<Pixmap> {
     let mut pm = Pixmap::new(w.max(1), h.max(1)).ok_or_else(|| {
         SimError::param("RenderParams", format!("cannot make a {w} x {h} image"))
     })?;
-    pm.fill(Color::from_rgba8(236, 240, 230, 255));
+    pm.fill(Color::from_rgba8(218, 230, 206, 255));
     let st = track.stations();
     let line = params.line_px;
     if params.walls {
@@ -222,33 +222,26 @@ fn draw_runoff(pm: &mut Pixmap, track: &Track, view: &View) {
         let j = (i + 20).min(n - 1);
         let mut poly: Vec<(f32, f32)> = left[i..=j].to_vec();
         poly.extend(right[i..=j].iter().rev());
-        fill_polygon(pm, &poly, [205, 214, 190]);
+        fill_polygon(pm, &poly, [242, 238, 226]);
         i = j;
     }
 }
 
-/// A chequered line across the main track at s = 0.
+/// A chequered line across the track at s = 0, from wall to wall: two rows
+/// of black and white squares.
 fn draw_start(pm: &mut Pixmap, track: &Track, view: &View) {
     let s0 = &track.stations()[0];
-    let a = view.px_of(s0, -s0.right_edge);
-    let b = view.px_of(s0, s0.left_edge);
-    let thick = ((2.0 * view.scale) as f32).clamp(4.0, 14.0);
-    stroke_line(pm, &[a, b], [255, 255, 255], thick, LineCap::Butt, None);
-    let dash = StrokeDash::new(vec![thick * 0.5, thick * 0.5], 0.0);
-    stroke_line(pm, &[a, b], [0, 0, 0], thick * 0.5, LineCap::Butt, dash.clone());
-    let off = StrokeDash::new(vec![thick * 0.5, thick * 0.5], thick * 0.5);
-    // Second row of the chequer, shifted half a square along the track.
+    let sq = ((0.1 * track.width() * view.scale) as f32).clamp(3.0, 8.0);
     let (sn, cs) = s0.heading.sin_cos();
-    let shift = (thick * 0.25) as f64 / view.scale;
-    let a2 = view.px(
-        s0.x + shift * cs + s0.right_edge * sn,
-        s0.y + shift * sn - s0.right_edge * cs,
-    );
-    let b2 = view.px(
-        s0.x + shift * cs - s0.left_edge * sn,
-        s0.y + shift * sn + s0.left_edge * cs,
-    );
-    stroke_line(pm, &[a2, b2], [0, 0, 0], thick * 0.5, LineCap::Butt, off);
+    let along = f64::from(sq) / view.scale;
+    for row in 0..2 {
+        let d = (f64::from(row) - 0.5) * along;
+        let end = |off: f64| view.px(s0.x + d * cs - off * sn, s0.y + d * sn + off * cs);
+        let (a, b) = (end(-s0.right_wall), end(s0.left_wall));
+        stroke_line(pm, &[a, b], [255, 255, 255], sq, LineCap::Butt, None);
+        let dash = StrokeDash::new(vec![sq, sq], if row == 0 { 0.0 } else { sq });
+        stroke_line(pm, &[a, b], [0, 0, 0], sq, LineCap::Butt, dash);
+    }
 }
 
 /// A yellow arrow on the centreline just after the start, pointing in the
@@ -291,21 +284,14 @@ fn draw_scale_bar(pm: &mut Pixmap, view: &View, w: u32, h: u32) {
         .find(|&m| m <= target)
         .unwrap_or(p10);
     let x0 = view.margin.max(10.0) as f32;
-    let y = h as f32 - 28.0;
+    let y = h as f32 - 32.0;
     let x1 = x0 + (metres * view.scale) as f32;
     stroke_line(pm, &[(x0, y), (x1, y)], [0, 0, 0], 3.0, LineCap::Butt, None);
     for x in [x0, x1] {
         stroke_line(pm, &[(x, y - 6.0), (x, y + 6.0)], [0, 0, 0], 2.0, LineCap::Butt, None);
     }
     let label = format!("{} m", metres.round() as u64);
-    draw_text(pm, &label, x0, y + 9.0, 2.0);
-}
-
-impl View {
-    fn px_of(&self, s: &Station, offset: f64) -> (f32, f32) {
-        let (x, y) = s.offset_point(offset);
-        self.px(x, y)
-    }
+    draw_text(pm, &label, x0, y + 9.0, 3.0);
 }
 
 /// A 3x5 (and 5x5 for `m`) pixel font for the scale label: digits, `m`,

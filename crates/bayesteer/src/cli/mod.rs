@@ -1,0 +1,88 @@
+//! Command-line parsing and dispatch: the global flags (`-q`, `-v`), the
+//! logging set-up, and one subcommand per file in this folder.
+//!
+//! Adding a command is one variant in [`Command`] (with its doc comment as
+//! the help text) and one file holding its `XxxArgs` and `run`.
+
+mod tracks;
+
+use std::process::ExitCode;
+
+use clap::{ArgAction, Parser, Subcommand};
+use tracing_subscriber::EnvFilter;
+
+/// bayesteer: a car steered from LIDAR ranges by a Bayesian neural network
+/// that knows when it does not know, and hands the wheel to a safety driver.
+#[derive(Debug, Parser)]
+#[command(name = "bayesteer", version, propagate_version = true)]
+#[command(after_help = "Logging goes to stderr; BAYESTEER_LOG (e.g. `debug` or \
+    `bayesteer_sim=trace`) overrides -q / -v. The exit code is 0 on success and \
+    non-zero on any failure, with the error and its causes on stderr.")]
+struct Cli {
+    /// Print less: only errors are logged.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Print more: -v logs progress, -vv debug detail, -vvv everything.
+    #[arg(short, long, global = true, action = ArgAction::Count)]
+    verbose: u8,
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Look at tracks: list the project's and TORCS's tracks, print a
+    /// track's figures, draw a map of it.
+    Tracks(tracks::TracksArgs),
+}
+
+/// What every command may want to know about the invocation.
+#[derive(Debug, Clone, Copy)]
+pub struct Context {
+    /// `-q` was given: print nothing but results and errors.
+    pub quiet: bool,
+}
+
+impl Command {
+    fn run(self, ctx: &Context) -> anyhow::Result<()> {
+        match self {
+            Command::Tracks(args) => args.run(ctx),
+        }
+    }
+}
+
+/// Parses the command line, runs the command, prints the error chain and
+/// returns a failing exit code if it fails.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    init_logging(cli.quiet, cli.verbose);
+    let ctx = Context { quiet: cli.quiet };
+    match cli.command.run(&ctx) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err}");
+            for cause in err.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn init_logging(quiet: bool, verbose: u8) {
+    let level = match (quiet, verbose) {
+        (true, _) => "error",
+        (false, 0) => "warn",
+        (false, 1) => "info",
+        (false, 2) => "debug",
+        _ => "trace",
+    };
+    let filter = EnvFilter::try_from_env("BAYESTEER_LOG").unwrap_or_else(|_| EnvFilter::new(level));
+    // A second initialisation (never in this binary) would only be ignored.
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .try_init();
+}
