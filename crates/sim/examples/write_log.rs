@@ -43,14 +43,18 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         match a.as_str() {
             "--force" => force = true,
             _ if path.is_none() => path = Some(a.into()),
-            _ => ticks = a.parse().map_err(|_| format!("ticks `{a}` is not a count"))?,
+            _ => {
+                ticks = a
+                    .parse()
+                    .map_err(|_| format!("ticks `{a}` is not a count"))?
+            }
         }
     }
     let path = path.ok_or("usage: write_log <out.mcap> [ticks] [--force]")?;
 
     let angles_deg: [f32; 19] = [
-        -90., -75., -60., -45., -30., -20., -15., -10., -5., 0., 5., 10., 15., 20., 30., 45.,
-        60., 75., 90.,
+        -90., -75., -60., -45., -30., -20., -15., -10., -5., 0., 5., 10., 15., 20., 30., 45., 60.,
+        75., 90.,
     ];
     let angles: Vec<f32> = angles_deg.iter().map(|a| a.to_radians()).collect();
     let metadata = LogMetadata {
@@ -85,8 +89,16 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     log.write_track(&[
         line("edge_left", RADIUS - WIDTH / 2.0, [1.0, 1.0, 1.0, 1.0]),
         line("edge_right", RADIUS + WIDTH / 2.0, [1.0, 1.0, 1.0, 1.0]),
-        line("wall_left", RADIUS - WIDTH / 2.0 - 3.0, [0.8, 0.2, 0.2, 1.0]),
-        line("wall_right", RADIUS + WIDTH / 2.0 + 3.0, [0.8, 0.2, 0.2, 1.0]),
+        line(
+            "wall_left",
+            RADIUS - WIDTH / 2.0 - 3.0,
+            [0.8, 0.2, 0.2, 1.0],
+        ),
+        line(
+            "wall_right",
+            RADIUS + WIDTH / 2.0 + 3.0,
+            [0.8, 0.2, 0.2, 1.0],
+        ),
     ])?;
 
     let mut ranges = vec![0f32; angles.len()];

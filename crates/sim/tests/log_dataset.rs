@@ -7,18 +7,26 @@ use std::collections::BTreeMap;
 
 use bayesteer_sim::SimError;
 use bayesteer_sim::log::{
-    LogKind, LogParams, LogWriter, read_dataset, read_dataset_recover, partial_path,
+    LogKind, LogParams, LogWriter, partial_path, read_dataset, read_dataset_recover,
 };
 use log_common::{angles, metadata, sample, sensor, write_log, write_ticks};
 
 #[test]
 fn a_dataset_round_trips_exactly() {
     let dir = tempfile::tempdir().unwrap();
-    let path = write_log(&dir.path().join("a.mcap"), LogKind::Dataset, 700, &LogParams {
-        chunk_size: 4096,
-        ..Default::default()
-    });
-    assert!(!partial_path(&path).exists(), "the .partial is renamed away");
+    let path = write_log(
+        &dir.path().join("a.mcap"),
+        LogKind::Dataset,
+        700,
+        &LogParams {
+            chunk_size: 4096,
+            ..Default::default()
+        },
+    );
+    assert!(
+        !partial_path(&path).exists(),
+        "the .partial is renamed away"
+    );
     let ds = read_dataset(std::slice::from_ref(&path)).unwrap();
     let n = angles().len();
     assert_eq!(ds.n_inputs, n);
@@ -54,7 +62,12 @@ fn several_files_concatenate_in_order() {
 #[test]
 fn files_that_disagree_on_the_sensor_are_named() {
     let dir = tempfile::tempdir().unwrap();
-    let a = write_log(&dir.path().join("a.mcap"), LogKind::Dataset, 10, &LogParams::default());
+    let a = write_log(
+        &dir.path().join("a.mcap"),
+        LogKind::Dataset,
+        10,
+        &LogParams::default(),
+    );
     let b = dir.path().join("b.mcap");
     let other = serde_json::json!({"beams": 19, "range": 100.0});
     let mut w = LogWriter::create(
@@ -74,7 +87,12 @@ fn files_that_disagree_on_the_sensor_are_named() {
 #[test]
 fn an_existing_file_is_refused_unless_forced() {
     let dir = tempfile::tempdir().unwrap();
-    let path = write_log(&dir.path().join("a.mcap"), LogKind::Dataset, 5, &LogParams::default());
+    let path = write_log(
+        &dir.path().join("a.mcap"),
+        LogKind::Dataset,
+        5,
+        &LogParams::default(),
+    );
     let meta = metadata(LogKind::Dataset, sensor());
     let e = LogWriter::create(&path, &meta, false, &LogParams::default())
         .err()
@@ -112,7 +130,10 @@ fn a_missing_or_unwritable_folder_is_a_clear_error() {
     .err()
     .unwrap()
     .to_string();
-    assert!(e.contains("cannot create") && e.contains("bayesteer.mcap.partial"), "{e}");
+    assert!(
+        e.contains("cannot create") && e.contains("bayesteer.mcap.partial"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -134,12 +155,20 @@ fn dropping_without_finish_leaves_only_the_partial() {
     assert!(!path.exists());
     let partial = partial_path(&path);
     assert!(partial.exists());
-    let e = read_dataset(std::slice::from_ref(&path)).unwrap_err().to_string();
-    assert!(e.contains("a.mcap.partial does") && e.contains("did not finish"), "{e}");
+    let e = read_dataset(std::slice::from_ref(&path))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("a.mcap.partial does") && e.contains("did not finish"),
+        "{e}"
+    );
     let e = read_dataset(std::slice::from_ref(&partial))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("truncated") && e.contains("complete samples"), "{e}");
+    assert!(
+        e.contains("truncated") && e.contains("complete samples"),
+        "{e}"
+    );
     let ds = read_dataset_recover(&[partial]).unwrap();
     let cut = ds.rows_per_file[0].truncation.clone().unwrap();
     assert!(cut.truncated);
@@ -149,12 +178,30 @@ fn dropping_without_finish_leaves_only_the_partial() {
     for i in 0..ds.rows() {
         assert_eq!(ds.targets[i], sample(i as u64, 19).1 as f32);
     }
+    // A new run does not silently overwrite what could still be recovered.
+    let meta = metadata(LogKind::Dataset, sensor());
+    let e = LogWriter::create(&path, &meta, false, &LogParams::default())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("unfinished run") && e.contains("a.mcap.partial"),
+        "{e}"
+    );
+    let w = LogWriter::create(&path, &meta, true, &LogParams::default()).unwrap();
+    w.finish().unwrap();
+    assert!(path.exists() && !partial_path(&path).exists());
 }
 
 #[test]
 fn a_drive_log_is_not_a_dataset() {
     let dir = tempfile::tempdir().unwrap();
-    let path = write_log(&dir.path().join("d.mcap"), LogKind::Drive, 5, &LogParams::default());
+    let path = write_log(
+        &dir.path().join("d.mcap"),
+        LogKind::Drive,
+        5,
+        &LogParams::default(),
+    );
     let e = read_dataset(&[path]).unwrap_err().to_string();
     assert!(e.contains("d.mcap") && e.contains("drive log"), "{e}");
 }
@@ -163,11 +210,18 @@ fn a_drive_log_is_not_a_dataset() {
 fn a_file_that_is_not_mcap_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("notes.mcap");
-    std::fs::write(&path, b"just some text, long enough to not be a magic prefix").unwrap();
+    std::fs::write(
+        &path,
+        b"just some text, long enough to not be a magic prefix",
+    )
+    .unwrap();
     let e = read_dataset(std::slice::from_ref(&path)).unwrap_err();
     assert!(matches!(e, SimError::Log { .. }));
     let e = e.to_string();
-    assert!(e.contains("notes.mcap") && e.contains("not an MCAP file"), "{e}");
+    assert!(
+        e.contains("notes.mcap") && e.contains("not an MCAP file"),
+        "{e}"
+    );
     std::fs::write(&path, b"").unwrap();
     let e = read_dataset(&[path]).unwrap_err().to_string();
     assert!(e.contains("empty"), "{e}");
@@ -199,13 +253,21 @@ fn mcap_that_is_not_ours_is_refused() {
     w.finish().unwrap();
     drop(w);
     let e = read_dataset(&[path]).unwrap_err().to_string();
-    assert!(e.contains("foreign.mcap") && e.contains("not a bayesteer log"), "{e}");
+    assert!(
+        e.contains("foreign.mcap") && e.contains("not a bayesteer log"),
+        "{e}"
+    );
 }
 
 #[test]
 fn a_log_without_ticks_has_no_samples() {
     let dir = tempfile::tempdir().unwrap();
-    let path = write_log(&dir.path().join("e.mcap"), LogKind::Dataset, 0, &LogParams::default());
+    let path = write_log(
+        &dir.path().join("e.mcap"),
+        LogKind::Dataset,
+        0,
+        &LogParams::default(),
+    );
     let e = read_dataset(&[path]).unwrap_err().to_string();
     assert!(e.contains("e.mcap") && e.contains("no samples"), "{e}");
 }
@@ -224,19 +286,28 @@ fn bad_ticks_are_refused_with_the_field_named() {
     let angles = angles();
     let ranges = vec![1.0f32; angles.len()];
     let mut command = bayesteer_sim::log::CommandRecord::default();
-    let e = w.write_tick(&tick(&angles, 10_000_000, &ranges, &command)).unwrap_err();
+    let e = w
+        .write_tick(&tick(&angles, 10_000_000, &ranges, &command))
+        .unwrap_err();
     assert!(e.to_string().contains("time_ns"), "{e}");
     command.steer = 1.5;
-    let e = w.write_tick(&tick(&angles, 20_000_000, &ranges, &command)).unwrap_err();
+    let e = w
+        .write_tick(&tick(&angles, 20_000_000, &ranges, &command))
+        .unwrap_err();
     assert!(e.to_string().contains("CommandRecord.steer"), "{e}");
     command.steer = 0.0;
-    let e = w.write_tick(&tick(&angles, 20_000_000, &ranges[..3], &command)).unwrap_err();
+    let e = w
+        .write_tick(&tick(&angles, 20_000_000, &ranges[..3], &command))
+        .unwrap_err();
     assert!(e.to_string().contains("beam angles"), "{e}");
     let mut nan = ranges.clone();
     nan[4] = f32::NAN;
-    let e = w.write_tick(&tick(&angles, 20_000_000, &nan, &command)).unwrap_err();
+    let e = w
+        .write_tick(&tick(&angles, 20_000_000, &nan, &command))
+        .unwrap_err();
     assert!(e.to_string().contains("range 4"), "{e}");
-    w.write_tick(&tick(&angles, 20_000_000, &ranges, &command)).unwrap();
+    w.write_tick(&tick(&angles, 20_000_000, &ranges, &command))
+        .unwrap();
     w.finish().unwrap();
 }
 

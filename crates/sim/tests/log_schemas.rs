@@ -31,7 +31,10 @@ fn embedded_foxglove_schemas_are_the_official_files() {
     let Some(dir) = shared_schemas() else { return };
     for (file, def) in schemas::FOXGLOVE {
         let official = std::fs::read_to_string(dir.join(file)).unwrap();
-        assert_eq!(def.text, official, "{file} differs from the official schema");
+        assert_eq!(
+            def.text, official,
+            "{file} differs from the official schema"
+        );
     }
 }
 
@@ -178,7 +181,10 @@ fn every_message_follows_its_channel_schema() {
         .map(|(a, b)| (a.to_string(), b.to_string()))
         .collect();
     assert_eq!(topics, want);
-    assert_eq!(summary.chunk_indexes.is_empty(), false);
+    assert!(
+        !summary.chunk_indexes.is_empty(),
+        "the log is chunked and indexed"
+    );
 
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     let mut errors = Vec::new();
@@ -213,7 +219,10 @@ fn every_message_follows_its_channel_schema() {
     let rec = mcap::read::metadata(&bytes, &meta[0]).unwrap();
     assert_eq!(rec.name, "bayesteer");
     assert_eq!(rec.metadata["kind"], "drive");
-    assert_eq!(serde_json::from_str::<Value>(&rec.metadata["sensor"]).unwrap(), sensor());
+    assert_eq!(
+        serde_json::from_str::<Value>(&rec.metadata["sensor"]).unwrap(),
+        sensor()
+    );
 }
 
 #[test]

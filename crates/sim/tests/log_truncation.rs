@@ -18,7 +18,12 @@ fn small_chunks() -> LogParams {
 #[test]
 fn every_cut_is_reported_and_recovery_keeps_a_prefix() {
     let dir = tempfile::tempdir().unwrap();
-    let full = write_log(&dir.path().join("full.mcap"), LogKind::Dataset, 400, &small_chunks());
+    let full = write_log(
+        &dir.path().join("full.mcap"),
+        LogKind::Dataset,
+        400,
+        &small_chunks(),
+    );
     let len = std::fs::metadata(&full).unwrap().len() as usize;
     let cut_path = dir.path().join("cut.mcap");
     let mut recovered_some = 0;
@@ -30,7 +35,10 @@ fn every_cut_is_reported_and_recovery_keeps_a_prefix() {
             .to_string();
         assert!(e.contains("cut.mcap"), "{e}");
         assert!(e.contains("truncated"), "cut at {at}: {e}");
-        assert!(e.contains(&format!("ends at byte {at}")), "cut at {at}: {e}");
+        assert!(
+            e.contains(&format!("ends at byte {at}")),
+            "cut at {at}: {e}"
+        );
         assert!(e.contains("complete samples"), "cut at {at}: {e}");
         match read_dataset_recover(std::slice::from_ref(&cut_path)) {
             Ok(ds) => {
@@ -43,7 +51,10 @@ fn every_cut_is_reported_and_recovery_keeps_a_prefix() {
                 if frac <= 0.5 {
                     assert!(ds.rows() < 400, "cut at {at} of {len}");
                 }
-                assert!(e.contains(&format!("{} complete samples", ds.rows())), "{e}");
+                assert!(
+                    e.contains(&format!("{} complete samples", ds.rows())),
+                    "{e}"
+                );
                 for i in 0..ds.rows() {
                     assert_eq!(ds.targets[i], sample(i as u64, 19).1 as f32, "row {i}");
                 }
@@ -54,13 +65,21 @@ fn every_cut_is_reported_and_recovery_keeps_a_prefix() {
             }
         }
     }
-    assert!(recovered_some >= 5, "only {recovered_some} cuts recovered anything");
+    assert!(
+        recovered_some >= 5,
+        "only {recovered_some} cuts recovered anything"
+    );
 }
 
 #[test]
 fn a_cut_in_the_summary_keeps_every_sample() {
     let dir = tempfile::tempdir().unwrap();
-    let full = write_log(&dir.path().join("full.mcap"), LogKind::Dataset, 100, &small_chunks());
+    let full = write_log(
+        &dir.path().join("full.mcap"),
+        LogKind::Dataset,
+        100,
+        &small_chunks(),
+    );
     let len = std::fs::metadata(&full).unwrap().len() as usize;
     let cut_path = dir.path().join("cut.mcap");
     truncated_copy(&full, &cut_path, len - 20);
@@ -72,7 +91,12 @@ fn a_cut_in_the_summary_keeps_every_sample() {
 #[test]
 fn a_cut_before_the_metadata_has_nothing_to_recover() {
     let dir = tempfile::tempdir().unwrap();
-    let full = write_log(&dir.path().join("full.mcap"), LogKind::Dataset, 10, &small_chunks());
+    let full = write_log(
+        &dir.path().join("full.mcap"),
+        LogKind::Dataset,
+        10,
+        &small_chunks(),
+    );
     let cut_path = dir.path().join("cut.mcap");
     for at in [3, 8, 20] {
         truncated_copy(&full, &cut_path, at);
@@ -86,7 +110,12 @@ fn a_cut_before_the_metadata_has_nothing_to_recover() {
 #[test]
 fn a_flipped_byte_is_damage_not_a_panic() {
     let dir = tempfile::tempdir().unwrap();
-    let full = write_log(&dir.path().join("full.mcap"), LogKind::Dataset, 200, &small_chunks());
+    let full = write_log(
+        &dir.path().join("full.mcap"),
+        LogKind::Dataset,
+        200,
+        &small_chunks(),
+    );
     let bytes = std::fs::read(&full).unwrap();
     let bad = dir.path().join("bad.mcap");
     for at in (9..bytes.len()).step_by(bytes.len() / 37) {

@@ -86,23 +86,18 @@ pub fn read_dataset(paths: &[PathBuf]) -> Result<Dataset> {
 
 /// Reads `paths` with or without recovery of cut-off files.
 pub(crate) fn read(paths: &[PathBuf], recover: bool) -> Result<Dataset> {
-    if paths.is_empty() {
+    let Some((first, _)) = paths.split_first() else {
         return Err(SimError::param("dataset paths", "no dataset file given"));
-    }
-    let mut out: Option<(Dataset, PathBuf)> = None;
+    };
+    let mut ds: Option<Dataset> = None;
     for path in paths {
         let f = read_file(path, recover)?;
-        let (ds, first) = out.get_or_insert_with(|| {
-            (
-                Dataset {
-                    inputs: Vec::new(),
-                    targets: Vec::new(),
-                    n_inputs: f.n_inputs,
-                    sensor: f.metadata.sensor.clone(),
-                    rows_per_file: Vec::new(),
-                },
-                path.clone(),
-            )
+        let ds = ds.get_or_insert_with(|| Dataset {
+            inputs: Vec::new(),
+            targets: Vec::new(),
+            n_inputs: f.n_inputs,
+            sensor: f.metadata.sensor.clone(),
+            rows_per_file: Vec::new(),
         });
         if f.metadata.sensor != ds.sensor {
             return Err(SimError::Log {
@@ -135,7 +130,7 @@ pub(crate) fn read(paths: &[PathBuf], recover: bool) -> Result<Dataset> {
             truncation: f.truncation,
         });
     }
-    Ok(out.map(|(d, _)| d).expect("paths is not empty"))
+    ds.ok_or_else(|| SimError::param("dataset paths", "no dataset file given"))
 }
 
 /// Shortens long JSON for an error message.

@@ -291,10 +291,7 @@ mod tests {
 
     #[test]
     fn time_splits_nanoseconds() {
-        assert_eq!(
-            Time::from_nanos(3_000_000_002),
-            Time { sec: 3, nsec: 2 }
-        );
+        assert_eq!(Time::from_nanos(3_000_000_002), Time { sec: 3, nsec: 2 });
         assert_eq!(Time::from_nanos(u64::MAX).sec, u32::MAX);
     }
 

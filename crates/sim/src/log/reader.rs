@@ -109,7 +109,12 @@ pub(crate) fn walk(path: &Path, mut visit: impl FnMut(Event<'_>) -> Result<()>) 
         tail == mcap::MAGIC
     };
     if got < 8 {
-        return Ok(cut(file_len, 0, !ends_with_magic, "file ends inside the magic"));
+        return Ok(cut(
+            file_len,
+            0,
+            !ends_with_magic,
+            "file ends inside the magic",
+        ));
     }
     file.seek(SeekFrom::Start(0)).map_err(io)?;
 

@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use super::channels::{self, CommandRecord, HandoverRecord, Topic, UncertaintyRecord};
 use super::foxglove::{
-    Color, FrameTransform, LaserScan, LineType, LinePrimitive, Log, LogLevel, Point3, Pose,
+    Color, FrameTransform, LaserScan, LinePrimitive, LineType, Log, LogLevel, Point3, Pose,
     Quaternion, SceneEntity, SceneUpdate, Time, Vector3,
 };
 use super::metadata::{LogMetadata, METADATA_NAME};
@@ -117,7 +117,8 @@ pub fn partial_path(path: &Path) -> PathBuf {
 impl LogWriter {
     /// Starts a log at `path` (written to `<path>.partial` until
     /// [`finish`](Self::finish)) with its metadata record. An existing
-    /// `path` is an error unless `force`.
+    /// `path`, or a `<path>.partial` left by an unfinished run, is an error
+    /// unless `force`.
     pub fn create(
         path: &Path,
         metadata: &LogMetadata,
@@ -144,6 +145,13 @@ impl LogWriter {
         }
         let map = metadata.to_map()?;
         let partial = partial_path(path);
+        if partial.exists() && !force {
+            return Err(err(format!(
+                "{} is left from an unfinished run (its complete samples can be recovered); \
+                 refusing to overwrite it (use force / --force)",
+                partial.display()
+            )));
+        }
         let parent = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
             _ => Path::new("."),
@@ -246,7 +254,10 @@ impl LogWriter {
         {
             return Err(SimError::param(
                 "TickRecord.time_ns",
-                format!("{} ns is not after the previous tick's {last} ns", tick.time_ns),
+                format!(
+                    "{} ns is not after the previous tick's {last} ns",
+                    tick.time_ns
+                ),
             ));
         }
         let t = tick.time_ns;
@@ -458,7 +469,11 @@ impl LogWriter {
         };
         let partial = &self.partial;
         let schema = mcap
-            .add_schema(topic.schema.name, SCHEMA_ENCODING, topic.schema.text.as_bytes())
+            .add_schema(
+                topic.schema.name,
+                SCHEMA_ENCODING,
+                topic.schema.text.as_bytes(),
+            )
             .map_err(|e| mcap_error(partial, e))?;
         let id = mcap
             .add_channel(schema, topic.name, MESSAGE_ENCODING, &Default::default())
