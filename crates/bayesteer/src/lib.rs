@@ -5,3 +5,15 @@
 //! `drive` (a model, a track and a supervisor to a log and a report) and
 //! `eval` (drive over many tracks). The `bayesteer` binary is a thin clap
 //! front end over them.
+
+pub mod plot;
+
+pub mod figures;
+pub mod outputs;
+pub mod train;
+
+/// The version of bayesteer written into every output.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+pub mod collect;
+pub mod expert;
+pub mod scene;

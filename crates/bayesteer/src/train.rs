@@ -1,0 +1,137 @@
+//! The `train` pipeline: dataset files to a model file, with the loss
+//! history (CSV and PNG) and the resolved configuration beside it.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use bayesteer_bnn::{EpochStats, History, Kind, Model, ModelMetadata, TrainConfig};
+use bayesteer_sim::log::read_dataset;
+use serde::Serialize;
+
+use crate::figures;
+use crate::outputs::{check_free, ensure_parent, sibling, write_atomic};
+
+/// What to train.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrainJob {
+    /// Dataset MCAP files (all with the same sensor configuration).
+    pub datasets: Vec<PathBuf>,
+    /// BNN or its deterministic twin.
+    pub kind: Kind,
+    /// Hidden layer sizes (the paper's: 256, 128, 64, 32, 16).
+    pub hidden: Vec<usize>,
+    /// Training hyper-parameters and seed.
+    pub config: TrainConfig,
+    /// The model file to write (`.safetensors`).
+    pub out: PathBuf,
+    /// Replace existing outputs.
+    pub force: bool,
+}
+
+/// What a training run produced.
+#[derive(Debug, Clone)]
+pub struct TrainOutcome {
+    /// The model file.
+    pub model: PathBuf,
+    /// The loss history as CSV.
+    pub csv: PathBuf,
+    /// The loss curves as PNG.
+    pub png: PathBuf,
+    /// The resolved job as JSON.
+    pub job: PathBuf,
+    /// Rows of training data.
+    pub rows: usize,
+    /// The per-epoch record.
+    pub history: History,
+}
+
+/// The files a job writes besides the model: (csv, png, job json).
+pub fn side_files(out: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    (
+        sibling(out, "loss.csv"),
+        sibling(out, "loss.png"),
+        sibling(out, "train.json"),
+    )
+}
+
+/// Runs a training job; `on_epoch` sees every epoch and may stop training
+/// by returning false.
+pub fn train(
+    job: &TrainJob,
+    on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
+) -> Result<TrainOutcome> {
+    if job.datasets.is_empty() {
+        bail!("no dataset files given");
+    }
+    let (csv, png, job_path) = side_files(&job.out);
+    check_free(
+        &[job.out.clone(), csv.clone(), png.clone(), job_path.clone()],
+        job.force,
+    )?;
+    ensure_parent(&job.out)?;
+    let data = read_dataset(&job.datasets).context("reading the training data")?;
+    let mut sizes = vec![data.n_inputs];
+    sizes.extend(&job.hidden);
+    sizes.push(1);
+    let (model, history) = bayesteer_bnn::train(
+        &data.inputs,
+        data.n_inputs,
+        &data.targets,
+        job.kind,
+        &sizes,
+        &job.config,
+        on_epoch,
+    )
+    .context("training")?;
+    let mut meta = ModelMetadata::from_training(&job.config, &history, data.sensor.clone());
+    meta.program_version = crate::VERSION.to_string();
+    model
+        .save(&job.out, &meta, job.force)
+        .with_context(|| format!("saving the model to {}", job.out.display()))?;
+    write_atomic(&csv, history_csv(&history).as_bytes())?;
+    figures::loss_curves(&[(kind_name(job.kind), &history)])
+        .save_png(&png)
+        .with_context(|| format!("writing {}", png.display()))?;
+    write_atomic(&job_path, serde_json::to_string_pretty(job)?.as_bytes())?;
+    Ok(TrainOutcome {
+        model: job.out.clone(),
+        csv,
+        png,
+        job: job_path,
+        rows: data.rows(),
+        history,
+    })
+}
+
+/// `bnn` or `dnn`.
+pub fn kind_name(kind: Kind) -> &'static str {
+    match kind {
+        Kind::Bnn => "bnn",
+        Kind::Dnn => "dnn",
+    }
+}
+
+/// The history as CSV, one row per epoch.
+pub fn history_csv(h: &History) -> String {
+    let mut s =
+        String::from("epoch,train_loss,val_loss,train_data_loss,kl,elbo,noise_std,improved\n");
+    for e in &h.epochs {
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{}\n",
+            e.epoch,
+            e.train_loss,
+            e.val_loss,
+            e.train_data_loss,
+            e.kl,
+            e.elbo,
+            e.noise_std,
+            e.improved
+        ));
+    }
+    s
+}
+
+/// Loads a model file, with the path in the error.
+pub fn load_model(path: &Path) -> Result<(Model, ModelMetadata)> {
+    Model::load(path).with_context(|| format!("loading the model {}", path.display()))
+}
