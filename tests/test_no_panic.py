@@ -74,3 +74,25 @@ def test_the_harness_catches_a_panic() -> None:
 
     with pytest.raises(pytest.fail.Exception, match="panicked"):
         assert_no_panic(panics, [(1,)])
+
+
+def test_world_functions(track: bayesteer.Track) -> None:
+    W = bayesteer.World
+    assert_no_panic(W, one_arg() + [(track, v) for v in BAD_VALUES])
+    for key in ["car", "lidar"]:
+        assert_no_panic(lambda v, k=key: W(track, **{k: v}), one_arg())
+        assert_no_panic(lambda v, k=key: W(track, **{k: {"mass": v, "angles_deg": v,
+                                                          "range": v, "noise_std": v}}),
+                        one_arg())
+    for field in ["dt", "seed", "wall_window", "projection_window"]:
+        assert_no_panic(lambda v, f=field: W(track, **{f: v}), one_arg())
+    w = W(track)
+    for a in BAD_SCALARS:
+        assert_no_panic(w.reset, [(a,), (0.0, a), (0.0, 0.0, a), (0.0, 0.0, 0.0, a),
+                                  (0.0, 0.0, 0.0, 0.0, a)])
+    assert_no_panic(w.step, one_arg() + [(0.0, v) for v in BAD_VALUES]
+                    + [(0.0, 0.0, v) for v in BAD_VALUES])
+    assert_no_panic(w.step_many, one_arg() + [(np.zeros(3), v) for v in BAD_VALUES]
+                    + [(np.zeros((5, 3)), 7), (np.full((5, 3), np.nan),)])
+    for method in [w.scan, w.observation, w.state_bytes]:
+        assert_no_panic(method, [()])

@@ -19,6 +19,7 @@ from bayesteer._core import (
     SupervisorError,
     Track,
     TrackError,
+    World,
     __version__,
     list_tracks,
 )
@@ -32,6 +33,7 @@ __all__ = [
     "SupervisorError",
     "Track",
     "TrackError",
+    "World",
     "__version__",
     "list_tracks",
 ]

@@ -122,16 +122,35 @@ pub fn with_overrides<T: Serialize + DeserializeOwned + Default>(
     overrides: Option<&Bound<'_, PyAny>>,
     what: &str,
 ) -> PyResult<T> {
-    let Some(obj) = overrides.filter(|o| !o.is_none()) else {
-        return Ok(T::default());
+    let layers = match overrides.filter(|o| !o.is_none()) {
+        Some(o) => vec![dict_value(o, what)?],
+        None => Vec::new(),
     };
+    layered(layers, what)
+}
+
+/// A dict argument as a JSON object; anything else is a `TypeError`.
+pub fn dict_value(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Map<String, Value>> {
+    match to_value(obj, what)? {
+        Value::Object(m) => Ok(m),
+        _ => {
+            let ty = obj.get_type().name()?.to_string();
+            Err(PyTypeError::new_err(format!("{what}: expected a dict, got {ty}")))
+        }
+    }
+}
+
+/// A serde struct from its defaults with each layer's fields replaced in
+/// turn (nested dicts merge into nested structs).
+pub fn layered<T: Serialize + DeserializeOwned + Default>(
+    layers: Vec<Map<String, Value>>,
+    what: &str,
+) -> PyResult<T> {
     let mut base = serde_json::to_value(T::default())
         .map_err(|e| ConfigError::new_err(format!("{what}: {e}")))?;
-    let Value::Object(over) = to_value(obj, what)? else {
-        let ty = obj.get_type().name()?.to_string();
-        return Err(PyTypeError::new_err(format!("{what}: expected a dict, got {ty}")));
-    };
-    merge(&mut base, over, what)?;
+    for layer in layers {
+        merge(&mut base, layer, what)?;
+    }
     serde_json::from_value(base).map_err(|e| ConfigError::new_err(format!("{what}: {e}")))
 }
 

@@ -6,11 +6,14 @@
 //!
 //! One file per concept: [`errors`] (the exception hierarchy and the mapping
 //! of every Rust error onto it), [`json`] (dicts to and from serde structs),
-//! [`track`] (`Track`, `list_tracks`).
+//! [`track`] (`Track`, `list_tracks`), [`arrays`] (array and action
+//! arguments), [`world`] (`World`).
 
+pub mod arrays;
 pub mod errors;
 pub mod json;
 pub mod track;
+pub mod world;
 
 use pyo3::prelude::*;
 
@@ -21,5 +24,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<track::PyTrack>()?;
     m.add_function(wrap_pyfunction!(track::list_tracks, m)?)?;
+    m.add_class::<world::PyWorld>()?;
     Ok(())
 }

@@ -1,0 +1,360 @@
+//! `bayesteer.World`: one car on a track, built from dicts or keyword
+//! arguments that map onto `WorldParams` (with its `car` and `lidar`), reset,
+//! stepped one action at a time or many steps per call without the GIL,
+//! with its scan as float32 numpy and its state as attributes.
+
+use bayesteer_sim::world::{StepEvents, World, WorldParams};
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+
+use crate::arrays::{action_arg, actions_arg};
+use crate::errors::OrPyErr;
+use crate::json;
+use crate::track::{PyTrack, track_arg};
+
+/// A car on a track: rapier2d body, tire forces, walls and LIDAR.
+#[pyclass(name = "World", module = "bayesteer._core")]
+pub struct PyWorld {
+    pub(crate) inner: World,
+}
+
+/// `WorldParams` from `params` (a dict of any of its fields), then the
+/// keyword arguments, then `car` and `lidar` (dicts merged into those
+/// sub-structs); every unknown name is a `ConfigError`.
+pub fn world_params(
+    params: Option<&Bound<'_, PyAny>>,
+    car: Option<&Bound<'_, PyAny>>,
+    lidar: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<WorldParams> {
+    let mut layers = Vec::new();
+    if let Some(p) = params.filter(|p| !p.is_none()) {
+        layers.push(json::dict_value(p, "WorldParams")?);
+    }
+    if let Some(k) = kwargs {
+        layers.push(json::dict_value(k.as_any(), "WorldParams")?);
+    }
+    for (key, d) in [("car", car), ("lidar", lidar)] {
+        if let Some(d) = d.filter(|d| !d.is_none()) {
+            let what = if key == "car" { "CarParams" } else { "LidarParams" };
+            let mut m = serde_json::Map::new();
+            m.insert(key.into(), serde_json::Value::Object(json::dict_value(d, what)?));
+            layers.push(m);
+        }
+    }
+    json::layered(layers, "WorldParams")
+}
+
+/// The events of one step as a dict.
+pub fn events_dict<'py>(py: Python<'py>, ev: &StepEvents) -> PyResult<Bound<'py, PyAny>> {
+    json::to_py(py, ev)
+}
+
+#[pymethods]
+impl PyWorld {
+    /// A world on `track` (a `Track`, a name or a path). `params` is a dict
+    /// of `WorldParams` fields (`dt`, `seed`, `wall_window`, ...); keyword
+    /// arguments set the same fields; `car` and `lidar` are dicts of
+    /// `CarParams` and `LidarParams` fields. The car starts at rest on the
+    /// start line.
+    #[new]
+    #[pyo3(signature = (track, params=None, *, car=None, lidar=None, **kwargs))]
+    fn new(
+        py: Python<'_>,
+        track: &Bound<'_, PyAny>,
+        params: Option<&Bound<'_, PyAny>>,
+        car: Option<&Bound<'_, PyAny>>,
+        lidar: Option<&Bound<'_, PyAny>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let track = track_arg(track)?;
+        let params = world_params(params, car, lidar, kwargs)?;
+        let inner = py.detach(move || World::new(track, params)).py()?;
+        Ok(PyWorld { inner })
+    }
+
+    /// Puts the car at arc length `s` (m), `offset` m left of the centreline,
+    /// yawed `heading_error` rad left of the tangent, at `speed` m/s; a
+    /// `seed` restarts the LIDAR noise. Returns the scan.
+    #[pyo3(signature = (s=0.0, offset=0.0, heading_error=0.0, speed=0.0, seed=None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        s: f64,
+        offset: f64,
+        heading_error: f64,
+        speed: f64,
+        seed: Option<u64>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        self.inner.reset(s, offset, heading_error, speed).py()?;
+        if let Some(seed) = seed {
+            self.inner.reseed(seed);
+        }
+        Ok(self.scan(py))
+    }
+
+    /// One physics step under `step(steer, throttle, brake)` or
+    /// `step([steer, throttle, brake])` / `step({"steer": ..})`. Returns the
+    /// events: `crash` (dict or None), `lap` (dict or None), `off_track`,
+    /// `left_track`, `touching_wall`, `crossed_line`, `reached_end`.
+    #[pyo3(signature = (steer_or_action, throttle=0.0, brake=0.0))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        steer_or_action: &Bound<'py, PyAny>,
+        throttle: f64,
+        brake: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let a = action_arg(steer_or_action, throttle, brake)?;
+        let ev = self.inner.step(a).py()?;
+        events_dict(py, &ev)
+    }
+
+    /// Many steps in one call with the GIL released: `actions` is `(n, 3)`
+    /// (one row per step) or one `(3,)` action repeated `n` times. Stops
+    /// after the first crash when `stop_on_crash`. Returns per-step arrays
+    /// `s`, `lateral`, `speed` (float64) and `crash`, `off_track`, `lap`
+    /// (bool), as long as the steps taken.
+    #[pyo3(signature = (actions, n=None, *, stop_on_crash=false))]
+    fn step_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+        n: Option<usize>,
+        stop_on_crash: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (rows, n) = actions_arg(actions, n, "actions")?;
+        let world = &mut self.inner;
+        let (log, err) = py.detach(|| {
+            let mut log = StepLog::with_capacity(n);
+            for i in 0..n {
+                match world.step(rows[i % rows.len()]) {
+                    Ok(ev) => {
+                        log.push(world, &ev);
+                        if stop_on_crash && ev.crash.is_some() {
+                            break;
+                        }
+                    }
+                    Err(e) => return (log, Some(e)),
+                }
+            }
+            (log, None)
+        });
+        if let Some(e) = err {
+            return Err(e).py();
+        }
+        log.into_dict(py)
+    }
+
+    /// The LIDAR ranges for the current pose, m (float32; all -1 off track).
+    fn scan<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, self.inner.scan())
+    }
+
+    /// What a driver sees now, as a dict (`time`, `s`, `lateral`,
+    /// `track_pos`, `angle`, `speed`, `lateral_speed`, `yaw_rate`, `steer`,
+    /// `scan`).
+    fn observation<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let o = self.inner.observation();
+        let d = PyDict::new(py);
+        d.set_item("time", o.time)?;
+        d.set_item("s", o.s)?;
+        d.set_item("lateral", o.lateral)?;
+        d.set_item("track_pos", o.track_pos)?;
+        d.set_item("angle", o.angle)?;
+        d.set_item("speed", o.speed)?;
+        d.set_item("lateral_speed", o.lateral_speed)?;
+        d.set_item("yaw_rate", o.yaw_rate)?;
+        d.set_item("steer", o.steer)?;
+        d.set_item("scan", PyArray1::from_slice(py, o.scan))?;
+        Ok(d)
+    }
+
+    /// The track.
+    #[getter]
+    fn track(&self) -> PyTrack {
+        PyTrack {
+            inner: self.inner.track().clone(),
+        }
+    }
+    /// The resolved configuration (`WorldParams`) as a dict.
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json::to_py(py, self.inner.params())
+    }
+    /// Simulated time since the reset, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+    /// Steps since the reset.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.inner.steps()
+    }
+    /// Arc length of the car's projection on the centreline, m.
+    #[getter]
+    fn s(&self) -> f64 {
+        self.inner.s()
+    }
+    /// Lateral offset from the centreline, m (+ left).
+    #[getter]
+    fn lateral(&self) -> f64 {
+        self.inner.lateral()
+    }
+    /// SCR trackPos: 2 * lateral / width (+1 at the left edge).
+    #[getter]
+    fn track_pos(&self) -> f64 {
+        self.inner.track_pos()
+    }
+    /// SCR angle: track tangent minus car yaw, rad.
+    #[getter]
+    fn angle(&self) -> f64 {
+        self.inner.angle()
+    }
+    /// Speed over ground, m/s.
+    #[getter]
+    fn speed(&self) -> f64 {
+        self.inner.speed()
+    }
+    /// Forward speed in the car frame, m/s.
+    #[getter]
+    fn forward_speed(&self) -> f64 {
+        self.inner.velocity().u
+    }
+    /// Lateral speed in the car frame, m/s (+ left).
+    #[getter]
+    fn lateral_speed(&self) -> f64 {
+        self.inner.velocity().v
+    }
+    /// Yaw rate, rad/s (+ counter-clockwise).
+    #[getter]
+    fn yaw_rate(&self) -> f64 {
+        self.inner.velocity().r
+    }
+    /// Current (rate-limited) steering in [-1, 1].
+    #[getter]
+    fn steer(&self) -> f64 {
+        self.inner.steer()
+    }
+    /// x of the centre of gravity, m.
+    #[getter]
+    fn x(&self) -> f64 {
+        self.inner.pose().x
+    }
+    /// y of the centre of gravity, m.
+    #[getter]
+    fn y(&self) -> f64 {
+        self.inner.pose().y
+    }
+    /// Yaw, rad, counter-clockwise from +x.
+    #[getter]
+    fn yaw(&self) -> f64 {
+        self.inner.pose().yaw
+    }
+    /// Completed laps.
+    #[getter]
+    fn laps(&self) -> u32 {
+        self.inner.laps()
+    }
+    /// Time of the last completed lap, s (None before the first).
+    #[getter]
+    fn last_lap_time(&self) -> Option<f64> {
+        self.inner.last_lap_time()
+    }
+    /// Net arc length travelled forward since the reset, m.
+    #[getter]
+    fn progress(&self) -> f64 {
+        self.inner.progress()
+    }
+    /// Path length driven since the reset, m.
+    #[getter]
+    fn distance(&self) -> f64 {
+        self.inner.distance()
+    }
+    /// Time spent off the main track since the reset, s.
+    #[getter]
+    fn time_off_track(&self) -> f64 {
+        self.inner.time_off_track()
+    }
+    /// Whether the car is off the main track now.
+    #[getter]
+    fn off_track(&self) -> bool {
+        self.inner.is_off_track()
+    }
+    /// Whether the car has touched a wall since the reset.
+    #[getter]
+    fn crashed(&self) -> bool {
+        self.inner.crashed()
+    }
+    /// Separate wall contacts since the reset.
+    #[getter]
+    fn crash_count(&self) -> u32 {
+        self.inner.crash_count()
+    }
+    /// Whether the car touches a wall now.
+    #[getter]
+    fn touching_wall(&self) -> bool {
+        self.inner.touching_wall()
+    }
+
+    /// The dynamic state as bytes, for reproducibility checks.
+    fn state_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &self.inner.state_bytes())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "World(track={:?}, time={:.3} s, s={:.2} m, speed={:.2} m/s)",
+            self.inner.track().name(),
+            self.inner.time(),
+            self.inner.s(),
+            self.inner.speed()
+        )
+    }
+}
+
+/// The per-step record of `step_many`.
+struct StepLog {
+    s: Vec<f64>,
+    lateral: Vec<f64>,
+    speed: Vec<f64>,
+    crash: Vec<bool>,
+    off_track: Vec<bool>,
+    lap: Vec<bool>,
+}
+
+impl StepLog {
+    fn with_capacity(n: usize) -> Self {
+        let n = n.min(1 << 20);
+        StepLog {
+            s: Vec::with_capacity(n),
+            lateral: Vec::with_capacity(n),
+            speed: Vec::with_capacity(n),
+            crash: Vec::with_capacity(n),
+            off_track: Vec::with_capacity(n),
+            lap: Vec::with_capacity(n),
+        }
+    }
+
+    fn push(&mut self, w: &World, ev: &StepEvents) {
+        self.s.push(w.s());
+        self.lateral.push(w.lateral());
+        self.speed.push(w.speed());
+        self.crash.push(ev.crash.is_some());
+        self.off_track.push(ev.off_track);
+        self.lap.push(ev.lap.is_some());
+    }
+
+    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("s", self.s.into_pyarray(py))?;
+        d.set_item("lateral", self.lateral.into_pyarray(py))?;
+        d.set_item("speed", self.speed.into_pyarray(py))?;
+        d.set_item("crash", self.crash.into_pyarray(py))?;
+        d.set_item("off_track", self.off_track.into_pyarray(py))?;
+        d.set_item("lap", self.lap.into_pyarray(py))?;
+        Ok(d)
+    }
+}
