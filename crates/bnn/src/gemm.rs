@@ -147,9 +147,33 @@ pub(crate) fn matmul<T: Real>(
     beta: T,
     c: &mut [T],
 ) {
+    if m == 1 && !trans_b {
+        // one row (a single input): a plain vectorisable axpy per row of B
+        // beats packing B for the blocked kernel
+        gemv_row(k, n, alpha, a, b, beta, c);
+        return;
+    }
     let a_strides = if trans_a { (1, m) } else { (k, 1) };
     let b_strides = if trans_b { (1, k) } else { (n, 1) };
     T::gemm_strided(m, k, n, alpha, a, a_strides, b, b_strides, beta, c, (n, 1));
+}
+
+/// `c[n] = alpha a[k] B[k, n] + beta c` (B row-major, contiguous).
+fn gemv_row<T: Real>(k: usize, n: usize, alpha: T, a: &[T], b: &[T], beta: T, c: &mut [T]) {
+    let c = &mut c[..n];
+    if beta == T::ZERO {
+        c.fill(T::ZERO);
+    } else if beta != T::ONE {
+        for v in c.iter_mut() {
+            *v *= beta;
+        }
+    }
+    for (&ap, row) in a[..k].iter().zip(b[..k * n].chunks_exact(n)) {
+        let s = alpha * ap;
+        for (cv, &bv) in c.iter_mut().zip(row) {
+            *cv += s * bv;
+        }
+    }
 }
 
 #[cfg(test)]
@@ -172,7 +196,7 @@ mod tests {
 
     #[test]
     fn matmul_matches_naive_for_all_transposes() {
-        let (m, k, n) = (5, 7, 3);
+        for (m, k, n) in [(5, 7, 3), (1, 6, 4)] {
         let a: Vec<f64> = (0..m * k).map(|i| (i as f64 * 0.37).sin()).collect();
         let b: Vec<f64> = (0..k * n).map(|i| (i as f64 * 0.91).cos()).collect();
         for ta in [false, true] {
@@ -184,6 +208,7 @@ mod tests {
                     assert!((x - (2.0 * y + 0.5)).abs() < 1e-12);
                 }
             }
+        }
         }
     }
 
