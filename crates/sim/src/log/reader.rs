@@ -171,7 +171,8 @@ fn take_record(
 ) -> Result<std::result::Result<(), String>> {
     match record {
         Record::Chunk { header, data } => {
-            if !header.compression.is_empty() {
+            // This build reads uncompressed and LZ4 chunks (what we write).
+            if !matches!(header.compression.as_str(), "" | "lz4") {
                 return Ok(Err(format!(
                     "chunk compressed with `{}`, which this build cannot read",
                     header.compression

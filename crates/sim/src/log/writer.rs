@@ -39,6 +39,9 @@ pub struct LogParams {
     pub rays_every: u32,
     /// Size of the file buffer, bytes.
     pub buffer_bytes: usize,
+    /// Compress chunks with LZ4 (JSON shrinks several times; Foxglove and
+    /// the Python `mcap` reader read it).
+    pub compress: bool,
 }
 
 impl Default for LogParams {
@@ -47,6 +50,7 @@ impl Default for LogParams {
             chunk_size: 256 * 1024,
             rays_every: 10,
             buffer_bytes: 1 << 20,
+            compress: true,
         }
     }
 }
@@ -166,7 +170,7 @@ impl LogWriter {
             ))
         })?;
         let options = mcap::WriteOptions::new()
-            .compression(None)
+            .compression(params.compress.then_some(mcap::Compression::Lz4))
             .profile("")
             .library(concat!("bayesteer-sim/", env!("CARGO_PKG_VERSION")))
             .chunk_size(Some(params.chunk_size));
