@@ -9,10 +9,19 @@ use criterion::{Criterion, criterion_group, criterion_main};
 
 fn model(kind: Kind) -> bayesteer_bnn::Model {
     let rows = 64;
-    let x: Vec<f32> = (0..rows * 19).map(|i| ((i as f32) * 0.37).sin() * 20.0 + 30.0).collect();
+    let x: Vec<f32> = (0..rows * 19)
+        .map(|i| ((i as f32) * 0.37).sin() * 20.0 + 30.0)
+        .collect();
     let y: Vec<f32> = (0..rows).map(|i| ((i as f32) * 0.1).sin() * 0.5).collect();
-    let cfg = TrainConfig { epochs: 1, ..Default::default() };
-    train(&x, 19, &y, kind, &paper_layer_sizes(19), &cfg, &mut |_| true).unwrap().0
+    let cfg = TrainConfig {
+        epochs: 1,
+        ..Default::default()
+    };
+    train(&x, 19, &y, kind, &paper_layer_sizes(19), &cfg, &mut |_| {
+        true
+    })
+    .unwrap()
+    .0
 }
 
 fn bench(c: &mut Criterion) {

@@ -43,7 +43,11 @@ pub fn softplus_and_sigmoid<T: Real>(x: T) -> (T, T) {
     let neg = x < T::ZERO;
     let e = (if neg { x } else { -x }).exp(); // e^-|x| in (0, 1]
     let sp = if neg { e.ln_1p() } else { x + e.ln_1p() };
-    let sg = if neg { e / (T::ONE + e) } else { T::ONE / (T::ONE + e) };
+    let sg = if neg {
+        e / (T::ONE + e)
+    } else {
+        T::ONE / (T::ONE + e)
+    };
     (sp, sg)
 }
 

@@ -18,7 +18,12 @@ pub(crate) struct AdamParams {
 
 impl Default for AdamParams {
     fn default() -> Self {
-        AdamParams { lr: 1e-3, beta1: 0.9, beta2: 0.999, eps: 1e-8 }
+        AdamParams {
+            lr: 1e-3,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+        }
     }
 }
 
@@ -32,7 +37,12 @@ pub(crate) struct Adam<T> {
 
 impl<T: Real> Adam<T> {
     pub fn new(p: AdamParams, n: usize) -> Self {
-        Adam { p, m: vec![T::ZERO; n], v: vec![T::ZERO; n], t: 0 }
+        Adam {
+            p,
+            m: vec![T::ZERO; n],
+            v: vec![T::ZERO; n],
+            t: 0,
+        }
     }
 
     /// One step: `params -= lr * m_hat / (sqrt(v_hat) + eps)`.
@@ -47,7 +57,12 @@ impl<T: Real> Adam<T> {
         let bc2 = 1.0 - self.p.beta2.powi(self.t);
         let lr = T::from_f64(self.p.lr * bc2.sqrt() / bc1);
         let eps = T::from_f64(self.p.eps * bc2.sqrt());
-        for (((p, &g), m), v) in params.iter_mut().zip(grad).zip(&mut self.m).zip(&mut self.v) {
+        for (((p, &g), m), v) in params
+            .iter_mut()
+            .zip(grad)
+            .zip(&mut self.m)
+            .zip(&mut self.v)
+        {
             *m = b1 * *m + c1 * g;
             *v = b2 * *v + c2 * g * g;
             *p -= lr * *m / (v.sqrt() + eps);
@@ -61,7 +76,13 @@ mod tests {
 
     #[test]
     fn first_step_moves_by_lr_against_the_gradient_sign() {
-        let mut a = Adam::<f64>::new(AdamParams { lr: 0.1, ..Default::default() }, 2);
+        let mut a = Adam::<f64>::new(
+            AdamParams {
+                lr: 0.1,
+                ..Default::default()
+            },
+            2,
+        );
         let mut p = vec![1.0, -1.0];
         a.step(&mut p, &[3.0, -0.5]);
         assert!((p[0] - 0.9).abs() < 1e-6 && (p[1] + 0.9).abs() < 1e-6);
@@ -69,12 +90,21 @@ mod tests {
 
     #[test]
     fn minimises_a_quadratic() {
-        let mut a = Adam::<f64>::new(AdamParams { lr: 0.05, ..Default::default() }, 2);
+        let mut a = Adam::<f64>::new(
+            AdamParams {
+                lr: 0.05,
+                ..Default::default()
+            },
+            2,
+        );
         let mut p = vec![3.0, -2.0];
         for _ in 0..2000 {
             let g = [2.0 * (p[0] - 1.0), 8.0 * (p[1] + 0.5)];
             a.step(&mut p, &g);
         }
-        assert!((p[0] - 1.0).abs() < 1e-3 && (p[1] + 0.5).abs() < 1e-3, "{p:?}");
+        assert!(
+            (p[0] - 1.0).abs() < 1e-3 && (p[1] + 0.5).abs() < 1e-3,
+            "{p:?}"
+        );
     }
 }

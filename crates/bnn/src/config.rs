@@ -64,11 +64,19 @@ impl Default for TrainConfig {
 }
 
 fn bad<T>(field: &'static str, value: impl ToString, reason: &'static str) -> Result<T> {
-    Err(BnnError::Config { field, value: value.to_string(), reason })
+    Err(BnnError::Config {
+        field,
+        value: value.to_string(),
+        reason,
+    })
 }
 
 fn positive(field: &'static str, v: f64) -> Result<()> {
-    if v.is_finite() && v > 0.0 { Ok(()) } else { bad(field, v, "must be finite and > 0") }
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        bad(field, v, "must be finite and > 0")
+    }
 }
 
 impl TrainConfig {
@@ -94,7 +102,11 @@ impl TrainConfig {
         positive("posterior_std_init", self.posterior_std_init)?;
         positive("noise_std", self.noise_std)?;
         if !(self.val_fraction > 0.0 && self.val_fraction < 1.0) {
-            return bad("val_fraction", self.val_fraction, "must be strictly between 0 and 1");
+            return bad(
+                "val_fraction",
+                self.val_fraction,
+                "must be strictly between 0 and 1",
+            );
         }
         Ok(())
     }
@@ -107,12 +119,26 @@ mod tests {
     #[test]
     fn defaults_are_valid_and_bad_values_name_the_field() {
         TrainConfig::default().validate().unwrap();
-        let c = TrainConfig { learning_rate: f64::NAN, ..Default::default() };
+        let c = TrainConfig {
+            learning_rate: f64::NAN,
+            ..Default::default()
+        };
         let e = c.validate().unwrap_err().to_string();
         assert!(e.contains("learning_rate"), "{e}");
-        let c = TrainConfig { val_fraction: 1.0, ..Default::default() };
-        assert!(c.validate().unwrap_err().to_string().contains("val_fraction"));
-        let c = TrainConfig { batch_size: 0, ..Default::default() };
+        let c = TrainConfig {
+            val_fraction: 1.0,
+            ..Default::default()
+        };
+        assert!(
+            c.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("val_fraction")
+        );
+        let c = TrainConfig {
+            batch_size: 0,
+            ..Default::default()
+        };
         assert!(c.validate().unwrap_err().to_string().contains("batch_size"));
     }
 

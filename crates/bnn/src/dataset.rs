@@ -14,7 +14,7 @@ pub fn check_dataset(inputs: &[f32], n_inputs: usize, targets: &[f32]) -> Result
     if targets.is_empty() && inputs.is_empty() {
         return Err(BnnError::EmptyDataset);
     }
-    if inputs.len() % n_inputs != 0 {
+    if !inputs.len().is_multiple_of(n_inputs) {
         return Err(BnnError::DatasetShape(format!(
             "{} input values are not a whole number of rows of {n_inputs}",
             inputs.len()
@@ -83,9 +83,18 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
-        assert!(matches!(check_dataset(&[], 2, &[]), Err(BnnError::EmptyDataset)));
-        assert!(matches!(check_dataset(&x, 4, &y), Err(BnnError::DatasetShape(_))));
-        assert!(matches!(check_dataset(&x, 2, &[0.0]), Err(BnnError::DatasetShape(_))));
+        assert!(matches!(
+            check_dataset(&[], 2, &[]),
+            Err(BnnError::EmptyDataset)
+        ));
+        assert!(matches!(
+            check_dataset(&x, 4, &y),
+            Err(BnnError::DatasetShape(_))
+        ));
+        assert!(matches!(
+            check_dataset(&x, 2, &[0.0]),
+            Err(BnnError::DatasetShape(_))
+        ));
     }
 
     #[test]
@@ -98,6 +107,9 @@ mod tests {
         assert_eq!(all, (0..100).collect::<Vec<_>>());
         let mut r2 = Xoshiro256PlusPlus::seed_from_u64(1);
         assert_eq!(split(100, 0.1, &mut r2).unwrap(), s);
-        assert!(matches!(split(2, 0.1, &mut r), Err(BnnError::TooSmallToSplit { rows: 2, .. })));
+        assert!(matches!(
+            split(2, 0.1, &mut r),
+            Err(BnnError::TooSmallToSplit { rows: 2, .. })
+        ));
     }
 }

@@ -19,7 +19,7 @@
 use rand::Rng;
 
 use crate::activation::softplus_and_sigmoid;
-use crate::layer_bayes::{kl_gaussian, kl_backward, posterior_backward, sample_weights};
+use crate::layer_bayes::{kl_backward, kl_gaussian, posterior_backward, sample_weights};
 use crate::layout::{Kind, ParamLayout};
 use crate::network::{ChunkWork, DataLoss};
 use crate::parallel::for_each_chunk;
@@ -98,9 +98,9 @@ fn run_chunks<T: Real>(
             }
         }
     }
-    chunks
-        .iter()
-        .fold((0.0, 0.0), |(a, b), ws| (a + ws.loss_sum, b + ws.dlog_noise_sum))
+    chunks.iter().fold((0.0, 0.0), |(a, b), ws| {
+        (a + ws.loss_sum, b + ws.dlog_noise_sum)
+    })
 }
 
 impl<T: Real> Engine<T> {
@@ -109,7 +109,9 @@ impl<T: Real> Engine<T> {
         let n_chunks = max_rows.max(1).div_ceil(CHUNK_ROWS);
         let d = layout.dense_len;
         Engine {
-            chunks: (0..n_chunks).map(|_| ChunkWork::new(&layout, CHUNK_ROWS)).collect(),
+            chunks: (0..n_chunks)
+                .map(|_| ChunkWork::new(&layout, CHUNK_ROWS))
+                .collect(),
             layout,
             threads: threads.max(1),
             w: vec![T::ZERO; d],
@@ -134,7 +136,12 @@ impl<T: Real> Engine<T> {
 
     fn refresh_sigma(&mut self, params: &[T]) {
         let d = self.layout.dense_len;
-        for ((s, ds), &r) in self.sigma.iter_mut().zip(&mut self.dsigma).zip(&params[d..2 * d]) {
+        for ((s, ds), &r) in self
+            .sigma
+            .iter_mut()
+            .zip(&mut self.dsigma)
+            .zip(&params[d..2 * d])
+        {
             (*s, *ds) = softplus_and_sigmoid(r);
         }
     }
@@ -180,7 +187,11 @@ impl<T: Real> Engine<T> {
                     true,
                 );
                 let data = sum / rows as f64;
-                StepLoss { data, kl: 0.0, loss: data }
+                StepLoss {
+                    data,
+                    kl: 0.0,
+                    loss: data,
+                }
             }
             Kind::Bnn => {
                 self.refresh_sigma(params);
@@ -189,7 +200,15 @@ impl<T: Real> Engine<T> {
                 let (g_mu, rest) = grad.split_at_mut(d);
                 let (g_rho, g_noise) = rest.split_at_mut(d);
                 let kl_scale = T::from_f64(1.0 / obj.n_train as f64);
-                kl_backward(&params[..d], &self.sigma, &self.dsigma, prior, kl_scale, g_mu, g_rho);
+                kl_backward(
+                    &params[..d],
+                    &self.sigma,
+                    &self.dsigma,
+                    prior,
+                    kl_scale,
+                    g_mu,
+                    g_rho,
+                );
                 let l = obj.mc_samples.max(1);
                 let per = (rows * l) as f64;
                 let loss = DataLoss::GaussianNll {
@@ -219,7 +238,11 @@ impl<T: Real> Engine<T> {
                     g_noise[0] = T::from_f64(dls / per);
                 }
                 let data = sum / per;
-                StepLoss { data, kl, loss: data + kl / obj.n_train as f64 }
+                StepLoss {
+                    data,
+                    kl,
+                    loss: data + kl / obj.n_train as f64,
+                }
             }
         }
     }
@@ -247,9 +270,17 @@ impl<T: Real> Engine<T> {
             }
             Kind::Bnn => {
                 self.refresh_sigma(params);
-                let kl = kl_gaussian(&params[..d], &self.sigma, T::from_f64(obj.prior_std)).to_f64();
+                let kl =
+                    kl_gaussian(&params[..d], &self.sigma, T::from_f64(obj.prior_std)).to_f64();
                 let noise_std = self.noise_std(params, obj);
-                (mc.max(1), kl, DataLoss::GaussianNll { noise_std, scale: T::ONE })
+                (
+                    mc.max(1),
+                    kl,
+                    DataLoss::GaussianNll {
+                        noise_std,
+                        scale: T::ONE,
+                    },
+                )
             }
         };
         let mut sum = 0.0;
@@ -277,7 +308,11 @@ impl<T: Real> Engine<T> {
             }
         }
         let data = sum / (rows * draws).max(1) as f64;
-        StepLoss { data, kl, loss: data + kl / obj.n_train.max(1) as f64 }
+        StepLoss {
+            data,
+            kl,
+            loss: data + kl / obj.n_train.max(1) as f64,
+        }
     }
 }
 
@@ -288,7 +323,9 @@ mod tests {
     use rand::rngs::Xoshiro256PlusPlus;
 
     fn data(rows: usize, n_in: usize) -> (Vec<f64>, Vec<f64>) {
-        let x: Vec<f64> = (0..rows * n_in).map(|i| ((i as f64) * 0.731).sin()).collect();
+        let x: Vec<f64> = (0..rows * n_in)
+            .map(|i| ((i as f64) * 0.731).sin())
+            .collect();
         let y: Vec<f64> = (0..rows).map(|i| ((i as f64) * 0.37).cos() * 0.5).collect();
         (x, y)
     }
@@ -306,7 +343,12 @@ mod tests {
         for (i, v) in p.iter_mut().enumerate() {
             *v += 0.05 * ((i as f64) * 1.9).sin(); // break symmetry in biases and rho
         }
-        let obj = Objective { prior_std: 0.7, noise_std: 0.3, mc_samples: mc, n_train: 500 };
+        let obj = Objective {
+            prior_std: 0.7,
+            noise_std: 0.3,
+            mc_samples: mc,
+            n_train: 500,
+        };
         let mut eng = Engine::<f64>::new(layout.clone(), rows, 2);
         let mut grad = vec![0.0; layout.len];
         let mut f = |p: &[f64], g: &mut [f64]| {
@@ -325,7 +367,11 @@ mod tests {
             let fm = f(&q, &mut scratch);
             let fd = (fp - fm) / (2.0 * h);
             let tol = 1e-6 * (1.0 + fd.abs());
-            assert!((fd - grad[i]).abs() < tol, "{kind:?} param {i}: fd {fd} vs analytic {}", grad[i]);
+            assert!(
+                (fd - grad[i]).abs() < tol,
+                "{kind:?} param {i}: fd {fd} vs analytic {}",
+                grad[i]
+            );
         }
     }
 
@@ -348,7 +394,12 @@ mod tests {
         let p: Vec<f32> = layout.init(&mut rng, 0.05, 0.1);
         let xf: Vec<f32> = x.iter().map(|&v| v as f32).collect();
         let yf: Vec<f32> = y.iter().map(|&v| v as f32).collect();
-        let obj = Objective { prior_std: 1.0, noise_std: 0.1, mc_samples: 1, n_train: 200 };
+        let obj = Objective {
+            prior_std: 1.0,
+            noise_std: 0.1,
+            mc_samples: 1,
+            n_train: 200,
+        };
         let run = |threads| {
             let mut eng = Engine::<f32>::new(layout.clone(), 200, threads);
             let mut g = vec![0.0f32; layout.len];

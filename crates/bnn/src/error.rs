@@ -105,7 +105,9 @@ pub enum BnnError {
         reason: String,
     },
     /// A valid safetensors file that was not written by bayesteer.
-    #[error("{path}: a safetensors file without bayesteer model metadata (no `format` = `{expected}` key)")]
+    #[error(
+        "{path}: a safetensors file without bayesteer model metadata (no `format` = `{expected}` key)"
+    )]
     ForeignFile {
         /// The file.
         path: PathBuf,

@@ -47,7 +47,9 @@ impl GemmKernel for f32 {
         csc: isize,
     ) {
         // SAFETY: forwarded from the caller, checked in `gemm_checked`.
-        unsafe { matrixmultiply::sgemm(m, k, n, alpha, a, rsa, csa, b, rsb, csb, beta, c, rsc, csc) }
+        unsafe {
+            matrixmultiply::sgemm(m, k, n, alpha, a, rsa, csa, b, rsb, csb, beta, c, rsc, csc)
+        }
     }
 }
 
@@ -69,7 +71,9 @@ impl GemmKernel for f64 {
         csc: isize,
     ) {
         // SAFETY: forwarded from the caller, checked in `gemm_checked`.
-        unsafe { matrixmultiply::dgemm(m, k, n, alpha, a, rsa, csa, b, rsb, csb, beta, c, rsc, csc) }
+        unsafe {
+            matrixmultiply::dgemm(m, k, n, alpha, a, rsa, csa, b, rsb, csb, beta, c, rsc, csc)
+        }
     }
 }
 
@@ -197,18 +201,18 @@ mod tests {
     #[test]
     fn matmul_matches_naive_for_all_transposes() {
         for (m, k, n) in [(5, 7, 3), (1, 6, 4)] {
-        let a: Vec<f64> = (0..m * k).map(|i| (i as f64 * 0.37).sin()).collect();
-        let b: Vec<f64> = (0..k * n).map(|i| (i as f64 * 0.91).cos()).collect();
-        for ta in [false, true] {
-            for tb in [false, true] {
-                let mut c = vec![1.0; m * n];
-                matmul(m, k, n, 2.0, &a, ta, &b, tb, 0.5, &mut c);
-                let r = naive(m, k, n, &a, ta, &b, tb);
-                for (x, y) in c.iter().zip(&r) {
-                    assert!((x - (2.0 * y + 0.5)).abs() < 1e-12);
+            let a: Vec<f64> = (0..m * k).map(|i| (i as f64 * 0.37).sin()).collect();
+            let b: Vec<f64> = (0..k * n).map(|i| (i as f64 * 0.91).cos()).collect();
+            for ta in [false, true] {
+                for tb in [false, true] {
+                    let mut c = vec![1.0; m * n];
+                    matmul(m, k, n, 2.0, &a, ta, &b, tb, 0.5, &mut c);
+                    let r = naive(m, k, n, &a, ta, &b, tb);
+                    for (x, y) in c.iter().zip(&r) {
+                        assert!((x - (2.0 * y + 0.5)).abs() < 1e-12);
+                    }
                 }
             }
-        }
         }
     }
 

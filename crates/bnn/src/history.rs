@@ -65,11 +65,19 @@ impl History {
 
     /// The history as CSV: a header line, then one line per epoch.
     pub fn to_csv(&self) -> String {
-        let mut s = String::from("epoch,train_loss,val_loss,train_data_loss,kl,elbo,noise_std,improved\n");
+        let mut s =
+            String::from("epoch,train_loss,val_loss,train_data_loss,kl,elbo,noise_std,improved\n");
         for e in &self.epochs {
             s.push_str(&format!(
                 "{},{},{},{},{},{},{},{}\n",
-                e.epoch, e.train_loss, e.val_loss, e.train_data_loss, e.kl, e.elbo, e.noise_std, e.improved
+                e.epoch,
+                e.train_loss,
+                e.val_loss,
+                e.train_data_loss,
+                e.kl,
+                e.elbo,
+                e.noise_std,
+                e.improved
             ));
         }
         s

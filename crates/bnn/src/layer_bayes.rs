@@ -20,7 +20,13 @@ pub fn sample_weights<T: Real>(mu: &[T], sigma: &[T], eps: &[T], w: &mut [T]) {
 /// Backward of [`sample_weights`] with `sigma = softplus(rho)`: given
 /// `g = dL/dw` and `dsigma = sigmoid(rho)`, **adds** `g` to `dmu` and
 /// `g * eps * dsigma` to `drho`.
-pub fn posterior_backward<T: Real>(g: &[T], eps: &[T], dsigma: &[T], dmu: &mut [T], drho: &mut [T]) {
+pub fn posterior_backward<T: Real>(
+    g: &[T],
+    eps: &[T],
+    dsigma: &[T],
+    dmu: &mut [T],
+    drho: &mut [T],
+) {
     for i in 0..g.len() {
         dmu[i] += g[i];
         drho[i] += g[i] * eps[i] * dsigma[i];
@@ -86,7 +92,18 @@ pub fn local_moments<T: Real>(
     for row in v.chunks_exact_mut(n_out) {
         row.copy_from_slice(&b_var[..n_out]);
     }
-    matmul(rows, n_in, n_out, T::ONE, x2, false, w_var, false, T::ONE, v);
+    matmul(
+        rows,
+        n_in,
+        n_out,
+        T::ONE,
+        x2,
+        false,
+        w_var,
+        false,
+        T::ONE,
+        v,
+    );
 }
 
 /// Local reparameterisation, draw: `z[i] = m[i] + sqrt(v[i]) * eps`, with a
@@ -104,7 +121,9 @@ mod tests {
     use crate::layer_dense::{dense_backward, dense_forward};
 
     fn vals(n: usize, seed: f64, scale: f64, shift: f64) -> Vec<f64> {
-        (0..n).map(|i| ((i as f64 + 1.0) * seed).sin() * scale + shift).collect()
+        (0..n)
+            .map(|i| ((i as f64 + 1.0) * seed).sin() * scale + shift)
+            .collect()
     }
 
     /// L(mu, rho) = sum(c .* (x W(mu, rho, eps) + b(mu, rho, eps))) + 0.3 KL,
@@ -126,9 +145,11 @@ mod tests {
             sample_weights(mu, &sigma, &eps, &mut w);
             let mut y = vec![0.0; rows * n_out];
             dense_forward(&x, rows, n_in, n_out, &w[..nw], &w[nw..], &mut y);
-            y.iter().zip(&c).map(|(y, c)| y * c).sum::<f64>() + scale * kl_gaussian(mu, &sigma, prior)
+            y.iter().zip(&c).map(|(y, c)| y * c).sum::<f64>()
+                + scale * kl_gaussian(mu, &sigma, prior)
         };
-        let (sigma, dsig): (Vec<f64>, Vec<f64>) = rho0.iter().map(|&r| softplus_and_sigmoid(r)).unzip();
+        let (sigma, dsig): (Vec<f64>, Vec<f64>) =
+            rho0.iter().map(|&r| softplus_and_sigmoid(r)).unzip();
         let mut w = vec![0.0; nw + n_out];
         sample_weights(&mu0, &sigma, &eps, &mut w);
         let mut g = vec![0.0; nw + n_out];
@@ -149,7 +170,11 @@ mod tests {
             p[i] += h;
             m[i] -= h;
             let fd = (loss(&mu0, &p) - loss(&mu0, &m)) / (2.0 * h);
-            assert!((fd - drho[i]).abs() < 1e-7, "drho[{i}]: {fd} vs {}", drho[i]);
+            assert!(
+                (fd - drho[i]).abs() < 1e-7,
+                "drho[{i}]: {fd} vs {}",
+                drho[i]
+            );
         }
     }
 
@@ -179,12 +204,19 @@ mod tests {
         let bm = vec![0.1, -0.2];
         let bv = vec![0.01, 0.02];
         let (mut x2, mut m, mut v) = (vec![0.0; 6], vec![0.0; 4], vec![0.0; 4]);
-        local_moments(&x, rows, n_in, n_out, &wm, &wv, &bm, &bv, &mut x2, &mut m, &mut v);
+        local_moments(
+            &x, rows, n_in, n_out, &wm, &wv, &bm, &bv, &mut x2, &mut m, &mut v,
+        );
         for r in 0..rows {
             for j in 0..n_out {
-                let mm: f64 = bm[j] + (0..n_in).map(|i| x[r * n_in + i] * wm[i * n_out + j]).sum::<f64>();
-                let vv: f64 =
-                    bv[j] + (0..n_in).map(|i| x[r * n_in + i].powi(2) * wv[i * n_out + j]).sum::<f64>();
+                let mm: f64 = bm[j]
+                    + (0..n_in)
+                        .map(|i| x[r * n_in + i] * wm[i * n_out + j])
+                        .sum::<f64>();
+                let vv: f64 = bv[j]
+                    + (0..n_in)
+                        .map(|i| x[r * n_in + i].powi(2) * wv[i * n_out + j])
+                        .sum::<f64>();
                 assert!((m[r * n_out + j] - mm).abs() < 1e-12);
                 assert!((v[r * n_out + j] - vv).abs() < 1e-12);
             }

@@ -18,7 +18,18 @@ pub fn dense_forward<T: Real>(
     for row in y.chunks_exact_mut(n_out) {
         row.copy_from_slice(&b[..n_out]);
     }
-    matmul(rows, n_in, n_out, T::ONE, &x[..rows * n_in], false, w, false, T::ONE, y);
+    matmul(
+        rows,
+        n_in,
+        n_out,
+        T::ONE,
+        &x[..rows * n_in],
+        false,
+        w,
+        false,
+        T::ONE,
+        y,
+    );
 }
 
 /// Backward: given `dy[rows, n_out]` = dL/dy, **adds** dL/dW to
@@ -37,14 +48,36 @@ pub fn dense_backward<T: Real>(
     dx: Option<&mut [T]>,
 ) {
     let dy = &dy[..rows * n_out];
-    matmul(n_in, rows, n_out, T::ONE, &x[..rows * n_in], true, dy, false, T::ONE, dw);
+    matmul(
+        n_in,
+        rows,
+        n_out,
+        T::ONE,
+        &x[..rows * n_in],
+        true,
+        dy,
+        false,
+        T::ONE,
+        dw,
+    );
     for row in dy.chunks_exact(n_out) {
         for (g, &d) in db[..n_out].iter_mut().zip(row) {
             *g += d;
         }
     }
     if let Some(dx) = dx {
-        matmul(rows, n_out, n_in, T::ONE, dy, false, w, true, T::ZERO, &mut dx[..rows * n_in]);
+        matmul(
+            rows,
+            n_out,
+            n_in,
+            T::ONE,
+            dy,
+            false,
+            w,
+            true,
+            T::ZERO,
+            &mut dx[..rows * n_in],
+        );
     }
 }
 
@@ -72,7 +105,17 @@ mod tests {
         let mut dw = vec![0.0; n_in * n_out];
         let mut db = vec![0.0; n_out];
         let mut dx = vec![0.0; rows * n_in];
-        dense_backward(&x, rows, n_in, n_out, &w, &c, &mut dw, &mut db, Some(&mut dx));
+        dense_backward(
+            &x,
+            rows,
+            n_in,
+            n_out,
+            &w,
+            &c,
+            &mut dw,
+            &mut db,
+            Some(&mut dx),
+        );
         let h = 1e-6;
         let fd = |f: &dyn Fn(f64) -> f64| (f(h) - f(-h)) / (2.0 * h);
         for i in 0..w.len() {

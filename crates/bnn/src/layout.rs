@@ -121,7 +121,14 @@ impl ParamLayout {
             len += 1;
             len - 1
         });
-        Ok(ParamLayout { kind, sizes: sizes.to_vec(), slots, dense_len, noise, len })
+        Ok(ParamLayout {
+            kind,
+            sizes: sizes.to_vec(),
+            slots,
+            dense_len,
+            noise,
+            len,
+        })
     }
 
     /// Widest layer (input included).
@@ -132,7 +139,12 @@ impl ParamLayout {
     /// Fresh parameters: weight means He-normal N(0, 2 / n_in), bias means
     /// 0; for a BNN every `rho = softplus^-1(posterior_std_init)`, and
     /// `ln(noise_std_init)` when the noise is learned.
-    pub fn init<T: Real, R: Rng + ?Sized>(&self, rng: &mut R, posterior_std_init: f64, noise_std_init: f64) -> Vec<T> {
+    pub fn init<T: Real, R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        posterior_std_init: f64,
+        noise_std_init: f64,
+    ) -> Vec<T> {
         let mut p = vec![T::ZERO; self.len];
         for s in &self.slots {
             let scale = T::from_f64((2.0 / s.n_in as f64).sqrt());
@@ -158,7 +170,8 @@ mod tests {
     #[test]
     fn paper_shape_has_the_expected_parameter_count() {
         let l = ParamLayout::new(Kind::Bnn, &paper_layer_sizes(19), true).unwrap();
-        let d = 19 * 256 + 256 + 256 * 128 + 128 + 128 * 64 + 64 + 64 * 32 + 32 + 32 * 16 + 16 + 16 + 1;
+        let d =
+            19 * 256 + 256 + 256 * 128 + 128 + 128 * 64 + 64 + 64 * 32 + 32 + 32 * 16 + 16 + 16 + 1;
         assert_eq!(l.dense_len, d);
         assert_eq!(l.len, 2 * d + 1);
         assert_eq!(l.slots[5].b_range().end, d);

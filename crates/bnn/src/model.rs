@@ -29,7 +29,13 @@ impl Model {
     ) -> Result<Self> {
         let layout = ParamLayout::new(kind, sizes, false)?;
         debug_assert_eq!(params.len(), layout.len);
-        Ok(Model { layout, params, standardiser, prior_std, noise_std })
+        Ok(Model {
+            layout,
+            params,
+            standardiser,
+            prior_std,
+            noise_std,
+        })
     }
 
     /// BNN or DNN.

@@ -109,9 +109,14 @@ impl Model {
     /// Writes the model and `meta` to `path` (safetensors). Fails with
     /// [`BnnError::FileExists`] if the file exists and `force` is false.
     pub fn save(&self, path: &Path, meta: &ModelMetadata, force: bool) -> Result<()> {
-        let io = |source| BnnError::Io { path: path.to_path_buf(), source };
+        let io = |source| BnnError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
         if !force && path.exists() {
-            return Err(BnnError::FileExists { path: path.to_path_buf() });
+            return Err(BnnError::FileExists {
+                path: path.to_path_buf(),
+            });
         }
         let mut owned: Vec<(String, Vec<usize>, Vec<u8>)> = tensor_specs(&self.layout)
             .into_iter()
@@ -121,9 +126,20 @@ impl Model {
             })
             .collect();
         let n_in = self.n_inputs();
-        owned.push(("input_mean".into(), vec![n_in], le_bytes(&self.standardiser.mean)));
-        owned.push(("input_std".into(), vec![n_in], le_bytes(&self.standardiser.std)));
-        let ser = |reason: String| BnnError::Serialise { path: path.to_path_buf(), reason };
+        owned.push((
+            "input_mean".into(),
+            vec![n_in],
+            le_bytes(&self.standardiser.mean),
+        ));
+        owned.push((
+            "input_std".into(),
+            vec![n_in],
+            le_bytes(&self.standardiser.std),
+        ));
+        let ser = |reason: String| BnnError::Serialise {
+            path: path.to_path_buf(),
+            reason,
+        };
         let views = owned
             .iter()
             .map(|(n, s, b)| TensorView::new(Dtype::F32, s.clone(), b).map(|v| (n.clone(), v)))
@@ -135,9 +151,15 @@ impl Model {
             ("format_version", FORMAT_VERSION.to_string()),
             ("kind", self.kind().as_str().to_string()),
             ("layer_sizes", j(&json!(self.layer_sizes()))),
-            ("prior", j(&json!({"distribution": "normal", "mean": 0.0, "std": self.prior_std}))),
+            (
+                "prior",
+                j(&json!({"distribution": "normal", "mean": 0.0, "std": self.prior_std})),
+            ),
             ("noise_std", self.noise_std.to_string()),
-            ("input_standardisation", j(&json!({"mean": self.standardiser.mean, "std": self.standardiser.std}))),
+            (
+                "input_standardisation",
+                j(&json!({"mean": self.standardiser.mean, "std": self.standardiser.std})),
+            ),
             ("sensor_config", j(&meta.sensor_config)),
             ("train_config", j(&meta.train_config)),
             ("seed", meta.seed.to_string()),
@@ -161,7 +183,9 @@ impl Model {
         } else {
             tmp.persist_noclobber(path).map_err(|e| {
                 if e.error.kind() == std::io::ErrorKind::AlreadyExists {
-                    BnnError::FileExists { path: path.to_path_buf() }
+                    BnnError::FileExists {
+                        path: path.to_path_buf(),
+                    }
                 } else {
                     io(e.error)
                 }
@@ -172,7 +196,10 @@ impl Model {
 
     /// Reads a model file written by [`Model::save`].
     pub fn load(path: &Path) -> Result<(Model, ModelMetadata)> {
-        let bytes = std::fs::read(path).map_err(|source| BnnError::Io { path: path.to_path_buf(), source })?;
+        let bytes = std::fs::read(path).map_err(|source| BnnError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Self::from_bytes(&bytes, path)
     }
 
@@ -183,12 +210,18 @@ impl Model {
         let empty = HashMap::new();
         let md = header.metadata().as_ref().unwrap_or(&empty);
         if md.get("format").map(String::as_str) != Some(FORMAT) {
-            return Err(BnnError::ForeignFile { path: path.to_path_buf(), expected: FORMAT });
+            return Err(BnnError::ForeignFile {
+                path: path.to_path_buf(),
+                expected: FORMAT,
+            });
         }
         let r = MetaReader { path, md };
         let version = r.str("format_version")?;
         if version != FORMAT_VERSION {
-            return Err(r.bad("format_version", format!("version {version} is not supported (this build reads {FORMAT_VERSION})")));
+            return Err(r.bad(
+                "format_version",
+                format!("version {version} is not supported (this build reads {FORMAT_VERSION})"),
+            ));
         }
         let kind = match r.str("kind")? {
             "bnn" => Kind::Bnn,
@@ -201,7 +234,8 @@ impl Model {
         let prior_std = prior
             .get("std")
             .and_then(Value::as_f64)
-            .ok_or_else(|| r.bad("prior", "no numeric `std`".into()))? as f32;
+            .ok_or_else(|| r.bad("prior", "no numeric `std`".into()))?
+            as f32;
         let noise_std: f32 = r.num("noise_std")?;
         let stand: Standardiser = r.json("input_standardisation")?;
         let meta = ModelMetadata {
@@ -212,7 +246,8 @@ impl Model {
             best_val_loss: r.num("best_val_loss")?,
             program_version: r.str("program_version")?.to_string(),
         };
-        let layout = ParamLayout::new(kind, &sizes, false).map_err(|e| r.bad("layer_sizes", e.to_string()))?;
+        let layout = ParamLayout::new(kind, &sizes, false)
+            .map_err(|e| r.bad("layer_sizes", e.to_string()))?;
         let mut params = vec![0.0f32; layout.len];
         for (name, shape, off) in tensor_specs(&layout) {
             let v = read_tensor(&st, path, &name, &shape)?;
@@ -224,10 +259,20 @@ impl Model {
             std: read_tensor(&st, path, "input_std", &[n_in])?,
         };
         if standardiser != stand {
-            return Err(r.bad("input_standardisation", "does not match the `input_mean` / `input_std` tensors".into()));
+            return Err(r.bad(
+                "input_standardisation",
+                "does not match the `input_mean` / `input_std` tensors".into(),
+            ));
         }
-        if let Some(i) = standardiser.std.iter().position(|&s| !(s > 0.0)) {
-            return Err(r.bad("input_standardisation", format!("std of input {i} is not positive")));
+        if let Some(i) = standardiser
+            .std
+            .iter()
+            .position(|&s| s.is_nan() || s <= 0.0)
+        {
+            return Err(r.bad(
+                "input_standardisation",
+                format!("std of input {i} is not positive"),
+            ));
         }
         let model = Model::from_parts(kind, &sizes, params, standardiser, prior_std, noise_std)?;
         Ok((model, meta))
@@ -241,7 +286,10 @@ fn corrupt(path: &Path, e: SafeTensorError) -> BnnError {
             path: p,
             reason: "the tensor data does not match the header's offsets".into(),
         },
-        other => BnnError::CorruptHeader { path: p, reason: other.to_string() },
+        other => BnnError::CorruptHeader {
+            path: p,
+            reason: other.to_string(),
+        },
     }
 }
 
@@ -250,26 +298,44 @@ fn corrupt(path: &Path, e: SafeTensorError) -> BnnError {
 fn open<'a>(bytes: &'a [u8], path: &Path) -> Result<SafeTensors<'a>> {
     let p = || path.to_path_buf();
     let Some(head) = bytes.get(..8) else {
-        return Err(BnnError::NotSafetensors { path: p(), reason: format!("{} bytes, shorter than the 8-byte header length", bytes.len()) });
+        return Err(BnnError::NotSafetensors {
+            path: p(),
+            reason: format!(
+                "{} bytes, shorter than the 8-byte header length",
+                bytes.len()
+            ),
+        });
     };
     let n = u64::from_le_bytes(head.try_into().unwrap_or([0; 8]));
-    if n > MAX_HEADER || n < 2 {
-        return Err(BnnError::NotSafetensors { path: p(), reason: format!("implausible header length {n}") });
+    if !(2..=MAX_HEADER).contains(&n) {
+        return Err(BnnError::NotSafetensors {
+            path: p(),
+            reason: format!("implausible header length {n}"),
+        });
     }
     if bytes.get(8) != Some(&b'{') {
-        return Err(BnnError::NotSafetensors { path: p(), reason: "the header does not start with `{`".into() });
+        return Err(BnnError::NotSafetensors {
+            path: p(),
+            reason: "the header does not start with `{`".into(),
+        });
     }
     if 8 + n > bytes.len() as u64 {
         return Err(BnnError::Truncated {
             path: p(),
-            reason: format!("the header claims {n} bytes but the file has {}", bytes.len()),
+            reason: format!(
+                "the header claims {n} bytes but the file has {}",
+                bytes.len()
+            ),
         });
     }
     SafeTensors::deserialize(bytes).map_err(|e| corrupt(path, e))
 }
 
 fn read_tensor(st: &SafeTensors<'_>, path: &Path, name: &str, shape: &[usize]) -> Result<Vec<f32>> {
-    let t = st.tensor(name).map_err(|_| BnnError::MissingTensor { path: path.to_path_buf(), name: name.into() })?;
+    let t = st.tensor(name).map_err(|_| BnnError::MissingTensor {
+        path: path.to_path_buf(),
+        name: name.into(),
+    })?;
     let mismatch = |expected: String, found: String| BnnError::TensorMismatch {
         path: path.to_path_buf(),
         name: name.into(),
@@ -277,14 +343,27 @@ fn read_tensor(st: &SafeTensors<'_>, path: &Path, name: &str, shape: &[usize]) -
         found,
     };
     if t.dtype() != Dtype::F32 {
-        return Err(mismatch("dtype F32".into(), format!("dtype {:?}", t.dtype())));
+        return Err(mismatch(
+            "dtype F32".into(),
+            format!("dtype {:?}", t.dtype()),
+        ));
     }
     if t.shape() != shape {
-        return Err(mismatch(format!("shape {shape:?}"), format!("shape {:?}", t.shape())));
+        return Err(mismatch(
+            format!("shape {shape:?}"),
+            format!("shape {:?}", t.shape()),
+        ));
     }
-    let v: Vec<f32> = t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    let v: Vec<f32> = t
+        .data()
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
     if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-        return Err(mismatch("finite values".into(), format!("{} at element {i}", v[i])));
+        return Err(mismatch(
+            "finite values".into(),
+            format!("{} at element {i}", v[i]),
+        ));
     }
     Ok(v)
 }
@@ -297,10 +376,17 @@ struct MetaReader<'a> {
 
 impl MetaReader<'_> {
     fn bad(&self, key: &str, reason: String) -> BnnError {
-        BnnError::Metadata { path: PathBuf::from(self.path), key: key.into(), reason }
+        BnnError::Metadata {
+            path: PathBuf::from(self.path),
+            key: key.into(),
+            reason,
+        }
     }
     fn str(&self, key: &str) -> Result<&str> {
-        self.md.get(key).map(String::as_str).ok_or_else(|| self.bad(key, "missing".into()))
+        self.md
+            .get(key)
+            .map(String::as_str)
+            .ok_or_else(|| self.bad(key, "missing".into()))
     }
     fn json<T: serde::de::DeserializeOwned>(&self, key: &str) -> Result<T> {
         serde_json::from_str(self.str(key)?).map_err(|e| self.bad(key, e.to_string()))
@@ -310,6 +396,7 @@ impl MetaReader<'_> {
         T::Err: std::fmt::Display,
     {
         let s = self.str(key)?;
-        s.parse().map_err(|e: T::Err| self.bad(key, format!("`{s}`: {e}")))
+        s.parse()
+            .map_err(|e: T::Err| self.bad(key, format!("`{s}`: {e}")))
     }
 }

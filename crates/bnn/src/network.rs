@@ -38,7 +38,10 @@ impl<T: Real> ChunkWork<T> {
     pub fn new(layout: &ParamLayout, rows: usize) -> Self {
         let w = layout.max_width();
         ChunkWork {
-            acts: layout.sizes[1..].iter().map(|&n| vec![T::ZERO; rows * n]).collect(),
+            acts: layout.sizes[1..]
+                .iter()
+                .map(|&n| vec![T::ZERO; rows * n])
+                .collect(),
             d_cur: vec![T::ZERO; rows * w],
             d_next: vec![T::ZERO; rows * w],
             grad: vec![T::ZERO; layout.dense_len],
@@ -54,7 +57,15 @@ impl<T: Real> ChunkWork<T> {
             let (done, rest) = self.acts.split_at_mut(l);
             let input: &[T] = if l == 0 { x } else { &done[l - 1] };
             let out = &mut rest[0][..rows * s.n_out];
-            dense_forward(input, rows, s.n_in, s.n_out, &w[s.w_range()], &w[s.b_range()], out);
+            dense_forward(
+                input,
+                rows,
+                s.n_in,
+                s.n_out,
+                &w[s.w_range()],
+                &w[s.b_range()],
+                out,
+            );
             if l + 1 < n {
                 relu_forward(out);
             }
@@ -63,6 +74,7 @@ impl<T: Real> ChunkWork<T> {
 
     /// Data loss of the last forward pass; when `backward`, also writes the
     /// gradient of `scale * sum(loss)` w.r.t. the weights into `grad`.
+    #[allow(clippy::too_many_arguments)]
     pub fn loss_and_backward(
         &mut self,
         layout: &ParamLayout,
@@ -102,9 +114,22 @@ impl<T: Real> ChunkWork<T> {
             let input: &[T] = if l == 0 { x } else { &self.acts[l - 1] };
             let (gw, gb) = self.grad[s.w..s.b + s.n_out].split_at_mut(s.n_in * s.n_out);
             let dx = (l > 0).then_some(&mut self.d_next[..rows * s.n_in]);
-            dense_backward(input, rows, s.n_in, s.n_out, &w[s.w_range()], &self.d_cur, gw, gb, dx);
+            dense_backward(
+                input,
+                rows,
+                s.n_in,
+                s.n_out,
+                &w[s.w_range()],
+                &self.d_cur,
+                gw,
+                gb,
+                dx,
+            );
             if l > 0 {
-                relu_backward(&self.acts[l - 1][..rows * s.n_in], &mut self.d_next[..rows * s.n_in]);
+                relu_backward(
+                    &self.acts[l - 1][..rows * s.n_in],
+                    &mut self.d_next[..rows * s.n_in],
+                );
                 std::mem::swap(&mut self.d_cur, &mut self.d_next);
             }
         }

@@ -46,7 +46,11 @@ impl Prediction {
         let n = self.samples.len();
         let mean = self.samples.iter().map(|&v| v as f64).sum::<f64>() / n.max(1) as f64;
         let var = if n > 1 {
-            self.samples.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / (n - 1) as f64
+            self.samples
+                .iter()
+                .map(|&v| (v as f64 - mean).powi(2))
+                .sum::<f64>()
+                / (n - 1) as f64
         } else {
             0.0
         };
@@ -129,7 +133,9 @@ impl Predictor {
     fn check(&self, x: &[f32], inputs: usize, n: usize) -> Result<()> {
         let n_in = self.sizes[0];
         if n == 0 {
-            return Err(BnnError::PredictInput("the number of samples n must be at least 1".into()));
+            return Err(BnnError::PredictInput(
+                "the number of samples n must be at least 1".into(),
+            ));
         }
         if x.len() != inputs * n_in {
             return Err(BnnError::PredictInput(format!(
@@ -181,13 +187,26 @@ impl Predictor {
                     let rows_out = inputs * n;
                     if l == 0 {
                         // moments shared by the n samples of each input
-                        local_moments(&self.xs, inputs, s.n_in, s.n_out, wm, wv, bm, bv, &mut self.h2, &mut self.m, &mut self.v);
+                        local_moments(
+                            &self.xs,
+                            inputs,
+                            s.n_in,
+                            s.n_out,
+                            wm,
+                            wv,
+                            bm,
+                            bv,
+                            &mut self.h2,
+                            &mut self.m,
+                            &mut self.v,
+                        );
                         let k = s.n_out;
                         for i in 0..inputs {
                             for sd in &mut self.v[i * k..(i + 1) * k] {
                                 *sd = sd.sqrt();
                             }
-                            let (mi, si) = (&self.m[i * k..(i + 1) * k], &self.v[i * k..(i + 1) * k]);
+                            let (mi, si) =
+                                (&self.m[i * k..(i + 1) * k], &self.v[i * k..(i + 1) * k]);
                             for smp in 0..n {
                                 let z = &mut self.h[(i * n + smp) * k..(i * n + smp + 1) * k];
                                 for ((z, &m), &sd) in z.iter_mut().zip(mi).zip(si) {
@@ -197,7 +216,19 @@ impl Predictor {
                             }
                         }
                     } else {
-                        local_moments(&self.h, rows_out, s.n_in, s.n_out, wm, wv, bm, bv, &mut self.h2, &mut self.m, &mut self.v);
+                        local_moments(
+                            &self.h,
+                            rows_out,
+                            s.n_in,
+                            s.n_out,
+                            wm,
+                            wv,
+                            bm,
+                            bv,
+                            &mut self.h2,
+                            &mut self.m,
+                            &mut self.v,
+                        );
                         let k = rows_out * s.n_out;
                         local_sample(&self.m[..k], &self.v[..k], &mut self.rng, &mut self.h[..k]);
                     }
@@ -223,7 +254,10 @@ impl Predictor {
 
     /// Mean, std and `n` samples for one input `x[n_in]`.
     pub fn predict(&mut self, x: &[f32], n: usize) -> Result<Prediction> {
-        let mut p = Prediction { samples: Vec::with_capacity(n), ..Default::default() };
+        let mut p = Prediction {
+            samples: Vec::with_capacity(n),
+            ..Default::default()
+        };
         self.predict_into(x, n, &mut p)?;
         Ok(p)
     }
@@ -235,7 +269,10 @@ impl Predictor {
         self.run(x, inputs, n);
         Ok((0..inputs)
             .map(|i| {
-                let mut p = Prediction { samples: self.h[i * n..(i + 1) * n].to_vec(), ..Default::default() };
+                let mut p = Prediction {
+                    samples: self.h[i * n..(i + 1) * n].to_vec(),
+                    ..Default::default()
+                };
                 p.summarise();
                 p
             })

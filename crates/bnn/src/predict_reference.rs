@@ -18,7 +18,12 @@ impl Model {
     /// `n` samples for one input `x[n_in]`, each from its own full weight
     /// draw (`rng` supplies `D` normals per sample, dense-layout order).
     /// For the DNN, the deterministic output n times.
-    pub fn predict_weight_sampling<R: Rng + ?Sized>(&self, x: &[f32], n: usize, rng: &mut R) -> Result<Prediction> {
+    pub fn predict_weight_sampling<R: Rng + ?Sized>(
+        &self,
+        x: &[f32],
+        n: usize,
+        rng: &mut R,
+    ) -> Result<Prediction> {
         let sizes = &self.layout.sizes;
         if x.len() != sizes[0] || n == 0 {
             return Err(BnnError::PredictInput(format!(
@@ -47,7 +52,15 @@ impl Model {
             self.standardiser.apply(x, &mut a[..sizes[0]]);
             let last = self.layout.slots.len() - 1;
             for (l, s) in self.layout.slots.iter().enumerate() {
-                dense_forward(&a, 1, s.n_in, s.n_out, &w[s.w_range()], &w[s.b_range()], &mut b);
+                dense_forward(
+                    &a,
+                    1,
+                    s.n_in,
+                    s.n_out,
+                    &w[s.w_range()],
+                    &w[s.b_range()],
+                    &mut b,
+                );
                 if l < last {
                     relu_forward(&mut b[..s.n_out]);
                 }

@@ -43,7 +43,10 @@ impl Standardiser {
                 if s < MIN_STD { 1.0 } else { s as f32 }
             })
             .collect();
-        Standardiser { mean: mean.iter().map(|&m| m as f32).collect(), std }
+        Standardiser {
+            mean: mean.iter().map(|&m| m as f32).collect(),
+            std,
+        }
     }
 
     /// Number of input columns.

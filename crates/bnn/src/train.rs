@@ -33,7 +33,13 @@ fn stream(seed: u64, id: u64) -> Xoshiro256PlusPlus {
 }
 
 /// Standardised copy of the given rows: `(x[rows, n_in], y[rows])`.
-fn gather(inputs: &[f32], n_in: usize, targets: &[f32], rows: &[usize], s: &Standardiser) -> (Vec<f32>, Vec<f32>) {
+fn gather(
+    inputs: &[f32],
+    n_in: usize,
+    targets: &[f32],
+    rows: &[usize],
+    s: &Standardiser,
+) -> (Vec<f32>, Vec<f32>) {
     let mut x = vec![0.0f32; rows.len() * n_in];
     for (o, &r) in x.chunks_exact_mut(n_in).zip(rows) {
         s.apply(&inputs[r * n_in..(r + 1) * n_in], o);
@@ -42,7 +48,15 @@ fn gather(inputs: &[f32], n_in: usize, targets: &[f32], rows: &[usize], s: &Stan
 }
 
 fn finite(epoch: usize, what: &'static str, v: f64) -> Result<f64> {
-    if v.is_finite() { Ok(v) } else { Err(BnnError::Diverged { epoch, what, value: v }) }
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(BnnError::Diverged {
+            epoch,
+            what,
+            value: v,
+        })
+    }
 }
 
 /// Trains a `kind` network of `layer_sizes` (inputs first, 1 output last;
@@ -70,22 +84,39 @@ pub fn train(
         });
     }
     let rows = check_dataset(inputs, n_inputs, targets)?;
-    let sp = split(rows, config.val_fraction, &mut stream(config.seed, STREAM_SPLIT))?;
+    let sp = split(
+        rows,
+        config.val_fraction,
+        &mut stream(config.seed, STREAM_SPLIT),
+    )?;
     let standardiser = Standardiser::fit(inputs, n_inputs, &sp.train);
     let (x_tr, y_tr) = gather(inputs, n_inputs, targets, &sp.train, &standardiser);
     let (x_va, y_va) = gather(inputs, n_inputs, targets, &sp.val, &standardiser);
     let (n_train, n_val) = (sp.train.len(), sp.val.len());
 
-    let mut params: Vec<f32> =
-        layout.init(&mut stream(config.seed, STREAM_INIT), config.posterior_std_init, config.noise_std);
+    let mut params: Vec<f32> = layout.init(
+        &mut stream(config.seed, STREAM_INIT),
+        config.posterior_std_init,
+        config.noise_std,
+    );
     let batch = config.batch_size.min(n_train);
     let mut engine = Engine::<f32>::new(layout.clone(), batch, config.threads);
-    let mut adam = Adam::new(AdamParams { lr: config.learning_rate, ..Default::default() }, layout.len);
+    let mut adam = Adam::new(
+        AdamParams {
+            lr: config.learning_rate,
+            ..Default::default()
+        },
+        layout.len,
+    );
     let mut grad = vec![0.0f32; layout.len];
     let obj = Objective {
         prior_std: config.prior_std,
         noise_std: config.noise_std,
-        mc_samples: if kind == Kind::Bnn { config.mc_samples } else { 1 },
+        mc_samples: if kind == Kind::Bnn {
+            config.mc_samples
+        } else {
+            1
+        },
         n_train,
     };
     let mut shuffle_rng = stream(config.seed, STREAM_SHUFFLE);
@@ -104,7 +135,8 @@ pub fn train(
         for ids in order.chunks(batch) {
             let rb = ids.len();
             for (i, &r) in ids.iter().enumerate() {
-                xb[i * n_inputs..(i + 1) * n_inputs].copy_from_slice(&x_tr[r * n_inputs..(r + 1) * n_inputs]);
+                xb[i * n_inputs..(i + 1) * n_inputs]
+                    .copy_from_slice(&x_tr[r * n_inputs..(r + 1) * n_inputs]);
                 yb[i] = y_tr[r];
             }
             let l = engine.loss_and_grad(&params, &xb, &yb, rb, &obj, &mut noise_rng, &mut grad);
@@ -116,7 +148,15 @@ pub fn train(
             adam.step(&mut params, &grad);
         }
         let mut val_rng = stream(config.seed, STREAM_VAL);
-        let v = engine.evaluate(&params, &x_va, &y_va, n_val, &obj, &mut val_rng, config.val_mc_samples);
+        let v = engine.evaluate(
+            &params,
+            &x_va,
+            &y_va,
+            n_val,
+            &obj,
+            &mut val_rng,
+            config.val_mc_samples,
+        );
         finite(epoch, "validation loss", v.loss)?;
         let improved = v.loss < best.0;
         if improved {
@@ -170,6 +210,13 @@ pub fn train(
         config.prior_std as f32,
         noise_std,
     )?;
-    let history = History { epochs, best_epoch, best_val_loss, stop, n_train, n_val };
+    let history = History {
+        epochs,
+        best_epoch,
+        best_val_loss,
+        stop,
+        n_train,
+        n_val,
+    };
     Ok((model, history))
 }

@@ -30,7 +30,10 @@ fn round_trip_keeps_the_model_and_metadata_exactly() {
         assert_eq!(back, model);
         assert_eq!(m, meta());
         let x = [1.0f32, 2.0, 3.0, 4.0];
-        assert_eq!(model.predict(&x, 20, 1).unwrap(), back.predict(&x, 20, 1).unwrap());
+        assert_eq!(
+            model.predict(&x, 20, 1).unwrap(),
+            back.predict(&x, 20, 1).unwrap()
+        );
     }
 }
 
@@ -38,7 +41,9 @@ fn round_trip_keeps_the_model_and_metadata_exactly() {
 fn tensors_and_metadata_are_named_as_documented() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("m.safetensors");
-    common::small_model(Kind::Bnn, 1).save(&path, &meta(), false).unwrap();
+    common::small_model(Kind::Bnn, 1)
+        .save(&path, &meta(), false)
+        .unwrap();
     let bytes = std::fs::read(&path).unwrap();
     let st = safetensors::SafeTensors::deserialize(&bytes).unwrap();
     let mut names = st.names();
@@ -57,7 +62,17 @@ fn tensors_and_metadata_are_named_as_documented() {
     assert_eq!(md["format"], "bayesteer-model");
     assert_eq!(md["kind"], "bnn");
     assert_eq!(md["layer_sizes"], "[4,16,8,1]");
-    for k in ["prior", "noise_std", "input_standardisation", "sensor_config", "train_config", "seed", "epochs_run", "best_val_loss", "program_version"] {
+    for k in [
+        "prior",
+        "noise_std",
+        "input_standardisation",
+        "sensor_config",
+        "train_config",
+        "seed",
+        "epochs_run",
+        "best_val_loss",
+        "program_version",
+    ] {
         assert!(md.contains_key(k), "{k}");
     }
 }
@@ -81,7 +96,9 @@ fn existing_files_are_kept_unless_forced() {
 fn good_bytes() -> Vec<u8> {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("m.safetensors");
-    common::small_model(Kind::Bnn, 1).save(&path, &meta(), false).unwrap();
+    common::small_model(Kind::Bnn, 1)
+        .save(&path, &meta(), false)
+        .unwrap();
     std::fs::read(path).unwrap()
 }
 
@@ -95,7 +112,7 @@ fn edit_header(bytes: &[u8], f: impl Fn(&mut serde_json::Value)) -> Vec<u8> {
     let mut h: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
     f(&mut h);
     let mut hs = serde_json::to_vec(&h).unwrap();
-    while hs.len() % 8 != 0 {
+    while !hs.len().is_multiple_of(8) {
         hs.push(b' ');
     }
     let mut out = (hs.len() as u64).to_le_bytes().to_vec();
@@ -130,7 +147,8 @@ fn bad_files_are_clear_errors() {
 
     // foreign safetensors file: valid, but not ours
     let data = [0u8; 8];
-    let view = safetensors::tensor::TensorView::new(safetensors::Dtype::F32, vec![2], &data).unwrap();
+    let view =
+        safetensors::tensor::TensorView::new(safetensors::Dtype::F32, vec![2], &data).unwrap();
     let foreign = safetensors::serialize([("w", view)], None).unwrap();
     let e = load(&foreign);
     assert!(matches!(e, BnnError::ForeignFile { .. }), "{e}");
@@ -138,24 +156,45 @@ fn bad_files_are_clear_errors() {
     // missing tensor (a consistent file that simply lacks it)
     let st = safetensors::SafeTensors::deserialize(&good).unwrap();
     let (_, md) = safetensors::SafeTensors::read_metadata(&good).unwrap();
-    let kept: Vec<_> = st.tensors().into_iter().filter(|(n, _)| n != "layers.1.bias_rho").collect();
+    let kept: Vec<_> = st
+        .tensors()
+        .into_iter()
+        .filter(|(n, _)| n != "layers.1.bias_rho")
+        .collect();
     let missing = safetensors::serialize(kept, md.metadata().clone()).unwrap();
     let e = load(&missing);
-    assert!(matches!(&e, BnnError::MissingTensor { name, .. } if name == "layers.1.bias_rho"), "{e}");
+    assert!(
+        matches!(&e, BnnError::MissingTensor { name, .. } if name == "layers.1.bias_rho"),
+        "{e}"
+    );
 
     // a shape that does not match the metadata
     let e = load(&edit_header(&good, |h| {
         h["__metadata__"]["layer_sizes"] = json!("[4,8,16,1]");
     }));
-    assert!(matches!(&e, BnnError::TensorMismatch { name, .. } if name == "layers.0.weight_mu"), "{e}");
+    assert!(
+        matches!(&e, BnnError::TensorMismatch { name, .. } if name == "layers.0.weight_mu"),
+        "{e}"
+    );
 
     // malformed and missing metadata entries
-    let e = load(&edit_header(&good, |h| h["__metadata__"]["kind"] = json!("gp")));
-    assert!(matches!(&e, BnnError::Metadata { key, .. } if key == "kind"), "{e}");
     let e = load(&edit_header(&good, |h| {
-        h["__metadata__"].as_object_mut().unwrap().remove("sensor_config");
+        h["__metadata__"]["kind"] = json!("gp")
     }));
-    assert!(matches!(&e, BnnError::Metadata { key, .. } if key == "sensor_config"), "{e}");
+    assert!(
+        matches!(&e, BnnError::Metadata { key, .. } if key == "kind"),
+        "{e}"
+    );
+    let e = load(&edit_header(&good, |h| {
+        h["__metadata__"]
+            .as_object_mut()
+            .unwrap()
+            .remove("sensor_config");
+    }));
+    assert!(
+        matches!(&e, BnnError::Metadata { key, .. } if key == "sensor_config"),
+        "{e}"
+    );
 
     // a missing file
     let e = Model::load(Path::new("/nonexistent/dir/m.safetensors")).unwrap_err();

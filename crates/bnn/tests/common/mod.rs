@@ -6,9 +6,13 @@ use bayesteer_bnn::{Kind, Model, TrainConfig, train};
 
 /// A seeded 1-D regression set: x uniform in [-1, 1], y = sin(3x) + noise.
 pub fn sine_data(rows: usize, seed: u64) -> (Vec<f32>, Vec<f32>) {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     let mut unif = || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((s >> 11) as f64) / ((1u64 << 53) as f64)
     };
     let mut x = Vec::with_capacity(rows);
@@ -24,7 +28,9 @@ pub fn sine_data(rows: usize, seed: u64) -> (Vec<f32>, Vec<f32>) {
 
 /// A seeded multi-input set: `n_in` inputs, a smooth target.
 pub fn multi_data(rows: usize, n_in: usize) -> (Vec<f32>, Vec<f32>) {
-    let x: Vec<f32> = (0..rows * n_in).map(|i| ((i as f32) * 0.618).sin() * 3.0 + 5.0).collect();
+    let x: Vec<f32> = (0..rows * n_in)
+        .map(|i| ((i as f32) * 0.618).sin() * 3.0 + 5.0)
+        .collect();
     let y: Vec<f32> = (0..rows)
         .map(|r| (x[r * n_in] - 5.0) * 0.1 + ((x[r * n_in + 1] - 5.0) * 0.3).tanh())
         .collect();
@@ -34,6 +40,13 @@ pub fn multi_data(rows: usize, n_in: usize) -> (Vec<f32>, Vec<f32>) {
 /// A small model trained for a few epochs.
 pub fn small_model(kind: Kind, epochs: usize) -> Model {
     let (x, y) = multi_data(300, 4);
-    let cfg = TrainConfig { epochs, batch_size: 32, seed: 9, ..Default::default() };
-    train(&x, 4, &y, kind, &[4, 16, 8, 1], &cfg, &mut |_| true).unwrap().0
+    let cfg = TrainConfig {
+        epochs,
+        batch_size: 32,
+        seed: 9,
+        ..Default::default()
+    };
+    train(&x, 4, &y, kind, &[4, 16, 8, 1], &cfg, &mut |_| true)
+        .unwrap()
+        .0
 }
