@@ -91,7 +91,15 @@ fn render_writes_a_png_and_refuses_to_overwrite_without_force() {
     let dir = tempfile::tempdir().unwrap();
     let out_path = dir.path().join("map.png");
     let p = out_path.to_str().unwrap();
-    let out = bayesteer(&["tracks", "render", "kestrel-ridge", "--out", p, "--size", "400"]);
+    let out = bayesteer(&[
+        "tracks",
+        "render",
+        "kestrel-ridge",
+        "--out",
+        p,
+        "--size",
+        "400",
+    ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let png = std::fs::read(&out_path).unwrap();
     assert_eq!(&png[1..4], b"PNG");
@@ -100,9 +108,20 @@ fn render_writes_a_png_and_refuses_to_overwrite_without_force() {
     let out = bayesteer(&["tracks", "render", "kestrel-ridge", "--out", p]);
     assert!(!out.status.success());
     let err = text(&out.stderr);
-    assert!(err.contains("already exists") && err.contains("--force"), "{err}");
+    assert!(
+        err.contains("already exists") && err.contains("--force"),
+        "{err}"
+    );
     assert_eq!(std::fs::read(&out_path).unwrap(), b"my notes");
-    let out = bayesteer(&["-q", "tracks", "render", "kestrel-ridge", "--out", p, "--force"]);
+    let out = bayesteer(&[
+        "-q",
+        "tracks",
+        "render",
+        "kestrel-ridge",
+        "--out",
+        p,
+        "--force",
+    ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert_eq!(&std::fs::read(&out_path).unwrap()[1..4], b"PNG");
     assert!(out.stderr.is_empty(), "-q printed {}", text(&out.stderr));
@@ -113,13 +132,29 @@ fn unknown_tracks_and_bad_files_fail_with_the_error_chain() {
     let out = bayesteer(&["tracks", "info", "no-such-track"]);
     assert_eq!(out.status.code(), Some(1));
     let err = text(&out.stderr);
-    assert!(err.starts_with("error: cannot load track 'no-such-track'"), "{err}");
-    assert!(err.contains("caused by: track not found") && err.contains("oakfield"), "{err}");
+    assert!(
+        err.starts_with("error: cannot load track 'no-such-track'"),
+        "{err}"
+    );
+    assert!(
+        err.contains("caused by: track not found") && err.contains("oakfield"),
+        "{err}"
+    );
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("bad.toml");
-    std::fs::write(&p, "name = \"b\"\nwidth = 10\n[[segment]]\ntype = \"zigzag\"\n").unwrap();
+    std::fs::write(
+        &p,
+        "name = \"b\"\nwidth = 10\n[[segment]]\ntype = \"zigzag\"\n",
+    )
+    .unwrap();
     let png = dir.path().join("x.png");
-    let out = bayesteer(&["tracks", "render", p.to_str().unwrap(), "--out", png.to_str().unwrap()]);
+    let out = bayesteer(&[
+        "tracks",
+        "render",
+        p.to_str().unwrap(),
+        "--out",
+        png.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(1));
     let err = text(&out.stderr);
     assert!(

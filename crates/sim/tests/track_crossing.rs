@@ -55,7 +55,10 @@ fn a_loop_over_its_own_straight_crosses_it() {
     // Two edges over two edges: four intersections, all near (70, 0).
     assert_eq!(x.len(), 4, "{x:?}");
     for c in &x {
-        assert!((c.x - 70.0).abs() <= 5.0 + 1e-9 && c.y.abs() <= 5.0 + 1e-9, "{c:?}");
+        assert!(
+            (c.x - 70.0).abs() <= 5.0 + 1e-9 && c.y.abs() <= 5.0 + 1e-9,
+            "{c:?}"
+        );
         assert!(c.s_a < 100.0 && c.s_b > 100.0 + 30.0 * 1.5 * std::f64::consts::PI);
     }
     assert!(crossing::is_self_crossing(&t));
@@ -112,10 +115,16 @@ fn torcs_dir() -> Option<PathBuf> {
     match dir {
         Some(d) if d.join("tracks").is_dir() => Some(d),
         _ if std::env::var("BAYESTEER_REQUIRE_TORCS").as_deref() == Ok("1") => {
-            panic!("BAYESTEER_REQUIRE_TORCS=1 but {} holds no TORCS data", torcs::TORCS_DIR_ENV)
+            panic!(
+                "BAYESTEER_REQUIRE_TORCS=1 but {} holds no TORCS data",
+                torcs::TORCS_DIR_ENV
+            )
         }
         _ => {
-            eprintln!("skipped: set {} to a TORCS data folder", torcs::TORCS_DIR_ENV);
+            eprintln!(
+                "skipped: set {} to a TORCS data folder",
+                torcs::TORCS_DIR_ENV
+            );
             None
         }
     }
@@ -134,7 +143,10 @@ fn wheel_2_crosses_itself_at_the_bridge_and_forza_does_not() {
     assert!(!x.is_empty());
     // REFERENCE.md: the bridge is around s = 2381 m over s = 4947 m.
     for c in &x {
-        assert!((c.s_a - 2381.0).abs() < 40.0 && (c.s_b - 4947.0).abs() < 40.0, "{c:?}");
+        assert!(
+            (c.s_a - 2381.0).abs() < 40.0 && (c.s_b - 4947.0).abs() < 40.0,
+            "{c:?}"
+        );
     }
     for name in ["forza", "e-track-4", "e-track-6", "spring"] {
         let t = torcs_track(&dir, name);

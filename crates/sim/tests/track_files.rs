@@ -22,7 +22,11 @@ fn every_project_track_loads_closes_and_does_not_cross() {
         assert!(c.gap_m < 1e-3, "{name}: gap {} m", c.gap_m);
         assert!(c.heading_deg.abs() < 1e-6, "{name}: {} deg", c.heading_deg);
         let x = crossing::crossings(&t, &Default::default());
-        assert!(x.is_empty(), "{name} crosses itself: {:?}", &x[..x.len().min(3)]);
+        assert!(
+            x.is_empty(),
+            "{name} crosses itself: {:?}",
+            &x[..x.len().min(3)]
+        );
         let info = TrackInfo::of(&t);
         assert!(!info.self_crossing);
         assert_eq!(info.subsegments, t.subsegments().len());
@@ -50,7 +54,10 @@ fn test_tracks_rise_in_difficulty_to_hairpins_of_15_m_or_less() {
         .map(|n| catalog::load_track(n).unwrap().min_radius())
         .collect();
     for w in radii.windows(2) {
-        assert!(w[1] < w[0], "smallest radii do not fall: {tests:?} {radii:?}");
+        assert!(
+            w[1] < w[0],
+            "smallest radii do not fall: {tests:?} {radii:?}"
+        );
     }
     let hardest = catalog::load_track(tests[tests.len() - 1]).unwrap();
     assert!(hardest.min_radius() <= 15.0, "{}", hardest.min_radius());
@@ -113,5 +120,9 @@ fn catalog_lists_the_project_tracks_first() {
     let list = catalog::list();
     let names: Vec<&str> = list.iter().take(4).map(|e| e.name.as_str()).collect();
     assert_eq!(names, builtin::names());
-    assert!(list[..4].iter().all(|e| e.kind == catalog::TrackKind::Project));
+    assert!(
+        list[..4]
+            .iter()
+            .all(|e| e.kind == catalog::TrackKind::Project)
+    );
 }

@@ -64,9 +64,13 @@ fn render_png_writes_a_file_and_bad_settings_are_refused() {
         let e = render::render_png_bytes(&t, &p).unwrap_err().to_string();
         assert!(e.contains("RenderParams."), "{e}");
     }
-    let e = render::render_png(&t, &dir.path().join("no/such/dir/map.png"), &Default::default())
-        .unwrap_err()
-        .to_string();
+    let e = render::render_png(
+        &t,
+        &dir.path().join("no/such/dir/map.png"),
+        &Default::default(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("no/such/dir/map.png"), "{e}");
 }
 

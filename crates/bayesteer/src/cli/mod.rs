@@ -4,7 +4,11 @@
 //! Adding a command is one variant in [`Command`] (with its doc comment as
 //! the help text) and one file holding its `XxxArgs` and `run`.
 
+mod collect;
+mod drive;
+mod progress;
 mod tracks;
+mod train;
 
 use std::process::ExitCode;
 
@@ -35,6 +39,16 @@ enum Command {
     /// Look at tracks: list the project's and TORCS's tracks, print a
     /// track's figures, draw a map of it.
     Tracks(tracks::TracksArgs),
+    /// Drive an expert (PID or MPC) over a track at several speeds and
+    /// record its scans and steering to an MCAP dataset.
+    Collect(collect::CollectArgs),
+    /// Train a BNN (or its DNN twin) on datasets and write a model file.
+    Train(train::TrainArgs),
+    /// Drive a model on a track, handing over to the safety driver when its
+    /// uncertainty stays high; write drive.mcap and report.json.
+    Drive(drive::DriveArgs),
+    /// Drive a model over many tracks in parallel and write one table.
+    Eval(drive::EvalArgs),
 }
 
 /// What every command may want to know about the invocation.
@@ -48,6 +62,10 @@ impl Command {
     fn run(self, ctx: &Context) -> anyhow::Result<()> {
         match self {
             Command::Tracks(args) => args.run(ctx),
+            Command::Collect(args) => args.run(ctx),
+            Command::Train(args) => args.run(ctx),
+            Command::Drive(args) => args.run(ctx),
+            Command::Eval(args) => args.run(ctx),
         }
     }
 }
@@ -85,4 +103,12 @@ fn init_logging(quiet: bool, verbose: u8) {
         .with_writer(std::io::stderr)
         .with_target(false)
         .try_init();
+}
+
+/// Reads a TOML file into a config struct, naming the file in errors.
+pub fn read_toml<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> anyhow::Result<T> {
+    use anyhow::Context as _;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    toml::from_str(&text).with_context(|| format!("{} is not a valid configuration", path.display()))
 }

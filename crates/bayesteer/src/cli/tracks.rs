@@ -119,7 +119,10 @@ fn list(json: bool, ctx: &Context) -> anyhow::Result<()> {
         return Ok(());
     }
     let wide = rows.iter().map(|r| r.name.len()).max().unwrap_or(4).max(4);
-    println!("{:<wide$}  {:<7}  {:>9}  {:>7}", "NAME", "SOURCE", "LENGTH_M", "WIDTH_M");
+    println!(
+        "{:<wide$}  {:<7}  {:>9}  {:>7}",
+        "NAME", "SOURCE", "LENGTH_M", "WIDTH_M"
+    );
     for r in &rows {
         let kind = match r.kind {
             catalog::TrackKind::Project => "project",
@@ -174,7 +177,13 @@ fn info(name: &str, json: bool) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn render_map(name: &str, out: PathBuf, force: bool, size: u32, ctx: &Context) -> anyhow::Result<()> {
+fn render_map(
+    name: &str,
+    out: PathBuf,
+    force: bool,
+    size: u32,
+    ctx: &Context,
+) -> anyhow::Result<()> {
     if out.exists() && !force {
         bail!(
             "{} already exists; pass --force to overwrite it",

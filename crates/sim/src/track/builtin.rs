@@ -9,14 +9,8 @@ use crate::error::{Result, SimError};
 /// (name, TOML text) of every project track, in order of difficulty: the
 /// training track first, then the test tracks from easy to hard.
 const TRACKS: [(&str, &str); 4] = [
-    (
-        "oakfield",
-        include_str!("../../../../tracks/oakfield.toml"),
-    ),
-    (
-        "longmere",
-        include_str!("../../../../tracks/longmere.toml"),
-    ),
+    ("oakfield", include_str!("../../../../tracks/oakfield.toml")),
+    ("longmere", include_str!("../../../../tracks/longmere.toml")),
     (
         "kestrel-ridge",
         include_str!("../../../../tracks/kestrel-ridge.toml"),

@@ -103,7 +103,12 @@ fn render(track: &Track, params: &RenderParams) -> Result<Pixmap> {
             format!("must be positive, got {}", params.line_px),
         ));
     }
-    let mut bb = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut bb = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for c in track.chunks().iter().filter(|c| c.boundary.is_wall()) {
         bb[0] = bb[0].min(c.aabb[0]);
         bb[1] = bb[1].min(c.aabb[1]);
@@ -120,9 +125,8 @@ fn render(track: &Track, params: &RenderParams) -> Result<Pixmap> {
     };
     let w = (ex * scale + 2.0 * margin).ceil() as u32;
     let h = (ey * scale + 2.0 * margin + LEGEND_PX).ceil() as u32;
-    let mut pm = Pixmap::new(w.max(1), h.max(1)).ok_or_else(|| {
-        SimError::param("RenderParams", format!("cannot make a {w} x {h} image"))
-    })?;
+    let mut pm = Pixmap::new(w.max(1), h.max(1))
+        .ok_or_else(|| SimError::param("RenderParams", format!("cannot make a {w} x {h} image")))?;
     pm.fill(Color::from_rgba8(218, 230, 206, 255));
     let st = track.stations();
     let line = params.line_px;
@@ -138,11 +142,25 @@ fn render(track: &Track, params: &RenderParams) -> Result<Pixmap> {
     let centre: Vec<(f32, f32)> = st.iter().map(|s| view.px(s.x, s.y)).collect();
     stroke_line(&mut pm, &centre, [80, 84, 88], asphalt, cap, None);
     for b in [Boundary::LeftEdge, Boundary::RightEdge] {
-        stroke_line(&mut pm, &boundary_px(st, b, &view), [255, 255, 255], line, cap, None);
+        stroke_line(
+            &mut pm,
+            &boundary_px(st, b, &view),
+            [255, 255, 255],
+            line,
+            cap,
+            None,
+        );
     }
     if params.walls {
         for b in [Boundary::LeftWall, Boundary::RightWall] {
-            stroke_line(&mut pm, &boundary_px(st, b, &view), [140, 30, 30], line, cap, None);
+            stroke_line(
+                &mut pm,
+                &boundary_px(st, b, &view),
+                [140, 30, 30],
+                line,
+                cap,
+                None,
+            );
         }
     }
     draw_start(&mut pm, track, &view);
@@ -205,7 +223,13 @@ fn fill_polygon(pm: &mut Pixmap, pts: &[(f32, f32)], rgb: [u8; 3]) {
     }
     pb.close();
     if let Some(path) = pb.finish() {
-        pm.fill_path(&path, &paint(rgb), FillRule::Winding, Transform::identity(), None);
+        pm.fill_path(
+            &path,
+            &paint(rgb),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
     }
 }
 
@@ -288,7 +312,14 @@ fn draw_scale_bar(pm: &mut Pixmap, view: &View, w: u32, h: u32) {
     let x1 = x0 + (metres * view.scale) as f32;
     stroke_line(pm, &[(x0, y), (x1, y)], [0, 0, 0], 3.0, LineCap::Butt, None);
     for x in [x0, x1] {
-        stroke_line(pm, &[(x, y - 6.0), (x, y + 6.0)], [0, 0, 0], 2.0, LineCap::Butt, None);
+        stroke_line(
+            pm,
+            &[(x, y - 6.0), (x, y + 6.0)],
+            [0, 0, 0],
+            2.0,
+            LineCap::Butt,
+            None,
+        );
     }
     let label = format!("{} m", metres.round() as u64);
     draw_text(pm, &label, x0, y + 9.0, 3.0);

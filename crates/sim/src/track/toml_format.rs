@@ -201,7 +201,9 @@ fn positive(v: f64, what: &str) -> std::result::Result<f64, String> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(format!("`{what}` must be a positive finite number, got {v}"))
+        Err(format!(
+            "`{what}` must be a positive finite number, got {v}"
+        ))
     }
 }
 
@@ -209,7 +211,9 @@ fn non_negative(v: f64, what: &str) -> std::result::Result<f64, String> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(format!("`{what}` must be zero or a positive finite number, got {v}"))
+        Err(format!(
+            "`{what}` must be zero or a positive finite number, got {v}"
+        ))
     }
 }
 
@@ -312,7 +316,9 @@ fn segment(
     let spiral = matches!(shape, Shape::Arc { radius, end_radius, .. } if radius != end_radius);
     let steps = match sf.steps {
         Some(n) if !(1..=MAX_STEPS).contains(&n) => {
-            return Err(format!("`steps` must be between 1 and {MAX_STEPS}, got {n}"));
+            return Err(format!(
+                "`steps` must be between 1 and {MAX_STEPS}, got {n}"
+            ));
         }
         Some(1) if spiral => {
             return Err(
