@@ -96,3 +96,27 @@ def test_world_functions(track: bayesteer.Track) -> None:
                     + [(np.zeros((5, 3)), 7), (np.full((5, 3), np.nan),)])
     for method in [w.scan, w.observation, w.state_bytes]:
         assert_no_panic(method, [()])
+
+
+def test_lateral_and_batch_functions(track: bayesteer.Track) -> None:
+    from bayesteer import LateralSim, WorldBatch
+    for key in ["world", "car", "lidar", "speed", "task"]:
+        assert_no_panic(lambda v, k=key: LateralSim(track, **{k: v}), one_arg())
+        assert_no_panic(lambda v, k=key: WorldBatch(track, 2, **{k: v}), one_arg())
+    assert_no_panic(lambda v: LateralSim(track, task={"physics_steps": v}), one_arg())
+    assert_no_panic(lambda v: LateralSim(track, speed={"cruise_speed": v}), one_arg())
+    assert_no_panic(lambda v: WorldBatch(track, v), one_arg())
+    for key in ["start_s", "start_offset", "offset_fraction", "threads"]:
+        assert_no_panic(lambda v, k=key: WorldBatch(track, 2, random_start=False, **{k: v}),
+                        one_arg())
+    sim = LateralSim(track)
+    for a in BAD_SCALARS:
+        assert_no_panic(sim.reset, [(a,), (0.0, a), (0.0, 0.0, a), (0.0, 0.0, 0.0, a),
+                                    (0.0, 0.0, 0.0, None, a)])
+    sim.reset()
+    assert_no_panic(sim.step, one_arg())
+    assert_no_panic(sim.start_speed, one_arg())
+    batch = WorldBatch(track, 3)
+    assert_no_panic(batch.reset, one_arg())
+    batch.reset(0)
+    assert_no_panic(batch.step, one_arg() + [(np.full(3, np.nan),), (np.full((3, 1), 1e300),)])

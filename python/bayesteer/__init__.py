@@ -2,7 +2,9 @@
 supervisor hands the wheel to a safety driver when the network is unsure.
 
 The heavy lifting is in the Rust extension :mod:`bayesteer._core`; this
-package adds the Gymnasium environment, plots and the paper reproduction.
+package adds the Gymnasium environment (``bayesteer/Lateral-v0``, in
+:mod:`bayesteer.env` and :mod:`bayesteer.vector_env`), plots and the paper
+reproduction.
 
 Errors: every error bayesteer raises is a :class:`BayesteerError` (one
 subclass per kind), except missing files (:class:`FileNotFoundError` and the
@@ -13,6 +15,7 @@ wrong types (:class:`TypeError`).
 from bayesteer._core import (
     BayesteerError,
     ConfigError,
+    LateralSim,
     DatasetError,
     ModelError,
     SimulationError,
@@ -20,13 +23,18 @@ from bayesteer._core import (
     Track,
     TrackError,
     World,
+    WorldBatch,
     __version__,
     list_tracks,
 )
+from bayesteer._register import register as _register
+
+_register()
 
 __all__ = [
     "BayesteerError",
     "ConfigError",
+    "LateralSim",
     "DatasetError",
     "ModelError",
     "SimulationError",
@@ -34,6 +42,7 @@ __all__ = [
     "Track",
     "TrackError",
     "World",
+    "WorldBatch",
     "__version__",
     "list_tracks",
 ]

@@ -10,6 +10,7 @@ import numpy.typing as npt
 __all__ = [
     "BayesteerError",
     "ConfigError",
+    "LateralSim",
     "DatasetError",
     "ModelError",
     "SimulationError",
@@ -17,6 +18,7 @@ __all__ = [
     "Track",
     "TrackError",
     "World",
+    "WorldBatch",
     "__version__",
     "list_tracks",
 ]
@@ -158,3 +160,79 @@ class World:
     def crash_count(self) -> int: ...
     @property
     def touching_wall(self) -> bool: ...
+
+# The lateral task (engine of bayesteer.env) ---------------------------------
+
+@final
+class LateralSim:
+    """The lateral task on one world (the engine of ``LateralEnv``)."""
+
+    def __new__(
+        cls,
+        track: Track | str | os.PathLike[str],
+        *,
+        world: dict[str, Any] | None = None,
+        car: dict[str, Any] | None = None,
+        lidar: dict[str, Any] | None = None,
+        speed: dict[str, Any] | None = None,
+        task: dict[str, Any] | None = None,
+    ) -> LateralSim: ...
+    def reset(
+        self,
+        s: float = 0.0,
+        offset: float = 0.0,
+        heading_error: float = 0.0,
+        speed: float | None = None,
+        seed: int = 0,
+    ) -> _F32: ...
+    def step(self, steer: float) -> tuple[_F32, float, bool, bool, dict[str, Any]]: ...
+    def start_speed(self, s: float) -> float: ...
+    def state_bytes(self) -> bytes: ...
+    @property
+    def beams(self) -> int: ...
+    @property
+    def range(self) -> float: ...
+    @property
+    def track(self) -> Track: ...
+    @property
+    def task(self) -> dict[str, Any]: ...
+    @property
+    def step_time(self) -> float: ...
+    @property
+    def s(self) -> float: ...
+
+@final
+class WorldBatch:
+    """N lateral-control worlds stepped together on threads."""
+
+    def __new__(
+        cls,
+        track: Track | str | os.PathLike[str],
+        n: int,
+        *,
+        world: dict[str, Any] | None = None,
+        car: dict[str, Any] | None = None,
+        lidar: dict[str, Any] | None = None,
+        speed: dict[str, Any] | None = None,
+        task: dict[str, Any] | None = None,
+        random_start: bool = True,
+        start_s: float = 0.0,
+        start_offset: float = 0.0,
+        offset_fraction: float = 0.5,
+        threads: int | None = None,
+    ) -> WorldBatch: ...
+    def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
+    def step(
+        self, actions: npt.ArrayLike
+    ) -> tuple[npt.NDArray[np.float32], _F64, _Bool, _Bool]: ...
+    def s(self) -> _F64: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def beams(self) -> int: ...
+    @property
+    def range(self) -> float: ...
+    @property
+    def step_time(self) -> float: ...
+    @property
+    def threads(self) -> int: ...

@@ -7,11 +7,15 @@
 //! One file per concept: [`errors`] (the exception hierarchy and the mapping
 //! of every Rust error onto it), [`json`] (dicts to and from serde structs),
 //! [`track`] (`Track`, `list_tracks`), [`arrays`] (array and action
-//! arguments), [`world`] (`World`).
+//! arguments), [`world`] (`World`), [`lateral`] (the lateral-control task
+//! of the Gymnasium env, `LateralSim`), [`batch`] (`WorldBatch`, N worlds
+//! stepped on threads).
 
 pub mod arrays;
+pub mod batch;
 pub mod errors;
 pub mod json;
+pub mod lateral;
 pub mod track;
 pub mod world;
 
@@ -25,5 +29,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<track::PyTrack>()?;
     m.add_function(wrap_pyfunction!(track::list_tracks, m)?)?;
     m.add_class::<world::PyWorld>()?;
+    m.add_class::<lateral::LateralSim>()?;
+    m.add_class::<batch::WorldBatch>()?;
     Ok(())
 }
