@@ -145,7 +145,14 @@ fn list(json: bool, ctx: &Context) -> anyhow::Result<()> {
             .filter(|r| r.kind == catalog::TrackKind::Torcs)
             .count();
         match torcs::data_dir() {
-            Some(dir) => println!("\nTORCS data: {} ({n} tracks)", dir.display()),
+            Some(dir) if dir.join("tracks").is_dir() => {
+                println!("\nTORCS data: {} ({n} tracks)", dir.display())
+            }
+            Some(dir) => println!(
+                "\nNo TORCS tracks: {} (from {}) has no tracks/ folder.",
+                dir.display(),
+                torcs::TORCS_DIR_ENV
+            ),
             None => println!(
                 "\nNo TORCS data found: set {} or install Debian's torcs-data (looked in {}).",
                 torcs::TORCS_DIR_ENV,
