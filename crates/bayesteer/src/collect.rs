@@ -170,14 +170,13 @@ impl CollectJob {
         if !(self.time_per_lap_s.is_finite() && self.time_per_lap_s > 0.0) {
             bail!("time per lap must be positive");
         }
-        if let Some(p) = &self.perturb {
-            if !(p.interval_m > 0.0
+        if let Some(p) = &self.perturb
+            && !(p.interval_m > 0.0
                 && p.duration_s > 0.0
                 && p.max_steer > 0.0
                 && p.max_steer <= 1.0)
-            {
-                bail!("perturbation: interval and duration must be positive, max_steer in (0, 1]");
-            }
+        {
+            bail!("perturbation: interval and duration must be positive, max_steer in (0, 1]");
         }
         self.world.validate()?;
         Ok(())
@@ -253,15 +252,16 @@ pub fn collect(
             let (s, tp, angle, speed, t) = (obs.s, obs.track_pos, obs.angle, obs.speed, obs.time);
             scan.clear();
             scan.extend_from_slice(obs.scan);
-            if let (Some(p), Some(at)) = (job.perturb, next_nudge) {
-                if world.progress() >= at && nudge.is_none() {
-                    let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
-                    nudge = Some((
-                        t + p.duration_s,
-                        sign * rng.random_range(0.3..1.0) * p.max_steer,
-                    ));
-                    next_nudge = Some(at + rng.random_range(0.5..1.5) * p.interval_m);
-                }
+            if let (Some(p), Some(at)) = (job.perturb, next_nudge)
+                && world.progress() >= at
+                && nudge.is_none()
+            {
+                let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+                nudge = Some((
+                    t + p.duration_s,
+                    sign * rng.random_range(0.3..1.0) * p.max_steer,
+                ));
+                next_nudge = Some(at + rng.random_range(0.5..1.5) * p.interval_m);
             }
             let nudging = nudge.is_some_and(|(end, _)| t < end);
             if let Some((end, off)) = nudge {
@@ -271,7 +271,7 @@ pub fn collect(
                     nudge = None;
                 }
             }
-            let record = ticks % job.every as u64 == 0
+            let record = ticks.is_multiple_of(job.every as u64)
                 && (!nudging || job.perturb.is_some_and(|p| p.record_during));
             if record {
                 let pose = world.pose();
@@ -309,7 +309,7 @@ pub fn collect(
                 crash_s = Some(c.s);
                 break;
             }
-            if ticks % 2000 == 0 {
+            if ticks.is_multiple_of(2000) {
                 on_progress(&CollectProgress {
                     run,
                     runs: runs.len(),

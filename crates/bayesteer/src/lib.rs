@@ -15,5 +15,7 @@ pub mod train;
 /// The version of bayesteer written into every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 pub mod collect;
+pub mod drive;
+pub mod eval;
 pub mod expert;
 pub mod scene;

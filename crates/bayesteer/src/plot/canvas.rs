@@ -250,10 +250,13 @@ impl DrawTarget for PixmapTarget<'_> {
         let (w, h) = (self.0.width() as i32, self.0.height() as i32);
         let data = self.0.pixels_mut();
         for Pixel(p, c) in pixels {
-            if p.x >= 0 && p.y >= 0 && p.x < w && p.y < h {
-                if let Some(px) = PremultipliedColorU8::from_rgba(c.r(), c.g(), c.b(), 255) {
-                    data[(p.y * w + p.x) as usize] = px;
-                }
+            if p.x >= 0
+                && p.y >= 0
+                && p.x < w
+                && p.y < h
+                && let Some(px) = PremultipliedColorU8::from_rgba(c.r(), c.g(), c.b(), 255)
+            {
+                data[(p.y * w + p.x) as usize] = px;
             }
         }
         Ok(())

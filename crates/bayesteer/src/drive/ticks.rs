@@ -1,0 +1,79 @@
+//! The per-tick record of a drive, column by column, for figures and for
+//! Python (numpy arrays).
+
+use serde::Serialize;
+
+/// Per-tick columns of a drive (every tick, or every `log_every`-th).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct TickLog {
+    /// Control tick index.
+    pub tick: Vec<u64>,
+    /// Simulated time, s.
+    pub time: Vec<f64>,
+    /// Arc length, m.
+    pub s: Vec<f64>,
+    /// Car x, m.
+    pub x: Vec<f64>,
+    /// Car y, m.
+    pub y: Vec<f64>,
+    /// SCR trackPos.
+    pub track_pos: Vec<f64>,
+    /// Forward speed, m/s.
+    pub speed: Vec<f64>,
+    /// The steering command applied.
+    pub steer: Vec<f64>,
+    /// MC mean of the network's steering.
+    pub mean: Vec<f64>,
+    /// MC std of the network's steering.
+    pub std: Vec<f64>,
+    /// Coefficient of variation, 100 * std / mean (capped near mean = 0).
+    pub cov: Vec<f64>,
+    /// Odd count of the tick.
+    pub odd_count: Vec<u32>,
+    /// Running total of odd counts.
+    pub odd_total: Vec<u64>,
+    /// Whether the trigger held this tick.
+    pub triggered: Vec<bool>,
+    /// Whether the safety driver steered this tick.
+    pub manual: Vec<bool>,
+}
+
+impl TickLog {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.tick.len()
+    }
+
+    /// Whether no row was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.tick.is_empty()
+    }
+
+    /// Writes the columns as CSV.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from(
+            "tick,time,s,x,y,track_pos,speed,steer,mean,std,cov,odd_count,odd_total,triggered,manual\n",
+        );
+        for i in 0..self.len() {
+            out.push_str(&format!(
+                "{},{:.3},{:.3},{:.3},{:.3},{:.5},{:.3},{:.5},{:.6},{:.6},{:.3},{},{},{},{}\n",
+                self.tick[i],
+                self.time[i],
+                self.s[i],
+                self.x[i],
+                self.y[i],
+                self.track_pos[i],
+                self.speed[i],
+                self.steer[i],
+                self.mean[i],
+                self.std[i],
+                self.cov[i],
+                self.odd_count[i],
+                self.odd_total[i],
+                u8::from(self.triggered[i]),
+                u8::from(self.manual[i]),
+            ));
+        }
+        out
+    }
+}
