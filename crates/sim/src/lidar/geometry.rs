@@ -128,6 +128,13 @@ pub(crate) fn aabb_distance(b: &[f64; 4], x: f64, y: f64) -> f64 {
     dx.hypot(dy)
 }
 
+/// Squared distance from `(x, y)` to the box, m^2 (0 inside).
+pub(crate) fn aabb_distance2(b: &[f64; 4], x: f64, y: f64) -> f64 {
+    let dx = (b[0] - x).max(x - b[2]).max(0.0);
+    let dy = (b[1] - y).max(y - b[3]).max(0.0);
+    dx * dx + dy * dy
+}
+
 /// Whether the ray from `(x, y)` along `(dx, dy)` meets the box within
 /// `t_max` (slab test).
 pub(crate) fn ray_meets_aabb(b: &[f64; 4], x: f64, y: f64, dx: f64, dy: f64, t_max: f64) -> bool {

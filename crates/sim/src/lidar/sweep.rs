@@ -6,7 +6,7 @@
 //! beams are intersected. Work is shared between beams, so 1080 beams cost
 //! little more than the segments' transforms.
 
-use super::geometry::{Geometry, aabb_distance};
+use super::geometry::{Geometry, aabb_distance2};
 
 /// Beams per bin of the running "farthest best hit" maxima.
 const BIN: usize = 16;
@@ -49,6 +49,9 @@ pub(crate) struct Sweep {
     bin_max: Vec<f64>,
     /// Chunk points in the car frame (scratch).
     local: Vec<(f64, f64)>,
+    /// Whether every beam points into the car's front half-plane (then
+    /// boxes wholly behind the car are skipped).
+    front_only: bool,
 }
 
 impl Sweep {
@@ -64,6 +67,7 @@ impl Sweep {
             best: vec![0.0; angles.len()],
             bin_max: vec![0.0; angles.len().div_ceil(BIN)],
             local: Vec::new(),
+            front_only: dirs.iter().all(|d| d.0 >= 0.0),
             order,
         }
     }
@@ -83,15 +87,24 @@ impl Sweep {
         };
         for &ci in visit {
             let c = &geom.chunks[ci as usize];
-            let dmin = aabb_distance(&c.aabb, x, y);
-            if dmin >= global_max {
+            let b = &c.aabb;
+            if self.front_only {
+                // Largest forward coordinate over the box (linear in x, y).
+                let fx = cy * (if cy > 0.0 { b[2] } else { b[0] } - x);
+                let fy = sy * (if sy > 0.0 { b[3] } else { b[1] } - y);
+                if fx + fy < 0.0 {
+                    continue;
+                }
+            }
+            let d2 = aabb_distance2(b, x, y);
+            if d2 >= global_max * global_max {
                 continue;
             }
+            let dmin = d2.sqrt();
             // Beams the bounding box spans.
             let (j0, j1) = if dmin == 0.0 {
                 (0, n)
             } else {
-                let b = &c.aabb;
                 let corners = [
                     to_local(b[0], b[1]),
                     to_local(b[2], b[1]),
@@ -117,26 +130,37 @@ impl Sweep {
             if j0 >= j1 || !self.best[j0..j1].iter().any(|&b| b > dmin) {
                 continue;
             }
-            self.local.clear();
-            self.local
-                .extend(c.points.iter().map(|p| to_local(p[0], p[1])));
             if j1 - j0 <= BRUTE_BEAMS {
+                // Few beams: walk the points in the world frame once per
+                // beam, intersecting only where the point crosses the beam's
+                // line (a sign change of the cross product).
                 for j in j0..j1 {
                     if self.best[j] <= dmin {
                         continue;
                     }
-                    let d = self.dir[j];
-                    let mut b = self.best[j];
-                    for w in self.local.windows(2) {
-                        if let Some(t) = hit(d, w[0], w[1])
-                            && t < b
+                    let (lc, ls) = self.dir[j];
+                    let d = (cy * lc - sy * ls, sy * lc + cy * ls);
+                    let mut bj = self.best[j];
+                    let mut prev = (c.points[0][0] - x, c.points[0][1] - y);
+                    let mut side = d.0 * prev.1 - d.1 * prev.0 >= 0.0;
+                    for p in &c.points[1..] {
+                        let q = (p[0] - x, p[1] - y);
+                        let sq = d.0 * q.1 - d.1 * q.0 >= 0.0;
+                        if sq != side
+                            && let Some(t) = hit(d, prev, q)
+                            && t < bj
                         {
-                            b = t;
+                            bj = t;
                         }
+                        side = sq;
+                        prev = q;
                     }
-                    self.best[j] = b;
+                    self.best[j] = bj;
                 }
             } else {
+                self.local.clear();
+                self.local
+                    .extend(c.points.iter().map(|p| to_local(p[0], p[1])));
                 let mut pa_prev = pseudo_angle(self.local[0].0, self.local[0].1);
                 for k in 1..self.local.len() {
                     let (p, q) = (self.local[k - 1], self.local[k]);

@@ -57,8 +57,20 @@ pub struct CarPose {
     pub yaw: f64,
 }
 
+/// The body's state read back from rapier once per step.
+#[derive(Debug, Clone, Copy, Default)]
+struct Cached {
+    pose: CarPose,
+    cos: f64,
+    sin: f64,
+    vx: f64,
+    vy: f64,
+    r: f64,
+}
+
 /// A car on a track.
 pub struct World {
+    cached: Cached,
     track: Arc<Track>,
     params: WorldParams,
     phys: PhysicsWorld,
@@ -98,6 +110,7 @@ impl World {
         let track = track.into();
         let lidar = Lidar::new(&track, params.lidar.clone(), lidar_seed(params.seed))?;
         let mut w = World {
+            cached: Cached::default(),
             phys: PhysicsWorld::default(),
             body: RigidBodyHandle::invalid(),
             car_collider: ColliderHandle::invalid(),
@@ -182,11 +195,13 @@ impl World {
         self.car_collider = phys.insert_collider(col, Some(body));
         self.body = body;
         self.phys = phys;
+        self.phys.integration_parameters.num_solver_iterations = self.params.solver_iterations;
         self.walls = Walls::new(self.params.wall_window);
         let track = Arc::clone(&self.track);
         self.walls
             .rebuild(&mut self.phys, &track, chunk_of(&track, s), [x, y]);
 
+        self.read_body();
         self.proj = project_local(&track, x, y, s, 1.0);
         self.progress = Progress::reset(self.proj.s);
         self.steer = 0.0;
@@ -216,7 +231,7 @@ impl World {
         let max_d = c.steer_rate * dt / c.steer_lock;
         self.steer = (self.steer + (action.steer - self.steer).clamp(-max_d, max_d)).clamp(-1.0, 1.0);
 
-        let before = self.pose();
+        let before = self.cached;
         let vel = self.velocity();
         let speed_before = vel.u.hypot(vel.v);
         let controls = Controls {
@@ -225,14 +240,14 @@ impl World {
             brake: action.brake,
         };
         let f = car::forces(c, vel, controls, self.track.friction());
-        let (sy, cy) = before.yaw.sin_cos();
+        let (sy, cy) = (before.sin, before.cos);
         let fw = Vector::new((cy * f.fx - sy * f.fy) as f32, (sy * f.fx + cy * f.fy) as f32);
 
         // Keep the walls near the car; rebuilding moves the origin to it.
         let track = Arc::clone(&self.track);
         let chunk = chunk_of(&track, self.proj.s);
         if self.walls.needs_rebuild(chunk) {
-            let origin = [before.x, before.y];
+            let origin = [before.pose.x, before.pose.y];
             if let Some(b) = self.phys.bodies.get_mut(self.body) {
                 b.set_translation(Vector::ZERO, true);
             }
@@ -245,6 +260,7 @@ impl World {
             b.add_torque(f.mz as f32, true);
         }
         self.phys.step();
+        self.read_body();
         self.time += dt;
         self.steps += 1;
         self.scan_fresh = false;
@@ -262,7 +278,7 @@ impl World {
         ev.off_track = off;
         ev.left_track = off && !self.off_track;
         self.off_track = off;
-        let path = (after.x - before.x).hypot(after.y - before.y);
+        let path = (after.x - before.pose.x).hypot(after.y - before.pose.y);
         let up = self
             .progress
             .update(&track, self.proj.s, self.time, path, off, dt);
@@ -348,46 +364,47 @@ impl World {
         }
     }
 
-    /// The car's pose in track coordinates.
-    pub fn pose(&self) -> CarPose {
+    /// Reads the body's pose and velocity from rapier into the cache.
+    fn read_body(&mut self) {
         let o = self.walls.origin();
-        match self.phys.bodies.get(self.body) {
-            Some(b) => {
-                let t = b.translation();
-                CarPose {
+        if let Some(b) = self.phys.bodies.get(self.body) {
+            let t = b.translation();
+            let rot = b.rotation();
+            let (c, s) = (rot.cos() as f64, rot.sin() as f64);
+            let v = b.linvel();
+            self.cached = Cached {
+                pose: CarPose {
                     x: o[0] + t.x as f64,
                     y: o[1] + t.y as f64,
-                    yaw: b.rotation().angle() as f64,
-                }
-            }
-            None => CarPose::default(),
+                    yaw: s.atan2(c),
+                },
+                cos: c,
+                sin: s,
+                vx: v.x as f64,
+                vy: v.y as f64,
+                r: b.angvel() as f64,
+            };
         }
+    }
+
+    /// The car's pose in track coordinates.
+    pub fn pose(&self) -> CarPose {
+        self.cached.pose
     }
 
     /// The car's velocity in its own frame.
     pub fn velocity(&self) -> BodyVelocity {
-        match self.phys.bodies.get(self.body) {
-            Some(b) => {
-                let v = b.linvel();
-                let yaw = b.rotation().angle() as f64;
-                let (s, c) = yaw.sin_cos();
-                let (vx, vy) = (v.x as f64, v.y as f64);
-                BodyVelocity {
-                    u: c * vx + s * vy,
-                    v: -s * vx + c * vy,
-                    r: b.angvel() as f64,
-                }
-            }
-            None => BodyVelocity::default(),
+        let c = &self.cached;
+        BodyVelocity {
+            u: c.cos * c.vx + c.sin * c.vy,
+            v: -c.sin * c.vx + c.cos * c.vy,
+            r: c.r,
         }
     }
 
     /// The car's velocity in track coordinates, m/s.
     pub fn world_velocity(&self) -> (f64, f64) {
-        self.phys
-            .bodies
-            .get(self.body)
-            .map_or((0.0, 0.0), |b| (b.linvel().x as f64, b.linvel().y as f64))
+        (self.cached.vx, self.cached.vy)
     }
 
     /// Speed over ground, m/s.

@@ -22,8 +22,11 @@ pub struct WorldParams {
     /// Arc length either side of the car whose walls are colliders, m (40).
     pub wall_window: f64,
     /// Arc length either side of the last position searched when projecting
-    /// the car onto the track, m (30).
+    /// the car onto the track, m (5; the car moves at most 0.2 m a step).
     pub projection_window: f64,
+    /// rapier solver iterations (substeps) per step (1: the car is a single
+    /// body whose only contacts are walls, and every contact is a crash).
+    pub solver_iterations: usize,
 }
 
 impl Default for WorldParams {
@@ -34,7 +37,8 @@ impl Default for WorldParams {
             lidar: LidarParams::default(),
             seed: 0,
             wall_window: 40.0,
-            projection_window: 30.0,
+            projection_window: 5.0,
+            solver_iterations: 1,
         }
     }
 }
@@ -58,6 +62,12 @@ impl WorldParams {
                     format!("must be a finite distance of at least 5 m, got {v}"),
                 ));
             }
+        }
+        if !(1..=16).contains(&self.solver_iterations) {
+            return Err(SimError::param(
+                "WorldParams.solver_iterations",
+                format!("must be in 1..=16, got {}", self.solver_iterations),
+            ));
         }
         self.car.validate()?;
         self.lidar.validate()

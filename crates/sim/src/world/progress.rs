@@ -47,8 +47,9 @@ pub(crate) fn project_local(track: &Track, x: f64, y: f64, s_hint: f64, window: 
             }
             let d = sub.nearest_local(x, y, a, b).clamp(a, b);
             let p = sub.pose_at(d);
-            let dist = (x - p.x).hypot(y - p.y);
-            if best.is_none_or(|bp| dist < bp.distance) {
+            let d2 = (x - p.x) * (x - p.x) + (y - p.y) * (y - p.y);
+            if best.is_none_or(|bp| d2 < bp.distance * bp.distance) {
+                let dist = d2.sqrt();
                 let (sn, cs) = p.heading.sin_cos();
                 best = Some(Projection {
                     s: track.wrap_s(sub.s0 + d),
