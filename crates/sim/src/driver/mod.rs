@@ -55,3 +55,15 @@ pub trait Driver {
     /// starts); called when the world is reset.
     fn reset(&mut self) {}
 }
+
+mod longitudinal;
+mod mpc;
+mod mpc_model;
+mod mpc_qp;
+mod pid;
+mod vehicle;
+
+pub use longitudinal::{GRAVITY, LongitudinalParams, MPH_60, SpeedController, mph};
+pub use mpc::{MpcDriver, MpcParams};
+pub use pid::{PidDriver, PidParams};
+pub use vehicle::BicycleParams;

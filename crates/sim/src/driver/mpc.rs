@@ -1,0 +1,402 @@
+//! [`MpcDriver`]: the safety driver. Every `solve_every` ticks it solves a
+//! QP over a horizon of the linear bicycle model along the centreline (see
+//! `mpc_model` and `mpc_qp`): the speed of the observation held over the
+//! horizon, the curvature of the track ahead as the disturbance, hard
+//! steering and steering-rate bounds, soft track-edge constraints. Between
+//! solves it commands the planned wheel angle. Speed comes from the shared
+//! [`SpeedController`].
+//!
+//! A solve that fails (clarabel refuses the data, or ends with any status
+//! but `Solved`) leaves no plan: that tick is steered by the fallback
+//! [`PidDriver`], counted in [`MpcDriver::fallbacks`], and the next tick
+//! tries again. Nothing here panics on a bad observation.
+
+use serde::{Deserialize, Serialize};
+
+use super::longitudinal::{LongitudinalParams, SpeedController};
+use super::mpc_model::{self, NX, State};
+use super::mpc_qp::{self, QpFailure, QpSpec};
+use super::pid::{PidDriver, PidParams};
+use super::vehicle::BicycleParams;
+use super::{Action, Driver, Observation};
+use crate::error::{Result, SimError};
+
+/// Settings of the [`MpcDriver`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MpcParams {
+    /// Number of prediction steps.
+    pub horizon: usize,
+    /// Length of one prediction step, s.
+    pub step: f64,
+    /// Steps per input move (move blocking): the QP has
+    /// `2 * ceil(horizon / block)` variables (moves and edge slacks).
+    pub block: usize,
+    /// A QP is solved every this many ticks; the plan is followed in between.
+    pub solve_every: u32,
+    /// The world's tick, s: the command is the planned wheel angle at the
+    /// end of the current tick.
+    pub control_step: f64,
+    /// Weight on the lateral offset, per m^2.
+    pub weight_lateral: f64,
+    /// Weight on the heading error, per rad^2.
+    pub weight_heading: f64,
+    /// Weight on the lateral speed, per (m/s)^2.
+    pub weight_lateral_speed: f64,
+    /// Weight on the yaw rate, per (rad/s)^2.
+    pub weight_yaw_rate: f64,
+    /// Weight on the wheel-angle rate, per (rad/s)^2.
+    pub weight_steer_rate: f64,
+    /// Factor on the state weights at the last step.
+    pub terminal_factor: f64,
+    /// The edge constraint keeps the car's centre this far inside the main
+    /// track edges, m.
+    pub edge_margin: f64,
+    /// Linear weight of an edge violation, per m.
+    pub slack_linear: f64,
+    /// Quadratic weight of an edge violation, per m^2.
+    pub slack_quadratic: f64,
+    /// The model's speed is at least this, m/s (its 1/v terms).
+    pub min_speed: f64,
+    /// Fraction of the car's steering rate the plan may use, in (0, 1].
+    pub rate_fraction: f64,
+    /// The car as the model sees it (also the steering bounds).
+    pub vehicle: BicycleParams,
+    /// Speed control.
+    pub longitudinal: LongitudinalParams,
+    /// The fallback's steering law (its `longitudinal` is not used).
+    pub fallback: PidParams,
+}
+
+impl Default for MpcParams {
+    fn default() -> Self {
+        MpcParams {
+            horizon: 20,
+            step: 0.075,
+            block: 2,
+            solve_every: 10,
+            control_step: 0.002,
+            weight_lateral: 1.0,
+            weight_heading: 4.0,
+            weight_lateral_speed: 0.0,
+            weight_yaw_rate: 0.0,
+            weight_steer_rate: 0.02,
+            terminal_factor: 5.0,
+            edge_margin: 1.5,
+            slack_linear: 100.0,
+            slack_quadratic: 1000.0,
+            min_speed: 5.0,
+            rate_fraction: 0.9,
+            vehicle: BicycleParams::default(),
+            longitudinal: LongitudinalParams::default(),
+            fallback: PidParams::default(),
+        }
+    }
+}
+
+impl MpcParams {
+    /// Checks every number, naming the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name: &str, why: String| Err(SimError::param(format!("MpcParams.{name}"), why));
+        if !(2..=200).contains(&self.horizon) {
+            return bad(
+                "horizon",
+                format!("must be 2 to 200 steps, got {}", self.horizon),
+            );
+        }
+        if self.block == 0 || self.block > self.horizon {
+            return bad(
+                "block",
+                format!(
+                    "must be 1 to horizon ({}) steps, got {}",
+                    self.horizon, self.block
+                ),
+            );
+        }
+        if self.solve_every == 0 {
+            return bad("solve_every", "must be at least 1 tick".into());
+        }
+        for (name, v) in [
+            ("step", self.step),
+            ("control_step", self.control_step),
+            ("min_speed", self.min_speed),
+            ("rate_fraction", self.rate_fraction),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(name, format!("must be positive and finite, got {v}"));
+            }
+        }
+        if self.rate_fraction > 1.0 {
+            return bad(
+                "rate_fraction",
+                format!("must be at most 1, got {}", self.rate_fraction),
+            );
+        }
+        for (name, v) in [
+            ("weight_lateral", self.weight_lateral),
+            ("weight_heading", self.weight_heading),
+            ("weight_lateral_speed", self.weight_lateral_speed),
+            ("weight_yaw_rate", self.weight_yaw_rate),
+            ("terminal_factor", self.terminal_factor),
+            ("edge_margin", self.edge_margin),
+            ("slack_linear", self.slack_linear),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(
+                    name,
+                    format!("must be zero or positive and finite, got {v}"),
+                );
+            }
+        }
+        for (name, v) in [
+            ("weight_steer_rate", self.weight_steer_rate),
+            ("slack_quadratic", self.slack_quadratic),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(
+                    name,
+                    format!("must be positive and finite (keeps the QP strictly convex), got {v}"),
+                );
+            }
+        }
+        self.vehicle.validate()?;
+        self.longitudinal.validate()?;
+        self.fallback.validate()
+    }
+}
+
+/// A plan: wheel-angle rates from a start angle at a start time.
+#[derive(Debug, Clone)]
+struct Plan {
+    time: f64,
+    delta0: f64,
+    rates: Vec<f64>,
+}
+
+/// The MPC safety driver.
+#[derive(Debug, Clone)]
+pub struct MpcDriver {
+    params: MpcParams,
+    speed: SpeedController,
+    fallback: PidDriver,
+    plan: Option<Plan>,
+    ticks_since_solve: u32,
+    last_time: Option<f64>,
+    solves: u64,
+    failures: u64,
+    fallbacks: u64,
+    last_failure: Option<String>,
+    last_iterations: u32,
+    last_max_slack: f64,
+    kappa: Vec<f64>,
+}
+
+impl MpcDriver {
+    /// A driver with checked parameters.
+    pub fn new(params: MpcParams) -> Result<Self> {
+        params.validate()?;
+        let fallback = PidParams {
+            longitudinal: params.longitudinal,
+            ..params.fallback
+        };
+        Ok(MpcDriver {
+            params,
+            speed: SpeedController::new(params.longitudinal)?,
+            fallback: PidDriver::new(fallback)?,
+            plan: None,
+            ticks_since_solve: 0,
+            last_time: None,
+            solves: 0,
+            failures: 0,
+            fallbacks: 0,
+            last_failure: None,
+            last_iterations: 0,
+            last_max_slack: 0.0,
+            kappa: Vec::with_capacity(params.horizon),
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &MpcParams {
+        &self.params
+    }
+
+    /// Ticks steered by the fallback PID because a solve failed.
+    pub fn fallbacks(&self) -> u64 {
+        self.fallbacks
+    }
+
+    /// QPs attempted.
+    pub fn solves(&self) -> u64 {
+        self.solves
+    }
+
+    /// QPs that did not end `Solved`.
+    pub fn failures(&self) -> u64 {
+        self.failures
+    }
+
+    /// Why the last failed solve failed.
+    pub fn last_failure(&self) -> Option<&str> {
+        self.last_failure.as_deref()
+    }
+
+    /// The speed controller (for its last target speed).
+    pub fn speed_controller(&self) -> &SpeedController {
+        &self.speed
+    }
+
+    /// Interior-point iterations of the last successful solve.
+    pub fn last_iterations(&self) -> u32 {
+        self.last_iterations
+    }
+
+    /// Largest track-edge slack of the last successful solve, m (0 when the
+    /// plan keeps the car inside the margins).
+    pub fn last_max_slack(&self) -> f64 {
+        self.last_max_slack
+    }
+
+    /// Solves the QP for `obs` now and keeps the plan; false (and no plan)
+    /// when the solve failed.
+    pub fn solve(&mut self, obs: &Observation<'_>) -> bool {
+        self.solves += 1;
+        match self.build_and_solve(obs) {
+            Ok(plan) => {
+                self.plan = Some(plan);
+                true
+            }
+            Err(why) => {
+                self.failures += 1;
+                self.last_failure = Some(why);
+                self.plan = None;
+                false
+            }
+        }
+    }
+
+    fn build_and_solve(&mut self, obs: &Observation<'_>) -> std::result::Result<Plan, String> {
+        let p = &self.params;
+        let car = &p.vehicle;
+        let finite = [obs.time, obs.s, obs.lateral, obs.angle, obs.speed]
+            .into_iter()
+            .chain([obs.lateral_speed, obs.yaw_rate, obs.steer])
+            .all(f64::is_finite);
+        if !finite {
+            return Err("the observation holds a non-finite number".into());
+        }
+        let vx = obs.speed.max(p.min_speed);
+        let delta_max = car.steer_lock;
+        let delta0 = (obs.steer * car.steer_lock).clamp(-delta_max, delta_max);
+        let x0 = State::from([
+            obs.lateral,
+            -obs.angle,
+            obs.lateral_speed,
+            obs.yaw_rate,
+            delta0,
+        ]);
+        let track = obs.track;
+        let n = p.horizon;
+        let ds = vx * p.step;
+        self.kappa.clear();
+        for k in 0..n {
+            let s0 = obs.s + ds * k as f64;
+            let mean = (0..4)
+                .map(|i| track.curvature_at(s0 + ds * (i as f64 + 0.5) / 4.0))
+                .sum::<f64>()
+                / 4.0;
+            self.kappa.push(mean);
+        }
+        let model = mpc_model::discretise(car, vx, p.step);
+        let pred = mpc_model::predict(&model, &x0, &self.kappa);
+        let gamma = mpc_model::blocked_gamma(&pred, p.block);
+        let mut q = [0.0; NX];
+        q[0] = p.weight_lateral;
+        q[1] = p.weight_heading;
+        q[2] = p.weight_lateral_speed;
+        q[3] = p.weight_yaw_rate;
+        let spec = QpSpec {
+            q,
+            terminal_factor: p.terminal_factor,
+            r_u: p.weight_steer_rate,
+            rho_1: p.slack_linear,
+            rho_2: p.slack_quadratic,
+            u_max: p.rate_fraction * car.steer_rate,
+            delta_max,
+            half_width: 0.5 * track.width() - p.edge_margin,
+            block: p.block,
+        };
+        match mpc_qp::solve(&pred, &gamma, &spec) {
+            Ok(sol) => {
+                self.last_iterations = sol.iterations;
+                self.last_max_slack = sol.max_slack;
+                Ok(Plan {
+                    time: obs.time,
+                    delta0,
+                    rates: sol.u,
+                })
+            }
+            Err(QpFailure::Setup(e)) => Err(format!("clarabel setup: {e}")),
+            Err(QpFailure::Status(s)) => Err(format!("clarabel status {s:?}")),
+            Err(QpFailure::NotFinite) => Err("clarabel returned a non-finite solution".into()),
+        }
+    }
+
+    /// The planned wheel angle at `time`, rad.
+    fn planned_angle(&self, plan: &Plan, time: f64) -> f64 {
+        let dt = self.params.step;
+        let tau = (time - plan.time).max(0.0);
+        let mut delta = plan.delta0;
+        for (j, u) in plan.rates.iter().enumerate() {
+            let t0 = j as f64 * dt;
+            if tau <= t0 {
+                break;
+            }
+            delta += u * (tau - t0).min(dt);
+        }
+        delta
+    }
+}
+
+impl Driver for MpcDriver {
+    fn name(&self) -> &str {
+        "mpc"
+    }
+
+    fn act(&mut self, obs: &Observation<'_>) -> Action {
+        if self.last_time.is_some_and(|t| obs.time < t) {
+            self.reset();
+        }
+        self.last_time = Some(obs.time);
+        let (throttle, brake) = self.speed.longitudinal(obs);
+        let pid_steer = self.fallback.steer(obs);
+        if self.plan.is_none() || self.ticks_since_solve >= self.params.solve_every {
+            self.ticks_since_solve = 0;
+            self.solve(obs);
+        }
+        self.ticks_since_solve += 1;
+        let steer = match &self.plan {
+            Some(plan) => {
+                let delta = self.planned_angle(plan, obs.time + self.params.control_step);
+                (delta / self.params.vehicle.steer_lock).clamp(-1.0, 1.0)
+            }
+            None => {
+                self.fallbacks += 1;
+                pid_steer
+            }
+        };
+        Action {
+            steer,
+            throttle,
+            brake,
+        }
+    }
+
+    fn reset(&mut self) {
+        self.speed.reset();
+        self.fallback.reset();
+        self.plan = None;
+        self.ticks_since_solve = 0;
+        self.last_time = None;
+    }
+}

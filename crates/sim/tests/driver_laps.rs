@@ -1,0 +1,238 @@
+//! The drivers in the real world: full laps of the project tracks and, when
+//! `BAYESTEER_TORCS_DIR` is set, of the paper's TORCS tracks, at cruise
+//! speeds of 40 to 70 mph, with no crash, no time off the main track, and
+//! the MPC closer to the centreline than the PID.
+//!
+//! The default run laps a representative subset (every project track at
+//! 60 mph; Forza and Wheel 2 at 60 mph). The whole matrix (every track,
+//! 40/50/60/70 mph, both drivers) is `full_matrix`, `#[ignore]`d for its
+//! run time: `cargo test -p bayesteer-sim --test driver_laps -- --ignored
+//! --nocapture` prints the table. `BAYESTEER_REQUIRE_TORCS=1` makes a
+//! missing TORCS folder a failure instead of a skip.
+
+use std::sync::Arc;
+
+use bayesteer_sim::driver::{
+    BicycleParams, Driver, LongitudinalParams, MpcDriver, MpcParams, PidDriver, PidParams, mph,
+};
+use bayesteer_sim::track::{Track, builtin, catalog};
+use bayesteer_sim::world::{World, WorldParams};
+
+/// The paper's TORCS tracks.
+const TORCS_TRACKS: [&str; 5] = [
+    "torcs:forza",
+    "torcs:e-track-4",
+    "torcs:e-track-6",
+    "torcs:wheel-2",
+    "torcs:spring",
+];
+
+/// What one lap gave.
+#[derive(Debug, Clone)]
+struct LapStats {
+    track: String,
+    driver: String,
+    mph: f64,
+    /// Arc length of the first crash, m.
+    crash_at: Option<f64>,
+    /// Time spent with |trackPos| > 1, s.
+    off_track: f64,
+    mean_abs_tp: f64,
+    max_abs_tp: f64,
+    /// None when the lap did not finish.
+    lap_time: Option<f64>,
+    fallbacks: u64,
+    solves: u64,
+}
+
+impl LapStats {
+    fn ok(&self) -> bool {
+        self.crash_at.is_none() && self.off_track == 0.0 && self.lap_time.is_some()
+    }
+
+    fn row(&self) -> String {
+        format!(
+            "| {} | {} | {} | {} | {:.3} | {:.4} | {:.3} | {} | {} |",
+            self.track,
+            self.mph,
+            self.driver,
+            self.crash_at
+                .map_or("no".into(), |s| format!("at s={s:.0}")),
+            self.off_track,
+            self.mean_abs_tp,
+            self.max_abs_tp,
+            self.lap_time.map_or("-".into(), |t| format!("{t:.2}")),
+            if self.driver == "mpc" {
+                format!("{}/{}", self.fallbacks, self.solves)
+            } else {
+                "-".into()
+            },
+        )
+    }
+}
+
+const HEADER: &str = "| track | mph | driver | crash | off-track s | mean abs trackPos | max abs trackPos | lap time s | fallbacks/solves |\n|---|---|---|---|---|---|---|---|---|";
+
+fn world(track: &Arc<Track>) -> World {
+    World::new(Arc::clone(track), WorldParams::default()).expect("world")
+}
+
+/// One lap from the start line, starting at 10 m/s.
+fn lap(track: &Arc<Track>, driver: &mut dyn Driver, mph_speed: f64) -> LapStats {
+    let mut w = world(track);
+    w.reset(0.0, 0.0, 0.0, 10.0).expect("reset");
+    driver.reset();
+    let (mut sum, mut n, mut max_tp) = (0.0, 0u64, 0.0f64);
+    let mut crash_at = None;
+    let mut lap_time = None;
+    let limit = track.length() / 4.0 + 30.0;
+    while w.time() < limit {
+        let action = {
+            let obs = w.observation();
+            driver.act(&obs)
+        };
+        let ev = w.step(action).expect("the driver's action is in range");
+        let tp = w.track_pos().abs();
+        sum += tp;
+        n += 1;
+        max_tp = max_tp.max(tp);
+        if let Some(c) = ev.crash {
+            crash_at = Some(c.s);
+            break;
+        }
+        if let Some(l) = ev.lap {
+            lap_time = Some(l.time);
+            break;
+        }
+        if ev.reached_end {
+            lap_time = Some(w.time());
+            break;
+        }
+    }
+    LapStats {
+        track: track.name().to_string(),
+        driver: driver.name().to_string(),
+        mph: mph_speed,
+        crash_at,
+        off_track: w.time_off_track(),
+        mean_abs_tp: sum / n.max(1) as f64,
+        max_abs_tp: max_tp,
+        lap_time,
+        fallbacks: 0,
+        solves: 0,
+    }
+}
+
+fn drivers_for(params: &WorldParams, mph_speed: f64) -> (PidDriver, MpcDriver) {
+    let vehicle = BicycleParams::from_car(&params.car);
+    let longitudinal = LongitudinalParams {
+        cruise_speed: mph(mph_speed),
+        ..LongitudinalParams::for_car(&params.car)
+    };
+    let pid = PidDriver::new(PidParams {
+        vehicle,
+        longitudinal,
+        ..PidParams::default()
+    })
+    .expect("pid");
+    let mpc = MpcDriver::new(MpcParams {
+        vehicle,
+        longitudinal,
+        ..MpcParams::default()
+    })
+    .expect("mpc");
+    (pid, mpc)
+}
+
+/// Both drivers on `track` at `mph_speed`: (pid, mpc).
+fn both(track: &Arc<Track>, mph_speed: f64) -> (LapStats, LapStats) {
+    let (mut pid, mut mpc) = drivers_for(&WorldParams::default(), mph_speed);
+    let p = lap(track, &mut pid, mph_speed);
+    let mut m = lap(track, &mut mpc, mph_speed);
+    m.fallbacks = mpc.fallbacks();
+    m.solves = mpc.solves();
+    (p, m)
+}
+
+/// Failures of one (pid, mpc) pair, as messages.
+fn check(p: &LapStats, m: &LapStats) -> Vec<String> {
+    let mut bad = Vec::new();
+    for r in [p, m] {
+        if !r.ok() {
+            bad.push(format!("{} failed: {}", r.driver, r.row()));
+        }
+    }
+    if m.mean_abs_tp >= p.mean_abs_tp {
+        bad.push(format!(
+            "{} at {} mph: mpc mean |trackPos| {:.4} is not below pid's {:.4}",
+            m.track, m.mph, m.mean_abs_tp, p.mean_abs_tp
+        ));
+    }
+    bad
+}
+
+/// The TORCS tracks to run, or None (skip) when no TORCS folder is set.
+fn torcs_tracks(names: &[&str]) -> Option<Vec<Arc<Track>>> {
+    let dir = std::env::var_os("BAYESTEER_TORCS_DIR").filter(|v| !v.is_empty());
+    let required = std::env::var("BAYESTEER_REQUIRE_TORCS").is_ok_and(|v| v == "1");
+    if dir.is_none() {
+        assert!(
+            !required,
+            "BAYESTEER_REQUIRE_TORCS=1 but BAYESTEER_TORCS_DIR is not set"
+        );
+        eprintln!("BAYESTEER_TORCS_DIR not set: skipping the TORCS tracks");
+        return None;
+    }
+    Some(
+        names
+            .iter()
+            .map(|n| Arc::new(catalog::load_track(n).unwrap_or_else(|e| panic!("{n}: {e}"))))
+            .collect(),
+    )
+}
+
+fn project_tracks() -> Vec<Arc<Track>> {
+    builtin::names()
+        .into_iter()
+        .map(|n| Arc::new(catalog::load_track(n).expect("project track")))
+        .collect()
+}
+
+fn run(tracks: &[Arc<Track>], speeds: &[f64]) {
+    let mut bad = Vec::new();
+    println!("{HEADER}");
+    for t in tracks {
+        for &v in speeds {
+            let (p, m) = both(t, v);
+            println!("{}\n{}", p.row(), m.row());
+            bad.extend(check(&p, &m));
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
+#[test]
+fn project_tracks_at_60_mph() {
+    run(&project_tracks(), &[60.0]);
+}
+
+#[test]
+fn hardest_project_track_at_40_and_70_mph() {
+    let t = Arc::new(catalog::load_track("adder-pass").expect("adder-pass"));
+    run(&[t], &[40.0, 70.0]);
+}
+
+#[test]
+fn forza_and_wheel_2_at_60_mph() {
+    if let Some(tracks) = torcs_tracks(&["torcs:forza", "torcs:wheel-2"]) {
+        run(&tracks, &[60.0]);
+    }
+}
+
+#[test]
+#[ignore = "the whole matrix takes minutes: run with --ignored --nocapture"]
+fn full_matrix() {
+    let mut tracks = project_tracks();
+    tracks.extend(torcs_tracks(&TORCS_TRACKS).unwrap_or_default());
+    run(&tracks, &[40.0, 50.0, 60.0, 70.0]);
+}
