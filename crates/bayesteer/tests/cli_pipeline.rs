@@ -1,0 +1,322 @@
+//! collect -> train -> drive -> eval through the real binary on a project
+//! track, and the bad inputs each command must refuse with a clear message
+//! and a failing exit code (never a panic, never a lost file).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_bayesteer"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin()
+        .args(args)
+        .arg("-q")
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = run(args);
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "bayesteer {args:?} failed:\n{text}");
+    text
+}
+
+/// Fails with an `error:` that mentions every one of `needles`, and no panic.
+fn fails(args: &[&str], needles: &[&str]) {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "bayesteer {args:?} should fail");
+    assert!(
+        !err.contains("panicked"),
+        "bayesteer {args:?} panicked:\n{err}"
+    );
+    for n in needles {
+        assert!(
+            err.contains(n),
+            "bayesteer {args:?}: expected '{n}' in:\n{err}"
+        );
+    }
+}
+
+/// A dataset and a BNN and a DNN trained on it, made once for all tests.
+struct Fixture {
+    _dir: tempfile::TempDir,
+    root: PathBuf,
+}
+
+fn fixture() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
+    F.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path().to_path_buf();
+        let p = |f: &str| root.join(f).display().to_string();
+        ok(&[
+            "collect",
+            "--track",
+            "oakfield",
+            "--speeds",
+            "45",
+            "--every",
+            "10",
+            "--out",
+            &p("d.mcap"),
+        ]);
+        for kind in ["bnn", "dnn"] {
+            ok(&[
+                "train",
+                &p("d.mcap"),
+                "--kind",
+                kind,
+                "--epochs",
+                "3",
+                "--hidden",
+                "32,16",
+                "--out",
+                &p(&format!("{kind}.safetensors")),
+            ]);
+        }
+        Fixture { _dir: dir, root }
+    })
+}
+
+fn path(f: &str) -> String {
+    fixture().root.join(f).display().to_string()
+}
+
+#[test]
+fn collect_train_drive_eval_produce_every_file() {
+    let root = &fixture().root;
+    for f in [
+        "d.mcap",
+        "bnn.safetensors",
+        "bnn.loss.csv",
+        "bnn.loss.png",
+        "bnn.train.json",
+    ] {
+        assert!(root.join(f).is_file(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(root.join("bnn.loss.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4, "a header and three epochs:\n{csv}");
+    let text = ok(&[
+        "drive",
+        "--model",
+        &path("bnn.safetensors"),
+        "--track",
+        "longmere",
+        "--trigger",
+        "never",
+        "--samples",
+        "5",
+        "--time-limit",
+        "3",
+        "--out",
+        &path("run"),
+    ]);
+    assert!(text.contains("handovers"), "{text}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("run/report.json")).unwrap())
+            .unwrap();
+    assert_eq!(report["track"], "longmere");
+    assert_eq!(report["handover_count"], 0, "never does not hand over");
+    assert!(report["ticks"].as_u64().unwrap() > 1000);
+    for f in ["drive.mcap", "ticks.csv", "job.json"] {
+        assert!(root.join("run").join(f).is_file(), "{f} missing");
+    }
+    ok(&[
+        "eval",
+        "--model",
+        &path("dnn.safetensors"),
+        "--tracks",
+        "longmere,kestrel-ridge",
+        "--trigger",
+        "never",
+        "--time-limit",
+        "2",
+        "--out",
+        &path("eval"),
+    ]);
+    let table = std::fs::read_to_string(root.join("eval/eval.csv")).unwrap();
+    assert_eq!(table.lines().count(), 3, "{table}");
+    assert!(table.contains("kestrel-ridge"));
+}
+
+#[test]
+fn same_seed_same_report() {
+    let drive = |out: &str| {
+        ok(&[
+            "drive",
+            "--model",
+            &path("bnn.safetensors"),
+            "--track",
+            "longmere",
+            "--samples",
+            "8",
+            "--time-limit",
+            "2",
+            "--seed",
+            "7",
+            "--out",
+            &path(out),
+        ]);
+        std::fs::read_to_string(Path::new(&path(out)).join("report.json")).unwrap()
+    };
+    let (a, b) = (drive("seed_a"), drive("seed_b"));
+    let strip = |s: &str| s.replace("seed_a", "X").replace("seed_b", "X");
+    assert_eq!(strip(&a), strip(&b));
+}
+
+#[test]
+fn outputs_are_never_overwritten_without_force() {
+    let before = std::fs::read(path("d.mcap")).unwrap();
+    fails(
+        &[
+            "collect",
+            "--track",
+            "oakfield",
+            "--speeds",
+            "40",
+            "--out",
+            &path("d.mcap"),
+        ],
+        &["already exists", "--force"],
+    );
+    fails(
+        &[
+            "train",
+            &path("d.mcap"),
+            "--epochs",
+            "1",
+            "--out",
+            &path("bnn.safetensors"),
+        ],
+        &["already exists"],
+    );
+    assert_eq!(
+        before,
+        std::fs::read(path("d.mcap")).unwrap(),
+        "the dataset is untouched"
+    );
+}
+
+#[test]
+fn collect_refuses_bad_input() {
+    let out = path("never.mcap");
+    fails(
+        &["collect", "--track", "nowhere", "--out", &out],
+        &["nowhere"],
+    );
+    fails(
+        &[
+            "collect", "--track", "oakfield", "--speeds", "0", "--out", &out,
+        ],
+        &["speed 0"],
+    );
+    fails(
+        &[
+            "collect", "--track", "oakfield", "--speeds", "130", "--out", &out,
+        ],
+        &["130", "120"],
+    );
+    fails(
+        &[
+            "collect", "--track", "oakfield", "--driver", "human", "--out", &out,
+        ],
+        &["human"],
+    );
+    fails(
+        &[
+            "collect",
+            "--track",
+            "oakfield",
+            "--out",
+            "/nonexistent-folder/x/d.mcap",
+        ],
+        &["nonexistent-folder"],
+    );
+    assert!(!Path::new(&out).exists());
+}
+
+#[test]
+fn train_refuses_bad_input() {
+    let junk = path("junk.mcap");
+    std::fs::write(&junk, b"this is not an mcap file").unwrap();
+    fails(
+        &["train", &junk, "--out", &path("x.safetensors")],
+        &["junk.mcap", "MCAP"],
+    );
+    fails(
+        &[
+            "train",
+            &path("missing.mcap"),
+            "--out",
+            &path("x.safetensors"),
+        ],
+        &["missing.mcap"],
+    );
+    fails(
+        &[
+            "train",
+            &path("d.mcap"),
+            "--batch-size",
+            "0",
+            "--out",
+            &path("x.safetensors"),
+        ],
+        &["batch_size"],
+    );
+    assert!(!Path::new(&path("x.safetensors")).exists());
+}
+
+#[test]
+fn drive_refuses_bad_input() {
+    let m = path("bnn.safetensors");
+    let base = |extra: &[&str]| {
+        let mut v = vec!["drive", "--model", &m, "--track", "longmere", "--out"];
+        v.push(Box::leak(path("bad_run").into_boxed_str()));
+        v.extend_from_slice(extra);
+        v.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let check = |extra: &[&str], needles: &[&str]| {
+        let args = base(extra);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        fails(&refs, needles);
+    };
+    check(&["--trigger", "cov:abc"], &["cov:abc"]);
+    check(&["--trigger", "cov:-1"], &["cov:-1"]);
+    check(&["--on", "0"], &["on_ticks"]);
+    check(&["--samples", "1"], &["sample"]);
+    let not_model = path("not_a_model.safetensors");
+    std::fs::write(&not_model, b"{}").unwrap();
+    fails(
+        &[
+            "drive",
+            "--model",
+            &not_model,
+            "--track",
+            "longmere",
+            "--out",
+            &path("bad_run"),
+        ],
+        &["not_a_model.safetensors"],
+    );
+    fails(
+        &[
+            "drive",
+            "--model",
+            &path("dnn.safetensors"),
+            "--track",
+            "longmere",
+            "--out",
+            &path("bad_run"),
+        ],
+        &["DNN", "never"],
+    );
+}
