@@ -120,3 +120,51 @@ def test_lateral_and_batch_functions(track: bayesteer.Track) -> None:
     assert_no_panic(batch.reset, one_arg())
     batch.reset(0)
     assert_no_panic(batch.step, one_arg() + [(np.full(3, np.nan),), (np.full((3, 1), 1e300),)])
+
+
+def test_driver_model_supervisor_and_pipeline_functions(track: bayesteer.Track,
+                                                         tmp_path) -> None:
+    from bayesteer import Driver, Model, Supervisor
+    assert_no_panic(Driver, one_arg() + [("pid", v) for v in BAD_VALUES]
+                    + [("mpc", {"horizon": v}) for v in BAD_SCALARS]
+                    + [("pid", {"kp_pos": v}) for v in BAD_SCALARS])
+    assert_no_panic(lambda v: Driver("mpc", target_speed=v), one_arg())
+    assert_no_panic(Driver.from_callable, one_arg())
+    w = bayesteer.World(track)
+    for ret in BAD_VALUES:
+        d = Driver.from_callable(lambda obs, r=ret: r)
+        assert_no_panic(d.run, [(w, 3)])
+        assert_no_panic(d.act, [(w,)])
+    assert_no_panic(Driver("pid").run, [(w, v) for v in BAD_SCALARS] + [(v, 1) for v in BAD_VALUES])
+
+    x = np.random.default_rng(0).uniform(-1, 1, (40, 3))
+    y = x[:, 0]
+    assert_no_panic(Model.fit, [(v, y) for v in BAD_VALUES] + [(x, v) for v in BAD_VALUES])
+    for key in ["epochs", "batch_size", "learning_rate", "prior_std", "mc_samples",
+                "val_fraction", "threads", "noise_std", "patience", "posterior_std_init"]:
+        assert_no_panic(lambda v, k=key: Model.fit(x, y, hidden=[4], **{k: v}), one_arg())
+    assert_no_panic(lambda v: Model.fit(x, y, hidden=v, epochs=1), one_arg() + [([0],), ([],)])
+    assert_no_panic(lambda v: Model.fit(x, y, kind=v, epochs=1), one_arg())
+    m = Model.fit(x, y, hidden=[4], epochs=1)
+    assert_no_panic(m.predict, one_arg() + [(x[0], v) for v in BAD_SCALARS]
+                    + [(x[0], 2, v) for v in BAD_SCALARS])
+    assert_no_panic(m.save, one_arg() + [(tmp_path / "sub" / "m.safetensors",)])
+    assert_no_panic(Model.load, one_arg() + [(tmp_path,)])
+
+    assert_no_panic(Supervisor, one_arg() + [({"trigger": v},) for v in BAD_SCALARS]
+                    + [({"on_ticks": v},) for v in BAD_SCALARS])
+    sup = Supervisor()
+    assert_no_panic(sup.tick, [(v, 0.0, [0.1, 0.2]) for v in BAD_SCALARS]
+                    + [(0, v, [0.1, 0.2]) for v in BAD_SCALARS] + [(0, 0.0, v) for v in BAD_VALUES])
+    assert_no_panic(sup.tick_many, [(0, v, np.zeros((3, 4))) for v in BAD_VALUES]
+                    + [(0, np.zeros(3), v) for v in BAD_VALUES])
+    assert_no_panic(Supervisor.metrics, one_arg())
+    assert_no_panic(sup.finish, [(v, 0.0) for v in BAD_SCALARS] + [(0, v) for v in BAD_SCALARS])
+
+    assert_no_panic(bayesteer.read_dataset, one_arg() + [([tmp_path],)])
+    assert_no_panic(lambda v: bayesteer.collect(tmp_path / "c.mcap", laps=v, track="oakfield"),
+                    [(v,) for v in [None, -1, 0, 2**70, "x", float("nan")]])
+    assert_no_panic(lambda v: bayesteer.collect(tmp_path / "c.mcap", speeds_mph=v,
+                                                track="oakfield", laps=1),
+                    [(v,) for v in [[], [float("nan")], [-5.0], [1e9], None, "x"]])
+    assert_no_panic(bayesteer.train, [(v, tmp_path / "t.safetensors") for v in BAD_VALUES])

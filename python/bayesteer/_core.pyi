@@ -1,7 +1,7 @@
 """Type stubs for the Rust extension module ``bayesteer._core``."""
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, TypeAlias, final
 
 import numpy as np
@@ -10,17 +10,23 @@ import numpy.typing as npt
 __all__ = [
     "BayesteerError",
     "ConfigError",
-    "LateralSim",
     "DatasetError",
+    "Driver",
+    "LateralSim",
+    "Model",
     "ModelError",
     "SimulationError",
+    "Supervisor",
     "SupervisorError",
     "Track",
     "TrackError",
     "World",
     "WorldBatch",
     "__version__",
+    "collect",
     "list_tracks",
+    "read_dataset",
+    "train",
 ]
 
 __version__: str
@@ -236,3 +242,96 @@ class WorldBatch:
     def step_time(self) -> float: ...
     @property
     def threads(self) -> int: ...
+
+# Drivers --------------------------------------------------------------------
+
+@final
+class Driver:
+    """A driver: ``Driver("pid")``, ``Driver("mpc")`` or ``Driver.from_callable(f)``."""
+
+    def __new__(
+        cls, kind: str = "pid", params: dict[str, Any] | None = None, *,
+        target_speed: float | None = None,
+    ) -> Driver: ...
+    @staticmethod
+    def from_callable(
+        func: Callable[[dict[str, Any]], Any], *, name: str = "python",
+        target_speed: float | None = None,
+    ) -> Driver: ...
+    @property
+    def name(self) -> str: ...
+    def reset(self) -> None: ...
+    def act(self, world: World) -> tuple[float, float, float]: ...
+    def run(self, world: World, steps: int, *, stop_on_crash: bool = True) -> dict[str, Any]: ...
+
+# Models and pipelines -------------------------------------------------------
+
+@final
+class Model:
+    """A trained network with its model-file metadata."""
+
+    @staticmethod
+    def fit(
+        inputs: npt.ArrayLike,
+        targets: npt.ArrayLike,
+        *,
+        kind: str = "bnn",
+        hidden: Sequence[int] | None = None,
+        config: dict[str, Any] | None = None,
+        sensor_config: Any = None,
+        **kwargs: Any,
+    ) -> Model: ...
+    @staticmethod
+    def load(path: str | os.PathLike[str]) -> Model: ...
+    def save(self, path: str | os.PathLike[str], *, force: bool = False) -> None: ...
+    def predict(self, x: npt.ArrayLike, n: int = 100, *, seed: int = 0) -> dict[str, Any]: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def layer_sizes(self) -> list[int]: ...
+    @property
+    def n_inputs(self) -> int: ...
+    @property
+    def parameter_count(self) -> int: ...
+    @property
+    def metadata(self) -> dict[str, Any]: ...
+    @property
+    def history(self) -> dict[str, Any] | None: ...
+
+def collect(out: str | os.PathLike[str], *, force: bool = False, **kwargs: Any) -> dict[str, Any]: ...
+def read_dataset(
+    paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
+) -> dict[str, Any]: ...
+def train(
+    datasets: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
+    out: str | os.PathLike[str],
+    *,
+    kind: str = "bnn",
+    hidden: Sequence[int] | None = None,
+    config: dict[str, Any] | None = None,
+    force: bool = False,
+    **kwargs: Any,
+) -> dict[str, Any]: ...
+
+# Supervisor -----------------------------------------------------------------
+
+@final
+class Supervisor:
+    """Decides who drives from the spread of the network's MC samples."""
+
+    def __new__(cls, config: dict[str, Any] | None = None, **kwargs: Any) -> Supervisor: ...
+    def tick(self, tick: int, s: float, samples: npt.ArrayLike) -> dict[str, Any]: ...
+    def tick_many(
+        self, first_tick: int, s: npt.ArrayLike, samples: npt.ArrayLike
+    ) -> dict[str, Any]: ...
+    @staticmethod
+    def metrics(samples: npt.ArrayLike) -> dict[str, Any]: ...
+    def finish(self, final_tick: int, final_s: float) -> dict[str, Any]: ...
+    @property
+    def mode(self) -> str: ...
+    @property
+    def events(self) -> list[dict[str, Any]]: ...
+    @property
+    def config(self) -> dict[str, Any]: ...
+    @property
+    def odd_total(self) -> int: ...

@@ -68,7 +68,11 @@ pub fn action_arg(first: &Bound<'_, PyAny>, throttle: f64, brake: f64) -> PyResu
     }
     let (v, shape) = f64_array(first, "action")?;
     if shape != [3] {
-        return Err(shape_error("action", "(3,) = [steer, throttle, brake]", &shape));
+        return Err(shape_error(
+            "action",
+            "(3,) = [steer, throttle, brake]",
+            &shape,
+        ));
     }
     Ok(Action {
         steer: v[0],

@@ -51,9 +51,17 @@ impl Slot {
             } else {
                 (track.length() - 50.0).max(0.0)
             };
-            let s = if span > 0.0 { self.rng.random_range(0.0..span) } else { 0.0 };
+            let s = if span > 0.0 {
+                self.rng.random_range(0.0..span)
+            } else {
+                0.0
+            };
             let half = start.offset_fraction * 0.5 * track.width();
-            let off = if half > 0.0 { self.rng.random_range(-half..half) } else { 0.0 };
+            let off = if half > 0.0 {
+                self.rng.random_range(-half..half)
+            } else {
+                0.0
+            };
             (s, off)
         } else {
             (start.s, start.offset)
@@ -122,7 +130,9 @@ where
             .into_iter()
             .map(|h| {
                 h.join().unwrap_or_else(|_| {
-                    Err(SimError::InvalidAction("a batch worker thread failed".into()))
+                    Err(SimError::InvalidAction(
+                        "a batch worker thread failed".into(),
+                    ))
                 })
             })
             .collect()
@@ -262,7 +272,11 @@ impl WorldBatch {
         let n = self.slots.len();
         let (steer, shape) = f64_array(actions, "actions")?;
         if !(shape == [n] || shape == [n, 1]) {
-            return Err(shape_error("actions", &format!("({n},) or ({n}, 1)"), &shape));
+            return Err(shape_error(
+                "actions",
+                &format!("({n},) or ({n}, 1)"),
+                &shape,
+            ));
         }
         let beams = self.beams;
         let start = self.start;
@@ -343,7 +357,12 @@ fn mix(seed: u64, i: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-fn to_2d(py: Python<'_>, v: Vec<f32>, n: usize, beams: usize) -> PyResult<Bound<'_, PyArray2<f32>>> {
+fn to_2d(
+    py: Python<'_>,
+    v: Vec<f32>,
+    n: usize,
+    beams: usize,
+) -> PyResult<Bound<'_, PyArray2<f32>>> {
     Array2::from_shape_vec((n, beams), v)
         .map(|a| a.into_pyarray(py))
         .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("observation shape: {e}")))

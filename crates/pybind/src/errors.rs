@@ -18,12 +18,13 @@
 
 use std::path::Path;
 
+use bayesteer_bnn::BnnError;
 use bayesteer_sim::SimError;
 use bayesteer_supervisor::SupervisorError as SupError;
 use pyo3::create_exception;
 use pyo3::exceptions::{
-    PyException, PyFileExistsError, PyFileNotFoundError, PyOSError, PyPermissionError,
-    PyTypeError, PyValueError,
+    PyException, PyFileExistsError, PyFileNotFoundError, PyOSError, PyPermissionError, PyTypeError,
+    PyValueError,
 };
 use pyo3::prelude::*;
 
@@ -103,44 +104,98 @@ impl<T, E: ToPyErr> OrPyErr<T> for Result<T, E> {
 
 impl ToPyErr for SimError {
     fn to_py(self) -> PyErr {
-        let msg = self.to_string();
-        match self {
-            SimError::Io { path, source } => io_error(&path, &source),
-            SimError::Track { .. } | SimError::TrackNotFound { .. } => TrackError::new_err(msg),
-            SimError::InvalidParam { .. } => ConfigError::new_err(msg),
-            SimError::InvalidAction(_) => SimulationError::new_err(msg),
-            SimError::Log { .. } => DatasetError::new_err(msg),
-        }
+        sim_kind(&self, self.to_string())
+    }
+}
+
+/// The exception for a [`SimError`], with message `msg`.
+fn sim_kind(e: &SimError, msg: String) -> PyErr {
+    match e {
+        SimError::Io { path, source } => io_error_msg(path, source, msg),
+        SimError::Track { .. } | SimError::TrackNotFound { .. } => TrackError::new_err(msg),
+        SimError::InvalidParam { .. } => ConfigError::new_err(msg),
+        SimError::InvalidAction(_) => SimulationError::new_err(msg),
+        SimError::Log { .. } => DatasetError::new_err(msg),
     }
 }
 
 impl ToPyErr for SupError {
     fn to_py(self) -> PyErr {
-        let msg = self.to_string();
-        match self {
-            SupError::UnknownTrigger { .. }
-            | SupError::BadTrigger { .. }
-            | SupError::ZeroTicks { .. }
-            | SupError::TooFewSamples { .. } => ConfigError::new_err(msg),
-            SupError::NonFiniteSample { .. }
-            | SupError::InvalidMetric { .. }
-            | SupError::NonFiniteS { .. } => PyValueError::new_err(msg),
-            SupError::TickOutOfOrder { .. }
-            | SupError::FinalTickBeforeLast { .. }
-            | SupError::Finished { .. } => SupervisorError::new_err(msg),
+        sup_kind(&self, self.to_string())
+    }
+}
+
+/// The exception for a [`SupError`], with message `msg`.
+fn sup_kind(e: &SupError, msg: String) -> PyErr {
+    match e {
+        SupError::UnknownTrigger { .. }
+        | SupError::BadTrigger { .. }
+        | SupError::ZeroTicks { .. }
+        | SupError::TooFewSamples { .. } => ConfigError::new_err(msg),
+        SupError::NonFiniteSample { .. }
+        | SupError::InvalidMetric { .. }
+        | SupError::NonFiniteS { .. } => PyValueError::new_err(msg),
+        SupError::TickOutOfOrder { .. }
+        | SupError::FinalTickBeforeLast { .. }
+        | SupError::Finished { .. } => SupervisorError::new_err(msg),
+    }
+}
+
+impl ToPyErr for BnnError {
+    fn to_py(self) -> PyErr {
+        bnn_kind(&self, self.to_string())
+    }
+}
+
+/// The exception for a [`BnnError`], with message `msg`.
+fn bnn_kind(e: &BnnError, msg: String) -> PyErr {
+    match e {
+        BnnError::EmptyDataset
+        | BnnError::DatasetShape(_)
+        | BnnError::NonFinite { .. }
+        | BnnError::TooSmallToSplit { .. } => DatasetError::new_err(msg),
+        BnnError::Config { .. } | BnnError::LayerSizes { .. } => ConfigError::new_err(msg),
+        BnnError::PredictInput(_) => PyValueError::new_err(msg),
+        BnnError::Io { path, source } => io_error_msg(path, source, msg),
+        BnnError::FileExists { .. } => PyFileExistsError::new_err(msg),
+        _ => ModelError::new_err(msg),
+    }
+}
+
+impl ToPyErr for anyhow::Error {
+    /// The exception of the first bayesteer (or OS) error in the chain,
+    /// with the whole chain as its message; `BayesteerError` when none is.
+    fn to_py(self) -> PyErr {
+        let msg = format!("{self:#}");
+        for cause in self.chain() {
+            if let Some(e) = cause.downcast_ref::<SimError>() {
+                return sim_kind(e, msg);
+            }
+            if let Some(e) = cause.downcast_ref::<BnnError>() {
+                return bnn_kind(e, msg);
+            }
+            if let Some(e) = cause.downcast_ref::<SupError>() {
+                return sup_kind(e, msg);
+            }
+            if let Some(e) = cause.downcast_ref::<std::io::Error>() {
+                return io_error_msg(Path::new(""), e, msg);
+            }
         }
+        BayesteerError::new_err(msg)
     }
 }
 
 /// The `OSError` subclass Python itself would raise for `err` on `path`,
-/// with `filename` set: `FileNotFoundError` for a missing file.
-pub fn io_error(path: &Path, err: &std::io::Error) -> PyErr {
+/// with `filename` set (when known): `FileNotFoundError` for a missing file.
+pub fn io_error_msg(path: &Path, err: &std::io::Error, msg: String) -> PyErr {
     let file = path.display().to_string();
     if let Some(errno) = err.raw_os_error() {
         // OSError(errno, strerror, filename) picks the subclass from errno.
-        return PyOSError::new_err((errno, err.to_string(), file));
+        if file.is_empty() {
+            return PyOSError::new_err((errno, msg));
+        }
+        return PyOSError::new_err((errno, msg, file));
     }
-    let msg = format!("{file}: {err}");
     match err.kind() {
         std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(msg),
         std::io::ErrorKind::PermissionDenied => PyPermissionError::new_err(msg),

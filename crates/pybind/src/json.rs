@@ -22,7 +22,9 @@ pub fn to_value(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Value> {
 
 fn convert(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<Value> {
     if depth > MAX_DEPTH {
-        return Err(PyTypeError::new_err(format!("{what}: nested deeper than {MAX_DEPTH} levels")));
+        return Err(PyTypeError::new_err(format!(
+            "{what}: nested deeper than {MAX_DEPTH} levels"
+        )));
     }
     if obj.is_none() {
         return Ok(Value::Null);
@@ -37,7 +39,9 @@ fn convert(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<Value> 
         if let Ok(u) = obj.extract::<u64>() {
             return Ok(Value::from(u));
         }
-        return Err(PyTypeError::new_err(format!("{what}: integer out of range")));
+        return Err(PyTypeError::new_err(format!(
+            "{what}: integer out of range"
+        )));
     }
     if obj.is_instance_of::<PyString>() {
         return Ok(Value::String(obj.extract()?));
@@ -62,10 +66,12 @@ fn convert(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<Value> 
     }
     // Floats, numpy scalars and anything else with __float__.
     if obj.is_instance_of::<PyFloat>() || obj.hasattr("__float__")? {
-        let x: f64 = obj.extract().or_else(|_| obj.call_method0("__float__")?.extract())?;
-        return Number::from_f64(x).map(Value::Number).ok_or_else(|| {
-            ConfigError::new_err(format!("{what}: {x} is not a finite number"))
-        });
+        let x: f64 = obj
+            .extract()
+            .or_else(|_| obj.call_method0("__float__")?.extract())?;
+        return Number::from_f64(x)
+            .map(Value::Number)
+            .ok_or_else(|| ConfigError::new_err(format!("{what}: {x} is not a finite number")));
     }
     let ty = obj.get_type().name()?.to_string();
     Err(PyTypeError::new_err(format!(
@@ -135,7 +141,9 @@ pub fn dict_value(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Map<String, Va
         Value::Object(m) => Ok(m),
         _ => {
             let ty = obj.get_type().name()?.to_string();
-            Err(PyTypeError::new_err(format!("{what}: expected a dict, got {ty}")))
+            Err(PyTypeError::new_err(format!(
+                "{what}: expected a dict, got {ty}"
+            )))
         }
     }
 }

@@ -150,7 +150,9 @@ impl LateralCore {
     /// error).
     pub fn step(&mut self, steer: f64) -> Result<LateralStep> {
         if !steer.is_finite() {
-            return Err(SimError::InvalidAction(format!("steer is not finite ({steer})")));
+            return Err(SimError::InvalidAction(format!(
+                "steer is not finite ({steer})"
+            )));
         }
         let steer = steer.clamp(-1.0, 1.0);
         let mut out = LateralStep::default();
@@ -268,7 +270,9 @@ impl LateralSim {
         speed: Option<f64>,
         seed: u64,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        self.core.reset(s, offset, heading_error, speed, seed).py()?;
+        self.core
+            .reset(s, offset, heading_error, speed, seed)
+            .py()?;
         Ok(PyArray1::from_slice(py, self.core.world.scan()))
     }
 
@@ -278,7 +282,13 @@ impl LateralSim {
         &mut self,
         py: Python<'py>,
         steer: f64,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
         let out = self.core.step(steer).py()?;
         let obs = PyArray1::from_slice(py, self.core.world.scan());
         let w = &self.core.world;
@@ -295,7 +305,11 @@ impl LateralSim {
 
     /// The controller's target speed at `s` from rest, m/s.
     fn start_speed(&self, s: f64) -> f64 {
-        if s.is_finite() { self.core.start_speed(s) } else { 0.0 }
+        if s.is_finite() {
+            self.core.start_speed(s)
+        } else {
+            0.0
+        }
     }
 
     /// Number of LIDAR beams.

@@ -9,13 +9,19 @@
 //! [`track`] (`Track`, `list_tracks`), [`arrays`] (array and action
 //! arguments), [`world`] (`World`), [`lateral`] (the lateral-control task
 //! of the Gymnasium env, `LateralSim`), [`batch`] (`WorldBatch`, N worlds
-//! stepped on threads).
+//! stepped on threads), [`drivers`] (`Driver`: PID, MPC, Python callables),
+//! [`model`] (`Model`: train, predict, files), [`pipelines`] (`collect`,
+//! `read_dataset`, `train`), [`supervisor`] (`Supervisor`).
 
 pub mod arrays;
 pub mod batch;
+pub mod drivers;
 pub mod errors;
 pub mod json;
 pub mod lateral;
+pub mod model;
+pub mod pipelines;
+pub mod supervisor;
 pub mod track;
 pub mod world;
 
@@ -31,5 +37,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::PyWorld>()?;
     m.add_class::<lateral::LateralSim>()?;
     m.add_class::<batch::WorldBatch>()?;
+    m.add_class::<drivers::PyDriver>()?;
+    m.add_class::<model::PyModel>()?;
+    m.add_function(wrap_pyfunction!(pipelines::collect, m)?)?;
+    m.add_function(wrap_pyfunction!(pipelines::read_dataset, m)?)?;
+    m.add_function(wrap_pyfunction!(pipelines::train, m)?)?;
+    m.add_class::<supervisor::PySupervisor>()?;
     Ok(())
 }

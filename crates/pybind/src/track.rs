@@ -41,7 +41,11 @@ pub fn name_or_path(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<String> {
     if let Ok(p) = obj.extract::<PathBuf>() {
         return Ok(p.to_string_lossy().into_owned());
     }
-    Err(type_error(what, "a Track, a track name or a path (str or os.PathLike)", obj))
+    Err(type_error(
+        what,
+        "a Track, a track name or a path (str or os.PathLike)",
+        obj,
+    ))
 }
 
 /// Loads `name` with the GIL released; a missing file is `FileNotFoundError`.

@@ -37,9 +37,16 @@ pub fn world_params(
     }
     for (key, d) in [("car", car), ("lidar", lidar)] {
         if let Some(d) = d.filter(|d| !d.is_none()) {
-            let what = if key == "car" { "CarParams" } else { "LidarParams" };
+            let what = if key == "car" {
+                "CarParams"
+            } else {
+                "LidarParams"
+            };
             let mut m = serde_json::Map::new();
-            m.insert(key.into(), serde_json::Value::Object(json::dict_value(d, what)?));
+            m.insert(
+                key.into(),
+                serde_json::Value::Object(json::dict_value(d, what)?),
+            );
             layers.push(m);
         }
     }

@@ -1,0 +1,51 @@
+"""The pipelines from Python: collect a dataset, read it, train on it."""
+
+import numpy as np
+import pytest
+
+import bayesteer
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory) -> str:
+    out = tmp_path_factory.mktemp("data") / "d.mcap"
+    summary = bayesteer.collect(out, track="oakfield", speeds_mph=[30.0], laps=1,
+                                driver="pid", every=10, seed=1)
+    assert summary["samples"] > 100
+    return str(out)
+
+
+def test_read_dataset_gives_numpy_arrays(dataset: str) -> None:
+    ds = bayesteer.read_dataset(dataset)
+    rows = len(ds["targets"])
+    assert ds["inputs"].shape == (rows, 19) and ds["inputs"].dtype == np.float32
+    assert ds["targets"].dtype == np.float32
+    assert np.all(np.abs(ds["targets"]) <= 1.0)
+    assert ds["files"][0]["rows"] == rows
+    assert len(ds["sensor"]["angles_deg"]) == 19
+
+
+def test_train_from_a_file_writes_the_model(dataset: str, tmp_path) -> None:
+    out = tmp_path / "m.safetensors"
+    o = bayesteer.train(dataset, out, kind="dnn", hidden=[16], epochs=3, seed=0)
+    assert o["model"] == str(out) and o["rows"] > 100
+    m = bayesteer.Model.load(out)
+    assert m.n_inputs == 19
+    ds = bayesteer.read_dataset([dataset])
+    p = m.predict(ds["inputs"][:5], 3)
+    assert p["mean"].shape == (5,)
+    with pytest.raises(bayesteer.BayesteerError, match="exists"):
+        bayesteer.train(dataset, out, kind="dnn", hidden=[16], epochs=1)
+
+
+def test_pipeline_errors(tmp_path) -> None:
+    with pytest.raises(FileNotFoundError):
+        bayesteer.read_dataset(tmp_path / "none.mcap")
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(b"not an mcap file")
+    with pytest.raises(bayesteer.DatasetError):
+        bayesteer.read_dataset(bad)
+    with pytest.raises(bayesteer.ConfigError, match="lapz"):
+        bayesteer.collect(tmp_path / "x.mcap", lapz=3)
+    with pytest.raises(bayesteer.BayesteerError):
+        bayesteer.collect(tmp_path / "x.mcap", track="no-such-track")
