@@ -101,7 +101,10 @@ fn lateral_acceleration_saturates_near_mu_g() {
         "lateral acceleration {mean} m/s^2 vs mu g {mu_g}"
     );
     // Tires never give more than mu * m * g; drag adds a little.
-    assert!(worst_total < 1.03 * mu_g, "total acceleration {worst_total}");
+    assert!(
+        worst_total < 1.03 * mu_g,
+        "total acceleration {worst_total}"
+    );
 }
 
 #[test]

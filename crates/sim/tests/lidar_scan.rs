@@ -2,7 +2,9 @@
 //! the sweep against the parry-cast reference, off-track readings, noise
 //! statistics and bad configurations.
 
-use bayesteer_sim::lidar::{Lidar, LidarParams, LidarPose, LidarTarget, SCR_ANGLES_DEG, ScanMethod};
+use bayesteer_sim::lidar::{
+    Lidar, LidarParams, LidarPose, LidarTarget, SCR_ANGLES_DEG, ScanMethod,
+};
 use bayesteer_sim::track::{Segment, Shape, SideStrips, Track, TrackSpec, Turn};
 use std::f64::consts::PI;
 
@@ -234,7 +236,10 @@ fn sweep_and_parry_casts_agree_with_brute_force_on_a_stadium() {
                 beams += 1;
             }
         }
-        assert!(worst_sweep < 1e-3, "{target:?}: the sweep is off by {worst_sweep} m");
+        assert!(
+            worst_sweep < 1e-3,
+            "{target:?}: the sweep is off by {worst_sweep} m"
+        );
         assert!(
             cast_misses * 1000 <= beams,
             "{target:?}: {cast_misses} of {beams} parry casts are off by more than 5 cm"
@@ -272,7 +277,10 @@ fn off_track_reads_minus_one_and_walls_are_farther_than_edges() {
     };
     let w = walls.scan(&track, pose).to_vec();
     // Walls stand 3 m beyond the 5 m half width.
-    assert!((w[0] - 8.0).abs() < 1e-4 && (w[18] - 8.0).abs() < 1e-4, "{w:?}");
+    assert!(
+        (w[0] - 8.0).abs() < 1e-4 && (w[18] - 8.0).abs() < 1e-4,
+        "{w:?}"
+    );
     let e = lidar.scan(&track, pose);
     assert!((e[0] - 5.0).abs() < 1e-4 && (e[18] - 5.0).abs() < 1e-4);
     assert_eq!(e[9], 200.0);

@@ -59,7 +59,8 @@ fn run(seed: u64) -> u64 {
     let mut w = World::new(stadium(), params).unwrap();
     let mut h = 0xcbf2_9ce4_8422_2325u64;
     for episode in 0..2 {
-        w.reset(10.0 + 30.0 * episode as f64, 1.0, 0.05, 15.0).unwrap();
+        w.reset(10.0 + 30.0 * episode as f64, 1.0, 0.05, 15.0)
+            .unwrap();
         for i in 0..3000 {
             let o = w.observation();
             let lr = (o.scan[18] - o.scan[0]) as f64;
@@ -104,7 +105,11 @@ fn a_second_process_gives_identical_bytes() {
         .env(CHILD_ENV, "42")
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8_lossy(&out.stdout);
     let child: u64 = text
         .lines()

@@ -2,10 +2,10 @@
 //! laps that count only when the whole track was driven, a self-crossing
 //! track whose other level never takes part, and bad inputs.
 
+use bayesteer_sim::SimError;
 use bayesteer_sim::driver::Action;
 use bayesteer_sim::track::{Segment, Shape, SideStrips, Track, TrackSpec, Turn};
 use bayesteer_sim::world::{World, WorldParams};
-use bayesteer_sim::SimError;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 fn seg(name: &str, shape: Shape) -> Segment {
@@ -183,12 +183,13 @@ fn the_crossing_road_never_takes_part() {
     // Straight through the crossing at (100, 0) at 30 m/s.
     w.reset(20.0, 0.0, 0.0, 30.0).unwrap();
     while w.s() < 180.0 {
-        let ev = w.step(Action {
-            steer: 0.0,
-            throttle: 0.2,
-            brake: 0.0,
-        })
-        .unwrap();
+        let ev = w
+            .step(Action {
+                steer: 0.0,
+                throttle: 0.2,
+                brake: 0.0,
+            })
+            .unwrap();
         assert!(ev.crash.is_none(), "hit a wall at s {}", w.s());
         assert!(w.lateral().abs() < 0.5);
         if (59.0..61.0).contains(&w.s()) {
@@ -235,7 +236,11 @@ fn bad_inputs_are_errors_not_panics() {
             other => panic!("{a:?} gave {other:?}"),
         }
     }
-    assert_eq!(w.state_bytes(), before, "a rejected action changed the state");
+    assert_eq!(
+        w.state_bytes(),
+        before,
+        "a rejected action changed the state"
+    );
     for (s, lat, h, v, needle) in [
         (100.0, 6.0, 0.0, 0.0, "lateral"),
         (-5.0, 0.0, 0.0, 0.0, "s"),
@@ -251,13 +256,28 @@ fn bad_inputs_are_errors_not_panics() {
         dt: 0.0,
         ..WorldParams::default()
     };
-    assert!(World::new(straight(), params).unwrap_err().to_string().contains("dt"));
+    assert!(
+        World::new(straight(), params)
+            .unwrap_err()
+            .to_string()
+            .contains("dt")
+    );
     let mut params = WorldParams::default();
     params.lidar.angles_deg.clear();
-    assert!(World::new(straight(), params).unwrap_err().to_string().contains("no beams"));
+    assert!(
+        World::new(straight(), params)
+            .unwrap_err()
+            .to_string()
+            .contains("no beams")
+    );
     let mut params = WorldParams::default();
     params.lidar.range = -1.0;
-    assert!(World::new(straight(), params).unwrap_err().to_string().contains("range"));
+    assert!(
+        World::new(straight(), params)
+            .unwrap_err()
+            .to_string()
+            .contains("range")
+    );
 }
 
 #[test]

@@ -59,9 +59,10 @@ impl Lidar {
         params.validate()?;
         let angles: Vec<f64> = params.angles_deg.iter().map(|a| a.to_radians()).collect();
         let noise = if params.noise && params.noise_std > 0.0 {
-            Some(Normal::new(1.0, params.noise_std).map_err(|e| {
-                SimError::param("LidarParams.noise_std", e.to_string())
-            })?)
+            Some(
+                Normal::new(1.0, params.noise_std)
+                    .map_err(|e| SimError::param("LidarParams.noise_std", e.to_string()))?,
+            )
         } else {
             None
         };
@@ -107,7 +108,8 @@ impl Lidar {
     /// Scans from `pose` on `track` (the track the LIDAR was built for) and
     /// returns the readings, m.
     pub fn scan(&mut self, track: &Track, pose: LidarPose) -> &[f32] {
-        if !(pose.track_pos.abs() <= 1.0) || !pose.x.is_finite() || !pose.y.is_finite() {
+        let on_track = pose.track_pos.abs() <= 1.0;
+        if !on_track || !pose.x.is_finite() || !pose.y.is_finite() {
             self.readings.fill(-1.0);
             return &self.readings;
         }

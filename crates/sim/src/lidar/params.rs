@@ -10,8 +10,8 @@ use crate::error::{Result, SimError};
 /// The SCR client's 19 default beam angles, degrees (+ left of the car's
 /// axis).
 pub const SCR_ANGLES_DEG: [f64; 19] = [
-    -90.0, -75.0, -60.0, -45.0, -30.0, -20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0,
-    30.0, 45.0, 60.0, 75.0, 90.0,
+    -90.0, -75.0, -60.0, -45.0, -30.0, -20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0, 30.0,
+    45.0, 60.0, 75.0, 90.0,
 ];
 
 /// What the rays stop at.

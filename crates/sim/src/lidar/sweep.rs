@@ -75,7 +75,15 @@ impl Sweep {
     /// Sweeps from `(x, y)` with heading `yaw` (rad) over the chunks in
     /// `visit`; afterwards `best` (sorted order) holds each beam's first hit
     /// or `range`.
-    pub(crate) fn run(&mut self, geom: &Geometry, visit: &[u32], x: f64, y: f64, yaw: f64, range: f64) {
+    pub(crate) fn run(
+        &mut self,
+        geom: &Geometry,
+        visit: &[u32],
+        x: f64,
+        y: f64,
+        yaw: f64,
+        range: f64,
+    ) {
         let n = self.best.len();
         self.best.fill(range);
         self.bin_max.fill(range);
@@ -165,7 +173,11 @@ impl Sweep {
                 for k in 1..self.local.len() {
                     let (p, q) = (self.local[k - 1], self.local[k]);
                     let pa_q = pseudo_angle(q.0, q.1);
-                    let (lo, hi) = if pa_prev <= pa_q { (pa_prev, pa_q) } else { (pa_q, pa_prev) };
+                    let (lo, hi) = if pa_prev <= pa_q {
+                        (pa_prev, pa_q)
+                    } else {
+                        (pa_q, pa_prev)
+                    };
                     pa_prev = pa_q;
                     if crosses_cut(p, q) {
                         let a = self.pa.partition_point(|&a| a < hi - EPS);

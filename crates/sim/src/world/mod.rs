@@ -1,6 +1,6 @@
 //! The car world: [`World`] owns a rapier2d pipeline with the car as a
 //! dynamic body (top view, no gravity, a 4.52 x 1.94 m box with CCD) and
-//! the walls near the car as static polylines ([`walls`]); every step it
+//! the walls near the car as static polylines (module `walls`); every step it
 //! applies the bicycle model's tire forces ([`crate::car`]), integrates,
 //! and reports crashes, off-track time, laps and progress ([`StepEvents`]).
 //!
@@ -169,8 +169,10 @@ impl World {
         let (x, y) = (p.x - lateral * sn, p.y + lateral * cs);
         let yaw = p.heading + heading_error;
 
-        let mut phys = PhysicsWorld::default();
-        phys.gravity = Vector::ZERO;
+        let mut phys = PhysicsWorld {
+            gravity: Vector::ZERO,
+            ..PhysicsWorld::default()
+        };
         phys.integration_parameters.dt = self.params.dt as f32;
         let c = &self.params.car;
         let (sy, cy) = yaw.sin_cos();
@@ -229,7 +231,8 @@ impl World {
         let dt = self.params.dt;
         let c = &self.params.car;
         let max_d = c.steer_rate * dt / c.steer_lock;
-        self.steer = (self.steer + (action.steer - self.steer).clamp(-max_d, max_d)).clamp(-1.0, 1.0);
+        self.steer =
+            (self.steer + (action.steer - self.steer).clamp(-max_d, max_d)).clamp(-1.0, 1.0);
 
         let before = self.cached;
         let vel = self.velocity();
@@ -241,7 +244,10 @@ impl World {
         };
         let f = car::forces(c, vel, controls, self.track.friction());
         let (sy, cy) = (before.sin, before.cos);
-        let fw = Vector::new((cy * f.fx - sy * f.fy) as f32, (sy * f.fx + cy * f.fy) as f32);
+        let fw = Vector::new(
+            (cy * f.fx - sy * f.fy) as f32,
+            (sy * f.fx + cy * f.fy) as f32,
+        );
 
         // Keep the walls near the car; rebuilding moves the origin to it.
         let track = Arc::clone(&self.track);
@@ -514,7 +520,14 @@ impl World {
             }
         }
         let o = self.walls.origin();
-        for f in [o[0], o[1], self.steer, self.time, self.proj.s, self.proj.lateral] {
+        for f in [
+            o[0],
+            o[1],
+            self.steer,
+            self.time,
+            self.proj.s,
+            self.proj.lateral,
+        ] {
             out.extend_from_slice(&f.to_le_bytes());
         }
         out
@@ -528,7 +541,9 @@ fn check_action(a: &Action) -> Result<()> {
         ("brake", a.brake, 0.0),
     ] {
         if !v.is_finite() {
-            return Err(SimError::InvalidAction(format!("{name} is not finite ({v})")));
+            return Err(SimError::InvalidAction(format!(
+                "{name} is not finite ({v})"
+            )));
         }
         if !(lo..=1.0).contains(&v) {
             return Err(SimError::InvalidAction(format!(
@@ -549,5 +564,9 @@ fn lidar_seed(seed: u64) -> u64 {
 pub fn wrap_angle(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
     let w = (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI;
-    if w == -std::f64::consts::PI { std::f64::consts::PI } else { w }
+    if w == -std::f64::consts::PI {
+        std::f64::consts::PI
+    } else {
+        w
+    }
 }

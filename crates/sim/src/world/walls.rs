@@ -29,7 +29,11 @@ pub(crate) fn chunk_points(track: &Track, boundary: Boundary, index: usize) -> V
         return chunk.points.clone();
     }
     let stations = track.stations();
-    let sign = if boundary == Boundary::LeftWall { 1.0 } else { -1.0 };
+    let sign = if boundary == Boundary::LeftWall {
+        1.0
+    } else {
+        -1.0
+    };
     chunk
         .points
         .iter()
@@ -40,7 +44,11 @@ pub(crate) fn chunk_points(track: &Track, boundary: Boundary, index: usize) -> V
             let k = st.curvature * sign;
             let off = boundary.offset(st).abs();
             if k > 0.0 && off * k > FOLD_LIMIT {
-                let edge = if sign > 0.0 { st.left_edge } else { st.right_edge };
+                let edge = if sign > 0.0 {
+                    st.left_edge
+                } else {
+                    st.right_edge
+                };
                 let o = (FOLD_LIMIT / k).max(edge.min(off));
                 let (x, y) = st.offset_point(sign * o);
                 [x, y]
@@ -56,7 +64,9 @@ pub(crate) fn chunk_of(track: &Track, s: f64) -> usize {
     let n = track.chunk_count();
     let chunks = &track.chunks()[..n];
     let s = track.wrap_s(s);
-    chunks.partition_point(|c| c.s1 <= s).min(n.saturating_sub(1))
+    chunks
+        .partition_point(|c| c.s1 <= s)
+        .min(n.saturating_sub(1))
 }
 
 /// The chunk indices within `half` chunks of `centre`, in order along s
@@ -67,7 +77,9 @@ pub(crate) fn window(track: &Track, centre: usize, half: usize) -> Vec<usize> {
         if 2 * half + 1 >= n {
             return (0..n).collect();
         }
-        (0..=2 * half).map(|k| (centre + n + k - half) % n).collect()
+        (0..=2 * half)
+            .map(|k| (centre + n + k - half) % n)
+            .collect()
     } else {
         let lo = centre.saturating_sub(half);
         let hi = (centre + half).min(n - 1);
@@ -150,7 +162,8 @@ impl Walls {
                 .friction(0.3)
                 .restitution(0.0)
                 .build();
-            self.handles.push((world.insert_collider(collider, None), b));
+            self.handles
+                .push((world.insert_collider(collider, None), b));
         }
     }
 }
