@@ -168,3 +168,13 @@ def test_driver_model_supervisor_and_pipeline_functions(track: bayesteer.Track,
                                                 track="oakfield", laps=1),
                     [(v,) for v in [[], [float("nan")], [-5.0], [1e9], None, "x"]])
     assert_no_panic(bayesteer.train, [(v, tmp_path / "t.safetensors") for v in BAD_VALUES])
+
+
+def test_drive_function(tmp_path) -> None:
+    x = np.zeros((20, 19), np.float32) + np.arange(20, dtype=np.float32)[:, None]
+    m = bayesteer.Model.fit(x, np.zeros(20), hidden=[4], epochs=1)
+    assert_no_panic(bayesteer.drive, one_arg() + [(tmp_path,)])
+    for key in ["track", "samples", "laps", "time_limit_s", "safety", "cruise_mph", "seed",
+                "lidar", "world", "supervisor", "log_every"]:
+        assert_no_panic(lambda v, k=key: bayesteer.drive(m, time_limit_s=0.05, **{k: v}),
+                        one_arg())

@@ -49,3 +49,37 @@ def test_pipeline_errors(tmp_path) -> None:
         bayesteer.collect(tmp_path / "x.mcap", lapz=3)
     with pytest.raises(bayesteer.BayesteerError):
         bayesteer.collect(tmp_path / "x.mcap", track="no-such-track")
+
+
+def test_drive_gives_a_report_and_per_tick_arrays(dataset: str, tmp_path) -> None:
+    out = tmp_path / "m.safetensors"
+    bayesteer.train(dataset, out, kind="bnn", hidden=[16], epochs=2, seed=0)
+    report, ticks = bayesteer.drive(out, track="oakfield", laps=1, time_limit_s=1.0,
+                                    samples=10, cruise_mph=30.0,
+                                    supervisor={"trigger": "cov:3", "on_ticks": 5})
+    assert report["track"] == "oakfield" and report["samples"] == 10
+    n = report["ticks"]
+    assert n > 0 and len(ticks["tick"]) == n
+    for key in ["time", "s", "steer", "mean", "std", "cov"]:
+        assert ticks[key].shape == (n,) and ticks[key].dtype == np.float64
+    assert ticks["manual"].dtype == np.bool_
+    assert report["handover_count"] == len(report["handovers"])
+    # The same model in memory drives the same run.
+    m = bayesteer.Model.load(out)
+    report2, ticks2 = bayesteer.drive(m, track="oakfield", laps=1, time_limit_s=1.0,
+                                      samples=10, cruise_mph=30.0,
+                                      supervisor={"trigger": "cov:3", "on_ticks": 5})
+    assert np.array_equal(ticks["steer"], ticks2["steer"])
+
+
+def test_drive_errors(tmp_path) -> None:
+    with pytest.raises(FileNotFoundError):
+        bayesteer.drive(tmp_path / "none.safetensors")
+    with pytest.raises(TypeError, match="Model or a model file path"):
+        bayesteer.drive(3)
+    x = np.zeros((20, 19), np.float32)
+    m = bayesteer.Model.fit(x + np.arange(20)[:, None], np.zeros(20), hidden=[4], epochs=1)
+    with pytest.raises(bayesteer.BayesteerError, match="sensor"):
+        bayesteer.drive(m, track="oakfield", time_limit_s=0.1)
+    with pytest.raises(bayesteer.ConfigError, match="lapz"):
+        bayesteer.drive(m, lapz=1)

@@ -24,6 +24,7 @@ __all__ = [
     "WorldBatch",
     "__version__",
     "collect",
+    "drive",
     "list_tracks",
     "read_dataset",
     "train",
@@ -335,3 +336,9 @@ class Supervisor:
     def config(self) -> dict[str, Any]: ...
     @property
     def odd_total(self) -> int: ...
+
+# Drive ----------------------------------------------------------------------
+
+def drive(
+    model: Model | str | os.PathLike[str], **kwargs: Any
+) -> tuple[dict[str, Any], dict[str, npt.NDArray[Any]]]: ...

@@ -11,10 +11,12 @@
 //! of the Gymnasium env, `LateralSim`), [`batch`] (`WorldBatch`, N worlds
 //! stepped on threads), [`drivers`] (`Driver`: PID, MPC, Python callables),
 //! [`model`] (`Model`: train, predict, files), [`pipelines`] (`collect`,
-//! `read_dataset`, `train`), [`supervisor`] (`Supervisor`).
+//! `read_dataset`, `train`), [`supervisor`] (`Supervisor`), [`drive`]
+//! (`drive`: report and per-tick log).
 
 pub mod arrays;
 pub mod batch;
+pub mod drive;
 pub mod drivers;
 pub mod errors;
 pub mod json;
@@ -43,5 +45,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pipelines::read_dataset, m)?)?;
     m.add_function(wrap_pyfunction!(pipelines::train, m)?)?;
     m.add_class::<supervisor::PySupervisor>()?;
+    m.add_function(wrap_pyfunction!(drive::drive, m)?)?;
     Ok(())
 }

@@ -1,0 +1,81 @@
+//! `bayesteer.drive`: a model, a track and a supervisor drive laps (GIL
+//! released); the report comes back as a dict and the per-tick log as
+//! numpy arrays.
+
+use std::path::PathBuf;
+
+use bayesteer::drive::{DriveJob, TickLog, drive_model};
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{OrPyErr, type_error};
+use crate::json;
+use crate::model::PyModel;
+
+/// The per-tick log as a dict of arrays.
+fn ticks_dict(py: Python<'_>, t: TickLog) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("tick", t.tick.into_pyarray(py))?;
+    for (k, v) in [
+        ("time", t.time),
+        ("s", t.s),
+        ("x", t.x),
+        ("y", t.y),
+        ("track_pos", t.track_pos),
+        ("speed", t.speed),
+        ("steer", t.steer),
+        ("mean", t.mean),
+        ("std", t.std),
+        ("cov", t.cov),
+    ] {
+        d.set_item(k, v.into_pyarray(py))?;
+    }
+    d.set_item("odd_count", t.odd_count.into_pyarray(py))?;
+    d.set_item("odd_total", t.odd_total.into_pyarray(py))?;
+    d.set_item("triggered", t.triggered.into_pyarray(py))?;
+    d.set_item("manual", t.manual.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Drives `model` (a `Model` or a model file path) with the supervisor
+/// handing over to the safety driver. Keyword arguments are `DriveJob`
+/// fields: `track`, `supervisor` (dict: `trigger`, `on_ticks`,
+/// `off_ticks`), `samples`, `laps`, `time_limit_s`, `safety` (`"mpc"` /
+/// `"pid"`), `cruise_mph`, `seed`, `lidar`, `world`, `out` (a folder for
+/// drive.mcap, report.json, ticks.csv, job.json), `log_every`, `force`.
+/// Returns `(report, ticks)`: the report dict and the per-tick arrays
+/// (`tick`, `time`, `s`, `x`, `y`, `track_pos`, `speed`, `steer`, `mean`,
+/// `std`, `cov`, `odd_count`, `odd_total`, `triggered`, `manual`).
+#[pyfunction]
+#[pyo3(signature = (model, **kwargs))]
+pub fn drive<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyAny>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let mut job: DriveJob = json::with_overrides(kwargs.map(|k| k.as_any()), "DriveJob")?;
+    let outcome = if let Ok(m) = model.cast::<PyModel>() {
+        let m = m.get();
+        job.model = PathBuf::from("<in memory>");
+        let (net, meta) = (m.model.clone(), m.meta.clone());
+        py.detach(|| drive_model(&job, &net, &meta, &mut |_| {}))
+            .py()?
+    } else {
+        let path: PathBuf = model
+            .extract()
+            .map_err(|_| type_error("model", "a Model or a model file path", model))?;
+        if !path.exists() {
+            return Err(pyo3::exceptions::PyFileNotFoundError::new_err((
+                2,
+                "No such model file".to_string(),
+                path.display().to_string(),
+            )));
+        }
+        job.model = path;
+        py.detach(|| bayesteer::drive::drive(&job, &mut |_| {}))
+            .py()?
+    };
+    let report = json::to_py(py, &outcome.report)?;
+    Ok((report, ticks_dict(py, outcome.ticks)?))
+}
