@@ -231,6 +231,15 @@ pub fn core_from_args(
     Ok((track, params, sp, cfg))
 }
 
+/// Gymnasium's step tuple: observation, reward, terminated, truncated, info.
+type GymStep<'py> = (
+    Bound<'py, PyArray1<f32>>,
+    f64,
+    bool,
+    bool,
+    Bound<'py, PyDict>,
+);
+
 /// The lateral task on one world (the engine of `LateralEnv`).
 #[pyclass(name = "LateralSim", module = "bayesteer._core")]
 pub struct LateralSim {
@@ -278,17 +287,7 @@ impl LateralSim {
 
     /// One env step: `(scan, reward, terminated, truncated, info)` with
     /// info `s`, `speed`, `lateral`, `time`, `laps`, `off_track`, `crash`.
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        steer: f64,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f32>>,
-        f64,
-        bool,
-        bool,
-        Bound<'py, PyDict>,
-    )> {
+    fn step<'py>(&mut self, py: Python<'py>, steer: f64) -> PyResult<GymStep<'py>> {
         let out = self.core.step(steer).py()?;
         let obs = PyArray1::from_slice(py, self.core.world.scan());
         let w = &self.core.world;
