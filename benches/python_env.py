@@ -92,7 +92,9 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=None, help="vector env threads")
     args = ap.parse_args()
 
-    print(f"bayesteer {bayesteer.__version__}, {os.cpu_count()} cores, 19 beams, 1 physics step/env step")
+    load = os.getloadavg()[0]
+    print(f"bayesteer {bayesteer.__version__}, {os.cpu_count()} cores (load average {load:.1f}: "
+          "other processes share them), 19 beams, 1 physics step/env step")
     raw = single(LateralEnv(), args.seconds)
     print(f"LateralEnv.step (raw)            {raw:12,.0f} steps/s   (target 50,000)")
     made = single(gym.make("bayesteer/Lateral-v0"), args.seconds)

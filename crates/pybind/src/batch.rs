@@ -7,6 +7,9 @@
 //! autoreset): that step returns its first observation with reward 0 and
 //! neither flag set.
 
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use bayesteer_sim::{Result, SimError};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -97,47 +100,65 @@ pub struct WorldBatch {
     step_time: f64,
 }
 
-/// Runs `f` on every (slot, item) pair over `threads` threads, in chunks;
-/// returns the first error in slot order.
+/// Worlds per unit of work handed to a thread.
+const CHUNK: usize = 4;
+
+/// Runs `f` on every (slot, item) pair on `threads` threads that take
+/// chunks of [`CHUNK`] worlds from a shared counter (so a thread the OS
+/// pauses does not hold the others up); returns the first error in slot
+/// order. Each world is touched by one thread only, so results do not
+/// depend on the scheduling.
 fn par_each<T: Send, F>(slots: &mut [Slot], items: &mut [T], threads: usize, f: F) -> Result<()>
 where
     F: Fn(usize, &mut Slot, &mut T) -> Result<()> + Sync,
 {
     let n = slots.len();
-    let per = n.div_ceil(threads.max(1)).max(1);
-    if threads <= 1 || n <= 1 {
+    if threads <= 1 || n <= CHUNK {
         for (i, (s, t)) in slots.iter_mut().zip(items.iter_mut()).enumerate() {
             f(i, s, t)?;
         }
         return Ok(());
     }
-    let results: Vec<Result<()>> = std::thread::scope(|sc| {
-        let handles: Vec<_> = slots
-            .chunks_mut(per)
-            .zip(items.chunks_mut(per))
-            .enumerate()
-            .map(|(c, (ss, ts))| {
-                let f = &f;
-                sc.spawn(move || {
-                    for (j, (s, t)) in ss.iter_mut().zip(ts.iter_mut()).enumerate() {
-                        f(c * per + j, s, t)?;
+    let chunks: Vec<Mutex<(&mut [Slot], &mut [T])>> = slots
+        .chunks_mut(CHUNK)
+        .zip(items.chunks_mut(CHUNK))
+        .map(Mutex::new)
+        .collect();
+    let errors: Vec<Mutex<Option<SimError>>> =
+        (0..chunks.len()).map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    let work = || {
+        loop {
+            let c = next.fetch_add(1, Ordering::Relaxed);
+            let Some(chunk) = chunks.get(c) else {
+                break;
+            };
+            let Ok(mut guard) = chunk.lock() else {
+                continue;
+            };
+            let (ss, ts) = &mut *guard;
+            for (j, (s, t)) in ss.iter_mut().zip(ts.iter_mut()).enumerate() {
+                if let Err(e) = f(c * CHUNK + j, s, t) {
+                    if let Ok(mut slot) = errors[c].lock() {
+                        *slot = Some(e);
                     }
-                    Ok(())
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join().unwrap_or_else(|_| {
-                    Err(SimError::InvalidAction(
-                        "a batch worker thread failed".into(),
-                    ))
-                })
-            })
-            .collect()
+                    break;
+                }
+            }
+        }
+    };
+    std::thread::scope(|sc| {
+        for _ in 1..threads.min(chunks.len()) {
+            sc.spawn(work);
+        }
+        work();
     });
-    results.into_iter().collect()
+    for e in errors {
+        if let Some(e) = e.into_inner().ok().flatten() {
+            return Err(e);
+        }
+    }
+    Ok(())
 }
 
 /// One world's share of a step: its action in, its outputs out.
