@@ -178,3 +178,9 @@ def test_drive_function(tmp_path) -> None:
                 "lidar", "world", "supervisor", "log_every"]:
         assert_no_panic(lambda v, k=key: bayesteer.drive(m, time_limit_s=0.05, **{k: v}),
                         one_arg())
+
+
+def test_eval_and_session_functions(tmp_path) -> None:
+    assert_no_panic(bayesteer.eval, [(v, ["oakfield"]) for v in BAD_VALUES]
+                    + [(tmp_path, v) for v in BAD_VALUES])
+    assert_no_panic(bayesteer.DriveSession, one_arg())

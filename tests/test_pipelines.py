@@ -83,3 +83,30 @@ def test_drive_errors(tmp_path) -> None:
         bayesteer.drive(m, track="oakfield", time_limit_s=0.1)
     with pytest.raises(bayesteer.ConfigError, match="lapz"):
         bayesteer.drive(m, lapz=1)
+
+
+def test_drive_session_ticks_to_the_same_run_as_drive(dataset: str, tmp_path) -> None:
+    out = tmp_path / "m.safetensors"
+    bayesteer.train(dataset, out, kind="bnn", hidden=[16], epochs=2, seed=0)
+    args = dict(track="oakfield", laps=1, time_limit_s=0.5, samples=8, cruise_mph=30.0)
+    report, ticks = bayesteer.drive(out, **args)
+    sess = bayesteer.DriveSession(out, **args)
+    assert sess.tick(100) and sess.ticks == 100
+    assert sess.mode in ("autonomous", "manual")
+    assert len(sess.tick_log()["s"]) == 100
+    while sess.tick(1000):
+        pass
+    report2, ticks2 = sess.finish()
+    assert np.array_equal(ticks["steer"], ticks2["steer"])
+    assert report2["ticks"] == report["ticks"]
+    with pytest.raises(bayesteer.SimulationError, match="finished"):
+        sess.tick()
+
+
+def test_eval_drives_every_track(dataset: str, tmp_path) -> None:
+    out = tmp_path / "m.safetensors"
+    bayesteer.train(dataset, out, kind="dnn", hidden=[8], epochs=1, seed=0)
+    reports = bayesteer.eval(out, ["oakfield", "longmere"], jobs=2, time_limit_s=0.2,
+                             supervisor={"trigger": "never"},
+                             samples=4)
+    assert [r["track"] for r in reports] == ["oakfield", "longmere"]

@@ -11,6 +11,7 @@ __all__ = [
     "BayesteerError",
     "ConfigError",
     "DatasetError",
+    "DriveSession",
     "Driver",
     "LateralSim",
     "Model",
@@ -25,6 +26,7 @@ __all__ = [
     "__version__",
     "collect",
     "drive",
+    "eval",
     "list_tracks",
     "read_dataset",
     "train",
@@ -342,3 +344,26 @@ class Supervisor:
 def drive(
     model: Model | str | os.PathLike[str], **kwargs: Any
 ) -> tuple[dict[str, Any], dict[str, npt.NDArray[Any]]]: ...
+def eval(
+    model: str | os.PathLike[str],
+    tracks: Sequence[str],
+    *,
+    out: str | os.PathLike[str] | None = None,
+    jobs: int = 1,
+    **kwargs: Any,
+) -> list[dict[str, Any]]: ...
+
+@final
+class DriveSession:
+    """A drive in progress (the arguments of ``drive``)."""
+
+    def __new__(cls, model: Model | str | os.PathLike[str], **kwargs: Any) -> DriveSession: ...
+    def tick(self, n: int = 1) -> bool: ...
+    def tick_log(self) -> dict[str, npt.NDArray[Any]]: ...
+    def finish(self) -> tuple[dict[str, Any], dict[str, npt.NDArray[Any]]]: ...
+    @property
+    def ticks(self) -> int: ...
+    @property
+    def mode(self) -> str: ...
+    @property
+    def s(self) -> float: ...

@@ -3,8 +3,11 @@
 //! numpy arrays.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use bayesteer::drive::{DriveJob, TickLog, drive_model};
+use bayesteer::eval::EvalJob;
+use bayesteer_bnn::{Model, ModelMetadata};
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -14,7 +17,7 @@ use crate::json;
 use crate::model::PyModel;
 
 /// The per-tick log as a dict of arrays.
-fn ticks_dict(py: Python<'_>, t: TickLog) -> PyResult<Bound<'_, PyDict>> {
+pub(crate) fn ticks_dict(py: Python<'_>, t: TickLog) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("tick", t.tick.into_pyarray(py))?;
     for (k, v) in [
@@ -38,6 +41,32 @@ fn ticks_dict(py: Python<'_>, t: TickLog) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
+/// The job from keyword arguments and the model (object or file).
+pub(crate) fn job_and_model(
+    model: &Bound<'_, PyAny>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(DriveJob, Arc<Model>, ModelMetadata)> {
+    let mut job: DriveJob = json::with_overrides(kwargs.map(|k| k.as_any()), "DriveJob")?;
+    if let Ok(m) = model.cast::<PyModel>() {
+        let m = m.get();
+        job.model = PathBuf::from("<in memory>");
+        return Ok((job, m.model.clone(), m.meta.clone()));
+    }
+    let path: PathBuf = model
+        .extract()
+        .map_err(|_| type_error("model", "a Model or a model file path", model))?;
+    if !path.exists() {
+        return Err(pyo3::exceptions::PyFileNotFoundError::new_err((
+            2,
+            "No such model file".to_string(),
+            path.display().to_string(),
+        )));
+    }
+    let (net, meta) = model.py().detach(|| Model::load(&path)).py()?;
+    job.model = path;
+    Ok((job, Arc::new(net), meta))
+}
+
 /// Drives `model` (a `Model` or a model file path) with the supervisor
 /// handing over to the safety driver. Keyword arguments are `DriveJob`
 /// fields: `track`, `supervisor` (dict: `trigger`, `on_ticks`,
@@ -54,28 +83,41 @@ pub fn drive<'py>(
     model: &Bound<'py, PyAny>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
-    let mut job: DriveJob = json::with_overrides(kwargs.map(|k| k.as_any()), "DriveJob")?;
-    let outcome = if let Ok(m) = model.cast::<PyModel>() {
-        let m = m.get();
-        job.model = PathBuf::from("<in memory>");
-        let (net, meta) = (m.model.clone(), m.meta.clone());
-        py.detach(|| drive_model(&job, &net, &meta, &mut |_| {}))
-            .py()?
-    } else {
-        let path: PathBuf = model
-            .extract()
-            .map_err(|_| type_error("model", "a Model or a model file path", model))?;
-        if !path.exists() {
-            return Err(pyo3::exceptions::PyFileNotFoundError::new_err((
-                2,
-                "No such model file".to_string(),
-                path.display().to_string(),
-            )));
-        }
-        job.model = path;
-        py.detach(|| bayesteer::drive::drive(&job, &mut |_| {}))
-            .py()?
-    };
+    let (job, net, meta) = job_and_model(model, kwargs)?;
+    let outcome = py
+        .detach(|| drive_model(&job, &net, &meta, &mut |_| {}))
+        .py()?;
     let report = json::to_py(py, &outcome.report)?;
     Ok((report, ticks_dict(py, outcome.ticks)?))
+}
+
+/// Drives `model` on each of `tracks` (in parallel with `jobs` workers, GIL
+/// released) with the other `DriveJob` fields as keyword arguments; `out`
+/// is a folder that gets one sub-folder per track. Returns the reports.
+#[pyfunction]
+#[pyo3(signature = (model, tracks, *, out=None, jobs=1, **kwargs))]
+pub fn eval<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyAny>,
+    tracks: Vec<String>,
+    out: Option<PathBuf>,
+    jobs: usize,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    if model.cast::<PyModel>().is_ok() {
+        return Err(type_error(
+            "model",
+            "a model file path (eval loads it per worker)",
+            model,
+        ));
+    }
+    let (base, _, _) = job_and_model(model, kwargs)?;
+    let job = EvalJob {
+        base,
+        tracks,
+        out,
+        jobs: jobs.clamp(1, 64),
+    };
+    let reports = py.detach(|| bayesteer::eval::eval(&job)).py()?;
+    reports.iter().map(|r| json::to_py(py, r)).collect()
 }

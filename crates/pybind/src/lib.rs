@@ -12,7 +12,8 @@
 //! stepped on threads), [`drivers`] (`Driver`: PID, MPC, Python callables),
 //! [`model`] (`Model`: train, predict, files), [`pipelines`] (`collect`,
 //! `read_dataset`, `train`), [`supervisor`] (`Supervisor`), [`drive`]
-//! (`drive`: report and per-tick log).
+//! (`drive`, `eval`: reports and per-tick logs), [`session`] (`DriveSession`,
+//! a drive tick by tick).
 
 pub mod arrays;
 pub mod batch;
@@ -23,6 +24,7 @@ pub mod json;
 pub mod lateral;
 pub mod model;
 pub mod pipelines;
+pub mod session;
 pub mod supervisor;
 pub mod track;
 pub mod world;
@@ -46,5 +48,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pipelines::train, m)?)?;
     m.add_class::<supervisor::PySupervisor>()?;
     m.add_function(wrap_pyfunction!(drive::drive, m)?)?;
+    m.add_function(wrap_pyfunction!(drive::eval, m)?)?;
+    m.add_class::<session::PyDriveSession>()?;
     Ok(())
 }

@@ -1,0 +1,108 @@
+//! `bayesteer.DriveSession`: the drive advanced from Python a tick (or a
+//! batch of ticks) at a time, for step-wise inspection and plotting.
+
+use std::sync::Mutex;
+
+use bayesteer::drive::{DriveSession, TickStatus};
+use bayesteer_supervisor::Mode;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::arrays::MAX_STEPS_PER_CALL;
+use crate::drive::{job_and_model, ticks_dict};
+use crate::errors::OrPyErr;
+use crate::json;
+
+/// A drive in progress.
+#[pyclass(name = "DriveSession", module = "bayesteer._core")]
+pub struct PyDriveSession {
+    // A Mutex because the session (its MPC solver) is Send but not Sync.
+    inner: Mutex<Option<DriveSession>>,
+}
+
+impl PyDriveSession {
+    fn get(&mut self) -> PyResult<&mut DriveSession> {
+        self.inner
+            .get_mut()
+            .map_err(|_| crate::errors::SimulationError::new_err("the drive session failed"))?
+            .as_mut()
+            .ok_or_else(|| crate::errors::SimulationError::new_err("the drive session is finished"))
+    }
+}
+
+#[pymethods]
+impl PyDriveSession {
+    /// The same arguments as `bayesteer.drive`.
+    #[new]
+    #[pyo3(signature = (model, **kwargs))]
+    fn new(model: &Bound<'_, PyAny>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let (job, net, meta) = job_and_model(model, kwargs)?;
+        let s = DriveSession::new(&job, &net, &meta).py()?;
+        Ok(PyDriveSession {
+            inner: Mutex::new(Some(s)),
+        })
+    }
+
+    /// Advances up to `n` ticks (GIL released); returns whether the drive
+    /// is still running.
+    #[pyo3(signature = (n=1))]
+    fn tick(&mut self, py: Python<'_>, n: usize) -> PyResult<bool> {
+        if n > MAX_STEPS_PER_CALL {
+            return Err(PyValueError::new_err(format!(
+                "n = {n}: at most {MAX_STEPS_PER_CALL}"
+            )));
+        }
+        let s = self.get()?;
+        py.detach(|| {
+            for _ in 0..n {
+                if s.tick()? == TickStatus::Done {
+                    return Ok(false);
+                }
+            }
+            Ok::<bool, anyhow::Error>(true)
+        })
+        .py()
+    }
+
+    /// Ticks so far.
+    #[getter]
+    fn ticks(&mut self) -> PyResult<u64> {
+        Ok(self.get()?.ticks())
+    }
+    /// `"autonomous"` or `"manual"`.
+    #[getter]
+    fn mode(&mut self) -> PyResult<&'static str> {
+        Ok(match self.get()?.mode() {
+            Mode::Autonomous => "autonomous",
+            Mode::Manual => "manual",
+        })
+    }
+    /// The car's arc length, m.
+    #[getter]
+    fn s(&mut self) -> PyResult<f64> {
+        Ok(self.get()?.world().s())
+    }
+    /// The per-tick log so far, as arrays.
+    fn tick_log<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = self.get()?.tick_log().clone();
+        ticks_dict(py, t)
+    }
+    /// Ends the drive (writing the outputs when the job has a folder);
+    /// returns `(report, ticks)` like `bayesteer.drive`.
+    fn finish<'py>(
+        &mut self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+        let s = self
+            .inner
+            .get_mut()
+            .ok()
+            .and_then(Option::take)
+            .ok_or_else(|| {
+                crate::errors::SimulationError::new_err("the drive session is finished")
+            })?;
+        let out = py.detach(|| s.finish()).py()?;
+        Ok((json::to_py(py, &out.report)?, ticks_dict(py, out.ticks)?))
+    }
+}
