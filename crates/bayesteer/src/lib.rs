@@ -19,3 +19,4 @@ pub mod drive;
 pub mod eval;
 pub mod expert;
 pub mod scene;
+pub mod reproduce;

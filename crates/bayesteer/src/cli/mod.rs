@@ -7,6 +7,7 @@
 mod collect;
 mod drive;
 mod progress;
+mod reproduce;
 mod tracks;
 mod train;
 
@@ -49,6 +50,10 @@ enum Command {
     Drive(drive::DriveArgs),
     /// Drive a model over many tracks in parallel and write one table.
     Eval(drive::EvalArgs),
+    /// Run the paper's experiment end to end: collect, train the BNN and the
+    /// DNN, drive the test tracks with and without the supervisor, and write
+    /// the table and figures.
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 /// What every command may want to know about the invocation.
@@ -66,6 +71,7 @@ impl Command {
             Command::Train(args) => args.run(ctx),
             Command::Drive(args) => args.run(ctx),
             Command::Eval(args) => args.run(ctx),
+            Command::Reproduce(args) => args.run(ctx),
         }
     }
 }

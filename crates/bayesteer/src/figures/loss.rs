@@ -1,5 +1,4 @@
-//! The project's figures: loss curves of trained models (more figures of
-//! drives live beside the drive pipeline).
+//! Loss curves: training and validation loss by epoch, one panel per model.
 
 use bayesteer_bnn::History;
 

@@ -1,0 +1,192 @@
+//! Maps of a drive seen from above: the track's edges, and the driven path
+//! coloured either by who drove (network or safety driver, handovers
+//! marked) or by the network's MC std on a colour scale.
+
+use bayesteer_sim::Track;
+use bayesteer_sim::track::Boundary;
+
+use crate::drive::TickLog;
+use crate::plot::{Anchor, Canvas, Rgb, TextSize};
+
+/// What colours the path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MapColouring {
+    /// Blue where the network drove, red where the safety driver did.
+    Driver,
+    /// The network's MC std, on a viridis-like scale.
+    Std,
+}
+
+/// A point of the viridis colour map at `t` in 0..1.
+fn viridis(t: f64) -> Rgb {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let i = (t.floor() as usize).min(STOPS.len() - 2);
+    let f = t - i as f64;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let mix = |x: f64, y: f64| (x + (y - x) * f).round() as u8;
+    Rgb(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// The map of `ticks` driven on `track`, `size` px on its longer side.
+pub fn drive_map(
+    track: &Track,
+    ticks: &TickLog,
+    colouring: MapColouring,
+    title: &str,
+    size: u32,
+) -> Canvas {
+    let st = track.stations();
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for s in st {
+        for b in [Boundary::LeftWall, Boundary::RightWall] {
+            let (x, y) = s.offset_point(b.offset(s));
+            x0 = x0.min(x);
+            y0 = y0.min(y);
+            x1 = x1.max(x);
+            y1 = y1.max(y);
+        }
+    }
+    let (top, margin, legend) = (30.0, 20.0, 40.0);
+    let span = (x1 - x0).max(y1 - y0).max(1.0);
+    let scale = (size as f64 - 2.0 * margin) / span;
+    let w = ((x1 - x0) * scale + 2.0 * margin).ceil() as u32;
+    let h = ((y1 - y0) * scale + 2.0 * margin + top + legend).ceil() as u32;
+    let mut c = Canvas::new(w.max(300), h);
+    let px = |x: f64, y: f64| {
+        (
+            (margin + (x - x0) * scale) as f32,
+            (top + margin + (y1 - y) * scale) as f32,
+        )
+    };
+    for b in Boundary::ALL {
+        let pts: Vec<(f32, f32)> = st
+            .iter()
+            .map(|s| {
+                let (x, y) = s.offset_point(b.offset(s));
+                px(x, y)
+            })
+            .collect();
+        let (color, width) = if b.is_wall() {
+            (Rgb(200, 200, 200), 0.8)
+        } else {
+            (Rgb(90, 90, 90), 1.0)
+        };
+        c.polyline(&pts, color, width);
+    }
+    let max_std = ticks.std.iter().cloned().fold(0.0f64, f64::max).max(1e-12);
+    let step = (ticks.len() / 4000).max(1);
+    let idx: Vec<usize> = (0..ticks.len()).step_by(step).collect();
+    for w2 in idx.windows(2) {
+        let (i, j) = (w2[0], w2[1]);
+        let color = match colouring {
+            MapColouring::Driver if ticks.manual[i] => Rgb::SAFETY,
+            MapColouring::Driver => Rgb::NETWORK,
+            MapColouring::Std => viridis(ticks.std[i] / max_std),
+        };
+        c.line(
+            px(ticks.x[i], ticks.y[i]),
+            px(ticks.x[j], ticks.y[j]),
+            color,
+            2.5,
+        );
+    }
+    if colouring == MapColouring::Driver {
+        for i in 1..ticks.len() {
+            if ticks.manual[i] && !ticks.manual[i - 1] {
+                let (x, y) = px(ticks.x[i], ticks.y[i]);
+                c.dot(x, y, 5.0, Rgb::SAFETY);
+                c.dot(x, y, 2.0, Rgb::WHITE);
+            }
+        }
+    }
+    // Start line and direction.
+    let s0 = track.pose_at(0.0);
+    let (a, b) = (
+        px(s0.x, s0.y),
+        px(
+            s0.x + 30.0 * s0.heading.cos(),
+            s0.y + 30.0 * s0.heading.sin(),
+        ),
+    );
+    c.line(a, b, Rgb::BLACK, 2.0);
+    c.dot(a.0, a.1, 3.5, Rgb::BLACK);
+    c.text(
+        c.width() / 2.0,
+        14.0,
+        title,
+        TextSize::Large,
+        Anchor::Centre,
+        Rgb::BLACK,
+    );
+    let ly = c.height() - (legend / 2.0) as f32;
+    match colouring {
+        MapColouring::Driver => {
+            c.line((20.0, ly), (45.0, ly), Rgb::NETWORK, 3.0);
+            c.text(
+                50.0,
+                ly,
+                "network",
+                TextSize::Small,
+                Anchor::Left,
+                Rgb::BLACK,
+            );
+            c.line((120.0, ly), (145.0, ly), Rgb::SAFETY, 3.0);
+            c.text(
+                150.0,
+                ly,
+                "safety driver",
+                TextSize::Small,
+                Anchor::Left,
+                Rgb::BLACK,
+            );
+            c.dot(255.0, ly, 5.0, Rgb::SAFETY);
+            c.dot(255.0, ly, 2.0, Rgb::WHITE);
+            c.text(
+                265.0,
+                ly,
+                "handover",
+                TextSize::Small,
+                Anchor::Left,
+                Rgb::BLACK,
+            );
+        }
+        MapColouring::Std => {
+            for k in 0..100 {
+                let x = 20.0 + k as f32 * 1.6;
+                c.rect(x, ly - 5.0, 1.7, 10.0, viridis(k as f64 / 99.0), 255);
+            }
+            c.text(
+                20.0,
+                ly - 12.0,
+                "MC std of the steering",
+                TextSize::Small,
+                Anchor::Left,
+                Rgb::BLACK,
+            );
+            c.text(
+                185.0,
+                ly,
+                &format!("0 .. {max_std:.3}"),
+                TextSize::Small,
+                Anchor::Left,
+                Rgb::BLACK,
+            );
+        }
+    }
+    c.text(
+        c.width() - 10.0,
+        ly,
+        "black arrow: start, driving direction",
+        TextSize::Small,
+        Anchor::Right,
+        Rgb::GREY,
+    );
+    c
+}

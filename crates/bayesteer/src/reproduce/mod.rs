@@ -1,0 +1,327 @@
+//! `bayesteer reproduce`: the paper's experiment end to end, in one folder.
+//!
+//! 1. collect: the PID expert laps the training track at several speeds;
+//! 2. train: the BNN and its DNN twin on that dataset;
+//! 3. calibrate: the std threshold of our own trigger, from the BNN's std
+//!    on its training data;
+//! 4. drive every test track with each controller (the paper's CoV
+//!    supervisor, our calibrated std supervisor, the BNN alone, the DNN
+//!    alone), a worker per core;
+//! 5. write README.md (the table beside what the paper reports, matched or
+//!    not), results.csv / results.json, figures/, and plan.json with the
+//!    resolved configuration and seeds.
+//!
+//! Every number in the folder comes from this run.
+
+mod paper;
+mod plan;
+mod results;
+
+pub use paper::{Claim, claim_for, hairpins, matches};
+pub use plan::{ControllerPlan, PAPER_TESTS, PAPER_TRAIN, Plan, TrackSet, plan};
+pub use results::{ResultRow, write_results};
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::{Context, Result, bail};
+use bayesteer_bnn::{EpochStats, Kind, Model, ModelMetadata};
+use bayesteer_sim::track::catalog::load_track;
+use bayesteer_supervisor::{SupervisorConfig, Trigger};
+use serde::Serialize;
+
+use crate::collect::{CollectJob, collect};
+use crate::drive::{DriveJob, DriveReport, drive_model};
+use crate::eval::track_folder;
+use crate::figures::{MapColouring, drive_map, drive_timeseries, loss_curves};
+use crate::outputs::write_atomic;
+use crate::train::{TrainJob, train};
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct ReproduceJob {
+    /// The results folder.
+    pub out: PathBuf,
+    /// Which tracks.
+    pub tracks: TrackSet,
+    /// The small variant (for CI): fewer speeds, less data, a few epochs,
+    /// short drives.
+    pub quick: bool,
+    /// Seed of everything.
+    pub seed: u64,
+    /// Parallel drives (0: one per core).
+    pub jobs: usize,
+    /// Reuse a non-empty results folder, replacing its files.
+    pub force: bool,
+}
+
+/// One finished drive of the comparison.
+#[derive(Debug, Clone, Serialize)]
+pub struct DriveResult {
+    /// Test track.
+    pub track: String,
+    /// Controller.
+    pub controller: ControllerPlan,
+    /// The trigger actually used (the calibrated one resolved).
+    pub trigger: String,
+    /// The drive's report.
+    pub report: DriveReport,
+    /// Where it was written, relative to the results folder.
+    pub folder: String,
+}
+
+/// Runs the experiment; `say` gets one line per stage.
+pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<DriveResult>> {
+    let plan = plan(job.tracks, job.quick, job.seed)?;
+    prepare_folder(&job.out, job.force)?;
+    if let Some(note) = &plan.note {
+        say(note);
+    }
+    write_atomic(
+        &job.out.join("plan.json"),
+        serde_json::to_string_pretty(&plan)?.as_bytes(),
+    )?;
+    let out = &job.out;
+
+    say(&format!(
+        "collect: PID on {} at {:?} mph",
+        plan.train_track, plan.speeds_mph
+    ));
+    let data = out.join("data/train.mcap");
+    std::fs::create_dir_all(out.join("data"))?;
+    let cj = CollectJob {
+        track: plan.train_track.clone(),
+        speeds_mph: plan.speeds_mph.clone(),
+        every: plan.every,
+        seed: plan.seed,
+        out: data.clone(),
+        force: job.force,
+        ..CollectJob::default()
+    };
+    let collected = collect(&cj, &mut |_| {})?;
+    if let Some(r) = collected.runs.iter().find(|r| r.crash_s.is_some()) {
+        bail!(
+            "the expert crashed while collecting at {} mph; the dataset would be unusable",
+            r.speed_mph
+        );
+    }
+    say(&format!("collect: {} samples", collected.samples));
+
+    std::fs::create_dir_all(out.join("models"))?;
+    let mut models = Vec::new();
+    for kind in [Kind::Bnn, Kind::Dnn] {
+        let name = kind.as_str();
+        say(&format!(
+            "train: {name} ({:?} hidden, up to {} epochs)",
+            plan.hidden, plan.train.epochs
+        ));
+        let tj = TrainJob {
+            datasets: vec![data.clone()],
+            kind,
+            hidden: plan.hidden.clone(),
+            config: plan.train.clone(),
+            out: out.join(format!("models/{name}.safetensors")),
+            force: job.force,
+        };
+        let outcome = train(&tj, &mut |_: &EpochStats| true)?;
+        say(&format!(
+            "train: {name} best epoch {} of {}, validation loss {:.5}",
+            outcome.history.best_epoch,
+            outcome.history.epochs_run(),
+            outcome.history.best_val_loss
+        ));
+        let (model, meta) = crate::train::load_model(&tj.out)?;
+        models.push((kind, tj.out.clone(), model, meta, outcome.history));
+    }
+    std::fs::create_dir_all(out.join("figures"))?;
+    let curves: Vec<(&str, &bayesteer_bnn::History)> =
+        models.iter().map(|m| (m.0.as_str(), &m.4)).collect();
+    loss_curves(&curves).save_png(&out.join("figures/loss.png"))?;
+
+    let threshold = calibrate(
+        &models[0].2,
+        &data,
+        plan.samples,
+        plan.calibration_quantile,
+        plan.seed,
+    )?;
+    say(&format!(
+        "calibrate: the BNN's std on its training data has its {:.0} % quantile at {threshold:.5}",
+        100.0 * plan.calibration_quantile
+    ));
+
+    let mut tasks = Vec::new();
+    for track in &plan.test_tracks {
+        for c in &plan.controllers {
+            tasks.push((track.clone(), c.clone()));
+        }
+    }
+    say(&format!(
+        "drive: {} tracks x {} controllers",
+        plan.test_tracks.len(),
+        plan.controllers.len()
+    ));
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<DriveResult>>>> =
+        Mutex::new(tasks.iter().map(|_| None).collect());
+    let workers = if job.jobs == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        job.jobs
+    };
+    let said = Mutex::new(Vec::<String>::new());
+    std::thread::scope(|scope| {
+        for _ in 0..workers.min(tasks.len()).max(1) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    let Some((track, c)) = tasks.get(i) else {
+                        break;
+                    };
+                    let (_, path, model, meta, _) = if c.model == "dnn" {
+                        &models[1]
+                    } else {
+                        &models[0]
+                    };
+                    let r = run_one(&plan, out, track, c, path, model, meta, threshold);
+                    if let Ok(r) = &r
+                        && let Ok(mut s) = said.lock()
+                    {
+                        s.push(format!(
+                            "drive: {track} {}: {}, {} handovers",
+                            c.name,
+                            if r.report.completed {
+                                "completed".to_string()
+                            } else if let Some(cr) = r.report.crash {
+                                format!("crashed at s = {:.0} m", cr.s)
+                            } else {
+                                "time limit".to_string()
+                            },
+                            r.report.handover_count
+                        ));
+                    }
+                    if let Ok(mut v) = results.lock() {
+                        v[i] = Some(r.with_context(|| format!("driving {track} with {}", c.name)));
+                    }
+                }
+            });
+        }
+    });
+    for line in said.into_inner().unwrap_or_default() {
+        say(&line);
+    }
+    let mut done = Vec::new();
+    for r in results
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a drive worker panicked"))?
+    {
+        match r {
+            Some(r) => done.push(r?),
+            None => bail!("a drive did not run"),
+        }
+    }
+    let histories: Vec<(&str, &bayesteer_bnn::History)> =
+        models.iter().map(|m| (m.0.as_str(), &m.4)).collect();
+    write_results(out, &plan, &done, &histories, threshold, collected.samples)?;
+    say(&format!("wrote {}", out.join("README.md").display()));
+    Ok(done)
+}
+
+fn prepare_folder(out: &Path, force: bool) -> Result<()> {
+    if out.is_file() {
+        bail!("{} is a file, not a results folder", out.display());
+    }
+    if out.is_dir() && std::fs::read_dir(out)?.next().is_some() && !force {
+        bail!(
+            "{} already holds results; refusing to overwrite them (pass --force, or choose another --out)",
+            out.display()
+        );
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))
+}
+
+/// The `quantile` of the BNN's MC std over (at most 2000) training inputs.
+fn calibrate(model: &Model, data: &Path, samples: usize, quantile: f64, seed: u64) -> Result<f64> {
+    let d = bayesteer_sim::log::read_dataset(&[data.to_path_buf()])?;
+    let rows = d.rows();
+    let step = (rows / 2000).max(1);
+    let mut p = model.predictor(seed ^ 0xCA11_B8A7E);
+    let mut stds = Vec::new();
+    for r in (0..rows).step_by(step) {
+        let x = &d.inputs[r * d.n_inputs..(r + 1) * d.n_inputs];
+        stds.push(p.predict(x, samples.max(2))?.std as f64);
+    }
+    if stds.is_empty() {
+        bail!("no training rows to calibrate on");
+    }
+    stds.sort_by(f64::total_cmp);
+    let k = ((stds.len() - 1) as f64 * quantile).round() as usize;
+    Ok(stds[k].max(1e-6))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_one(
+    plan: &Plan,
+    out: &Path,
+    track: &str,
+    c: &ControllerPlan,
+    model_path: &Path,
+    model: &Model,
+    meta: &ModelMetadata,
+    threshold: f64,
+) -> Result<DriveResult> {
+    let trigger: Trigger = if c.trigger == "calibrated" {
+        Trigger::Std { threshold }
+    } else {
+        c.trigger.parse()?
+    };
+    let folder = format!("runs/{}/{}", track_folder(track), c.name);
+    let dj = DriveJob {
+        model: model_path.to_path_buf(),
+        track: track.to_string(),
+        supervisor: SupervisorConfig {
+            trigger,
+            on_ticks: plan.hysteresis,
+            off_ticks: plan.hysteresis,
+        },
+        samples: plan.samples,
+        cruise_mph: plan.cruise_mph,
+        time_limit_s: plan.time_limit_s,
+        seed: plan.seed,
+        out: Some(out.join(&folder)),
+        log_every: if plan.quick { 10 } else { 5 },
+        force: true,
+        ..DriveJob::default()
+    };
+    let outcome = drive_model(&dj, model, meta, &mut |_| {})?;
+    let t = load_track(track)?;
+    let name = track_folder(track);
+    let title = format!("{} - {}", t.name(), c.label);
+    if trigger != Trigger::Never {
+        drive_map(&t, &outcome.ticks, MapColouring::Driver, &title, 900)
+            .save_png(&out.join(format!("figures/map_{name}_{}.png", c.name)))?;
+        let thr = match trigger {
+            Trigger::Cov { threshold } => Some(threshold),
+            _ => None,
+        };
+        drive_timeseries(&outcome.ticks, &title, thr)
+            .save_png(&out.join(format!("figures/timeseries_{name}_{}.png", c.name)))?;
+    } else if c.model == "bnn" {
+        drive_map(
+            &t,
+            &outcome.ticks,
+            MapColouring::Std,
+            &format!("{} - std of the BNN driving alone", t.name()),
+            900,
+        )
+        .save_png(&out.join(format!("figures/std_{name}.png")))?;
+    }
+    Ok(DriveResult {
+        track: track.to_string(),
+        controller: c.clone(),
+        trigger: trigger.to_string(),
+        report: outcome.report,
+        folder,
+    })
+}

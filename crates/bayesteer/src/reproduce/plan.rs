@@ -1,0 +1,195 @@
+//! The experiment's plan: which tracks (TORCS's, as in the paper, or the
+//! project's own), which speeds, how much data and training, which
+//! controllers, resolved from the command line and saved beside the results.
+
+use anyhow::{Result, bail};
+use bayesteer_bnn::{PAPER_HIDDEN, TrainConfig};
+use bayesteer_sim::track::{builtin, torcs};
+use serde::{Deserialize, Serialize};
+
+/// Where the tracks come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrackSet {
+    /// TORCS's when installed, else the project's.
+    Auto,
+    /// The paper's: train on Forza, test on E-Track 4, E-Track 6, Wheel 2, Spring.
+    Torcs,
+    /// The project's: train on the training track, test on the others.
+    Project,
+}
+
+impl std::str::FromStr for TrackSet {
+    type Err = anyhow::Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "auto" => Ok(TrackSet::Auto),
+            "torcs" => Ok(TrackSet::Torcs),
+            "project" => Ok(TrackSet::Project),
+            other => bail!("unknown track set '{other}': expected auto, torcs or project"),
+        }
+    }
+}
+
+/// The paper's tracks.
+pub const PAPER_TRAIN: &str = "torcs:forza";
+/// The paper's test tracks.
+pub const PAPER_TESTS: [&str; 4] = [
+    "torcs:e-track-4",
+    "torcs:e-track-6",
+    "torcs:wheel-2",
+    "torcs:spring",
+];
+
+/// One controller of the comparison.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerPlan {
+    /// Short name used for folders and table rows.
+    pub name: String,
+    /// What it is, for the table.
+    pub label: String,
+    /// `bnn` or `dnn`.
+    pub model: String,
+    /// The trigger (`never`: the network alone). `calibrated` is replaced
+    /// by a std threshold measured on the training data.
+    pub trigger: String,
+}
+
+/// The resolved experiment.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Plan {
+    /// Which set was used, and why.
+    pub track_set: TrackSet,
+    /// Said to the user when the TORCS tracks were not found.
+    pub note: Option<String>,
+    /// Training track.
+    pub train_track: String,
+    /// Test tracks.
+    pub test_tracks: Vec<String>,
+    /// Collection speeds, mph.
+    pub speeds_mph: Vec<f64>,
+    /// Record every k-th tick.
+    pub every: u32,
+    /// Hidden layers of both networks.
+    pub hidden: Vec<usize>,
+    /// Training settings of both networks.
+    pub train: TrainConfig,
+    /// Controllers driven on every test track.
+    pub controllers: Vec<ControllerPlan>,
+    /// MC samples per tick.
+    pub samples: usize,
+    /// Consecutive ticks of the hysteresis (the paper's 50).
+    pub hysteresis: u32,
+    /// Cruise speed of the drives, mph (the paper's 60).
+    pub cruise_mph: f64,
+    /// Simulated time limit per drive, s (none: the default).
+    pub time_limit_s: Option<f64>,
+    /// Quantile of the training data's std that calibrates the `std` trigger.
+    pub calibration_quantile: f64,
+    /// The seed of everything.
+    pub seed: u64,
+    /// Whether this is the quick variant.
+    pub quick: bool,
+}
+
+fn torcs_available() -> bool {
+    std::iter::once(PAPER_TRAIN)
+        .chain(PAPER_TESTS)
+        .all(|t| torcs::resolve(t.trim_start_matches("torcs:")).is_ok())
+}
+
+/// Resolves the plan.
+pub fn plan(set: TrackSet, quick: bool, seed: u64) -> Result<Plan> {
+    let (track_set, note) = match set {
+        TrackSet::Torcs if !torcs_available() => bail!(
+            "the TORCS tracks (forza, e-track-4, e-track-6, wheel-2, spring) were not found: \
+             set BAYESTEER_TORCS_DIR or install Debian's torcs-data, or use --tracks project"
+        ),
+        TrackSet::Auto if !torcs_available() => (
+            TrackSet::Project,
+            Some(
+                "The TORCS tracks are not installed (BAYESTEER_TORCS_DIR, /usr/share/games/torcs): \
+                 the experiment ran on the project's own tracks instead, training on the training \
+                 track and testing on the others."
+                    .to_string(),
+            ),
+        ),
+        TrackSet::Auto => (TrackSet::Torcs, None),
+        s => (s, None),
+    };
+    let (train_track, test_tracks) = match track_set {
+        TrackSet::Torcs => (
+            PAPER_TRAIN.to_string(),
+            PAPER_TESTS.iter().map(|s| s.to_string()).collect(),
+        ),
+        _ => {
+            let names = builtin::names();
+            let Some((first, rest)) = names.split_first() else {
+                bail!("the project has no tracks");
+            };
+            (
+                first.to_string(),
+                rest.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+            )
+        }
+    };
+    let c = |name: &str, label: &str, model: &str, trigger: &str| ControllerPlan {
+        name: name.into(),
+        label: label.into(),
+        model: model.into(),
+        trigger: trigger.into(),
+    };
+    let controllers = vec![
+        c(
+            "bnn-cov",
+            "BNN + supervisor (paper: CoV 3, 50 on / 50 off)",
+            "bnn",
+            "cov:3",
+        ),
+        c(
+            "bnn-std",
+            "BNN + calibrated std supervisor (ours)",
+            "bnn",
+            "calibrated",
+        ),
+        c("bnn-alone", "BNN alone", "bnn", "never"),
+        c("dnn-alone", "DNN alone", "dnn", "never"),
+    ];
+    let train = if quick {
+        TrainConfig {
+            epochs: 6,
+            patience: 0,
+            seed,
+            ..TrainConfig::default()
+        }
+    } else {
+        TrainConfig {
+            epochs: 200,
+            patience: 15,
+            seed,
+            ..TrainConfig::default()
+        }
+    };
+    Ok(Plan {
+        track_set,
+        note,
+        train_track,
+        test_tracks,
+        speeds_mph: if quick {
+            vec![40.0, 60.0]
+        } else {
+            vec![40.0, 50.0, 60.0, 70.0]
+        },
+        every: if quick { 20 } else { 5 },
+        hidden: PAPER_HIDDEN.to_vec(),
+        train,
+        controllers,
+        samples: if quick { 10 } else { 30 },
+        hysteresis: 50,
+        cruise_mph: 60.0,
+        time_limit_s: if quick { Some(30.0) } else { None },
+        calibration_quantile: 0.99,
+        seed,
+        quick,
+    })
+}

@@ -1,0 +1,118 @@
+//! `bayesteer reproduce --quick` on the project's tracks: every file is
+//! produced, the table's numbers are those of the drives' own reports, and
+//! the same seed gives the same table.
+
+use std::path::Path;
+use std::process::Command;
+
+fn reproduce(out: &Path) {
+    let o = Command::new(env!("CARGO_BIN_EXE_bayesteer"))
+        .args([
+            "reproduce",
+            "--quick",
+            "--tracks",
+            "project",
+            "--seed",
+            "3",
+            "--out",
+        ])
+        .arg(out)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        o.status.success(),
+        "reproduce failed:\n{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+#[test]
+fn quick_reproduction_is_complete_consistent_and_repeatable() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    reproduce(&a);
+    for f in [
+        "README.md",
+        "results.csv",
+        "results.json",
+        "plan.json",
+        "data/train.mcap",
+        "models/bnn.safetensors",
+        "models/dnn.safetensors",
+        "models/bnn.loss.csv",
+        "figures/loss.png",
+    ] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("plan.json")).unwrap()).unwrap();
+    let tests: Vec<String> = plan["test_tracks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_str().unwrap().to_string())
+        .collect();
+    assert!(tests.len() >= 3);
+    for t in &tests {
+        for fig in [
+            format!("map_{t}_bnn-cov.png"),
+            format!("timeseries_{t}_bnn-cov.png"),
+            format!("std_{t}.png"),
+        ] {
+            assert!(a.join("figures").join(&fig).is_file(), "{fig} missing");
+        }
+    }
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(a.join("results.json")).unwrap()).unwrap();
+    assert_eq!(
+        rows.len(),
+        tests.len() * 4,
+        "a row per track and controller"
+    );
+    let readme = std::fs::read_to_string(a.join("README.md")).unwrap();
+    for row in &rows {
+        let folder = a.join(row["folder"].as_str().unwrap());
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(folder.join("report.json")).unwrap())
+                .unwrap();
+        assert_eq!(row["track"], report["track"]);
+        assert_eq!(row["completed"], report["completed"]);
+        assert_eq!(row["handovers"], report["handover_count"]);
+        assert_eq!(row["odd_total"], report["odd_total"]);
+        assert_eq!(num(&row["mean_std"]), num(&report["mean_std"]));
+        assert_eq!(
+            num(&row["autonomy_share"]),
+            num(&report["autonomy_share_distance"])
+        );
+        assert_eq!(
+            num(&row["mean_abs_track_pos"]),
+            num(&report["mean_abs_track_pos"])
+        );
+        // The README shows the same numbers, rounded.
+        let line = format!(
+            "| {} | {} | {} |",
+            row["track"].as_str().unwrap(),
+            row["controller"].as_str().unwrap(),
+            if row["completed"].as_bool().unwrap() {
+                "yes"
+            } else {
+                "no"
+            }
+        );
+        assert!(readme.contains(&line), "README lacks the row {line}");
+        assert!(readme.contains(&format!("{:.4}", num(&row["mean_std"]))));
+    }
+    reproduce(&b);
+    for f in ["results.csv", "README.md"] {
+        assert_eq!(
+            std::fs::read_to_string(a.join(f)).unwrap(),
+            std::fs::read_to_string(b.join(f)).unwrap(),
+            "{f} differs between two runs with the same seed"
+        );
+    }
+}
