@@ -267,6 +267,8 @@ fn both_drivers_lap_the_toy_tracks_and_mpc_tracks_closer() {
                     track.name()
                 );
                 assert!(r.max_speed < mph(speed) + 1.0, "{r:?}");
+                // No lap faster than the cruise speed allows.
+                assert!(r.lap_time > track.length() / (mph(speed) + 1.0), "{r:?}");
             }
             assert_eq!(m.fallbacks(), 0, "{:?}", m.last_failure());
             assert!(

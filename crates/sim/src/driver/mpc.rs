@@ -58,6 +58,9 @@ pub struct MpcParams {
     pub slack_quadratic: f64,
     /// The model's speed is at least this, m/s (its 1/v terms).
     pub min_speed: f64,
+    /// Largest number of interior-point iterations of one solve (a solve
+    /// that needs more fails and falls back).
+    pub max_iterations: u32,
     /// Fraction of the car's steering rate the plan may use, in (0, 1].
     pub rate_fraction: f64,
     /// The car as the model sees it (also the steering bounds).
@@ -86,6 +89,7 @@ impl Default for MpcParams {
             slack_linear: 100.0,
             slack_quadratic: 1000.0,
             min_speed: 5.0,
+            max_iterations: 50,
             rate_fraction: 0.9,
             vehicle: BicycleParams::default(),
             longitudinal: LongitudinalParams::default(),
@@ -112,6 +116,9 @@ impl MpcParams {
                     self.horizon, self.block
                 ),
             );
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", "must be at least 1".into());
         }
         if self.solve_every == 0 {
             return bad("solve_every", "must be at least 1 tick".into());
@@ -325,6 +332,7 @@ impl MpcDriver {
             delta_max,
             half_width: 0.5 * track.width() - p.edge_margin,
             block: p.block,
+            max_iterations: p.max_iterations,
         };
         match mpc_qp::solve(&pred, &gamma, &spec) {
             Ok(sol) => {

@@ -54,6 +54,8 @@ pub(crate) struct QpSpec {
     pub half_width: f64,
     /// Steps per input block.
     pub block: usize,
+    /// Interior-point iteration limit.
+    pub max_iterations: u32,
 }
 
 /// What a solve gives back.
@@ -182,7 +184,7 @@ pub(crate) fn solve(
     }
     let settings = DefaultSettings {
         verbose: false,
-        max_iter: 50,
+        max_iter: spec.max_iterations,
         presolve_enable: false,
         input_sparse_dropzeros: false,
         ..DefaultSettings::default()
