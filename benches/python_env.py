@@ -17,6 +17,7 @@ import argparse
 import os
 import time
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -66,23 +67,40 @@ def vector(num_envs: int, threads: int | None, seconds: float) -> float:
     return rate(run, seconds)
 
 
-def f1tenth(seconds: float) -> float | None:
-    try:
-        import f110_gym  # noqa: F401
-    except ImportError:
-        return None
-    env = gym.make("f110_gym:f110-v0", num_agents=1)
-    env.reset(poses=np.array([[0.0, 0.0, 0.0]]))
-    action = np.array([[0.0, 1.0]])
+def f1tenth(seconds: float) -> float | str:
+    """f1tenth_gym's single-agent step rate, or why it could not be run.
 
-    def run() -> int:
-        for _ in range(200):
-            _, _, done, _ = env.step(action)
-            if done:
-                env.reset(poses=np.array([[0.0, 0.0, 0.0]]))
-        return 200
+    Tries the gymnasium-based f1tenth_gym (``f1tenth_gym:f1tenth-v0``) and
+    the older gym-based f110_gym (``f110_gym:f110-v0``, 4-tuple steps)."""
+    import importlib
+    import importlib.util
 
-    return rate(run, seconds)
+    for module, env_id in [("f1tenth_gym", "f1tenth_gym:f1tenth-v0"),
+                           ("f110_gym", "f110_gym:f110-v0")]:
+        if importlib.util.find_spec(module) is None:
+            continue
+        try:
+            gym_mod: Any = gym if module == "f1tenth_gym" else importlib.import_module("gym")
+            env: Any = gym_mod.make(env_id, num_agents=1)
+            poses = np.array([[0.0, 0.0, 0.0]])
+            if module == "f1tenth_gym":
+                env.reset(options={"poses": poses})
+            else:
+                env.reset(poses=poses)
+            action = np.array([[0.0, 1.0]])
+
+            def run() -> int:
+                for _ in range(200):
+                    out = env.step(action)
+                    if bool(out[2]) or (len(out) == 5 and bool(out[3])):
+                        env.reset(options={"poses": poses}) if module == "f1tenth_gym" \
+                            else env.reset(poses=poses)
+                return 200
+
+            return rate(run, seconds)
+        except Exception as e:  # a third-party package: report, do not fail
+            return f"{module} is installed but could not be run: {e}"
+    return "not installed (pip install f1tenth_gym to compare)"
 
 
 def main() -> None:
@@ -104,8 +122,8 @@ def main() -> None:
         print(f"LateralVectorEnv x{args.num_envs}, {threads} thread(s) {v:12,.0f} world steps/s"
               + ("   (target 200,000 on two cores)" if threads > 1 else ""))
     f1 = f1tenth(args.seconds)
-    if f1 is None:
-        print("f1tenth_gym: not installed (pip install f110-gym to compare)")
+    if isinstance(f1, str):
+        print(f"f1tenth_gym: {f1}")
     else:
         print(f"f1tenth_gym f110-v0 step        {f1:12,.0f} steps/s")
         print(f"ratio: LateralEnv / f1tenth = {raw / f1:.1f}x, vector / f1tenth = {v / f1:.1f}x")

@@ -133,7 +133,8 @@ class LateralEnv(gym.Env[ObsType, ActType]):
         self.random_start = random_start
         self.offset_fraction = offset_fraction
         self.render_mode = render_mode
-        self.observation_space = observation_space_for(self._sim, self._noisy)
+        space = observation_space_for(self._sim, self._noisy)
+        self.observation_space = space  # type: ignore[assignment]
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 
     @property
