@@ -1,7 +1,7 @@
 """The MCAP logs bayesteer writes, read by the official Python `mcap` reader.
 
-Runs the Rust example `write_log` (a synthetic dataset: a car on a circle
-with a 19-beam scan), then checks with `mcap` (PyPI, the reference reader)
+Collects a short real dataset (the PID expert on the training track, 19
+beams) through the Python module, then checks with `mcap` (PyPI, the reference reader)
 that the file reads, seeking and streaming with CRC checks, and with
 `jsonschema` that every message on a Foxglove channel validates against
 Foxglove's official schema (../shared/foxglove-schemas) and every message
@@ -10,7 +10,6 @@ on our own channels against the schema embedded in the file.
 
 import json
 import os
-import subprocess
 from collections import Counter
 from pathlib import Path
 from typing import Any, Dict, Iterator, Tuple
@@ -23,7 +22,6 @@ jsonschema = pytest.importorskip("jsonschema", reason="needs the `jsonschema` pa
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMAS = (REPO / ".." / "shared" / "foxglove-schemas").resolve()
-TICKS = 600
 TOPICS = {
     "/scan": "foxglove.LaserScan",
     "/tf": "foxglove.FrameTransform",
@@ -43,28 +41,21 @@ def _official_schemas() -> Dict[str, Any]:
     }
 
 
+TICKS: int = 0  # set by the fixture: the samples collect wrote
+
+
 @pytest.fixture(scope="module")
 def log_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A real dataset: the PID expert on the training track for 1.2 s."""
+    global TICKS
+    import bayesteer
+
     out = tmp_path_factory.mktemp("logs") / "x.mcap"
-    env = dict(os.environ)
-    subprocess.run(
-        [
-            "cargo",
-            "run",
-            "-q",
-            "-p",
-            "bayesteer-sim",
-            "--example",
-            "write_log",
-            "--",
-            str(out),
-            str(TICKS),
-        ],
-        cwd=REPO,
-        env=env,  # CARGO_TARGET_DIR, if set, is passed on
-        check=True,
-        stdout=subprocess.DEVNULL,
+    summary = bayesteer.collect(
+        out, track="oakfield", speeds_mph=[40.0], every=1, time_per_lap_s=1.2
     )
+    TICKS = summary["samples"]
+    assert TICKS > 500
     assert out.exists() and not Path(str(out) + ".partial").exists()
     return out
 
@@ -158,7 +149,7 @@ def test_the_metadata_record_describes_the_dataset(log_path: Path) -> None:
     assert meta["kind"] == "dataset"
     assert meta["format"] == "bayesteer-log/1"
     assert len(json.loads(meta["sensor"])["angles_deg"]) == 19
-    assert json.loads(meta["car"])["wheelbase"] == 2.6
-    assert meta["track"] == "example:circle"
+    assert json.loads(meta["car"])["mass"] == 1150.0
+    assert meta["track"] == "oakfield"
     assert int(meta["seed"]) == 0
     assert meta["program_version"]

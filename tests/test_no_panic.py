@@ -39,6 +39,13 @@ def assert_no_panic(fn: Callable[..., Any], argsets: Iterable[tuple[Any, ...]]) 
             raise
 
 
+@pytest.fixture(autouse=True)
+def _in_scratch_folder(tmp_path, monkeypatch) -> None:
+    """Bad arguments include relative paths ("torcs:", "x" * n): whatever a
+    call writes must land in a scratch folder, never in the checkout."""
+    monkeypatch.chdir(tmp_path)
+
+
 def one_arg() -> list[tuple[Any, ...]]:
     return [(v,) for v in BAD_VALUES]
 

@@ -346,6 +346,16 @@ class Supervisor:
 def drive(
     model: Model | str | os.PathLike[str], **kwargs: Any
 ) -> tuple[dict[str, Any], dict[str, npt.NDArray[Any]]]: ...
+def reproduce(
+    out: str | os.PathLike[str],
+    *,
+    tracks: str = "auto",
+    quick: bool = False,
+    seed: int = 0,
+    jobs: int = 0,
+    force: bool = False,
+    verbose: bool = False,
+) -> list[dict[str, Any]]: ...
 def eval(
     model: str | os.PathLike[str],
     tracks: Sequence[str],

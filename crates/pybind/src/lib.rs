@@ -24,6 +24,7 @@ pub mod json;
 pub mod lateral;
 pub mod model;
 pub mod pipelines;
+pub mod reproduce;
 pub mod session;
 pub mod supervisor;
 pub mod track;
@@ -49,6 +50,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<supervisor::PySupervisor>()?;
     m.add_function(wrap_pyfunction!(drive::drive, m)?)?;
     m.add_function(wrap_pyfunction!(drive::eval, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce::reproduce, m)?)?;
     m.add_class::<session::PyDriveSession>()?;
     Ok(())
 }

@@ -1,0 +1,51 @@
+//! `bayesteer._core.reproduce`: the paper's experiment end to end, as
+//! `bayesteer reproduce` runs it, with the GIL released.
+
+use std::path::PathBuf;
+
+use bayesteer::reproduce::{ReproduceJob, TrackSet};
+use pyo3::prelude::*;
+
+use crate::errors::{ConfigError, OrPyErr};
+use crate::json;
+
+/// Runs the experiment into `out` and returns its result rows (as in
+/// `results.json`). `tracks` is `"auto"`, `"torcs"` or `"project"`; `jobs`
+/// 0 means one drive per core; `verbose` prints each stage to stderr.
+#[pyfunction]
+#[pyo3(signature = (out, *, tracks="auto", quick=false, seed=0, jobs=0, force=false, verbose=false))]
+#[allow(clippy::too_many_arguments)]
+pub fn reproduce<'py>(
+    py: Python<'py>,
+    out: PathBuf,
+    tracks: &str,
+    quick: bool,
+    seed: u64,
+    jobs: usize,
+    force: bool,
+    verbose: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let tracks: TrackSet = tracks
+        .parse()
+        .map_err(|e: anyhow::Error| ConfigError::new_err(e.to_string()))?;
+    let job = ReproduceJob {
+        out: out.clone(),
+        tracks,
+        quick,
+        seed,
+        jobs,
+        force,
+    };
+    py.detach(|| {
+        bayesteer::reproduce::reproduce(&job, &mut |line| {
+            if verbose {
+                eprintln!("{line}");
+            }
+        })
+    })
+    .py()?;
+    let text = std::fs::read_to_string(out.join("results.json"))?;
+    let rows: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| ConfigError::new_err(format!("results.json: {e}")))?;
+    json::from_value(py, &rows)
+}
