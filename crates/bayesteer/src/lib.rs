@@ -18,5 +18,5 @@ pub mod collect;
 pub mod drive;
 pub mod eval;
 pub mod expert;
-pub mod scene;
 pub mod reproduce;
+pub mod scene;
