@@ -319,4 +319,40 @@ fn drive_refuses_bad_input() {
         ],
         &["DNN", "never"],
     );
+    // The model's sensor configuration is used; an explicit one must match.
+    let same = path("same_lidar.toml");
+    std::fs::write(&same, "").unwrap();
+    let other = path("other_lidar.toml");
+    std::fs::write(&other, "noise = true\n").unwrap();
+    ok(&[
+        "drive",
+        "--model",
+        &m,
+        "--track",
+        "longmere",
+        "--trigger",
+        "never",
+        "--samples",
+        "2",
+        "--time-limit",
+        "0.5",
+        "--lidar",
+        &same,
+        "--out",
+        &path("lidar_same"),
+    ]);
+    fails(
+        &[
+            "drive",
+            "--model",
+            &m,
+            "--track",
+            "longmere",
+            "--lidar",
+            &other,
+            "--out",
+            &path("lidar_other"),
+        ],
+        &["sensor configuration", "differs"],
+    );
 }
