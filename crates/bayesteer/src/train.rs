@@ -88,7 +88,7 @@ pub fn train(
     model
         .save(&job.out, &meta, job.force)
         .with_context(|| format!("saving the model to {}", job.out.display()))?;
-    write_atomic(&csv, history_csv(&history).as_bytes())?;
+    write_atomic(&csv, history.to_csv().as_bytes())?;
     figures::loss_curves(&[(kind_name(job.kind), &history)])
         .save_png(&png)
         .with_context(|| format!("writing {}", png.display()))?;
@@ -109,26 +109,6 @@ pub fn kind_name(kind: Kind) -> &'static str {
         Kind::Bnn => "bnn",
         Kind::Dnn => "dnn",
     }
-}
-
-/// The history as CSV, one row per epoch.
-pub fn history_csv(h: &History) -> String {
-    let mut s =
-        String::from("epoch,train_loss,val_loss,train_data_loss,kl,elbo,noise_std,improved\n");
-    for e in &h.epochs {
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{},{}\n",
-            e.epoch,
-            e.train_loss,
-            e.val_loss,
-            e.train_data_loss,
-            e.kl,
-            e.elbo,
-            e.noise_std,
-            e.improved
-        ));
-    }
-    s
 }
 
 /// Loads a model file, with the path in the error.

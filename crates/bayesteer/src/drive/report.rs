@@ -14,20 +14,9 @@ pub struct CrashInfo {
     pub time: f64,
 }
 
-/// One handover: the safety driver drove from `start_s` to `end_s`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct HandoverSpan {
-    /// Tick the safety driver took over.
-    pub start_tick: u64,
-    /// Arc length there, m.
-    pub start_s: f64,
-    /// Tick the network got the wheel back (none if the run ended in manual).
-    pub end_tick: Option<u64>,
-    /// Arc length there, m.
-    pub end_s: Option<f64>,
-    /// Ticks the safety driver drove.
-    pub ticks: u64,
-}
+/// One handover: the safety driver drove from `start_s` to `end_s`
+/// (`end_*` none when the run ended with it at the wheel).
+pub use bayesteer_supervisor::Handover as HandoverSpan;
 
 /// Everything a drive reports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

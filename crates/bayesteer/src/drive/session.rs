@@ -19,7 +19,7 @@ use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::World;
 use bayesteer_supervisor::{Mode, Supervisor, TickMetrics, Trigger, check_sample_count};
 
-use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, HandoverSpan, TickLog};
+use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
 use super::{model_lidar, output_files};
 use crate::collect::MAX_SPEED_MPH;
 use crate::expert::{longitudinal, make_driver};
@@ -388,17 +388,7 @@ impl DriveSession {
             time: w.time(),
             ticks: tick,
             handover_count: summary.handover_count,
-            handovers: summary
-                .handovers
-                .iter()
-                .map(|h| HandoverSpan {
-                    start_tick: h.start_tick,
-                    start_s: h.start_s,
-                    end_tick: h.end_tick,
-                    end_s: h.end_s,
-                    ticks: h.ticks,
-                })
-                .collect(),
+            handovers: summary.handovers.clone(),
             autonomy_share_distance: if self.dist_total > 0.0 {
                 self.dist_auto / self.dist_total
             } else {
