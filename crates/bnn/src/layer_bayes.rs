@@ -5,8 +5,6 @@
 //! mean per tensor) with its gradient, and the local reparameterisation
 //! (moments of the pre-activations) used for prediction.
 
-use rand::Rng;
-
 use crate::gemm::matmul;
 use crate::real::Real;
 
@@ -104,14 +102,6 @@ pub fn local_moments<T: Real>(
         T::ONE,
         v,
     );
-}
-
-/// Local reparameterisation, draw: `z[i] = m[i] + sqrt(v[i]) * eps`, with a
-/// fresh standard normal `eps` per element, in order.
-pub fn local_sample<T: Real, R: Rng + ?Sized>(m: &[T], v: &[T], rng: &mut R, z: &mut [T]) {
-    for ((z, &m), &v) in z.iter_mut().zip(m).zip(v) {
-        *z = m + v.sqrt() * T::standard_normal(rng);
-    }
 }
 
 #[cfg(test)]

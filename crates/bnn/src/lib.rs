@@ -13,6 +13,7 @@ mod layer_bayes;
 mod layer_dense;
 mod layout;
 mod network;
+mod normal;
 mod parallel;
 mod real;
 

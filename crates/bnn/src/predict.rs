@@ -10,7 +10,9 @@
 //!
 //! Draw order (same seed, same samples): per layer, row-major over
 //! `(input, sample, unit)`. Samples are of the network output `f(x; w)`
-//! (epistemic spread), without the observation noise.
+//! (epistemic spread), without the observation noise. The normals of a
+//! layer are drawn in one batch by the exact ziggurat of `normal.rs`, then
+//! `z = m + sqrt(v) eps` and the ReLU run fused in one pass.
 //!
 //! A [`Predictor`] owns its RNG and scratch buffers: after the first call
 //! (or [`Predictor::reserve`]) with at most that many rows, a prediction
@@ -18,15 +20,31 @@
 
 use rand::SeedableRng;
 use rand::rngs::Xoshiro256PlusPlus;
-use rand_distr::{Distribution, StandardNormal};
 
 use crate::activation::{relu_forward, softplus};
 use crate::error::{BnnError, Result};
-use crate::layer_bayes::{local_moments, local_sample};
+use crate::layer_bayes::local_moments;
 use crate::layer_dense::dense_forward;
 use crate::layout::{Kind, LayerSlot};
 use crate::model::Model;
+use crate::normal::fill_standard_normal;
 use crate::standardise::Standardiser;
+
+/// `z = m + sd * eps` (ReLU'd when `relu`), `sd` the std.
+fn sample_row(z: &mut [f32], m: &[f32], sd: &[f32], eps: &[f32], relu: bool) {
+    for (((z, &m), &s), &e) in z.iter_mut().zip(m).zip(sd).zip(eps) {
+        let y = m + s * e;
+        *z = if relu && y < 0.0 { 0.0 } else { y };
+    }
+}
+
+/// `z = m + sqrt(v) * eps` (ReLU'd when `relu`), `v` the variance.
+fn sample_var(z: &mut [f32], m: &[f32], v: &[f32], eps: &[f32], relu: bool) {
+    for (((z, &m), &v), &e) in z.iter_mut().zip(m).zip(v).zip(eps) {
+        let y = m + v.sqrt() * e;
+        *z = if relu && y < 0.0 { 0.0 } else { y };
+    }
+}
 
 /// The MC prediction for one input.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -78,6 +96,8 @@ pub struct Predictor {
     h2: Vec<f32>,
     m: Vec<f32>,
     v: Vec<f32>,
+    /// `[inputs * n, max_width]`: the standard normal draws of one layer.
+    eps: Vec<f32>,
 }
 
 impl Predictor {
@@ -107,6 +127,7 @@ impl Predictor {
             h2: Vec::new(),
             m: Vec::new(),
             v: Vec::new(),
+            eps: Vec::new(),
         }
     }
 
@@ -120,7 +141,13 @@ impl Predictor {
     pub fn reserve(&mut self, inputs: usize, n: usize) {
         let w = self.sizes.iter().copied().max().unwrap_or(1);
         let rows = inputs * n;
-        for b in [&mut self.h, &mut self.h2, &mut self.m, &mut self.v] {
+        for b in [
+            &mut self.h,
+            &mut self.h2,
+            &mut self.m,
+            &mut self.v,
+            &mut self.eps,
+        ] {
             if b.len() < rows * w {
                 b.resize(rows * w, 0.0);
             }
@@ -201,18 +228,20 @@ impl Predictor {
                             &mut self.v,
                         );
                         let k = s.n_out;
+                        for sd in &mut self.v[..inputs * k] {
+                            *sd = sd.sqrt();
+                        }
+                        let eps = &mut self.eps[..rows_out * k];
+                        fill_standard_normal(&mut self.rng, eps);
                         for i in 0..inputs {
-                            for sd in &mut self.v[i * k..(i + 1) * k] {
-                                *sd = sd.sqrt();
-                            }
                             let (mi, si) =
                                 (&self.m[i * k..(i + 1) * k], &self.v[i * k..(i + 1) * k]);
-                            for smp in 0..n {
-                                let z = &mut self.h[(i * n + smp) * k..(i * n + smp + 1) * k];
-                                for ((z, &m), &sd) in z.iter_mut().zip(mi).zip(si) {
-                                    let e: f32 = StandardNormal.sample(&mut self.rng);
-                                    *z = m + sd * e;
-                                }
+                            let rows = (i * n * k)..((i + 1) * n * k);
+                            for (z, e) in self.h[rows.clone()]
+                                .chunks_exact_mut(k)
+                                .zip(eps[rows].chunks_exact(k))
+                            {
+                                sample_row(z, mi, si, e, l < last);
                             }
                         }
                     } else {
@@ -230,10 +259,9 @@ impl Predictor {
                             &mut self.v,
                         );
                         let k = rows_out * s.n_out;
-                        local_sample(&self.m[..k], &self.v[..k], &mut self.rng, &mut self.h[..k]);
-                    }
-                    if l < last {
-                        relu_forward(&mut self.h[..rows_out * s.n_out]);
+                        let eps = &mut self.eps[..k];
+                        fill_standard_normal(&mut self.rng, eps);
+                        sample_var(&mut self.h[..k], &self.m[..k], &self.v[..k], eps, l < last);
                     }
                 }
             }
