@@ -29,6 +29,7 @@ __all__ = [
     "eval",
     "list_tracks",
     "read_dataset",
+    "reproduce",
     "train",
 ]
 
