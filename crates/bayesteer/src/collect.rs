@@ -50,7 +50,7 @@ impl Default for PerturbParams {
 
 /// What to collect.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct CollectJob {
     /// Track name or path.
     pub track: String,

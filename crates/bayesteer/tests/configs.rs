@@ -1,0 +1,36 @@
+//! Every TOML file in configs/ parses into the configuration it is for, so
+//! the examples the README points at cannot rot.
+
+use bayesteer::collect::CollectJob;
+use bayesteer_bnn::TrainConfig;
+
+fn read(name: &str) -> String {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/");
+    std::fs::read_to_string(format!("{p}{name}")).unwrap()
+}
+
+#[test]
+fn collect_config_parses_and_validates() {
+    let job: CollectJob = toml::from_str(&read("collect-forza.toml")).unwrap();
+    assert_eq!(job.track, "torcs:forza");
+    assert_eq!(job.speeds_mph, vec![40.0, 50.0, 60.0, 70.0]);
+    job.validate().unwrap();
+}
+
+#[test]
+fn train_config_parses_and_validates() {
+    let cfg: TrainConfig = toml::from_str(&read("train-paper.toml")).unwrap();
+    assert_eq!(cfg.prior_std, 0.1);
+    cfg.validate().unwrap();
+}
+
+#[test]
+fn every_config_file_is_covered() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs");
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["collect-forza.toml", "train-paper.toml"]);
+}
