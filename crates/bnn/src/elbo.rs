@@ -147,9 +147,7 @@ impl<T: Real> Engine<T> {
     }
 
     fn draw_weights<R: Rng + ?Sized>(&mut self, params: &[T], rng: &mut R) {
-        for e in &mut self.eps {
-            *e = T::standard_normal(rng);
-        }
+        T::fill_standard_normal(rng, &mut self.eps);
         let d = self.layout.dense_len;
         sample_weights(&params[..d], &self.sigma, &self.eps, &mut self.w);
     }

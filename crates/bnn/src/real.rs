@@ -48,6 +48,10 @@ pub trait Real:
     fn is_finite(self) -> bool;
     /// One standard normal draw (ziggurat, `rand_distr::StandardNormal`).
     fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> Self;
+    /// Fills `out` with standard normal draws in order: `f32` uses the
+    /// batched exact ziggurat of `normal.rs`, `f64` calls
+    /// [`Real::standard_normal`] per element.
+    fn fill_standard_normal<R: Rng + ?Sized>(rng: &mut R, out: &mut [Self]);
     /// `C = alpha * A * B + beta * C` with explicit row and column strides
     /// (in elements); A is m x k, B is k x n, C is m x n. Panics if a stride
     /// pattern reaches outside a slice (an internal invariant, never user
@@ -69,7 +73,7 @@ pub trait Real:
 }
 
 macro_rules! impl_real {
-    ($t:ty) => {
+    ($t:ty, $fill:expr) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -109,6 +113,10 @@ macro_rules! impl_real {
             fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> Self {
                 StandardNormal.sample(rng)
             }
+            #[inline]
+            fn fill_standard_normal<R: Rng + ?Sized>(rng: &mut R, out: &mut [Self]) {
+                $fill(rng, out)
+            }
             fn gemm_strided(
                 m: usize,
                 k: usize,
@@ -130,5 +138,9 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f32);
-impl_real!(f64);
+impl_real!(f32, crate::normal::fill_standard_normal);
+impl_real!(f64, |rng: &mut R, out: &mut [f64]| {
+    for v in out {
+        *v = StandardNormal.sample(rng);
+    }
+});
