@@ -173,6 +173,48 @@ fn same_seed_same_report() {
     assert_eq!(strip(&a), strip(&b));
 }
 
+/// The mean |trackPos| `collect` printed for its one run.
+fn mean_track_pos(text: &str) -> f64 {
+    let tail = text
+        .split("mean |trackPos| ")
+        .nth(1)
+        .expect("a run summary line");
+    tail.split_whitespace().next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn perturbation_runs_record_recoveries_off_the_racing_line() {
+    let args = |out: &str, perturb: bool| {
+        let mut v = vec![
+            "collect", "--track", "oakfield", "--speeds", "45", "--every", "10", "--seed", "2",
+        ];
+        if perturb {
+            v.push("--perturb");
+        }
+        v.extend(["--out", Box::leak(path(out).into_boxed_str())]);
+        v
+    };
+    let clean = mean_track_pos(&ok(&args("clean.mcap", false)));
+    let nudged = mean_track_pos(&ok(&args("nudged.mcap", true)));
+    assert!(
+        nudged > 2.0 * clean,
+        "nudges must push the car off the line: {nudged} vs {clean}"
+    );
+    // The perturbed dataset trains like any other.
+    ok(&[
+        "train",
+        &path("nudged.mcap"),
+        "--kind",
+        "dnn",
+        "--epochs",
+        "1",
+        "--hidden",
+        "8",
+        "--out",
+        &path("nudged.safetensors"),
+    ]);
+}
+
 #[test]
 fn outputs_are_never_overwritten_without_force() {
     let before = std::fs::read(path("d.mcap")).unwrap();
