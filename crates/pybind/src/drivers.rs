@@ -20,7 +20,7 @@ use crate::json;
 use crate::world::PyWorld;
 
 /// Where a Python callable's exception waits until the tick loop sees it.
-type ErrorSlot = Arc<Mutex<Option<PyErr>>>;
+pub(crate) type ErrorSlot = Arc<Mutex<Option<PyErr>>>;
 
 /// A Python callable as a [`Driver`]: it gets the observation as a dict and
 /// returns a steering command (throttle and brake then come from the shared
@@ -107,7 +107,7 @@ impl Driver for CallableDriver {
 #[pyclass(name = "Driver", module = "bayesteer._core")]
 pub struct PyDriver {
     pub(crate) inner: Box<dyn Driver + Send + Sync>,
-    error: ErrorSlot,
+    pub(crate) error: ErrorSlot,
 }
 
 impl PyDriver {
@@ -167,7 +167,7 @@ impl PyDriver {
     /// m/s, adds throttle and brake) or `[steer, throttle, brake]` / a dict.
     #[staticmethod]
     #[pyo3(signature = (func, *, name="python", target_speed=None))]
-    fn from_callable(
+    pub(crate) fn from_callable(
         func: &Bound<'_, PyAny>,
         name: &str,
         target_speed: Option<f64>,

@@ -11,6 +11,7 @@ use pyo3::types::PyDict;
 
 use crate::arrays::MAX_STEPS_PER_CALL;
 use crate::drive::{job_and_model, ticks_dict};
+use crate::drivers::{ErrorSlot, PyDriver};
 use crate::errors::OrPyErr;
 use crate::json;
 
@@ -19,6 +20,8 @@ use crate::json;
 pub struct PyDriveSession {
     // A Mutex because the session (its MPC solver) is Send but not Sync.
     inner: Mutex<Option<DriveSession>>,
+    /// Where a Python safety driver's exception waits for the tick loop.
+    error: Option<ErrorSlot>,
 }
 
 impl PyDriveSession {
@@ -33,14 +36,31 @@ impl PyDriveSession {
 
 #[pymethods]
 impl PyDriveSession {
-    /// The same arguments as `bayesteer.drive`.
+    /// The same arguments as `bayesteer.drive`, and `safety_driver`: a
+    /// Python callable that takes the wheel when the supervisor hands over
+    /// (it gets the observation dict and returns the steer, or an action
+    /// whose throttle and brake are ignored: the shared speed controller
+    /// keeps the speed). A person or a Python policy can be the safety
+    /// driver this way. Its exceptions are raised by `tick`.
     #[new]
-    #[pyo3(signature = (model, **kwargs))]
-    fn new(model: &Bound<'_, PyAny>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    #[pyo3(signature = (model, *, safety_driver=None, **kwargs))]
+    fn new(
+        model: &Bound<'_, PyAny>,
+        safety_driver: Option<&Bound<'_, PyAny>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
         let (job, net, meta) = job_and_model(model, kwargs)?;
-        let s = DriveSession::new(&job, &net, &meta).py()?;
+        let (s, error) = match safety_driver {
+            None => (DriveSession::new(&job, &net, &meta).py()?, None),
+            Some(f) => {
+                let d = PyDriver::from_callable(f, "python", None)?;
+                let s = DriveSession::with_safety(&job, &net, &meta, d.inner).py()?;
+                (s, Some(d.error))
+            }
+        };
         Ok(PyDriveSession {
             inner: Mutex::new(Some(s)),
+            error,
         })
     }
 
@@ -53,16 +73,30 @@ impl PyDriveSession {
                 "n = {n}: at most {MAX_STEPS_PER_CALL}"
             )));
         }
+        let error = self.error.clone();
+        let failed = move || {
+            error
+                .as_ref()
+                .is_some_and(|e| e.lock().map(|e| e.is_some()).unwrap_or(true))
+        };
         let s = self.get()?;
-        py.detach(|| {
-            for _ in 0..n {
-                if s.tick()? == TickStatus::Done {
-                    return Ok(false);
+        let running = py
+            .detach(|| {
+                for _ in 0..n {
+                    if s.tick()? == TickStatus::Done {
+                        return Ok(false);
+                    }
+                    if failed() {
+                        break;
+                    }
                 }
-            }
-            Ok::<bool, anyhow::Error>(true)
-        })
-        .py()
+                Ok::<bool, anyhow::Error>(true)
+            })
+            .py()?;
+        if let Some(e) = self.error.as_ref().and_then(|e| e.lock().ok()?.take()) {
+            return Err(e);
+        }
+        Ok(running)
     }
 
     /// Ticks so far.

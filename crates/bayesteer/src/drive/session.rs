@@ -27,6 +27,16 @@ use crate::outputs::{check_free, write_atomic};
 use crate::scene::track_lines;
 use crate::train::kind_name;
 
+fn check_cruise(job: &DriveJob) -> Result<()> {
+    if !(job.cruise_mph.is_finite() && job.cruise_mph > 0.0 && job.cruise_mph <= MAX_SPEED_MPH) {
+        bail!(
+            "cruise speed {} mph is out of range (0, {MAX_SPEED_MPH}]",
+            job.cruise_mph
+        );
+    }
+    Ok(())
+}
+
 /// Whether the drive goes on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TickStatus {
@@ -68,19 +78,29 @@ pub struct DriveSession {
 
 impl DriveSession {
     /// Checks the job against the model, builds the world and the
-    /// supervisor, opens the log and puts the car on the start line.
+    /// supervisor, opens the log and puts the car on the start line. The
+    /// safety driver is the job's (`pid` or `mpc`).
     pub fn new(job: &DriveJob, model: &Model, meta: &ModelMetadata) -> Result<DriveSession> {
+        check_cruise(job)?;
+        let safety = make_driver(job.safety, mph(job.cruise_mph))?;
+        Self::with_safety(job, model, meta, safety)
+    }
+
+    /// As [`DriveSession::new`], with any [`Driver`] as the safety driver
+    /// (a Python callable, a person at a joystick); it steers only, the
+    /// shared speed controller keeps the throttle and brake. The job's
+    /// `safety` field is then unused.
+    pub fn with_safety(
+        job: &DriveJob,
+        model: &Model,
+        meta: &ModelMetadata,
+        safety: Box<dyn Driver + Send>,
+    ) -> Result<DriveSession> {
         job.supervisor.validate()?;
         if job.laps == 0 {
             bail!("laps must be at least 1");
         }
-        if !(job.cruise_mph.is_finite() && job.cruise_mph > 0.0 && job.cruise_mph <= MAX_SPEED_MPH)
-        {
-            bail!(
-                "cruise speed {} mph is out of range (0, {MAX_SPEED_MPH}]",
-                job.cruise_mph
-            );
-        }
+        check_cruise(job)?;
         if job.log_every == 0 {
             bail!("log_every must be at least 1");
         }
@@ -161,7 +181,7 @@ impl DriveSession {
         Ok(DriveSession {
             model_kind: model.kind(),
             speed: SpeedController::new(longitudinal(cruise))?,
-            safety: make_driver(job.safety, cruise)?,
+            safety,
             sup: bayesteer_supervisor::Supervisor::new(job.supervisor)?,
             predictor,
             pred: Prediction::default(),
@@ -373,7 +393,7 @@ impl DriveSession {
             on_ticks: job.supervisor.on_ticks,
             off_ticks: job.supervisor.off_ticks,
             samples: self.n,
-            safety_driver: job.safety.to_string(),
+            safety_driver: self.safety.name().to_string(),
             cruise_speed: mph(job.cruise_mph),
             seed: job.seed,
             laps_requested: job.laps,
