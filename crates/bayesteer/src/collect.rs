@@ -190,7 +190,6 @@ pub fn collect(
 ) -> Result<CollectSummary> {
     job.validate()?;
     let track = load_track(&job.track)?;
-    track.check_closure().ok();
     let mut world = World::new(track, job.world.clone()).context("building the world")?;
     let track = world.track().clone();
     let meta = LogMetadata {

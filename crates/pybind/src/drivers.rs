@@ -32,19 +32,30 @@ struct CallableDriver {
     error: ErrorSlot,
 }
 
+/// An observation as the dict Python sees (`time`, `s`, `lateral`,
+/// `track_pos`, `angle`, `speed`, `lateral_speed`, `yaw_rate`, `steer`,
+/// `scan` as float32).
+pub(crate) fn observation_dict<'py>(
+    py: Python<'py>,
+    obs: &Observation<'_>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("time", obs.time)?;
+    d.set_item("s", obs.s)?;
+    d.set_item("lateral", obs.lateral)?;
+    d.set_item("track_pos", obs.track_pos)?;
+    d.set_item("angle", obs.angle)?;
+    d.set_item("speed", obs.speed)?;
+    d.set_item("lateral_speed", obs.lateral_speed)?;
+    d.set_item("yaw_rate", obs.yaw_rate)?;
+    d.set_item("steer", obs.steer)?;
+    d.set_item("scan", PyArray1::from_slice(py, obs.scan))?;
+    Ok(d)
+}
+
 impl CallableDriver {
     fn call(&mut self, py: Python<'_>, obs: &Observation<'_>) -> PyResult<Action> {
-        let d = PyDict::new(py);
-        d.set_item("time", obs.time)?;
-        d.set_item("s", obs.s)?;
-        d.set_item("lateral", obs.lateral)?;
-        d.set_item("track_pos", obs.track_pos)?;
-        d.set_item("angle", obs.angle)?;
-        d.set_item("speed", obs.speed)?;
-        d.set_item("lateral_speed", obs.lateral_speed)?;
-        d.set_item("yaw_rate", obs.yaw_rate)?;
-        d.set_item("steer", obs.steer)?;
-        d.set_item("scan", PyArray1::from_slice(py, obs.scan))?;
+        let d = observation_dict(py, obs)?;
         let out = self.func.bind(py).call1((d,))?;
         if out.is_instance_of::<PyFloat>() || out.is_instance_of::<PyInt>() {
             let (throttle, brake) = self.speed.longitudinal(obs);

@@ -163,19 +163,7 @@ impl PyWorld {
     /// `track_pos`, `angle`, `speed`, `lateral_speed`, `yaw_rate`, `steer`,
     /// `scan`).
     fn observation<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let o = self.inner.observation();
-        let d = PyDict::new(py);
-        d.set_item("time", o.time)?;
-        d.set_item("s", o.s)?;
-        d.set_item("lateral", o.lateral)?;
-        d.set_item("track_pos", o.track_pos)?;
-        d.set_item("angle", o.angle)?;
-        d.set_item("speed", o.speed)?;
-        d.set_item("lateral_speed", o.lateral_speed)?;
-        d.set_item("yaw_rate", o.yaw_rate)?;
-        d.set_item("steer", o.steer)?;
-        d.set_item("scan", PyArray1::from_slice(py, o.scan))?;
-        Ok(d)
+        crate::drivers::observation_dict(py, &self.inner.observation())
     }
 
     /// The track.
