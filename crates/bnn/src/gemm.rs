@@ -1,6 +1,7 @@
-//! Matrix products: a bounds-checked, safe front to `matrixmultiply`'s
-//! `sgemm` / `dgemm` (the only `unsafe` in the crate) and the row-major
-//! `matmul` the layers call.
+//! Matrix products for training and the DNN: a bounds-checked, safe front
+//! to `matrixmultiply`'s `sgemm` / `dgemm` and the row-major `matmul` the
+//! layers call. (The only other `unsafe` of the crate is the SIMD kernel
+//! of BNN prediction, `packed_kernels.rs`.)
 
 #![allow(unsafe_code)]
 

@@ -2,10 +2,9 @@
 //! N(mu, softplus(rho)^2). Holds the reparameterised weight draw
 //! `w = mu + sigma eps` and its backward pass to (mu, rho), the closed-form
 //! KL to a N(0, prior_std^2) prior (a **sum** over every weight, never a
-//! mean per tensor) with its gradient, and the local reparameterisation
-//! (moments of the pre-activations) used for prediction.
+//! mean per tensor) with its gradient. The local reparameterisation used
+//! for prediction lives in `packed_moments.rs`.
 
-use crate::gemm::matmul;
 use crate::real::Real;
 
 /// Reparameterised draw: `w[i] = mu[i] + sigma[i] * eps[i]`.
@@ -61,47 +60,6 @@ pub fn kl_backward<T: Real>(
         dmu[i] += scale * mu[i] * inv_p2;
         drho[i] += scale * (sigma[i] * inv_p2 - T::ONE / sigma[i]) * dsigma[i];
     }
-}
-
-/// Local reparameterisation, moments: for inputs `x[rows, n_in]` writes the
-/// mean `m[rows, n_out] = x w_mu + b_mu` and the variance
-/// `v[rows, n_out] = x^2 w_var + b_var` of the pre-activations (`w_var` =
-/// sigma^2 per weight). `x2[rows * n_in]` is scratch.
-#[allow(clippy::too_many_arguments)]
-pub fn local_moments<T: Real>(
-    x: &[T],
-    rows: usize,
-    n_in: usize,
-    n_out: usize,
-    w_mu: &[T],
-    w_var: &[T],
-    b_mu: &[T],
-    b_var: &[T],
-    x2: &mut [T],
-    m: &mut [T],
-    v: &mut [T],
-) {
-    crate::layer_dense::dense_forward(x, rows, n_in, n_out, w_mu, b_mu, m);
-    let x2 = &mut x2[..rows * n_in];
-    for (q, &p) in x2.iter_mut().zip(&x[..rows * n_in]) {
-        *q = p * p;
-    }
-    let v = &mut v[..rows * n_out];
-    for row in v.chunks_exact_mut(n_out) {
-        row.copy_from_slice(&b_var[..n_out]);
-    }
-    matmul(
-        rows,
-        n_in,
-        n_out,
-        T::ONE,
-        x2,
-        false,
-        w_var,
-        false,
-        T::ONE,
-        v,
-    );
 }
 
 #[cfg(test)]
@@ -183,33 +141,5 @@ mod tests {
         let want = (2.0f64 / 0.3).ln() + (0.09 + 0.25) / 8.0 - 0.5;
         assert!((one - want).abs() < 1e-12);
         assert!(kl_gaussian(&[0.0f64], &[1.0], 1.0).abs() < 1e-15);
-    }
-
-    #[test]
-    fn local_moments_match_direct_formula() {
-        let (rows, n_in, n_out) = (2, 3, 2);
-        let x = vals(rows * n_in, 0.3, 1.0, 0.0);
-        let wm = vals(n_in * n_out, 0.8, 1.0, 0.0);
-        let wv = vals(n_in * n_out, 0.6, 0.1, 0.2);
-        let bm = vec![0.1, -0.2];
-        let bv = vec![0.01, 0.02];
-        let (mut x2, mut m, mut v) = (vec![0.0; 6], vec![0.0; 4], vec![0.0; 4]);
-        local_moments(
-            &x, rows, n_in, n_out, &wm, &wv, &bm, &bv, &mut x2, &mut m, &mut v,
-        );
-        for r in 0..rows {
-            for j in 0..n_out {
-                let mm: f64 = bm[j]
-                    + (0..n_in)
-                        .map(|i| x[r * n_in + i] * wm[i * n_out + j])
-                        .sum::<f64>();
-                let vv: f64 = bv[j]
-                    + (0..n_in)
-                        .map(|i| x[r * n_in + i].powi(2) * wv[i * n_out + j])
-                        .sum::<f64>();
-                assert!((m[r * n_out + j] - mm).abs() < 1e-12);
-                assert!((v[r * n_out + j] - vv).abs() < 1e-12);
-            }
-        }
     }
 }

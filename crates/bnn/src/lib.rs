@@ -26,6 +26,8 @@ mod dataset;
 mod history;
 mod model;
 mod model_file;
+mod packed_kernels;
+mod packed_moments;
 mod predict;
 mod predict_reference;
 mod standardise;

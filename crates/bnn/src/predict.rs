@@ -4,15 +4,18 @@
 //! each layer its pre-activations given the layer's input `h_s` are then
 //! exactly `N(h_s mu_W + mu_b, h_s^2 sigma_W^2 + sigma_b^2)` independently
 //! per unit. Sampling those (not the weights) gives exactly the
-//! distribution weight sampling gives, for two GEMMs per layer on the n
-//! samples stacked as rows. The first layer's moments are shared by all
-//! samples of an input and computed once.
+//! distribution weight sampling gives, for the two products `h mu_W` and
+//! `h^2 sigma_W^2` per layer on the n samples stacked as rows, computed in
+//! one pass by the packed kernel of `packed_moments.rs` (which skips the
+//! units a ReLU switched off in every sample of a block). The first
+//! layer's moments are shared by all samples of an input and computed once.
 //!
 //! Draw order (same seed, same samples): per layer, row-major over
 //! `(input, sample, unit)`. Samples are of the network output `f(x; w)`
 //! (epistemic spread), without the observation noise. The normals of a
-//! layer are drawn in one batch by the exact ziggurat of `normal.rs`, then
-//! `z = m + sqrt(v) eps` and the ReLU run fused in one pass.
+//! layer are drawn in one batch by the exact ziggurat of `normal.rs`
+//! before its products; `z = m + sqrt(v) eps` and the ReLU are the
+//! kernel's epilogue.
 //!
 //! A [`Predictor`] owns its RNG and scratch buffers: after the first call
 //! (or [`Predictor::reserve`]) with at most that many rows, a prediction
@@ -23,28 +26,12 @@ use rand::rngs::Xoshiro256PlusPlus;
 
 use crate::activation::{relu_forward, softplus};
 use crate::error::{BnnError, Result};
-use crate::layer_bayes::local_moments;
 use crate::layer_dense::dense_forward;
 use crate::layout::{Kind, LayerSlot};
 use crate::model::Model;
 use crate::normal::fill_standard_normal;
+use crate::packed_moments::{Epilogue, PackedLayer, Scratch, Source};
 use crate::standardise::Standardiser;
-
-/// `z = m + sd * eps` (ReLU'd when `relu`), `sd` the std.
-fn sample_row(z: &mut [f32], m: &[f32], sd: &[f32], eps: &[f32], relu: bool) {
-    for (((z, &m), &s), &e) in z.iter_mut().zip(m).zip(sd).zip(eps) {
-        let y = m + s * e;
-        *z = if relu && y < 0.0 { 0.0 } else { y };
-    }
-}
-
-/// `z = m + sqrt(v) * eps` (ReLU'd when `relu`), `v` the variance.
-fn sample_var(z: &mut [f32], m: &[f32], v: &[f32], eps: &[f32], relu: bool) {
-    for (((z, &m), &v), &e) in z.iter_mut().zip(m).zip(v).zip(eps) {
-        let y = m + v.sqrt() * e;
-        *z = if relu && y < 0.0 { 0.0 } else { y };
-    }
-}
 
 /// The MC prediction for one input.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -85,15 +72,20 @@ pub struct Predictor {
     slots: Vec<LayerSlot>,
     /// Means, dense layout `[D]`.
     mu: Vec<f32>,
-    /// Variances sigma^2 = softplus(rho)^2, dense layout `[D]` (BNN).
-    var: Vec<f32>,
+    /// The BNN layers' means and variances packed for the moments kernel.
+    packed: Vec<PackedLayer>,
+    scratch: Scratch,
     standardiser: Standardiser,
     rng: Xoshiro256PlusPlus,
     /// Standardised inputs `[inputs, n_in]`.
     xs: Vec<f32>,
-    /// `[inputs * n, max_width]` each: activations, squares, means, variances.
+    /// `[2 inputs n max_width]` each: a layer's input and output
+    /// activations (swapped after each layer; BNN hidden layers in the
+    /// kernel's blocked layout, values and squares).
     h: Vec<f32>,
     h2: Vec<f32>,
+    /// `[inputs * n, max_width]` each: means, variances (DNN: the layer
+    /// outputs in `m`; BNN: the first layer's moments).
     m: Vec<f32>,
     v: Vec<f32>,
     /// `[inputs * n, max_width]`: the standard normal draws of one layer.
@@ -114,12 +106,33 @@ impl Predictor {
                 .collect(),
             Kind::Dnn => Vec::new(),
         };
+        let mu = model.params[..d].to_vec();
+        let packed = match model.kind() {
+            Kind::Bnn => model
+                .layout
+                .slots
+                .iter()
+                .map(|s| {
+                    let (w, b) = (s.w_range(), s.b_range());
+                    PackedLayer::new(
+                        s.n_in,
+                        s.n_out,
+                        &mu[w.clone()],
+                        &var[w],
+                        &mu[b.clone()],
+                        &var[b],
+                    )
+                })
+                .collect(),
+            Kind::Dnn => Vec::new(),
+        };
         Predictor {
             kind: model.kind(),
             sizes: model.layout.sizes.clone(),
             slots: model.layout.slots.clone(),
-            mu: model.params[..d].to_vec(),
-            var,
+            mu,
+            packed,
+            scratch: Scratch::default(),
             standardiser: model.standardiser.clone(),
             rng: Xoshiro256PlusPlus::seed_from_u64(seed),
             xs: Vec::new(),
@@ -141,15 +154,15 @@ impl Predictor {
     pub fn reserve(&mut self, inputs: usize, n: usize) {
         let w = self.sizes.iter().copied().max().unwrap_or(1);
         let rows = inputs * n;
-        for b in [
-            &mut self.h,
-            &mut self.h2,
-            &mut self.m,
-            &mut self.v,
-            &mut self.eps,
+        for (b, len) in [
+            (&mut self.h, 2 * rows * w),
+            (&mut self.h2, 2 * rows * w),
+            (&mut self.m, rows * w),
+            (&mut self.v, rows * w),
+            (&mut self.eps, rows * w),
         ] {
-            if b.len() < rows * w {
-                b.resize(rows * w, 0.0);
+            if b.len() < len {
+                b.resize(len, 0.0);
             }
         }
         if self.xs.len() < inputs * self.sizes[0] {
@@ -208,61 +221,46 @@ impl Predictor {
                 }
             }
             Kind::Bnn => {
-                for (l, s) in self.slots.iter().enumerate() {
-                    let (wm, bm) = (&self.mu[s.w_range()], &self.mu[s.b_range()]);
-                    let (wv, bv) = (&self.var[s.w_range()], &self.var[s.b_range()]);
-                    let rows_out = inputs * n;
+                let rows = inputs * n;
+                for (l, (s, pk)) in self.slots.iter().zip(&self.packed).enumerate() {
+                    let (inner, k) = (l < last, s.n_out);
+                    let eps = &mut self.eps[..rows * k];
                     if l == 0 {
                         // moments shared by the n samples of each input
-                        local_moments(
-                            &self.xs,
+                        let (m, v) = (&mut self.m[..inputs * k], &mut self.v[..inputs * k]);
+                        pk.apply(
+                            Source::RowMajor(&self.xs),
                             inputs,
-                            s.n_in,
-                            s.n_out,
-                            wm,
-                            wv,
-                            bm,
-                            bv,
-                            &mut self.h2,
-                            &mut self.m,
-                            &mut self.v,
+                            &mut self.scratch,
+                            Epilogue::Moments { m, v },
                         );
-                        let k = s.n_out;
-                        for sd in &mut self.v[..inputs * k] {
-                            *sd = sd.sqrt();
-                        }
-                        let eps = &mut self.eps[..rows_out * k];
                         fill_standard_normal(&mut self.rng, eps);
-                        for i in 0..inputs {
-                            let (mi, si) =
-                                (&self.m[i * k..(i + 1) * k], &self.v[i * k..(i + 1) * k]);
-                            let rows = (i * n * k)..((i + 1) * n * k);
-                            for (z, e) in self.h[rows.clone()]
-                                .chunks_exact_mut(k)
-                                .zip(eps[rows].chunks_exact(k))
-                            {
-                                sample_row(z, mi, si, e, l < last);
-                            }
-                        }
+                        pk.apply(
+                            Source::Shared { m, v, n },
+                            rows,
+                            &mut self.scratch,
+                            Epilogue::Sample {
+                                eps,
+                                relu: inner,
+                                blocked: inner,
+                                out: &mut self.h2,
+                            },
+                        );
                     } else {
-                        local_moments(
-                            &self.h,
-                            rows_out,
-                            s.n_in,
-                            s.n_out,
-                            wm,
-                            wv,
-                            bm,
-                            bv,
-                            &mut self.h2,
-                            &mut self.m,
-                            &mut self.v,
-                        );
-                        let k = rows_out * s.n_out;
-                        let eps = &mut self.eps[..k];
                         fill_standard_normal(&mut self.rng, eps);
-                        sample_var(&mut self.h[..k], &self.m[..k], &self.v[..k], eps, l < last);
+                        pk.apply(
+                            Source::Blocked(&self.h),
+                            rows,
+                            &mut self.scratch,
+                            Epilogue::Sample {
+                                eps,
+                                relu: inner,
+                                blocked: inner,
+                                out: &mut self.h2,
+                            },
+                        );
                     }
+                    std::mem::swap(&mut self.h, &mut self.h2);
                 }
             }
         }
