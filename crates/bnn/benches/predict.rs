@@ -1,6 +1,9 @@
 //! Prediction speed on the paper's shape (19 -> 256, 128, 64, 32, 16 -> 1):
 //! one input, n MC samples with the local reparameterisation, and the DNN.
-//! Parameters are freshly initialised (speed does not depend on values).
+//! The model is trained for one epoch on synthetic scans. BNN speed
+//! depends a little on the values: the kernel skips the units a ReLU
+//! switched off in every sample of a block (see `packed_moments.rs`), so a
+//! network with more units alive for this input is slower.
 
 use std::hint::black_box;
 

@@ -14,6 +14,7 @@ mod layer_dense;
 mod layout;
 mod network;
 mod normal;
+mod normal_stream;
 mod parallel;
 mod real;
 

@@ -36,13 +36,13 @@ fn pdf(x: f64) -> f64 {
 
 /// The layer edges `x[0] = V / f(R) > x[1] = R > ... > x[256] = 0` and
 /// `f[i] = pdf(x[i])`, in `f64` (slow paths) and `x` in `f32` (fast path).
-struct Tables {
+pub(crate) struct Tables {
     x: [f64; LAYERS + 1],
     f: [f64; LAYERS + 1],
-    x32: [f32; LAYERS + 1],
+    pub(crate) x32: [f32; LAYERS + 1],
 }
 
-fn tables() -> &'static Tables {
+pub(crate) fn tables() -> &'static Tables {
     static T: OnceLock<Tables> = OnceLock::new();
     T.get_or_init(|| {
         let mut x = [0.0f64; LAYERS + 1];
@@ -64,7 +64,7 @@ fn tables() -> &'static Tables {
 
 /// The candidate of 32 random bits: `(layer, u in [-1, 1))`.
 #[inline(always)]
-fn candidate(bits: u32) -> (usize, f32) {
+pub(crate) fn candidate(bits: u32) -> (usize, f32) {
     let i = (bits & 0xff) as usize;
     let u = ((bits as i32) >> 8) as f32 * (1.0 / 8_388_608.0);
     (i, u)
@@ -73,7 +73,7 @@ fn candidate(bits: u32) -> (usize, f32) {
 /// Fast path: `Some(x)` when the candidate lies inside its layer's
 /// rectangle under the curve.
 #[inline(always)]
-fn fast(t: &Tables, bits: u32) -> Result<f32, (usize, f32)> {
+pub(crate) fn fast(t: &Tables, bits: u32) -> Result<f32, (usize, f32)> {
     let (i, u) = candidate(bits);
     let x = u * t.x32[i];
     if x.abs() < t.x32[i + 1] {
@@ -87,7 +87,7 @@ fn fast(t: &Tables, bits: u32) -> Result<f32, (usize, f32)> {
 /// candidates until one is accepted (the rest of the ziggurat loop).
 #[cold]
 #[inline(never)]
-fn slow<R: Rng + ?Sized>(t: &Tables, rng: &mut R, mut cand: (usize, f32)) -> f32 {
+pub(crate) fn slow<R: Rng + ?Sized>(t: &Tables, rng: &mut R, mut cand: (usize, f32)) -> f32 {
     loop {
         let (i, u) = cand;
         let x = u as f64 * t.x[i];
@@ -141,7 +141,7 @@ pub(crate) fn fill_standard_normal<R: Rng + ?Sized>(rng: &mut R, out: &mut [f32]
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand::rngs::Xoshiro256PlusPlus;
@@ -168,14 +168,10 @@ mod tests {
         assert!(t.x.windows(2).all(|w| w[0] > w[1]));
     }
 
-    /// Kolmogorov–Smirnov against Phi on 400k draws, plus moments and the
-    /// tail mass beyond 3 (the wedge and tail paths run).
-    #[test]
-    fn draws_are_standard_normal() {
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
-        let n = 400_001; // odd: the remainder path runs too
-        let mut v = vec![0.0f32; n];
-        fill_standard_normal(&mut rng, &mut v);
+    /// Kolmogorov–Smirnov against Phi on `v` (sorted in place), plus
+    /// moments and the tail mass beyond 3 (the wedge and tail paths run).
+    pub(crate) fn assert_standard_normal(v: &mut [f32]) {
+        let n = v.len();
         assert!(v.iter().all(|x| x.is_finite()));
         let mean = v.iter().map(|&x| x as f64).sum::<f64>() / n as f64;
         let var = v.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / n as f64;
@@ -211,6 +207,14 @@ mod tests {
             })
             .fold(0.0, f64::max);
         assert!(d < 1.95 / (n as f64).sqrt(), "KS distance {d}");
+    }
+
+    #[test]
+    fn draws_are_standard_normal() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut v = vec![0.0f32; 400_001]; // odd: the remainder path runs too
+        fill_standard_normal(&mut rng, &mut v);
+        assert_standard_normal(&mut v);
     }
 
     #[test]

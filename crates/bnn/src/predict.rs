@@ -13,23 +13,20 @@
 //! Draw order (same seed, same samples): per layer, row-major over
 //! `(input, sample, unit)`. Samples are of the network output `f(x; w)`
 //! (epistemic spread), without the observation noise. The normals of a
-//! layer are drawn in one batch by the exact ziggurat of `normal.rs`
-//! before its products; `z = m + sqrt(v) eps` and the ReLU are the
+//! layer are drawn in one batch (`normal_stream.rs`: the exact ziggurat
+//! of `normal.rs` on eight xoshiro256++ lanes) before its products; `z = m + sqrt(v) eps` and the ReLU are the
 //! kernel's epilogue.
 //!
 //! A [`Predictor`] owns its RNG and scratch buffers: after the first call
 //! (or [`Predictor::reserve`]) with at most that many rows, a prediction
 //! allocates nothing.
 
-use rand::SeedableRng;
-use rand::rngs::Xoshiro256PlusPlus;
-
 use crate::activation::{relu_forward, softplus};
 use crate::error::{BnnError, Result};
 use crate::layer_dense::dense_forward;
 use crate::layout::{Kind, LayerSlot};
 use crate::model::Model;
-use crate::normal::fill_standard_normal;
+use crate::normal_stream::NormalStream;
 use crate::packed_moments::{Epilogue, PackedLayer, Scratch, Source};
 use crate::standardise::Standardiser;
 
@@ -76,7 +73,7 @@ pub struct Predictor {
     packed: Vec<PackedLayer>,
     scratch: Scratch,
     standardiser: Standardiser,
-    rng: Xoshiro256PlusPlus,
+    normals: NormalStream,
     /// Standardised inputs `[inputs, n_in]`.
     xs: Vec<f32>,
     /// `[2 inputs n max_width]` each: a layer's input and output
@@ -134,7 +131,7 @@ impl Predictor {
             packed,
             scratch: Scratch::default(),
             standardiser: model.standardiser.clone(),
-            rng: Xoshiro256PlusPlus::seed_from_u64(seed),
+            normals: NormalStream::new(seed),
             xs: Vec::new(),
             h: Vec::new(),
             h2: Vec::new(),
@@ -146,7 +143,7 @@ impl Predictor {
 
     /// Restarts the random stream from `seed`.
     pub fn reseed(&mut self, seed: u64) {
-        self.rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        self.normals = NormalStream::new(seed);
     }
 
     /// Sizes the buffers for `inputs` inputs of `n` samples each, so later
@@ -234,7 +231,7 @@ impl Predictor {
                             &mut self.scratch,
                             Epilogue::Moments { m, v },
                         );
-                        fill_standard_normal(&mut self.rng, eps);
+                        self.normals.fill(eps);
                         pk.apply(
                             Source::Shared { m, v, n },
                             rows,
@@ -247,7 +244,7 @@ impl Predictor {
                             },
                         );
                     } else {
-                        fill_standard_normal(&mut self.rng, eps);
+                        self.normals.fill(eps);
                         pk.apply(
                             Source::Blocked(&self.h),
                             rows,
