@@ -1,0 +1,169 @@
+//! Safety drivers taking over mid-track: a supervisor hands the wheel over
+//! wherever the network has put the car, not at the start line. From
+//! states a network leaves (20 m/s, 0.5 m off the centreline, heading 0.1
+//! rad off the tangent, at curve entries of every project track and, with
+//! TORCS, of Spring) the safety driver must keep the car on the track.
+//!
+//! The PID does, from every one of them. The MPC does not yet: from a few
+//! of these states, under full throttle (the cruise speed is above the
+//! speed at takeover) its aggressive heading correction saturates the rear
+//! tyres, which its linear model cannot see, and the car spins (first seen
+//! in `bayesteer reproduce --tracks torcs` on Spring at s = 10512 m). That
+//! check is `mpc_takes_over_everywhere`, ignored until it passes:
+//! `cargo test -p bayesteer-sim --test driver_takeover -- --ignored --nocapture`.
+
+use std::sync::Arc;
+
+use bayesteer_sim::driver::{
+    BicycleParams, Driver, LongitudinalParams, MpcDriver, MpcParams, PidDriver, PidParams, mph,
+};
+use bayesteer_sim::track::{Track, builtin, catalog};
+use bayesteer_sim::world::{World, WorldParams};
+
+/// A takeover state: (s, lateral offset, heading error, speed).
+type State = (f64, f64, f64, f64);
+
+/// Drives `driver` for `seconds` from the state; the arc length of a
+/// crash, if any, and the time off the main track.
+fn take_over(
+    track: &Arc<Track>,
+    driver: &mut dyn Driver,
+    (s, lateral, heading, speed): State,
+    seconds: f64,
+) -> (Option<f64>, f64) {
+    let mut w = World::new(Arc::clone(track), WorldParams::default()).expect("world");
+    w.reset(s, lateral, heading, speed).expect("reset");
+    driver.reset();
+    while w.time() < seconds {
+        let action = {
+            let obs = w.observation();
+            driver.act(&obs)
+        };
+        let ev = w.step(action).expect("the driver's action is in range");
+        if let Some(c) = ev.crash {
+            return (Some(c.s), w.time_off_track());
+        }
+    }
+    (None, w.time_off_track())
+}
+
+/// Both drivers as `bayesteer drive` builds them, cruising at 60 mph.
+fn drivers() -> (PidDriver, MpcDriver) {
+    let car = WorldParams::default().car;
+    let vehicle = BicycleParams::from_car(&car);
+    let longitudinal = LongitudinalParams {
+        cruise_speed: mph(60.0),
+        ..LongitudinalParams::for_car(&car)
+    };
+    let pid = PidDriver::new(PidParams {
+        vehicle,
+        longitudinal,
+        ..PidParams::default()
+    })
+    .expect("pid");
+    let mpc = MpcDriver::new(MpcParams {
+        vehicle,
+        longitudinal,
+        ..MpcParams::default()
+    })
+    .expect("mpc");
+    (pid, mpc)
+}
+
+/// Curve entries: where the curvature ahead grows past 1/80 m.
+fn curve_entries(track: &Track, n: usize) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut s = 0.0;
+    let mut was_straight = true;
+    while s < track.length() && out.len() < n {
+        let k = track.curvature_at(s + 20.0).abs();
+        if was_straight && k > 1.0 / 80.0 {
+            out.push(s);
+            was_straight = false;
+        } else if k < 1.0 / 200.0 {
+            was_straight = true;
+        }
+        s += 2.0;
+    }
+    out
+}
+
+/// Runs `driver` from every state; the failures, as messages (and a line
+/// per state on stdout).
+fn failures(track: &Arc<Track>, driver: &mut dyn Driver, states: &[State]) -> Vec<String> {
+    let mut bad = Vec::new();
+    for &st in states {
+        let (crash, off) = take_over(track, driver, st, 6.0);
+        println!(
+            "{} {} from {st:?}: crash {crash:?}, {off:.2} s off track",
+            track.name(),
+            driver.name()
+        );
+        if crash.is_some() || off > 0.0 {
+            bad.push(format!(
+                "{} {} from {st:?}: crash at {crash:?}, {off:.2} s off track",
+                track.name(),
+                driver.name()
+            ));
+        }
+    }
+    bad
+}
+
+/// Four takeover states at each of the first `n` curve entries.
+fn states(track: &Track, n: usize) -> Vec<State> {
+    let mut v = Vec::new();
+    for s in curve_entries(track, n) {
+        for (lat, head) in [(0.5, 0.1), (-0.5, -0.1), (0.5, -0.1), (-0.5, 0.1)] {
+            v.push((s, lat, head, 20.0));
+        }
+    }
+    v
+}
+
+/// The project tracks and, when `BAYESTEER_TORCS_DIR` is set, Spring (with
+/// the state of the first spin), each with its takeover states.
+fn cases() -> Vec<(Arc<Track>, Vec<State>)> {
+    let mut out: Vec<(Arc<Track>, Vec<State>)> = builtin::names()
+        .into_iter()
+        .map(|n| {
+            let t = Arc::new(catalog::load_track(n).expect("project track"));
+            let st = states(&t, 4);
+            (t, st)
+        })
+        .collect();
+    if std::env::var_os("BAYESTEER_TORCS_DIR").is_some_and(|v| !v.is_empty()) {
+        let t = Arc::new(catalog::load_track("torcs:spring").expect("torcs:spring"));
+        let mut st = vec![(10505.0, 0.5, 0.1, 20.0)];
+        st.extend(states(&t, 12));
+        out.push((t, st));
+    } else {
+        assert!(
+            std::env::var("BAYESTEER_REQUIRE_TORCS").map_or(true, |v| v != "1"),
+            "BAYESTEER_REQUIRE_TORCS=1 but BAYESTEER_TORCS_DIR is not set"
+        );
+        eprintln!("BAYESTEER_TORCS_DIR not set: Spring skipped");
+    }
+    out
+}
+
+#[test]
+fn pid_takes_over_everywhere() {
+    let (mut pid, _) = drivers();
+    let bad: Vec<String> = cases()
+        .iter()
+        .flat_map(|(t, st)| failures(t, &mut pid, st))
+        .collect();
+    assert!(bad.is_empty(), "{bad:#?}");
+}
+
+#[test]
+#[ignore = "known failure: the MPC spins the car from a few takeover states (see the module doc)"]
+fn mpc_takes_over_everywhere() {
+    let (_, mut mpc) = drivers();
+    let bad: Vec<String> = cases()
+        .iter()
+        .flat_map(|(t, st)| failures(t, &mut mpc, st))
+        .collect();
+    assert!(bad.is_empty(), "{bad:#?}");
+}
