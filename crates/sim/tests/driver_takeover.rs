@@ -4,13 +4,13 @@
 //! rad off the tangent, at curve entries of every project track and, with
 //! TORCS, of Spring) the safety driver must keep the car on the track.
 //!
-//! The PID does, from every one of them. The MPC does not yet: from a few
-//! of these states, under full throttle (the cruise speed is above the
-//! speed at takeover) its aggressive heading correction saturates the rear
-//! tyres, which its linear model cannot see, and the car spins (first seen
-//! in `bayesteer reproduce --tracks torcs` on Spring at s = 10512 m). That
-//! check is `mpc_takes_over_everywhere`, ignored until it passes:
-//! `cargo test -p bayesteer-sim --test driver_takeover -- --ignored --nocapture`.
+//! Both drivers do. The MPC used to spin the car from a few of them: under
+//! full throttle (the cruise speed is above the speed at takeover) its
+//! brisk heading correction saturated the rear tyres, which its linear
+//! model cannot see (first seen in `bayesteer reproduce --tracks torcs` on
+//! Spring at s = 10512 m). The shared speed controller's traction control
+//! (`LongitudinalParams::traction_control`) fixed it; the last test shows
+//! the MPC still spins without it, so the check here can fail.
 
 use std::sync::Arc;
 
@@ -158,7 +158,6 @@ fn pid_takes_over_everywhere() {
 }
 
 #[test]
-#[ignore = "known failure: the MPC spins the car from a few takeover states (see the module doc)"]
 fn mpc_takes_over_everywhere() {
     let (_, mut mpc) = drivers();
     let bad: Vec<String> = cases()
@@ -166,4 +165,30 @@ fn mpc_takes_over_everywhere() {
         .flat_map(|(t, st)| failures(t, &mut mpc, st))
         .collect();
     assert!(bad.is_empty(), "{bad:#?}");
+}
+
+/// Without traction control the MPC leaves the track (or crashes) from
+/// some of the same states: the states are hard enough to tell.
+#[test]
+fn without_traction_control_the_mpc_fails_somewhere() {
+    let car = WorldParams::default().car;
+    let longitudinal = LongitudinalParams {
+        cruise_speed: mph(60.0),
+        traction_control: false,
+        ..LongitudinalParams::for_car(&car)
+    };
+    let mut mpc = MpcDriver::new(MpcParams {
+        vehicle: BicycleParams::from_car(&car),
+        longitudinal,
+        ..MpcParams::default()
+    })
+    .expect("mpc");
+    let bad: Vec<String> = cases()
+        .iter()
+        .flat_map(|(t, st)| failures(t, &mut mpc, st))
+        .collect();
+    assert!(
+        !bad.is_empty(),
+        "the takeover states no longer test anything"
+    );
 }

@@ -16,6 +16,8 @@
 //! A PI controller on the speed error gives one signed command; positive is
 //! throttle, negative is brake (times a brake gain), each clamped to [0, 1].
 //! The integrator only runs while the command is unsaturated (anti-windup).
+//! Traction control caps the throttle to what the friction circle leaves
+//! after the lateral acceleration (`LongitudinalParams::traction_control`).
 
 use serde::{Deserialize, Serialize};
 
@@ -62,6 +64,12 @@ pub struct LongitudinalParams {
     pub brake_gain: f64,
     /// Largest magnitude of the integral term, throttle units.
     pub integral_limit: f64,
+    /// Traction control: the throttle is at most `sqrt(1 - (a / (mu g))^2)`,
+    /// `a = |speed * yaw rate|` the lateral acceleration, so the drive force
+    /// leaves the rear tyres the grip the corner needs (the friction
+    /// circle). Without it, full throttle while a safety driver corrects a
+    /// heading error at speed saturates the rear tyres and spins the car.
+    pub traction_control: bool,
 }
 
 impl Default for LongitudinalParams {
@@ -77,6 +85,7 @@ impl Default for LongitudinalParams {
             ki: 0.3,
             brake_gain: 0.6,
             integral_limit: 0.5,
+            traction_control: true,
         }
     }
 }
@@ -257,7 +266,14 @@ impl SpeedController {
             return (0.0, 1.0);
         }
         if u >= 0.0 {
-            (u.min(1.0), 0.0)
+            let cap = if p.traction_control {
+                let grip = p.tire_friction * obs.track.friction() * GRAVITY;
+                let a = (obs.speed * obs.yaw_rate).abs() / grip;
+                (1.0 - a * a).max(0.0).sqrt()
+            } else {
+                1.0
+            };
+            (u.min(1.0).min(cap), 0.0)
         } else {
             (0.0, (-u * p.brake_gain).min(1.0))
         }
