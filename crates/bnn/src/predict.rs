@@ -221,8 +221,7 @@ impl Predictor {
                 let rows = inputs * n;
                 for (l, (s, pk)) in self.slots.iter().zip(&self.packed).enumerate() {
                     let (inner, k) = (l < last, s.n_out);
-                    let eps = &mut self.eps[..rows * k];
-                    if l == 0 {
+                    let src = if l == 0 {
                         // moments shared by the n samples of each input
                         let (m, v) = (&mut self.m[..inputs * k], &mut self.v[..inputs * k]);
                         pk.apply(
@@ -231,32 +230,27 @@ impl Predictor {
                             &mut self.scratch,
                             Epilogue::Moments { m, v },
                         );
-                        self.normals.fill(eps);
-                        pk.apply(
-                            Source::Shared { m, v, n },
-                            rows,
-                            &mut self.scratch,
-                            Epilogue::Sample {
-                                eps,
-                                relu: inner,
-                                blocked: inner,
-                                out: &mut self.h2,
-                            },
-                        );
+                        Source::Shared {
+                            m: &self.m[..inputs * k],
+                            v: &self.v[..inputs * k],
+                            n,
+                        }
                     } else {
-                        self.normals.fill(eps);
-                        pk.apply(
-                            Source::Blocked(&self.h),
-                            rows,
-                            &mut self.scratch,
-                            Epilogue::Sample {
-                                eps,
-                                relu: inner,
-                                blocked: inner,
-                                out: &mut self.h2,
-                            },
-                        );
-                    }
+                        Source::Blocked(&self.h)
+                    };
+                    let eps = &mut self.eps[..rows * k];
+                    self.normals.fill(eps);
+                    pk.apply(
+                        src,
+                        rows,
+                        &mut self.scratch,
+                        Epilogue::Sample {
+                            eps,
+                            relu: inner,
+                            blocked: inner,
+                            out: &mut self.h2,
+                        },
+                    );
                     std::mem::swap(&mut self.h, &mut self.h2);
                 }
             }

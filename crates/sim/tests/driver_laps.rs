@@ -10,13 +10,14 @@
 //! --nocapture` prints the table. `BAYESTEER_REQUIRE_TORCS=1` makes a
 //! missing TORCS folder a failure instead of a skip.
 
+mod driver_common;
+
 use std::sync::Arc;
 
-use bayesteer_sim::driver::{
-    BicycleParams, Driver, LongitudinalParams, MpcDriver, MpcParams, PidDriver, PidParams, mph,
-};
+use bayesteer_sim::driver::Driver;
 use bayesteer_sim::track::{Track, builtin, catalog};
 use bayesteer_sim::world::{World, WorldParams};
+use driver_common::drivers_for;
 
 /// The paper's TORCS tracks.
 const TORCS_TRACKS: [&str; 5] = [
@@ -123,30 +124,9 @@ fn lap(track: &Arc<Track>, driver: &mut dyn Driver, mph_speed: f64) -> LapStats 
     }
 }
 
-fn drivers_for(params: &WorldParams, mph_speed: f64) -> (PidDriver, MpcDriver) {
-    let vehicle = BicycleParams::from_car(&params.car);
-    let longitudinal = LongitudinalParams {
-        cruise_speed: mph(mph_speed),
-        ..LongitudinalParams::for_car(&params.car)
-    };
-    let pid = PidDriver::new(PidParams {
-        vehicle,
-        longitudinal,
-        ..PidParams::default()
-    })
-    .expect("pid");
-    let mpc = MpcDriver::new(MpcParams {
-        vehicle,
-        longitudinal,
-        ..MpcParams::default()
-    })
-    .expect("mpc");
-    (pid, mpc)
-}
-
 /// Both drivers on `track` at `mph_speed`: (pid, mpc).
 fn both(track: &Arc<Track>, mph_speed: f64) -> (LapStats, LapStats) {
-    let (mut pid, mut mpc) = drivers_for(&WorldParams::default(), mph_speed);
+    let (mut pid, mut mpc) = drivers_for(&WorldParams::default(), mph_speed, None);
     let p = lap(track, &mut pid, mph_speed);
     let mut m = lap(track, &mut mpc, mph_speed);
     m.fallbacks = mpc.fallbacks();

@@ -12,13 +12,14 @@
 //! (`LongitudinalParams::traction_control`) fixed it; the last test shows
 //! the MPC still spins without it, so the check here can fail.
 
+mod driver_common;
+
 use std::sync::Arc;
 
-use bayesteer_sim::driver::{
-    BicycleParams, Driver, LongitudinalParams, MpcDriver, MpcParams, PidDriver, PidParams, mph,
-};
+use bayesteer_sim::driver::{Driver, LongitudinalParams, MpcDriver, PidDriver, mph};
 use bayesteer_sim::track::{Track, builtin, catalog};
 use bayesteer_sim::world::{World, WorldParams};
+use driver_common::drivers_for;
 
 /// A takeover state: (s, lateral offset, heading error, speed).
 type State = (f64, f64, f64, f64);
@@ -49,25 +50,7 @@ fn take_over(
 
 /// Both drivers as `bayesteer drive` builds them, cruising at 60 mph.
 fn drivers() -> (PidDriver, MpcDriver) {
-    let car = WorldParams::default().car;
-    let vehicle = BicycleParams::from_car(&car);
-    let longitudinal = LongitudinalParams {
-        cruise_speed: mph(60.0),
-        ..LongitudinalParams::for_car(&car)
-    };
-    let pid = PidDriver::new(PidParams {
-        vehicle,
-        longitudinal,
-        ..PidParams::default()
-    })
-    .expect("pid");
-    let mpc = MpcDriver::new(MpcParams {
-        vehicle,
-        longitudinal,
-        ..MpcParams::default()
-    })
-    .expect("mpc");
-    (pid, mpc)
+    drivers_for(&WorldParams::default(), 60.0, None)
 }
 
 /// Curve entries: where the curvature ahead grows past 1/80 m.
@@ -171,18 +154,13 @@ fn mpc_takes_over_everywhere() {
 /// some of the same states: the states are hard enough to tell.
 #[test]
 fn without_traction_control_the_mpc_fails_somewhere() {
-    let car = WorldParams::default().car;
+    let params = WorldParams::default();
     let longitudinal = LongitudinalParams {
         cruise_speed: mph(60.0),
         traction_control: false,
-        ..LongitudinalParams::for_car(&car)
+        ..LongitudinalParams::for_car(&params.car)
     };
-    let mut mpc = MpcDriver::new(MpcParams {
-        vehicle: BicycleParams::from_car(&car),
-        longitudinal,
-        ..MpcParams::default()
-    })
-    .expect("mpc");
+    let (_, mut mpc) = drivers_for(&params, 60.0, Some(longitudinal));
     let bad: Vec<String> = cases()
         .iter()
         .flat_map(|(t, st)| failures(t, &mut mpc, st))
