@@ -6,9 +6,9 @@
 //! step gives eight 64-bit outputs, that is sixteen 32-bit candidates of
 //! the exact ziggurat of `normal.rs` (low half first). The fast path takes
 //! all sixteen at once (AVX-512: one register, the layer edges looked up
-//! by in-register permutes); the about 1 % it refuses are resolved one by one, in lane
+//! by in-register permutes; AVX2: two registers and gathers); the about 1 % it refuses are resolved one by one, in lane
 //! order, by the ziggurat's slow path with bits from a ninth xoshiro256++
-//! stream the generator owns. The portable and the AVX-512 builds do the
+//! stream the generator owns. The portable, AVX2 and AVX-512 builds do the
 //! same integer and IEEE operations, so they give the same bytes (a test
 //! holds them to it).
 //!
@@ -80,7 +80,30 @@ pub(crate) struct NormalStream {
     s: [[u64; LANES]; 4],
     /// Bits for the candidates the fast path refuses.
     side: Xoshiro256PlusPlus,
-    avx512: bool,
+    isa: Isa,
+}
+
+/// The build a stream fills with (all give the same bytes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Isa {
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    Portable,
+}
+
+fn detect() -> Isa {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return Isa::Avx512;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return Isa::Avx2;
+        }
+    }
+    Isa::Portable
 }
 
 impl NormalStream {
@@ -100,21 +123,21 @@ impl NormalStream {
         NormalStream {
             s,
             side: Xoshiro256PlusPlus::seed_from_u64(splitmix64(&mut sm)),
-            #[cfg(target_arch = "x86_64")]
-            avx512: std::arch::is_x86_feature_detected!("avx512f"),
-            #[cfg(not(target_arch = "x86_64"))]
-            avx512: false,
+            isa: detect(),
         }
     }
 
     /// Fills `out` with independent standard normal draws.
     pub(crate) fn fill(&mut self, out: &mut [f32]) {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx512 {
-            // SAFETY: `new` found AVX-512F on this CPU.
-            return unsafe { self.fill_avx512(out) };
+        match self.isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `detect` found AVX-512F on this CPU.
+            Isa::Avx512 => unsafe { self.fill_avx512(out) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `detect` found AVX2 on this CPU.
+            Isa::Avx2 => unsafe { self.fill_avx2(out) },
+            Isa::Portable => self.fill_portable(out),
         }
-        self.fill_portable(out)
     }
 
     /// One step of the eight lanes: sixteen candidates.
@@ -199,6 +222,82 @@ impl NormalStream {
     }
 }
 
+#[cfg(target_arch = "x86_64")]
+impl NormalStream {
+    /// The AVX2 build: the eight lanes in two registers per state word,
+    /// the fast path eight candidates at a time with gathers.
+    #[target_feature(enable = "avx2")]
+    fn fill_avx2(&mut self, out: &mut [f32]) {
+        use std::arch::x86_64::*;
+        let t = tables();
+        // SAFETY (state loads and stores): each half of `s[w]` is 4 u64.
+        let mut st: [[__m256i; 2]; 4] = std::array::from_fn(|w| {
+            std::array::from_fn(|h| unsafe {
+                _mm256_loadu_si256(self.s[w][4 * h..].as_ptr().cast())
+            })
+        });
+        let rotl = |x: __m256i, k: i32| -> __m256i {
+            // k is 23 or 45: shifts by a register count
+            let (l, r) = (_mm_cvtsi32_si128(k), _mm_cvtsi32_si128(64 - k));
+            _mm256_or_si256(_mm256_sll_epi64(x, l), _mm256_srl_epi64(x, r))
+        };
+        let low8 = _mm256_set1_epi32(0xff);
+        let one = _mm256_set1_epi32(1);
+        let scale = _mm256_set1_ps(1.0 / 8_388_608.0);
+        let abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fff_ffff));
+        for chunk in out.chunks_mut(STEP) {
+            let mut bits = [0u32; STEP];
+            let mut x = [0f32; STEP];
+            let mut inside = 0u32;
+            for h in 0..2 {
+                let [s0, s1, s2, s3] = [st[0][h], st[1][h], st[2][h], st[3][h]];
+                let r = _mm256_add_epi64(rotl(_mm256_add_epi64(s0, s3), 23), s0);
+                let t17 = _mm256_slli_epi64::<17>(s1);
+                let s2 = _mm256_xor_si256(s2, s0);
+                let s3 = _mm256_xor_si256(s3, s1);
+                let s1 = _mm256_xor_si256(s1, s2);
+                let s0 = _mm256_xor_si256(s0, s3);
+                let s2 = _mm256_xor_si256(s2, t17);
+                let s3 = rotl(s3, 45);
+                [st[0][h], st[1][h], st[2][h], st[3][h]] = [s0, s1, s2, s3];
+                let i = _mm256_and_si256(r, low8);
+                let u = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srai_epi32::<8>(r)), scale);
+                // SAFETY: every index is at most 255 (+ 1), inside the 257
+                // layer edges.
+                let (xi, edge) = unsafe {
+                    (
+                        _mm256_i32gather_ps::<4>(t.x32.as_ptr(), i),
+                        _mm256_i32gather_ps::<4>(t.x32.as_ptr(), _mm256_add_epi32(i, one)),
+                    )
+                };
+                let v = _mm256_mul_ps(u, xi);
+                let ok = _mm256_cmp_ps::<_CMP_LT_OQ>(_mm256_and_ps(v, abs_mask), edge);
+                inside |= (_mm256_movemask_ps(ok) as u32) << (8 * h);
+                // SAFETY: halves of 16-element arrays.
+                unsafe {
+                    _mm256_storeu_ps(x[8 * h..].as_mut_ptr(), v);
+                    _mm256_storeu_si256(bits[8 * h..].as_mut_ptr().cast(), r);
+                }
+            }
+            let n = chunk.len();
+            chunk.copy_from_slice(&x[..n]);
+            let used = if n == STEP { 0xffff } else { (1u32 << n) - 1 };
+            let mut refused = !inside & used;
+            while refused != 0 {
+                let l = refused.trailing_zeros() as usize;
+                refused &= refused - 1;
+                chunk[l] = slow(t, &mut self.side, candidate(bits[l]));
+            }
+        }
+        for (w, halves) in st.iter().enumerate() {
+            for (h, v) in halves.iter().enumerate() {
+                // SAFETY: as for the loads.
+                unsafe { _mm256_storeu_si256(self.s[w][4 * h..].as_mut_ptr().cast(), *v) };
+            }
+        }
+    }
+}
+
 /// `tab[i]` for the sixteen indices `i < 256` of `i`: two-source permutes
 /// on the low five bits pick within each of eight 32-entry groups, then
 /// bits 5, 6, 7 choose the group. (Zen 4 gathers are several times
@@ -265,9 +364,9 @@ mod tests {
 
     #[test]
     fn every_build_gives_the_same_bytes() {
-        let fill = |avx512: bool| {
+        let fill = |isa: Isa| {
             let mut st = NormalStream::new(11);
-            st.avx512 = avx512;
+            st.isa = isa;
             let mut v = vec![f32::NAN; 20_000];
             let mut at = 0;
             for len in [1, 7, 16, 33, 500].into_iter().cycle() {
@@ -280,11 +379,16 @@ mod tests {
             }
             v
         };
-        let portable = fill(false);
+        let portable = fill(Isa::Portable);
         assert!(portable.iter().all(|x| x.is_finite()));
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            assert_eq!(fill(true), portable);
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                assert_eq!(fill(Isa::Avx512), portable);
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                assert_eq!(fill(Isa::Avx2), portable);
+            }
         }
     }
 
