@@ -31,6 +31,7 @@ mod packed_kernels;
 mod packed_moments;
 mod predict;
 mod predict_reference;
+mod simd;
 mod standardise;
 mod train;
 

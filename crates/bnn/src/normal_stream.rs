@@ -22,6 +22,7 @@ use rand::SeedableRng;
 use rand::rngs::Xoshiro256PlusPlus;
 
 use crate::normal::{candidate, fast, slow, tables};
+use crate::simd::{Isa, detect};
 
 /// Generators run side by side.
 const LANES: usize = 8;
@@ -83,29 +84,6 @@ pub(crate) struct NormalStream {
     isa: Isa,
 }
 
-/// The build a stream fills with (all give the same bytes).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Isa {
-    #[cfg(target_arch = "x86_64")]
-    Avx512,
-    #[cfg(target_arch = "x86_64")]
-    Avx2,
-    Portable,
-}
-
-fn detect() -> Isa {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            return Isa::Avx512;
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return Isa::Avx2;
-        }
-    }
-    Isa::Portable
-}
-
 impl NormalStream {
     pub(crate) fn new(seed: u64) -> Self {
         let mut sm = seed;
@@ -134,7 +112,7 @@ impl NormalStream {
             // SAFETY: `detect` found AVX-512F on this CPU.
             Isa::Avx512 => unsafe { self.fill_avx512(out) },
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `detect` found AVX2 on this CPU.
+            // SAFETY: `detect` found AVX2 (and FMA) on this CPU.
             Isa::Avx2 => unsafe { self.fill_avx2(out) },
             Isa::Portable => self.fill_portable(out),
         }
@@ -381,14 +359,8 @@ mod tests {
         };
         let portable = fill(Isa::Portable);
         assert!(portable.iter().all(|x| x.is_finite()));
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                assert_eq!(fill(Isa::Avx512), portable);
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                assert_eq!(fill(Isa::Avx2), portable);
-            }
+        for isa in crate::simd::available() {
+            assert_eq!(fill(isa), portable, "{isa:?}");
         }
     }
 

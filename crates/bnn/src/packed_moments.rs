@@ -22,7 +22,7 @@
 //! the skip.
 //!
 //! The inner loops live in `packed_kernels.rs`, one per instruction set
-//! (AVX-512F, AVX2 + FMA, portable), chosen once at run time. The x86
+//! (AVX-512F, AVX2 + FMA, portable), chosen once at run time (`simd.rs`). The x86
 //! builds fuse each multiply-add (one rounding); the portable one does
 //! not, so the last bits of a prediction may differ between machines,
 //! never between runs on one.
@@ -30,30 +30,7 @@
 #![allow(unsafe_code)]
 
 use crate::packed_kernels::{Acc, NR, PanelKernel, Portable};
-
-/// The instruction set the kernel runs with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Isa {
-    #[cfg(target_arch = "x86_64")]
-    Avx512,
-    #[cfg(target_arch = "x86_64")]
-    Avx2,
-    Portable,
-}
-
-fn detect() -> Isa {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            return Isa::Avx512;
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            return Isa::Avx2;
-        }
-    }
-    Isa::Portable
-}
+use crate::simd::{Isa, detect};
 
 /// One mean-field Gaussian layer's means and variances, packed.
 #[derive(Clone, Debug)]
@@ -331,23 +308,6 @@ mod tests {
         (0..n).map(|i| ((i as f32 + off) * f).sin()).collect()
     }
 
-    /// Every instruction set this CPU has.
-    fn isas() -> Vec<Isa> {
-        let mut isas = vec![Isa::Portable];
-        #[cfg(target_arch = "x86_64")]
-        {
-            if detect() == Isa::Avx512 {
-                isas.push(Isa::Avx512);
-            }
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                isas.push(Isa::Avx2);
-            }
-        }
-        isas
-    }
-
     /// A layer's `[w_mu, w_var, b_mu, b_var]` (variances positive).
     fn layer(n_in: usize, n_out: usize, off: f32) -> [Vec<f32>; 4] {
         [
@@ -437,7 +397,7 @@ mod tests {
             let h = relu_input(rows, n_in);
             let [dm, dv] = direct(&h, rows, n_in, n_out, &l);
             let eps = vals(rows * n_out, 0.57, 4.0);
-            for isa in isas() {
+            for isa in crate::simd::available() {
                 let p = pack(&l, n_in, n_out, isa);
                 let [m, v] = moments(&p, Source::RowMajor(&h), rows);
                 for i in 0..rows * n_out {
@@ -464,7 +424,7 @@ mod tests {
             let (la, lb) = (layer(n_in, mid, 0.0), layer(mid, n_out, 5.0));
             let x = vals(rows * n_in, 0.83, 0.1);
             let (ea, eb) = (vals(rows * mid, 0.57, 4.0), vals(rows * n_out, 0.61, 9.0));
-            for isa in isas() {
+            for isa in crate::simd::available() {
                 let (a, b) = (pack(&la, n_in, mid, isa), pack(&lb, mid, n_out, isa));
                 let flat = sample(&a, Source::RowMajor(&x), rows, &ea, true, false);
                 let blocked = sample(&a, Source::RowMajor(&x), rows, &ea, true, true);
@@ -488,7 +448,7 @@ mod tests {
             .map(|x| x * x)
             .collect();
         let eps = vals(inputs * n * n_out, 0.57, 4.0);
-        for isa in isas() {
+        for isa in crate::simd::available() {
             let p = pack(&l, 4, n_out, isa);
             let src = Source::Shared { m: &m, v: &v, n };
             let z = sample(&p, src, inputs * n, &eps, false, false);
@@ -524,7 +484,7 @@ mod tests {
                 .collect()
         };
         let cut = [pick(&l[0]), pick(&l[1]), l[2].clone(), l[3].clone()];
-        for isa in isas() {
+        for isa in crate::simd::available() {
             let full = pack(&l, n_in, n_out, isa);
             let cut = pack(&cut, live.len(), n_out, isa);
             assert_eq!(

@@ -67,7 +67,7 @@ pub struct Predictor {
     kind: Kind,
     sizes: Vec<usize>,
     slots: Vec<LayerSlot>,
-    /// Means, dense layout `[D]`.
+    /// DNN: its weights, dense layout `[D]` (BNN: empty, see `packed`).
     mu: Vec<f32>,
     /// The BNN layers' means and variances packed for the moments kernel.
     packed: Vec<PackedLayer>,
@@ -93,41 +93,42 @@ impl Predictor {
     /// A predictor for `model` whose draws come from `seed`.
     pub fn new(model: &Model, seed: u64) -> Self {
         let d = model.layout.dense_len;
-        let var = match model.kind() {
-            Kind::Bnn => model.params[d..2 * d]
-                .iter()
-                .map(|&r| {
-                    let s = softplus(r);
-                    s * s
-                })
-                .collect(),
-            Kind::Dnn => Vec::new(),
-        };
-        let mu = model.params[..d].to_vec();
-        let packed = match model.kind() {
-            Kind::Bnn => model
-                .layout
-                .slots
-                .iter()
-                .map(|s| {
-                    let (w, b) = (s.w_range(), s.b_range());
-                    PackedLayer::new(
-                        s.n_in,
-                        s.n_out,
-                        &mu[w.clone()],
-                        &var[w],
-                        &mu[b.clone()],
-                        &var[b],
-                    )
-                })
-                .collect(),
-            Kind::Dnn => Vec::new(),
+        let mu = &model.params[..d];
+        // the BNN keeps only the packed layers; the DNN its dense means
+        let (packed, dense) = match model.kind() {
+            Kind::Bnn => {
+                let var: Vec<f32> = model.params[d..2 * d]
+                    .iter()
+                    .map(|&r| {
+                        let s = softplus(r);
+                        s * s
+                    })
+                    .collect();
+                let packed = model
+                    .layout
+                    .slots
+                    .iter()
+                    .map(|s| {
+                        let (w, b) = (s.w_range(), s.b_range());
+                        PackedLayer::new(
+                            s.n_in,
+                            s.n_out,
+                            &mu[w.clone()],
+                            &var[w],
+                            &mu[b.clone()],
+                            &var[b],
+                        )
+                    })
+                    .collect();
+                (packed, Vec::new())
+            }
+            Kind::Dnn => (Vec::new(), mu.to_vec()),
         };
         Predictor {
             kind: model.kind(),
             sizes: model.layout.sizes.clone(),
             slots: model.layout.slots.clone(),
-            mu,
+            mu: dense,
             packed,
             scratch: Scratch::default(),
             standardiser: model.standardiser.clone(),
