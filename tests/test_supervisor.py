@@ -49,3 +49,27 @@ def test_errors() -> None:
         sup.tick(1, 0.0, np.zeros((2, 2)))
     m = Supervisor.metrics([1.0, 2.0, 3.0])
     assert m["mean"] == pytest.approx(2.0)
+
+
+def test_agree_hand_back_waits_for_the_network_to_agree_with_the_safety_driver() -> None:
+    sup = Supervisor(
+        trigger="any(std:0.05,cov:1000)", on_ticks=1, off_ticks=3, hand_back="agree:0.02:0.01"
+    )
+    wide = np.array([0.0, 0.5, -0.5, 0.2])
+    narrow = np.array([0.3, 0.3001, 0.2999, 0.3])
+    assert sup.tick(0, 0.0, wide)["mode"] == "manual"
+    # Clear, but the safety driver steers 0.1 away from the network: not ready.
+    for t in range(1, 6):
+        out = sup.tick(t, 0.0, narrow, safety_steer=0.4, curvature_ahead=0.0)
+        assert (out["mode"], out["ready"]) == ("manual", False)
+    # Agreeing, on a straight: back on the third ready tick.
+    modes = [
+        sup.tick(t, 0.0, narrow, safety_steer=0.31, curvature_ahead=0.0)["mode"]
+        for t in range(6, 9)
+    ]
+    assert modes == ["manual", "manual", "autonomous"]
+    with pytest.raises(ValueError, match="safety_steer"):
+        sup.tick(9, 0.0, wide)
+        sup.tick(10, 0.0, narrow)
+    with pytest.raises(bayesteer.ConfigError, match="hand-back"):
+        Supervisor(hand_back="agree:-1")

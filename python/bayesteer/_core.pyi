@@ -326,7 +326,16 @@ class Supervisor:
     """Decides who drives from the spread of the network's MC samples."""
 
     def __new__(cls, config: dict[str, Any] | None = None, **kwargs: Any) -> Supervisor: ...
-    def tick(self, tick: int, s: float, samples: npt.ArrayLike) -> dict[str, Any]: ...
+    def tick(
+        self,
+        tick: int,
+        s: float,
+        samples: npt.ArrayLike,
+        *,
+        safety_steer: float | None = None,
+        curvature_ahead: float | None = None,
+        safety_busy: bool = False,
+    ) -> dict[str, Any]: ...
     def tick_many(
         self, first_tick: int, s: npt.ArrayLike, samples: npt.ArrayLike
     ) -> dict[str, Any]: ...

@@ -130,10 +130,12 @@ fn sup_kind(e: &SupError, msg: String) -> PyErr {
     match e {
         SupError::UnknownTrigger { .. }
         | SupError::BadTrigger { .. }
+        | SupError::BadHandBack { .. }
         | SupError::ZeroTicks { .. }
         | SupError::TooFewSamples { .. } => ConfigError::new_err(msg),
         SupError::NonFiniteSample { .. }
         | SupError::InvalidMetric { .. }
+        | SupError::BadContext { .. }
         | SupError::NonFiniteS { .. } => PyValueError::new_err(msg),
         SupError::TickOutOfOrder { .. }
         | SupError::FinalTickBeforeLast { .. }

@@ -1,7 +1,7 @@
 //! `bayesteer.Supervisor`: the handover state machine fed per-tick Monte
 //! Carlo samples from Python, with its outcomes and summary as dicts.
 
-use bayesteer_supervisor::{Supervisor, SupervisorConfig, TickMetrics};
+use bayesteer_supervisor::{Supervisor, SupervisorConfig, TickContext, TickMetrics};
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -19,8 +19,10 @@ pub struct PySupervisor {
 #[pymethods]
 impl PySupervisor {
     /// `config` and the keyword arguments are `SupervisorConfig` fields:
-    /// `trigger` (`"cov:3"`, `"std:0.05"`, `"relstd:0.03:0.02"`, `"never"`),
-    /// `on_ticks`, `off_ticks` (default the paper's 50).
+    /// `trigger` (`"cov:3"`, `"std:0.05"`, `"relstd:0.03:0.02"`, `"never"`,
+    /// `"any(std:0.02,cov:50)"`), `on_ticks`, `off_ticks` (default the
+    /// paper's 50), `hand_back` (`"clear"` or `"agree:TOL:CURV"`),
+    /// `min_manual_ticks`.
     #[new]
     #[pyo3(signature = (config=None, **kwargs))]
     fn new(
@@ -42,19 +44,33 @@ impl PySupervisor {
 
     /// Feeds tick `tick` (0, 1, 2, ... in order) at arc length `s` (m) with
     /// its MC `samples` (1-D); returns the outcome dict (`metrics`,
-    /// `triggered`, `mode`, `event`, `odd_total`).
+    /// `triggered`, `ready`, `mode`, `event`, `odd_total`). The hand-back
+    /// rule reads `safety_steer` (the safety driver's last steering),
+    /// `curvature_ahead` (1/m) and `safety_busy` (a veto) on manual ticks;
+    /// `agree` needs the first two.
+    #[pyo3(signature = (tick, s, samples, *, safety_steer=None, curvature_ahead=None, safety_busy=false))]
+    #[allow(clippy::too_many_arguments)]
     fn tick<'py>(
         &mut self,
         py: Python<'py>,
         tick: u64,
         s: f64,
         samples: &Bound<'py, PyAny>,
+        safety_steer: Option<f64>,
+        curvature_ahead: Option<f64>,
+        safety_busy: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (v, shape) = f64_array(samples, "samples")?;
         if shape.len() != 1 {
             return Err(shape_error("samples", "(n,)", &shape));
         }
-        let out = self.inner.tick(tick, s, &v).py()?;
+        let metrics = TickMetrics::from_samples(&v).py()?;
+        let ctx = TickContext {
+            safety_steer,
+            curvature_ahead,
+            safety_busy,
+        };
+        let out = self.inner.tick_with(tick, s, metrics, &ctx).py()?;
         json::to_py(py, &out)
     }
 

@@ -1,20 +1,22 @@
-//! The supervisor's configuration: which trigger, and how many consecutive
-//! ticks hand the wheel over and back.
+//! The supervisor's configuration: which trigger, how many consecutive
+//! ticks hand the wheel over and back, what makes a manual tick count
+//! towards giving it back, and the least time the safety driver keeps it.
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SupervisorError};
+use crate::hand_back::HandBack;
 use crate::trigger::Trigger;
 
 /// The paper's hysteresis length: 50 consecutive 2 ms steps, 0.1 s.
 pub const PAPER_HYSTERESIS_TICKS: u32 = 50;
 
-/// Trigger and hysteresis of a [`crate::Supervisor`].
+/// Trigger, hysteresis and hand-back rule of a [`crate::Supervisor`].
 ///
-/// In TOML or JSON the trigger is its string, e.g.
-/// `trigger = "relstd:0.03:0.02"`; missing fields take the defaults, unknown
-/// fields are an error.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// In TOML or JSON the trigger and the rule are their strings, e.g.
+/// `trigger = "relstd:0.03:0.02"`, `hand_back = "agree:0.02:0.01"`; missing
+/// fields take the defaults, unknown fields are an error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SupervisorConfig {
     /// When a tick counts as too uncertain (default the paper's `cov:3`).
@@ -22,9 +24,26 @@ pub struct SupervisorConfig {
     /// Consecutive triggered ticks before the safety driver takes over,
     /// ticks, >= 1 (default 50).
     pub on_ticks: u32,
-    /// Consecutive clear ticks before the network drives again, ticks, >= 1
-    /// (default 50).
+    /// Consecutive ready ticks (see `hand_back`) before the network drives
+    /// again, ticks, >= 1 (default 50).
     pub off_ticks: u32,
+    /// What makes a manual tick ready (default the paper's `clear`; not
+    /// written when it is the default, so older reports read the same).
+    #[serde(skip_serializing_if = "is_clear")]
+    pub hand_back: HandBack,
+    /// The least number of ticks the safety driver drives before it may
+    /// give the wheel back, ticks (default 0: only `off_ticks` counts; not
+    /// written when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub min_manual_ticks: u32,
+}
+
+fn is_clear(h: &HandBack) -> bool {
+    *h == HandBack::Clear
+}
+
+fn is_zero(n: &u32) -> bool {
+    *n == 0
 }
 
 impl Default for SupervisorConfig {
@@ -33,14 +52,18 @@ impl Default for SupervisorConfig {
             trigger: Trigger::default(),
             on_ticks: PAPER_HYSTERESIS_TICKS,
             off_ticks: PAPER_HYSTERESIS_TICKS,
+            hand_back: HandBack::Clear,
+            min_manual_ticks: 0,
         }
     }
 }
 
 impl SupervisorConfig {
-    /// Checks the trigger's parameters and that both tick counts are >= 1.
+    /// Checks the trigger's and the rule's parameters and that both tick
+    /// counts are >= 1.
     pub fn validate(&self) -> Result<()> {
         self.trigger.validate()?;
+        self.hand_back.validate()?;
         if self.on_ticks == 0 {
             return Err(SupervisorError::ZeroTicks { param: "on_ticks" });
         }

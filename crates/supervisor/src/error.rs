@@ -28,6 +28,23 @@ pub enum SupervisorError {
         /// What is wrong and what was expected instead.
         reason: String,
     },
+    /// A hand-back rule string does not parse, or its parameters are wrong.
+    #[error("bad hand-back rule {input:?}: {reason}")]
+    BadHandBack {
+        /// The whole rule string as given (or the rule as written back).
+        input: String,
+        /// What is wrong and what was expected instead.
+        reason: String,
+    },
+    /// A tick's context lacks a value the configured rule needs, or holds a
+    /// non-finite one.
+    #[error("tick context {field}: {reason}")]
+    BadContext {
+        /// The [`crate::TickContext`] field at fault.
+        field: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
     /// A hysteresis length is zero.
     #[error("{param} must be at least 1 tick, got 0")]
     ZeroTicks {

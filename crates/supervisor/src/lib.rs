@@ -9,7 +9,11 @@
 //! - [`metrics`]: [`TickMetrics`] from a slice of samples (population std,
 //!   signed CoV clamped near a zero mean, odd counts).
 //! - [`trigger`]: [`Trigger`], `cov:3`, `std:0.05`, `relstd:0.03:0.02`,
-//!   `never`, parsed from and written to strings.
+//!   `never`, `any(A,B)`, parsed from and written to strings.
+//! - [`hand_back`]: [`HandBack`], when a manual tick counts towards giving
+//!   the wheel back (`clear`, `agree:TOL:CURV`), and the [`TickContext`]
+//!   the caller passes (the safety driver's steering, the road ahead, its
+//!   veto while it recovers).
 //! - [`state`]: the [`HandoverMachine`] and its [`State`] enum, with the
 //!   diagram.
 //! - [`supervisor`]: [`Supervisor::tick`] per tick, [`Supervisor::finish`]
@@ -17,6 +21,7 @@
 
 pub mod config;
 pub mod error;
+pub mod hand_back;
 pub mod metrics;
 pub mod state;
 pub mod summary;
@@ -25,6 +30,7 @@ pub mod trigger;
 
 pub use config::{PAPER_HYSTERESIS_TICKS, SupervisorConfig};
 pub use error::{Result, SupervisorError};
+pub use hand_back::{DEFAULT_MAX_CURVATURE, HandBack, TickContext};
 pub use metrics::{COV_CAP, MIN_SAMPLES, Sample, TickMetrics, check_sample_count};
 pub use state::{HandoverEvent, HandoverMachine, Input, Mode, Reason, State};
 pub use summary::{Handover, Summary};

@@ -28,6 +28,14 @@
 //! resets it. On the `K_off`-th consecutive clear tick the network drives
 //! again. So exactly `K_on - 1` held ticks never switch, and `K_on` do.
 //!
+//! With a minimum manual time `M` ([`HandoverMachine::with_min_manual`]) the
+//! return also waits until the safety driver has driven `M` ticks (the
+//! takeover tick is the first): a run of clear ticks that reaches `K_off`
+//! sooner goes on counting and hands back on the first tick at which both
+//! hold. In `Manual`, "clear" is what the caller says it is: the
+//! [`crate::Supervisor`] feeds `Clear` only on ticks its hand-back rule
+//! calls ready.
+//!
 //! Time is passed in: every input carries the tick index (after tick `n`
 //! comes tick `n + 1`; the first tick may be any number) and `s`, the car's
 //! arc length along the track in metres, which is recorded in events and
@@ -174,6 +182,10 @@ pub struct HandoverMachine {
     state: State,
     on_ticks: u32,
     off_ticks: u32,
+    /// Ticks the safety driver keeps the wheel at least.
+    min_manual: u32,
+    /// The tick the safety driver last took over, while manual.
+    manual_since: Option<u64>,
     /// The last tick processed, if any.
     last_tick: Option<u64>,
 }
@@ -193,8 +205,17 @@ impl HandoverMachine {
             state: State::Autonomous { held: 0 },
             on_ticks,
             off_ticks,
+            min_manual: 0,
+            manual_since: None,
             last_tick: None,
         })
+    }
+
+    /// The same machine, whose safety driver keeps the wheel for at least
+    /// `ticks` ticks after each takeover (see the module doc).
+    pub fn with_min_manual(mut self, ticks: u32) -> Self {
+        self.min_manual = ticks;
+        self
     }
 
     /// The current state.
@@ -261,19 +282,31 @@ impl HandoverMachine {
             }
             (State::Autonomous { .. }, Input::Clear) => (State::Autonomous { held: 0 }, None),
             (State::Manual { clear }, Input::Clear) => {
-                if clear + 1 >= self.off_ticks {
+                let driven = self.manual_since.map_or(u64::MAX, |since| tick - since);
+                if clear.saturating_add(1) >= self.off_ticks && driven >= u64::from(self.min_manual)
+                {
                     let reason = Reason::TriggerClear {
                         ticks: self.off_ticks,
                     };
                     (State::Autonomous { held: 0 }, Some(reason))
                 } else {
-                    (State::Manual { clear: clear + 1 }, None)
+                    (
+                        State::Manual {
+                            clear: clear.saturating_add(1),
+                        },
+                        None,
+                    )
                 }
             }
             (State::Manual { .. }, Input::Held) => (State::Manual { clear: 0 }, None),
         };
         let from = self.state.mode();
         self.state = next;
+        match (from, next.mode()) {
+            (Mode::Autonomous, Mode::Manual) => self.manual_since = Some(tick),
+            (_, Mode::Autonomous) => self.manual_since = None,
+            _ => {}
+        }
         if input != Input::Finish {
             self.last_tick = Some(tick);
         }
@@ -366,6 +399,28 @@ mod tests {
         let err = SupervisorError::Finished { final_tick: 0 };
         assert_eq!(m.trigger_clear(1, 0.0), Err(err.clone()));
         assert_eq!(m.finish(1, 0.0), Err(err));
+    }
+
+    #[test]
+    fn a_minimum_manual_time_holds_the_wheel_past_the_clear_count() {
+        // Takeover at tick 0; 2 clear ticks would hand back at tick 2, but
+        // the safety driver keeps the wheel for 5 ticks: back at tick 5.
+        let mut m = HandoverMachine::new(1, 2).unwrap().with_min_manual(5);
+        m.trigger_held(0, 0.0).unwrap().unwrap();
+        for t in 1..5 {
+            assert!(m.trigger_clear(t, 0.0).unwrap().is_none(), "tick {t}");
+            assert_eq!(m.mode(), Mode::Manual);
+        }
+        let e = m.trigger_clear(5, 0.0).unwrap().unwrap();
+        assert_eq!((e.tick, e.to), (5, Mode::Autonomous));
+        // A held tick after the minimum still restarts the clear count.
+        m.trigger_held(6, 0.0).unwrap().unwrap();
+        for t in 7..11 {
+            m.trigger_clear(t, 0.0).unwrap();
+        }
+        m.trigger_held(11, 0.0).unwrap();
+        assert!(m.trigger_clear(12, 0.0).unwrap().is_none());
+        assert!(m.trigger_clear(13, 0.0).unwrap().is_some());
     }
 
     #[test]

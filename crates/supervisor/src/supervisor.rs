@@ -4,7 +4,12 @@
 //! ```
 //! use bayesteer_supervisor::{Mode, Supervisor, SupervisorConfig};
 //!
-//! let config = SupervisorConfig { trigger: "std:0.1".parse()?, on_ticks: 2, off_ticks: 2 };
+//! let config = SupervisorConfig {
+//!     trigger: "std:0.1".parse()?,
+//!     on_ticks: 2,
+//!     off_ticks: 2,
+//!     ..SupervisorConfig::default()
+//! };
 //! let mut sup = Supervisor::new(config)?;
 //! let wide = [0.0_f32, 0.5, -0.5];
 //! let narrow = [0.30_f32, 0.31, 0.29];
@@ -24,6 +29,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::SupervisorConfig;
 use crate::error::Result;
+use crate::hand_back::TickContext;
 use crate::metrics::{Sample, TickMetrics};
 use crate::state::{HandoverEvent, HandoverMachine, Input, Mode, State};
 use crate::summary::{Summary, Totals};
@@ -39,6 +45,10 @@ pub struct TickOutcome {
     pub metrics: TickMetrics,
     /// Whether the trigger held on this tick.
     pub triggered: bool,
+    /// On a manual tick, whether it counted towards giving the wheel back
+    /// (the trigger clear and the hand-back rule satisfied); `None` on an
+    /// autonomous one.
+    pub ready: Option<bool>,
     /// Who steers this tick (after any transition on it).
     pub mode: Mode,
     /// The transition made on this tick, if any.
@@ -62,9 +72,11 @@ impl Supervisor {
     /// invalid (a bad trigger parameter, a zero tick count).
     pub fn new(config: SupervisorConfig) -> Result<Self> {
         config.validate()?;
+        let machine = HandoverMachine::new(config.on_ticks, config.off_ticks)?
+            .with_min_manual(config.min_manual_ticks);
         Ok(Self {
             config,
-            machine: HandoverMachine::new(config.on_ticks, config.off_ticks)?,
+            machine,
             totals: Totals::default(),
             events: Vec::new(),
             final_tick_s: None,
@@ -107,10 +119,36 @@ impl Supervisor {
     }
 
     /// One tick from metrics computed elsewhere; they are validated first.
+    /// The context is empty: a supervisor whose hand-back rule needs one
+    /// (`agree`) errors on its first manual tick; use
+    /// [`Supervisor::tick_with`].
     pub fn tick_metrics(&mut self, tick: u64, s: f64, metrics: TickMetrics) -> Result<TickOutcome> {
+        self.tick_with(tick, s, metrics, &TickContext::default())
+    }
+
+    /// One tick from metrics computed elsewhere, with what the caller knows
+    /// of the safety driver and the road ahead (the hand-back rule reads it
+    /// on manual ticks). On error nothing changes.
+    pub fn tick_with(
+        &mut self,
+        tick: u64,
+        s: f64,
+        metrics: TickMetrics,
+        ctx: &TickContext,
+    ) -> Result<TickOutcome> {
         metrics.validate()?;
         let triggered = self.config.trigger.holds(&metrics);
-        let input = if triggered { Input::Held } else { Input::Clear };
+        let ready = match self.machine.mode() {
+            Mode::Manual if !triggered => Some(self.config.hand_back.ready(metrics.mean, ctx)?),
+            Mode::Manual => Some(false),
+            Mode::Autonomous => None,
+        };
+        let input = match ready {
+            Some(true) => Input::Clear,
+            Some(false) => Input::Held,
+            None if triggered => Input::Held,
+            None => Input::Clear,
+        };
         let event = self.machine.transition(input, tick, s)?;
         let mode = self.machine.mode();
         self.totals
@@ -123,6 +161,7 @@ impl Supervisor {
             s,
             metrics,
             triggered,
+            ready,
             mode,
             event,
             odd_total: self.totals.odd_total,
@@ -143,7 +182,7 @@ impl Supervisor {
         let t = &self.totals;
         let final_mode = self.machine.mode();
         Summary {
-            trigger: self.config.trigger,
+            trigger: self.config.trigger.clone(),
             on_ticks: self.config.on_ticks,
             off_ticks: self.config.off_ticks,
             ticks: t.ticks,

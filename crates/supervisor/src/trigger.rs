@@ -8,6 +8,8 @@
 //! - `relstd:R:F`: holds when `std > R * max(abs(mean), F)` (relative spread
 //!   with a floor).
 //! - `never`: never holds; the supervisor monitors and never hands over.
+//! - `any(A,B,...)`: holds when any of the triggers in it holds (at least
+//!   two; they may nest), e.g. `any(std:0.02,cov:50)`.
 //!
 //! `relstd` is built to be sound near a zero mean: where `|mean| >= F` it is
 //! the CoV rule with threshold `100 * R` (`relstd:0.03:0.02` is `cov:3` there),
@@ -34,7 +36,7 @@ use crate::metrics::{COV_CAP, TickMetrics};
 pub const PAPER_COV_THRESHOLD: f64 = 3.0;
 
 /// When a tick counts as too uncertain.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "String", into = "String")]
 pub enum Trigger {
     /// `cov:T`: `|cov| > threshold`, the paper's rule.
@@ -57,6 +59,8 @@ pub enum Trigger {
     },
     /// `never`: monitors, never hands over.
     Never,
+    /// `any(A,B,...)`: holds when any part holds; two parts or more.
+    Any(Vec<Trigger>),
 }
 
 impl Default for Trigger {
@@ -76,6 +80,16 @@ impl Trigger {
             Trigger::Std { threshold } => m.std > threshold,
             Trigger::RelStd { ratio, floor } => m.std > ratio * m.mean.abs().max(floor),
             Trigger::Never => false,
+            Trigger::Any(ref parts) => parts.iter().any(|t| t.holds(m)),
+        }
+    }
+
+    /// The simple triggers this one is made of, in order (itself when it is
+    /// not a combination).
+    pub fn parts(&self) -> Vec<&Trigger> {
+        match self {
+            Trigger::Any(parts) => parts.iter().flat_map(Trigger::parts).collect(),
+            simple => vec![simple],
         }
     }
 
@@ -103,9 +117,47 @@ impl Trigger {
                 check_value("floor", floor, Bound::Positive).map_err(bad)?;
             }
             Trigger::Never => {}
+            Trigger::Any(ref parts) => {
+                if parts.len() < 2 {
+                    return Err(bad(format!(
+                        "any(...) combines at least two triggers, got {}",
+                        parts.len()
+                    )));
+                }
+                for p in parts {
+                    p.validate()?;
+                }
+            }
         }
         Ok(())
     }
+}
+
+/// Splits the inside of `any(...)` at its top-level commas; `None` when
+/// the parentheses do not balance.
+fn split_top_level(inner: &str) -> Option<Vec<&str>> {
+    let mut parts = Vec::new();
+    let (mut depth, mut start) = (0_i32, 0);
+    for (i, c) in inner.char_indices() {
+        match c {
+            '(' => depth += 1,
+            ')' => {
+                depth -= 1;
+                if depth < 0 {
+                    return None;
+                }
+            }
+            ',' if depth == 0 => {
+                parts.push(&inner[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    (depth == 0).then(|| {
+        parts.push(&inner[start..]);
+        parts
+    })
 }
 
 /// The lower bound a parameter must respect.
@@ -141,6 +193,24 @@ impl FromStr for Trigger {
 
     fn from_str(input: &str) -> Result<Self> {
         let trimmed = input.trim();
+        if let Some(rest) = trimmed.strip_prefix("any(") {
+            let bad = |reason: String| SupervisorError::BadTrigger {
+                input: input.to_string(),
+                reason,
+            };
+            let inner = rest
+                .strip_suffix(')')
+                .ok_or_else(|| bad("any(...) must end with ')'".into()))?;
+            let texts = split_top_level(inner)
+                .ok_or_else(|| bad("unbalanced parentheses in any(...)".into()))?;
+            let parts = texts
+                .into_iter()
+                .map(str::parse)
+                .collect::<Result<Vec<Trigger>>>()?;
+            let trigger = Trigger::Any(parts);
+            trigger.validate()?;
+            return Ok(trigger);
+        }
         let mut parts = trimmed.split(':');
         let name = parts.next().unwrap_or_default();
         let args: Vec<&str> = parts.collect();
@@ -209,6 +279,16 @@ impl fmt::Display for Trigger {
             Trigger::Std { threshold } => write!(f, "std:{threshold}"),
             Trigger::RelStd { ratio, floor } => write!(f, "relstd:{ratio}:{floor}"),
             Trigger::Never => write!(f, "never"),
+            Trigger::Any(parts) => {
+                f.write_str("any(")?;
+                for (i, p) in parts.iter().enumerate() {
+                    if i > 0 {
+                        f.write_str(",")?;
+                    }
+                    write!(f, "{p}")?;
+                }
+                f.write_str(")")
+            }
         }
     }
 }
@@ -261,6 +341,32 @@ mod tests {
         assert!(!t.holds(&m(0.0, 0.0005)));
         assert!(Trigger::default().holds(&m(0.0, 0.0005)));
         assert!(t.holds(&m(0.0, 0.0007)));
+    }
+
+    #[test]
+    fn any_holds_when_either_part_holds_and_round_trips() {
+        let t: Trigger = "any(std:0.02,cov:50)".parse().unwrap();
+        assert_eq!(t.to_string(), "any(std:0.02,cov:50)");
+        assert!(t.holds(&m(0.0, 0.03))); // std fires
+        assert!(!t.holds(&m(0.1, 0.01))); // cov 10 % < 50, std 0.01 < 0.02
+        assert!(t.holds(&m(0.001, 0.01))); // cov = 1000 % fires, std does not
+        let nested: Trigger = "any(never,any(std:1,relstd:0.03:0.02))".parse().unwrap();
+        assert_eq!(nested.parts().len(), 3);
+        assert_eq!(nested.to_string().parse::<Trigger>().unwrap(), nested);
+    }
+
+    #[test]
+    fn bad_any_strings_say_why() {
+        for (s, says) in [
+            ("any(std:0.1)", "at least two"),
+            ("any(std:0.1,cov:3", "end with ')'"),
+            ("any(std:0.1),cov:3)", "unbalanced"),
+            ("any(std:0.1,wobble:3)", "unknown trigger"),
+            ("any(std:-1,cov:3)", ">= 0"),
+        ] {
+            let err = s.parse::<Trigger>().unwrap_err().to_string();
+            assert!(err.contains(says), "{s}: {err}");
+        }
     }
 
     #[test]

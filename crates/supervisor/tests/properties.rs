@@ -2,7 +2,8 @@
 //! and the trigger strings.
 
 use bayesteer_supervisor::{
-    COV_CAP, Mode, Supervisor, SupervisorConfig, TickMetrics, TickOutcome, Trigger,
+    COV_CAP, HandBack, Mode, Supervisor, SupervisorConfig, TickContext, TickMetrics, TickOutcome,
+    Trigger,
 };
 use proptest::prelude::*;
 
@@ -24,6 +25,7 @@ fn run(on: u32, off: u32, start: u64, script: &[bool]) -> (Vec<TickOutcome>, Sup
         trigger: Trigger::Std { threshold: 0.5 },
         on_ticks: on,
         off_ticks: off,
+        ..SupervisorConfig::default()
     })
     .unwrap();
     let out = script
@@ -125,6 +127,7 @@ proptest! {
     ) {
         let mut sup = Supervisor::new(SupervisorConfig {
             trigger: Trigger::Never, on_ticks: 1, off_ticks: 1,
+            ..SupervisorConfig::default()
         }).unwrap();
         for (t, s) in samples.iter().enumerate() {
             let o = sup.tick(t as u64, 0.0, s).unwrap();
@@ -171,13 +174,81 @@ proptest! {
             _ => Trigger::Never,
         };
         let back: Trigger = t.to_string().parse().unwrap();
-        prop_assert_eq!(back, t);
+        prop_assert_eq!(&back, &t);
         let json = serde_json::to_string(&t).unwrap();
-        prop_assert_eq!(serde_json::from_str::<Trigger>(&json).unwrap(), t);
+        prop_assert_eq!(serde_json::from_str::<Trigger>(&json).unwrap(), t.clone());
+        let combined = Trigger::Any(vec![t.clone(), Trigger::Std { threshold: b }]);
+        prop_assert_eq!(combined.to_string().parse::<Trigger>().unwrap(), combined);
+    }
+
+    #[test]
+    fn any_fires_exactly_when_a_part_fires(
+        mean in -1.0f64..1.0, std in 0.0f64..0.2, a in 0.0f64..0.2, c in 0.0f64..100.0,
+    ) {
+        let m = TickMetrics {
+            mean,
+            std,
+            cov: if std == 0.0 { 0.0 } else { (100.0 * std / mean).clamp(-COV_CAP, COV_CAP) },
+            cov_saturated: false,
+            odd_count: 0,
+        };
+        let (s, v) = (Trigger::Std { threshold: a }, Trigger::Cov { threshold: c });
+        let any = Trigger::Any(vec![s.clone(), v.clone()]);
+        prop_assert_eq!(any.holds(&m), s.holds(&m) || v.holds(&m));
+    }
+
+    /// Under `agree`, the wheel never goes back unless the last K manual
+    /// ticks were all clear, agreeing within the tolerance, on a straight
+    /// enough road and not vetoed, and the safety driver drove at least the
+    /// minimum time.
+    #[test]
+    fn no_hand_back_before_k_agreeing_ticks_ever(
+        off in 1u32..6, min_manual in 0u32..12,
+        script in proptest::collection::vec(
+            (any::<bool>(), -0.1f64..0.1, 0.0f64..0.02, any::<bool>()), 1..300),
+    ) {
+        let rule = HandBack::Agree { tolerance: 0.05, max_curvature: 0.01 };
+        let mut sup = Supervisor::new(SupervisorConfig {
+            trigger: Trigger::Std { threshold: 0.5 },
+            on_ticks: 1,
+            off_ticks: off,
+            hand_back: rule,
+            min_manual_ticks: min_manual,
+        }).unwrap();
+        let mut ready_run = 0u32;
+        let mut since = None;
+        for (t, &(held, gap, curvature, busy)) in script.iter().enumerate() {
+            let t = t as u64;
+            let ctx = TickContext {
+                safety_steer: Some(0.3 + gap),
+                curvature_ahead: Some(curvature),
+                safety_busy: busy,
+            };
+            let mode_before = sup.mode();
+            let o = sup.tick_with(t, 0.0, metrics(held), &ctx).unwrap();
+            if mode_before == Mode::Manual {
+                let ready = !held && !busy && gap.abs() <= 0.05 && curvature < 0.01;
+                prop_assert_eq!(o.ready, Some(ready));
+                ready_run = if ready { ready_run + 1 } else { 0 };
+                if o.mode == Mode::Autonomous {
+                    prop_assert!(ready_run >= off, "back after {} ready ticks", ready_run);
+                    let driven = t - since.unwrap();
+                    prop_assert!(driven >= u64::from(min_manual), "back after {}", driven);
+                }
+            } else {
+                prop_assert_eq!(o.ready, None);
+            }
+            if o.mode != mode_before {
+                since = (o.mode == Mode::Manual).then_some(t);
+                ready_run = 0;
+            }
+        }
     }
 
     #[test]
     fn garbage_never_panics(s in "\\PC{0,20}") {
         let _ = s.parse::<Trigger>();
+        let _ = s.parse::<HandBack>();
+        let _ = format!("any({s},{s})").parse::<Trigger>();
     }
 }

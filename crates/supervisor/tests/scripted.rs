@@ -210,6 +210,7 @@ fn a_bad_tick_changes_nothing() {
         trigger: Trigger::Std { threshold: 0.1 },
         on_ticks: 2,
         off_ticks: 2,
+        ..SupervisorConfig::default()
     })
     .unwrap();
     sup.tick(0, 0.0, &WIDE).unwrap();

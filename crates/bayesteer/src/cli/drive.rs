@@ -8,7 +8,7 @@ use bayesteer::drive::{DriveJob, drive};
 use bayesteer::eval::{EvalJob, eval, table_markdown};
 use bayesteer::expert::ExpertKind;
 use bayesteer_sim::lidar::LidarParams;
-use bayesteer_supervisor::{SupervisorConfig, Trigger};
+use bayesteer_supervisor::{HandBack, SupervisorConfig, Trigger};
 use clap::Args;
 
 use super::{Context, progress, read_toml};
@@ -21,15 +21,26 @@ pub struct DriveSettings {
     model: PathBuf,
     /// When to hand over: cov:T (|CoV| > T %, the paper's, T = 3),
     /// std:T (std > T), relstd:R:F (std > R * max(|mean|, F), sound near a
-    /// zero mean) or never (the network alone).
+    /// zero mean), never (the network alone) or any(A,B,...) (when any of
+    /// them holds).
     #[arg(long, default_value = "cov:3")]
     trigger: Trigger,
     /// Consecutive triggered ticks before the safety driver takes over.
     #[arg(long, default_value_t = 50)]
     on: u32,
-    /// Consecutive clear ticks before the network gets the wheel back.
+    /// Consecutive ready ticks (see --hand-back) before the network gets
+    /// the wheel back.
     #[arg(long, default_value_t = 50)]
     off: u32,
+    /// What makes a manual tick ready: clear (the trigger is clear, the
+    /// paper's) or agree:TOL[:CURV] (also the network's steering within TOL
+    /// of the safety driver's, and the track's |curvature| ahead below CURV
+    /// 1/m, default 0.01).
+    #[arg(long, default_value = "clear")]
+    hand_back: HandBack,
+    /// Ticks the safety driver keeps the wheel at least after a takeover.
+    #[arg(long, default_value_t = 0)]
+    min_manual: u32,
     /// Monte Carlo samples of the steering per tick.
     #[arg(long, default_value_t = 30)]
     samples: usize,
@@ -64,9 +75,11 @@ pub struct DriveSettings {
 impl DriveSettings {
     fn job(&self, track: String, out: Option<PathBuf>) -> anyhow::Result<DriveJob> {
         let supervisor = SupervisorConfig {
-            trigger: self.trigger,
+            trigger: self.trigger.clone(),
             on_ticks: self.on,
             off_ticks: self.off,
+            hand_back: self.hand_back,
+            min_manual_ticks: self.min_manual,
         };
         supervisor.validate()?;
         let lidar = match &self.lidar {

@@ -17,7 +17,9 @@ use bayesteer_sim::log::{
 };
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::World;
-use bayesteer_supervisor::{Mode, Supervisor, TickMetrics, Trigger, check_sample_count};
+use bayesteer_supervisor::{
+    HandBack, Mode, Supervisor, TickContext, TickMetrics, Trigger, check_sample_count,
+};
 
 use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
 use super::{model_lidar, output_files};
@@ -37,6 +39,21 @@ fn check_cruise(job: &DriveJob) -> Result<()> {
     Ok(())
 }
 
+/// How far ahead of the car the `agree` hand-back rule looks for a curve,
+/// m (about 2 s at the paper's 60 mph).
+pub const HAND_BACK_LOOKAHEAD_M: f64 = 50.0;
+
+/// Spacing of the curvature samples over the look-ahead, m.
+const LOOKAHEAD_STEP_M: f64 = 2.0;
+
+/// The largest |curvature| of the track over `[s, s + ahead]`, 1/m.
+fn max_curvature_ahead(track: &bayesteer_sim::Track, s: f64, ahead: f64) -> f64 {
+    let steps = (ahead / LOOKAHEAD_STEP_M).ceil() as usize;
+    (0..=steps)
+        .map(|i| track.curvature_at(s + i as f64 * LOOKAHEAD_STEP_M).abs())
+        .fold(0.0, f64::max)
+}
+
 /// Whether the drive goes on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TickStatus {
@@ -54,6 +71,8 @@ pub struct DriveSession {
     speed: SpeedController,
     safety: Box<dyn Driver + Send>,
     sup: Supervisor,
+    /// The steering the safety driver applied on the last tick it drove.
+    last_safety_steer: Option<f64>,
     predictor: Predictor,
     pred: Prediction,
     n: usize,
@@ -182,7 +201,8 @@ impl DriveSession {
             model_kind: model.kind(),
             speed: SpeedController::new(longitudinal(cruise))?,
             safety,
-            sup: bayesteer_supervisor::Supervisor::new(job.supervisor)?,
+            sup: bayesteer_supervisor::Supervisor::new(job.supervisor.clone())?,
+            last_safety_steer: None,
             predictor,
             pred: Prediction::default(),
             n,
@@ -256,18 +276,28 @@ impl DriveSession {
         let (s, tp, t, v) = (obs.s, obs.track_pos, obs.time, obs.speed);
         self.predictor
             .predict_into(&self.scan, self.n, &mut self.pred)?;
-        let out = if self.model_kind == Kind::Bnn {
-            self.sup.tick(tick, s, &self.pred.samples)?
+        let m = if self.model_kind == Kind::Bnn {
+            TickMetrics::from_samples(&self.pred.samples)?
         } else {
-            let m = TickMetrics {
+            TickMetrics {
                 mean: self.pred.mean as f64,
                 std: 0.0,
                 cov: 0.0,
                 cov_saturated: false,
                 odd_count: 0,
-            };
-            self.sup.tick_metrics(tick, s, m)?
+            }
         };
+        let ctx = TickContext {
+            safety_steer: self.last_safety_steer,
+            curvature_ahead: match self.sup.config().hand_back {
+                HandBack::Clear => None,
+                HandBack::Agree { .. } => {
+                    Some(max_curvature_ahead(obs.track, s, HAND_BACK_LOOKAHEAD_M))
+                }
+            },
+            safety_busy: false,
+        };
+        let out = self.sup.tick_with(tick, s, m, &ctx)?;
         if out.mode == Mode::Manual && self.mode == Mode::Autonomous {
             self.safety.reset();
         }
@@ -275,7 +305,9 @@ impl DriveSession {
         let manual = self.mode == Mode::Manual;
         let (throttle, brake) = self.speed.longitudinal(&obs);
         let steer = if manual {
-            self.safety.act(&obs).steer
+            let steer = self.safety.act(&obs).steer;
+            self.last_safety_steer = Some(steer);
+            steer
         } else {
             (self.pred.mean as f64).clamp(-1.0, 1.0)
         };

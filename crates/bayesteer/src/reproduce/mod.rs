@@ -281,9 +281,10 @@ fn run_one(
         model: model_path.to_path_buf(),
         track: track.to_string(),
         supervisor: SupervisorConfig {
-            trigger,
+            trigger: trigger.clone(),
             on_ticks: plan.hysteresis,
             off_ticks: plan.hysteresis,
+            ..SupervisorConfig::default()
         },
         samples: plan.samples,
         cruise_mph: plan.cruise_mph,
