@@ -2,6 +2,12 @@
 //! (and start offset), and every k-th tick's scan and command go to an MCAP
 //! dataset. Optional perturbation runs nudge the car off the racing line
 //! and record the expert's recovery, which a clean expert never shows.
+//!
+//! One dataset may cover several tracks and their variants (the width
+//! scaled, the mirror image: [`TrackVariant`]): a run per track, variant,
+//! speed and offset, in that order. With a [`Learner`] (DAgger), a network
+//! steers on the ticks the mixing gives it while the expert still labels
+//! every recorded tick with the steering it would give.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -10,6 +16,7 @@ use anyhow::{Context, Result, bail};
 use bayesteer_sim::driver::{SpeedController, mph};
 use bayesteer_sim::log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
 use bayesteer_sim::track::catalog::load_track;
+use bayesteer_sim::track::{Track, TrackVariant};
 use bayesteer_sim::world::{World, WorldParams};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -20,6 +27,9 @@ use crate::scene::track_lines;
 
 /// Highest cruise speed accepted, mph.
 pub const MAX_SPEED_MPH: f64 = 120.0;
+
+/// Ticks between progress reports of a run (4 s of simulated driving).
+const PROGRESS_EVERY_TICKS: u64 = 2000;
 
 /// Nudges that push the car off the racing line so the expert's recovery
 /// is recorded.
@@ -52,8 +62,13 @@ impl Default for PerturbParams {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CollectJob {
-    /// Track name or path.
+    /// Track name or path, or several separated by commas (one dataset
+    /// covers them all).
     pub track: String,
+    /// Factors on each track's width, one set of runs each (default `[1]`).
+    pub width_scales: Vec<f64>,
+    /// Also drive the mirror image of every track (and width scale).
+    pub mirror: bool,
     /// Cruise speeds, mph, one run each.
     pub speeds_mph: Vec<f64>,
     /// Laps per run.
@@ -83,6 +98,8 @@ impl Default for CollectJob {
     fn default() -> Self {
         CollectJob {
             track: "torcs:forza".into(),
+            width_scales: vec![1.0],
+            mirror: false,
             speeds_mph: vec![40.0, 50.0, 60.0, 70.0],
             laps: 1,
             driver: ExpertKind::Pid,
@@ -118,6 +135,8 @@ pub struct CollectProgress {
 /// How one run went.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
+    /// The track driven, with its variant in the name.
+    pub track: String,
     /// Cruise speed, mph.
     pub speed_mph: f64,
     /// Start offset, m.
@@ -146,8 +165,65 @@ pub struct CollectSummary {
 }
 
 impl CollectJob {
+    /// The track names of the job, in order.
+    pub fn tracks(&self) -> Vec<&str> {
+        self.track.split(',').map(str::trim).collect()
+    }
+
+    /// The variants every track is driven in, in order.
+    pub fn variants(&self) -> Vec<TrackVariant> {
+        let mirrors: &[bool] = if self.mirror {
+            &[false, true]
+        } else {
+            &[false]
+        };
+        self.width_scales
+            .iter()
+            .flat_map(|&width_scale| {
+                mirrors.iter().map(move |&mirrored| TrackVariant {
+                    width_scale,
+                    mirrored,
+                })
+            })
+            .collect()
+    }
+
+    /// Loads every track of the job in every variant, naming the first
+    /// that fails.
+    pub fn load_tracks(&self) -> Result<Vec<Track>> {
+        let mut out = Vec::new();
+        for name in self.tracks() {
+            let base = load_track(name).with_context(|| format!("loading track {name:?}"))?;
+            for v in self.variants() {
+                if v.is_identity() {
+                    out.push(base.clone());
+                } else {
+                    let spec = v.apply(base.spec())?;
+                    out.push(
+                        Track::new(spec)
+                            .with_context(|| format!("building {name}{}", v.suffix()))?,
+                    );
+                }
+            }
+        }
+        Ok(out)
+    }
+
     /// Checks the job's numbers, naming the first bad one.
     pub fn validate(&self) -> Result<()> {
+        if self.tracks().iter().any(|t| t.is_empty()) {
+            bail!("track: an empty track name in {:?}", self.track);
+        }
+        if self.width_scales.is_empty() {
+            bail!("width_scales: give at least one factor (1 keeps the width)");
+        }
+        for &k in &self.width_scales {
+            TrackVariant {
+                width_scale: k,
+                mirrored: false,
+            }
+            .validate()?;
+        }
         if self.speeds_mph.is_empty() {
             bail!("no speeds given");
         }
@@ -183,33 +259,68 @@ impl CollectJob {
     }
 }
 
+/// A network that steers in place of the expert on some ticks (DAgger's
+/// mixed policy `beta * expert + (1 - beta) * network`): on each tick the
+/// expert drives with probability `beta`, else the network's steering is
+/// applied (the expert's throttle and brake are kept). Either way the
+/// recorded steering is the expert's, the label of the visited state.
+pub struct Learner<'a> {
+    /// The network's steering for a scan.
+    pub steer: &'a mut dyn FnMut(&[f32]) -> Result<f64>,
+    /// Probability that the expert drives a tick, in [0, 1].
+    pub beta: f64,
+    /// Seed of the mixing draws (its own stream: `beta = 1` drives exactly
+    /// as a plain collect).
+    pub seed: u64,
+}
+
 /// Runs a collection job.
 pub fn collect(
     job: &CollectJob,
     on_progress: &mut dyn FnMut(&CollectProgress),
 ) -> Result<CollectSummary> {
+    collect_with(job, None, &BTreeMap::new(), on_progress)
+}
+
+/// Runs a collection job, with a learner mixed in if given; `extra` goes
+/// into the dataset's metadata (e.g. the DAgger iteration and beta).
+pub fn collect_with(
+    job: &CollectJob,
+    mut learner: Option<Learner<'_>>,
+    extra: &BTreeMap<String, String>,
+    on_progress: &mut dyn FnMut(&CollectProgress),
+) -> Result<CollectSummary> {
     job.validate()?;
-    let track = load_track(&job.track)?;
-    let mut world = World::new(track, job.world.clone()).context("building the world")?;
-    let track = world.track().clone();
+    if let Some(l) = &learner
+        && !(0.0..=1.0).contains(&l.beta)
+    {
+        bail!("beta must be in [0, 1], got {}", l.beta);
+    }
+    let tracks = job.load_tracks()?;
+    let names: Vec<&str> = tracks.iter().map(|t| t.name()).collect();
+    let mut meta_extra = BTreeMap::from([
+        ("driver".to_string(), job.driver.to_string()),
+        (
+            "speeds_mph".to_string(),
+            serde_json::to_string(&job.speeds_mph)?,
+        ),
+        ("job".to_string(), serde_json::to_string(job)?),
+    ]);
+    if tracks.len() > 1 {
+        meta_extra.insert("tracks".to_string(), serde_json::to_string(&names)?);
+    }
+    meta_extra.extend(extra.clone());
     let meta = LogMetadata {
         kind: LogKind::Dataset,
         sensor: serde_json::to_value(&job.world.lidar)?,
         car: serde_json::to_value(&job.world.car)?,
-        track: track.name().to_string(),
+        track: names.join(", "),
         seed: job.seed,
         program_version: crate::VERSION.to_string(),
-        extra: BTreeMap::from([
-            ("driver".to_string(), job.driver.to_string()),
-            (
-                "speeds_mph".to_string(),
-                serde_json::to_string(&job.speeds_mph)?,
-            ),
-            ("job".to_string(), serde_json::to_string(job)?),
-        ]),
+        extra: meta_extra,
     };
     let mut log = LogWriter::create(&job.out, &meta, job.force, &LogParams::default())?;
-    log.write_track(&track_lines(&track))?;
+    log.write_track(&track_lines(&tracks[0]))?;
     let angles: Vec<f32> = job
         .world
         .lidar
@@ -219,16 +330,25 @@ pub fn collect(
         .collect();
     let dt_ns = (job.world.dt * 1e9).round() as u64;
     let mut rng = StdRng::seed_from_u64(job.seed ^ 0x5045_5254_5552_4221);
-    let runs: Vec<(f64, f64)> = job
-        .speeds_mph
-        .iter()
-        .flat_map(|&v| job.start_offsets.iter().map(move |&o| (v, o)))
+    let mut mix_rng = StdRng::seed_from_u64(learner.as_ref().map_or(0, |l| l.seed));
+    let runs: Vec<(usize, f64, f64)> = (0..tracks.len())
+        .flat_map(|t| {
+            job.speeds_mph
+                .iter()
+                .flat_map(move |&v| job.start_offsets.iter().map(move |&o| (t, v, o)))
+        })
         .collect();
     let mut clock: u64 = 0;
     let mut samples: u64 = 0;
     let mut summaries = Vec::new();
     let mut scan = Vec::new();
-    for (run, &(speed_mph, offset)) in runs.iter().enumerate() {
+    let mut worlds = tracks
+        .iter()
+        .map(|t| World::new(t.clone(), job.world.clone()).context("building the world"))
+        .collect::<Result<Vec<World>>>()?;
+    for (run, &(track_index, speed_mph, offset)) in runs.iter().enumerate() {
+        let world = &mut worlds[track_index];
+        let track = world.track().clone();
         let cruise = mph(speed_mph);
         let mut driver = make_driver(job.driver, cruise)?;
         let speed_ctl = SpeedController::new(longitudinal(cruise))?;
@@ -247,10 +367,16 @@ pub fn collect(
         while world.laps() < job.laps && world.time() < limit {
             let obs = world.observation();
             let mut action = driver.act(&obs);
+            let label = action.steer;
             let target = speed_ctl.target_speed(&track, obs.s, obs.speed);
             let (s, tp, angle, speed, t) = (obs.s, obs.track_pos, obs.angle, obs.speed, obs.time);
             scan.clear();
             scan.extend_from_slice(obs.scan);
+            if let Some(l) = learner.as_mut()
+                && mix_rng.random::<f64>() >= l.beta
+            {
+                action.steer = (l.steer)(&scan)?.clamp(-1.0, 1.0);
+            }
             if let (Some(p), Some(at)) = (job.perturb, next_nudge)
                 && world.progress() >= at
                 && nudge.is_none()
@@ -276,7 +402,13 @@ pub fn collect(
                 let pose = world.pose();
                 let command = CommandRecord {
                     tick: ticks,
-                    steer: action.steer,
+                    // The expert's label; with a learner the applied
+                    // steering may differ (it is not a label).
+                    steer: if learner.is_some() {
+                        label
+                    } else {
+                        action.steer
+                    },
                     throttle: action.throttle,
                     brake: action.brake,
                     speed,
@@ -308,7 +440,7 @@ pub fn collect(
                 crash_s = Some(c.s);
                 break;
             }
-            if ticks.is_multiple_of(2000) {
+            if ticks.is_multiple_of(PROGRESS_EVERY_TICKS) {
                 on_progress(&CollectProgress {
                     run,
                     runs: runs.len(),
@@ -320,6 +452,7 @@ pub fn collect(
             }
         }
         summaries.push(RunSummary {
+            track: track.name().to_string(),
             speed_mph,
             start_offset: offset,
             laps: world.laps(),

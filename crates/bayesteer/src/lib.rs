@@ -3,7 +3,8 @@
 //! The pipelines that compose the simulator, the network and the supervisor:
 //! `collect` (expert laps to a dataset), `train` (dataset to a model file),
 //! `drive` (a model, a track and a supervisor to a log and a report) and
-//! `eval` (drive over many tracks). The `bayesteer` binary is a thin clap
+//! `eval` (drive over many tracks), `dagger` (imitation on the states the
+//! network visits). The `bayesteer` binary is a thin clap
 //! front end over them.
 
 pub mod plot;
@@ -15,6 +16,7 @@ pub mod train;
 /// The version of bayesteer written into every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 pub mod collect;
+pub mod dagger;
 pub mod drive;
 pub mod eval;
 pub mod expert;

@@ -13,9 +13,18 @@ use super::{Context, progress, read_toml};
 /// Arguments of `bayesteer collect`.
 #[derive(Debug, Args)]
 pub struct CollectArgs {
-    /// Track to drive: a project track, torcs:NAME, or a track file.
+    /// Track to drive: a project track, torcs:NAME, or a track file;
+    /// several separated by commas go into one dataset.
     #[arg(long, default_value = "torcs:forza")]
     track: String,
+    /// Factors on each track's width, comma separated; one set of runs per
+    /// factor (the centreline stays, both edges move).
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    width_scale: Vec<f64>,
+    /// Also drive the mirror image of every track (left and right swapped;
+    /// the scans and the steering mirror with it).
+    #[arg(long)]
+    mirror: bool,
     /// Cruise speeds in mph, comma separated; one run per speed.
     #[arg(long, value_delimiter = ',', default_value = "40,50,60,70")]
     speeds: Vec<f64>,
@@ -49,7 +58,7 @@ pub struct CollectArgs {
     perturb: bool,
     /// A TOML file with a whole collect job (see configs/); flags given on
     /// the command line are not applied on top of it.
-    #[arg(long, conflicts_with_all = ["track", "speeds", "laps", "driver", "seed", "every", "noise", "start_offsets", "perturb"])]
+    #[arg(long, conflicts_with_all = ["track", "width_scale", "mirror", "speeds", "laps", "driver", "seed", "every", "noise", "start_offsets", "perturb"])]
     config: Option<PathBuf>,
     /// The dataset file to write (.mcap).
     #[arg(long)]
@@ -67,6 +76,8 @@ impl CollectArgs {
             None => {
                 let mut job = CollectJob {
                     track: self.track.clone(),
+                    width_scales: self.width_scale.clone(),
+                    mirror: self.mirror,
                     speeds_mph: self.speeds.clone(),
                     laps: self.laps,
                     driver: self.driver,
@@ -88,10 +99,9 @@ impl CollectArgs {
             1000,
             "{prefix} [{bar:30}] {percent:>3}% {msg} ({elapsed})",
         );
-        let track = job.track.clone();
         let summary = collect(&job, &mut |p| {
             pb.set_prefix(format!(
-                "{track} {:.0} mph (run {}/{})",
+                "{:.0} mph (run {}/{})",
                 p.speed_mph,
                 p.run + 1,
                 p.runs
@@ -106,8 +116,14 @@ impl CollectArgs {
                 .crash_s
                 .map_or("no crash".into(), |s| format!("CRASHED at s = {s:.1} m"));
             println!(
-                "{:>5.1} mph offset {:+.1} m: {} lap(s), {} samples, {crash}, off track {:.2} s, mean |trackPos| {:.3}",
-                r.speed_mph, r.start_offset, r.laps, r.samples, r.off_track_s, r.mean_abs_track_pos
+                "{} {:>5.1} mph offset {:+.1} m: {} lap(s), {} samples, {crash}, off track {:.2} s, mean |trackPos| {:.3}",
+                r.track,
+                r.speed_mph,
+                r.start_offset,
+                r.laps,
+                r.samples,
+                r.off_track_s,
+                r.mean_abs_track_pos
             );
         }
         println!(

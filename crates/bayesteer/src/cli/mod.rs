@@ -5,6 +5,7 @@
 //! the help text) and one file holding its `XxxArgs` and `run`.
 
 mod collect;
+mod dagger;
 mod drive;
 mod progress;
 mod reproduce;
@@ -45,6 +46,9 @@ enum Command {
     Collect(collect::CollectArgs),
     /// Train a BNN (or its DNN twin) on datasets and write a model file.
     Train(train::TrainArgs),
+    /// Imitation on the states the network visits (DAgger): the network
+    /// drives, the expert labels, the network is trained again, N times.
+    Dagger(dagger::DaggerArgs),
     /// Drive a model on a track, handing over to the safety driver when its
     /// uncertainty stays high; write drive.mcap and report.json.
     Drive(drive::DriveArgs),
@@ -69,6 +73,7 @@ impl Command {
             Command::Tracks(args) => args.run(ctx),
             Command::Collect(args) => args.run(ctx),
             Command::Train(args) => args.run(ctx),
+            Command::Dagger(args) => args.run(ctx),
             Command::Drive(args) => args.run(ctx),
             Command::Eval(args) => args.run(ctx),
             Command::Reproduce(args) => args.run(ctx),

@@ -15,12 +15,14 @@ mod station;
 mod subsegment;
 pub mod toml_format;
 pub mod torcs;
+pub mod variant;
 
 pub use chunks::{Boundary, CHUNK_LENGTH, Chunk};
 pub use query::Projection;
 pub use segment::{Segment, Shape, SideStrips, Turn};
 pub use station::{MAX_STATION_SPACING, Station};
 pub use subsegment::{Pose2, SubSegment};
+pub use variant::TrackVariant;
 
 use serde::{Deserialize, Serialize};
 

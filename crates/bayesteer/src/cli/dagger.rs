@@ -1,0 +1,125 @@
+//! `bayesteer dagger`: imitation on the states the network visits. Each
+//! iteration the network drives (with the expert mixed in), the expert
+//! labels what it saw, and the network is trained again on all the data.
+
+use std::path::PathBuf;
+
+use bayesteer::collect::CollectJob;
+use bayesteer::dagger::{DaggerJob, dagger};
+use bayesteer::expert::ExpertKind;
+use bayesteer_bnn::{Kind, PAPER_HIDDEN};
+use clap::{Args, ValueEnum};
+
+use super::{Context, read_toml};
+
+/// Model kinds DAgger trains.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum KindArg {
+    /// The mean-field Gaussian Bayesian network.
+    Bnn,
+    /// Its deterministic twin.
+    Dnn,
+}
+
+/// Arguments of `bayesteer dagger`.
+#[derive(Debug, Args)]
+pub struct DaggerArgs {
+    /// Training track(s), comma separated: never a test track.
+    #[arg(long, default_value = "torcs:forza")]
+    track: String,
+    /// Iterations in all (iteration 0 is plain imitation of the expert).
+    #[arg(long, default_value_t = 5)]
+    iterations: u32,
+    /// The expert's share of the ticks at iteration i is DECAY^i.
+    #[arg(long, default_value_t = 0.5)]
+    beta_decay: f64,
+    /// The expert's share per iteration after the first, comma separated,
+    /// instead of the decay.
+    #[arg(long, value_delimiter = ',')]
+    beta: Option<Vec<f64>>,
+    /// Which network.
+    #[arg(long, value_enum, default_value = "bnn")]
+    kind: KindArg,
+    /// Hidden layer sizes, comma separated (the paper's by default).
+    #[arg(long, value_delimiter = ',')]
+    hidden: Option<Vec<usize>>,
+    /// Cruise speeds of the laps, mph, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "40,50,60,70")]
+    speeds: Vec<f64>,
+    /// Factors on each track's width, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    width_scale: Vec<f64>,
+    /// Also drive the mirror image of every track.
+    #[arg(long)]
+    mirror: bool,
+    /// Record every k-th 2 ms tick.
+    #[arg(long, default_value_t = 5)]
+    every: u32,
+    /// The expert: pid (the paper's) or mpc.
+    #[arg(long, default_value = "pid")]
+    driver: ExpertKind,
+    /// Maximum training epochs per iteration.
+    #[arg(long)]
+    epochs: Option<usize>,
+    /// Seed of the laps, the mixing and the training.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// A TOML file with a whole DaggerJob; flags are not applied on top.
+    #[arg(long, conflicts_with_all = ["track", "iterations", "beta_decay", "beta", "kind", "hidden", "speeds", "width_scale", "mirror", "every", "driver", "epochs", "seed"])]
+    config: Option<PathBuf>,
+    /// The output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Replace existing outputs.
+    #[arg(long)]
+    force: bool,
+}
+
+impl DaggerArgs {
+    /// Runs the command.
+    pub fn run(self, ctx: &Context) -> anyhow::Result<()> {
+        let mut job = match &self.config {
+            Some(path) => read_toml::<DaggerJob>(path)?,
+            None => {
+                let defaults = DaggerJob::default();
+                let mut job = DaggerJob {
+                    collect: CollectJob {
+                        track: self.track.clone(),
+                        speeds_mph: self.speeds.clone(),
+                        width_scales: self.width_scale.clone(),
+                        mirror: self.mirror,
+                        every: self.every,
+                        driver: self.driver,
+                        seed: self.seed,
+                        ..defaults.collect.clone()
+                    },
+                    iterations: self.iterations,
+                    beta_decay: self.beta_decay,
+                    beta: self.beta.clone(),
+                    kind: match self.kind {
+                        KindArg::Bnn => Kind::Bnn,
+                        KindArg::Dnn => Kind::Dnn,
+                    },
+                    hidden: self.hidden.clone().unwrap_or_else(|| PAPER_HIDDEN.to_vec()),
+                    ..defaults
+                };
+                job.train.seed = self.seed;
+                if let Some(e) = self.epochs {
+                    job.train.epochs = e;
+                }
+                job
+            }
+        };
+        job.out = self.out.clone();
+        job.force = self.force;
+        let quiet = ctx.quiet;
+        let outcome = dagger(&job, &mut |line| {
+            if !quiet {
+                eprintln!("{line}");
+            }
+        })?;
+        print!("{}", bayesteer::dagger::table_csv(&outcome.rows));
+        println!("wrote {}", outcome.csv.display());
+        Ok(())
+    }
+}

@@ -1,0 +1,345 @@
+//! The `dagger` pipeline (Ross, Gordon and Bagnell 2011): imitation on the
+//! states the network itself visits.
+//!
+//! Iteration 0 is plain imitation: the expert laps the training tracks
+//! (a `collect`) and a network is trained on its data. Each later iteration
+//! `i` drives the mixed policy: on every tick the expert steers with
+//! probability `beta_i`, else the network of iteration `i - 1` does (its MC
+//! mean); the expert labels every recorded tick with the steering it would
+//! give there, whoever drove. The labelled states join the data of all
+//! earlier iterations and the network is trained again on the aggregate.
+//! `beta_i` is `beta_decay^i` unless given as a list (`beta = 1` everywhere
+//! is plain imitation with more expert laps).
+//!
+//! After each iteration the network drives every training track alone and
+//! the table `dagger.csv` records the validation loss, laps completed, mean
+//! |trackPos| and mean MC std of that iteration's network. Everything goes
+//! under the output folder: `iter-<i>/data.mcap` (with the iteration and
+//! beta in its metadata), `iter-<i>/model.safetensors` with its loss
+//! curves, `dagger.csv`, `dagger.json` and the resolved `job.json`. An
+//! iteration's files are complete before the next one starts, so a failure
+//! later loses none of them.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use bayesteer_bnn::{EpochStats, Kind, TrainConfig};
+use bayesteer_supervisor::{SupervisorConfig, Trigger};
+use serde::{Deserialize, Serialize};
+
+use crate::collect::{CollectJob, Learner, collect_with};
+use crate::drive::{DriveJob, drive_model};
+use crate::outputs::{check_free, write_atomic};
+use crate::train::{TrainJob, load_model, train};
+
+/// What to run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DaggerJob {
+    /// The expert's laps: tracks, variants, speeds, expert, seed, recording
+    /// rate. Its `out` and `force` are ignored (each iteration writes its
+    /// own dataset).
+    pub collect: CollectJob,
+    /// Iterations in all, >= 1 (iteration 0 is plain imitation).
+    pub iterations: u32,
+    /// The expert's share of the ticks at iteration `i >= 1` is
+    /// `beta_decay^i`, in [0, 1].
+    pub beta_decay: f64,
+    /// The expert's share per iteration `1, 2, ...` instead of the decay;
+    /// each in [0, 1], one per iteration after the first.
+    pub beta: Option<Vec<f64>>,
+    /// The network kind.
+    pub kind: Kind,
+    /// Hidden layer sizes.
+    pub hidden: Vec<usize>,
+    /// Training settings (the same every iteration, seed included).
+    pub train: TrainConfig,
+    /// MC samples of the network's steering per tick (BNN; a DNN takes 1).
+    pub samples: usize,
+    /// Cruise speed of the evaluation drives, mph.
+    pub eval_speed_mph: f64,
+    /// The output folder.
+    pub out: PathBuf,
+    /// Replace existing outputs.
+    pub force: bool,
+}
+
+impl Default for DaggerJob {
+    fn default() -> Self {
+        DaggerJob {
+            collect: CollectJob {
+                every: 5,
+                ..CollectJob::default()
+            },
+            iterations: 5,
+            beta_decay: 0.5,
+            beta: None,
+            kind: Kind::Bnn,
+            hidden: vec![256, 128, 64, 32, 16],
+            train: TrainConfig {
+                prior_std: 0.1,
+                ..TrainConfig::default()
+            },
+            samples: 30,
+            eval_speed_mph: 60.0,
+            out: PathBuf::from("models/dagger"),
+            force: false,
+        }
+    }
+}
+
+/// One row of `dagger.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IterationRow {
+    /// The iteration, 0 = plain imitation.
+    pub iteration: u32,
+    /// The expert's share of the ticks of this iteration's data.
+    pub beta: f64,
+    /// Rows this iteration added.
+    pub new_rows: u64,
+    /// Rows the network was trained on (all iterations so far).
+    pub rows: u64,
+    /// The best validation loss of its training.
+    pub val_loss: f64,
+    /// Laps the network completed alone, over the training tracks.
+    pub laps_completed: u32,
+    /// Laps asked for, over the training tracks.
+    pub laps_requested: u32,
+    /// Mean |trackPos| of its drives alone, averaged over the tracks.
+    pub mean_abs_track_pos: f64,
+    /// Mean MC std of its steering on those drives.
+    pub mean_std: f64,
+    /// The model file.
+    pub model: PathBuf,
+    /// The dataset file of this iteration.
+    pub dataset: PathBuf,
+}
+
+/// What `dagger` produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct DaggerOutcome {
+    /// One row per iteration.
+    pub rows: Vec<IterationRow>,
+    /// `dagger.csv`.
+    pub csv: PathBuf,
+}
+
+impl DaggerJob {
+    /// The expert's share of the ticks at iteration `i`.
+    pub fn beta_at(&self, i: u32) -> f64 {
+        if i == 0 {
+            return 1.0;
+        }
+        match &self.beta {
+            Some(list) => list[(i - 1) as usize],
+            None => self.beta_decay.powi(i as i32),
+        }
+    }
+
+    /// Checks every option before anything runs, naming the bad one.
+    pub fn validate(&self) -> Result<()> {
+        if self.iterations == 0 {
+            bail!("iterations must be at least 1 (iteration 0 is plain imitation)");
+        }
+        if !(0.0..=1.0).contains(&self.beta_decay) {
+            bail!("beta_decay must be in [0, 1], got {}", self.beta_decay);
+        }
+        if let Some(list) = &self.beta {
+            if list.len() != (self.iterations - 1) as usize {
+                bail!(
+                    "beta: give one value per iteration after the first ({}), got {}",
+                    self.iterations - 1,
+                    list.len()
+                );
+            }
+            if let Some(b) = list.iter().find(|b| !(0.0..=1.0).contains(*b)) {
+                bail!("beta must be in [0, 1], got {b}");
+            }
+        }
+        if self.samples == 0 || (self.kind == Kind::Bnn && self.samples < 2) {
+            bail!("samples must be at least 2 for a BNN (1 for a DNN)");
+        }
+        if !(self.eval_speed_mph.is_finite()
+            && self.eval_speed_mph > 0.0
+            && self.eval_speed_mph <= crate::collect::MAX_SPEED_MPH)
+        {
+            bail!("eval_speed_mph {} is out of range", self.eval_speed_mph);
+        }
+        self.collect.validate()?;
+        self.train.validate().context("train")?;
+        self.collect.load_tracks()?;
+        Ok(())
+    }
+
+    fn iteration_dir(&self, i: u32) -> PathBuf {
+        self.out.join(format!("iter-{i}"))
+    }
+}
+
+/// Runs DAgger; `say` hears a line per stage.
+pub fn dagger(job: &DaggerJob, say: &mut dyn FnMut(&str)) -> Result<DaggerOutcome> {
+    job.validate()?;
+    let csv = job.out.join("dagger.csv");
+    let summary = job.out.join("dagger.json");
+    let job_file = job.out.join("job.json");
+    let mut planned = vec![csv.clone(), summary.clone(), job_file.clone()];
+    planned.extend((0..job.iterations).map(|i| job.iteration_dir(i)));
+    check_free(&planned, job.force)?;
+    std::fs::create_dir_all(&job.out)
+        .with_context(|| format!("cannot create {}", job.out.display()))?;
+    write_atomic(&job_file, serde_json::to_string_pretty(job)?.as_bytes())?;
+    let mut datasets: Vec<PathBuf> = Vec::new();
+    let mut rows: Vec<IterationRow> = Vec::new();
+    let mut total_rows = 0u64;
+    let mut previous: Option<PathBuf> = None;
+    for i in 0..job.iterations {
+        let dir = job.iteration_dir(i);
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
+        let beta = job.beta_at(i);
+        say(&format!("iteration {i}: collect with beta {beta}"));
+        let data = dir.join("data.mcap");
+        let cj = CollectJob {
+            out: data.clone(),
+            force: job.force,
+            seed: job.collect.seed.wrapping_add(u64::from(i)),
+            ..job.collect.clone()
+        };
+        let extra = BTreeMap::from([
+            ("dagger_iteration".to_string(), i.to_string()),
+            ("dagger_beta".to_string(), beta.to_string()),
+        ]);
+        let collected = match &previous {
+            None => collect_with(&cj, None, &extra, &mut |_| {})?,
+            Some(model_path) => {
+                let (model, _) = load_model(model_path)?;
+                let n = if job.kind == Kind::Bnn {
+                    job.samples
+                } else {
+                    1
+                };
+                let mut predictor = model.predictor(job.train.seed ^ u64::from(i));
+                let mut steer = |scan: &[f32]| -> Result<f64> {
+                    Ok(f64::from(predictor.predict(scan, n)?.mean))
+                };
+                let learner = Learner {
+                    steer: &mut steer,
+                    beta,
+                    seed: job.collect.seed ^ (0xDA66_E500 + u64::from(i)),
+                };
+                collect_with(&cj, Some(learner), &extra, &mut |_| {})?
+            }
+        };
+        total_rows += collected.samples;
+        datasets.push(data.clone());
+        say(&format!(
+            "iteration {i}: {} new rows, {total_rows} in all; train",
+            collected.samples
+        ));
+        let model_path = dir.join("model.safetensors");
+        let tj = TrainJob {
+            datasets: datasets.clone(),
+            kind: job.kind,
+            hidden: job.hidden.clone(),
+            config: job.train.clone(),
+            out: model_path.clone(),
+            force: job.force,
+        };
+        let trained = train(&tj, &mut |_: &EpochStats| true)?;
+        let row = evaluate(job, i, beta, &model_path)?;
+        rows.push(IterationRow {
+            new_rows: collected.samples,
+            rows: total_rows,
+            val_loss: trained.history.best_val_loss,
+            dataset: data,
+            ..row
+        });
+        let last = &rows[rows.len() - 1];
+        say(&format!(
+            "iteration {i}: val loss {:.5}, laps {}/{}, mean |trackPos| {:.3}, mean std {:.4}",
+            last.val_loss,
+            last.laps_completed,
+            last.laps_requested,
+            last.mean_abs_track_pos,
+            last.mean_std
+        ));
+        write_atomic(&csv, table_csv(&rows).as_bytes())?;
+        previous = Some(model_path);
+    }
+    write_atomic(&summary, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+    Ok(DaggerOutcome { rows, csv })
+}
+
+/// Drives the model of iteration `i` alone on every training track (as
+/// named, without the width and mirror variants).
+fn evaluate(job: &DaggerJob, i: u32, beta: f64, model_path: &Path) -> Result<IterationRow> {
+    let (model, meta) = load_model(model_path)?;
+    let tracks = job.collect.tracks();
+    let (mut laps, mut asked, mut tp, mut std) = (0, 0, 0.0, 0.0);
+    for track in &tracks {
+        let dj = DriveJob {
+            model: model_path.to_path_buf(),
+            track: track.to_string(),
+            supervisor: SupervisorConfig {
+                trigger: Trigger::Never,
+                ..SupervisorConfig::default()
+            },
+            samples: if job.kind == Kind::Bnn {
+                job.samples
+            } else {
+                1
+            },
+            cruise_mph: job.eval_speed_mph,
+            seed: job.train.seed,
+            world: job.collect.world.clone(),
+            ..DriveJob::default()
+        };
+        let report = drive_model(&dj, &model, &meta, &mut |_| {})
+            .with_context(|| format!("driving iteration {i}'s network on {track}"))?
+            .report;
+        laps += report.laps_completed;
+        asked += report.laps_requested;
+        tp += report.mean_abs_track_pos;
+        std += report.mean_std;
+    }
+    let n = tracks.len() as f64;
+    Ok(IterationRow {
+        iteration: i,
+        beta,
+        new_rows: 0,
+        rows: 0,
+        val_loss: f64::NAN,
+        laps_completed: laps,
+        laps_requested: asked,
+        mean_abs_track_pos: tp / n,
+        mean_std: std / n,
+        model: model_path.to_path_buf(),
+        dataset: PathBuf::new(),
+    })
+}
+
+/// `dagger.csv`: a header and a line per iteration.
+pub fn table_csv(rows: &[IterationRow]) -> String {
+    let mut s = String::from(
+        "iteration,beta,new_rows,rows,val_loss,laps_completed,laps_requested,mean_abs_track_pos,mean_std,model\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{:.6},{},{},{:.5},{:.6},{}",
+            r.iteration,
+            r.beta,
+            r.new_rows,
+            r.rows,
+            r.val_loss,
+            r.laps_completed,
+            r.laps_requested,
+            r.mean_abs_track_pos,
+            r.mean_std,
+            r.model.display()
+        );
+    }
+    s
+}

@@ -1,0 +1,185 @@
+//! DAgger on a project track: the mixed policy's data, the expert's labels,
+//! the aggregate growing each iteration, the network getting better, and
+//! the options refused with their names.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use bayesteer::collect::{CollectJob, Learner, collect, collect_with};
+use bayesteer::dagger::{DaggerJob, dagger};
+use bayesteer_bnn::{Kind, TrainConfig};
+use bayesteer_sim::log::read_dataset;
+
+/// One lap of oakfield at 50 mph, every 20th tick.
+fn lap(out: &Path) -> CollectJob {
+    CollectJob {
+        track: "oakfield".into(),
+        speeds_mph: vec![50.0],
+        every: 20,
+        out: out.to_path_buf(),
+        ..CollectJob::default()
+    }
+}
+
+#[test]
+fn beta_one_is_plain_imitation_and_labels_are_the_experts() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = dir.path().join("plain.mcap");
+    collect(&lap(&plain), &mut |_| {}).unwrap();
+    // The learner never gets the wheel: the same states, the same labels.
+    let mixed = dir.path().join("mixed.mcap");
+    let mut wheel = |_: &[f32]| -> anyhow::Result<f64> { Ok(1.0) };
+    let learner = Learner {
+        steer: &mut wheel,
+        beta: 1.0,
+        seed: 7,
+    };
+    collect_with(&lap(&mixed), Some(learner), &BTreeMap::new(), &mut |_| {}).unwrap();
+    let (a, b) = (
+        read_dataset(&[plain]).unwrap(),
+        read_dataset(&[mixed]).unwrap(),
+    );
+    assert!(a.rows() > 100);
+    assert_eq!(a.inputs, b.inputs);
+    assert_eq!(a.targets, b.targets);
+}
+
+#[test]
+fn the_expert_labels_the_states_a_bad_learner_drives_into() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("drift.mcap");
+    // A learner that always steers a little left: the car drifts left, and
+    // the expert's label says steer right wherever the car is left of the
+    // centre line.
+    let mut left = |_: &[f32]| -> anyhow::Result<f64> { Ok(0.05) };
+    let learner = Learner {
+        steer: &mut left,
+        beta: 0.0,
+        seed: 1,
+    };
+    let job = CollectJob {
+        time_per_lap_s: 20.0,
+        ..lap(&out)
+    };
+    collect_with(&job, Some(learner), &BTreeMap::new(), &mut |_| {}).unwrap();
+    let d = read_dataset(&[out]).unwrap();
+    assert!(d.rows() > 20, "{} rows", d.rows());
+    assert!(
+        d.targets.iter().any(|&t| t < -0.02),
+        "no correcting label in {:?}",
+        &d.targets[..20]
+    );
+    assert!(d.targets.iter().all(|&t| t != 0.05));
+}
+
+fn small_job(out: &Path, iterations: u32) -> DaggerJob {
+    DaggerJob {
+        collect: CollectJob {
+            track: "oakfield".into(),
+            speeds_mph: vec![50.0],
+            every: 20,
+            ..CollectJob::default()
+        },
+        iterations,
+        beta_decay: 0.5,
+        kind: Kind::Dnn,
+        hidden: vec![32, 16],
+        train: TrainConfig {
+            epochs: 60,
+            patience: 0,
+            ..TrainConfig::default()
+        },
+        samples: 1,
+        eval_speed_mph: 50.0,
+        out: out.to_path_buf(),
+        ..DaggerJob::default()
+    }
+}
+
+#[test]
+fn dagger_aggregates_the_visited_states_and_drives_closer_to_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("dagger");
+    let outcome = dagger(&small_job(&out, 3), &mut |_| {}).unwrap();
+    let rows = &outcome.rows;
+    assert_eq!(rows.len(), 3);
+    let mut total = 0;
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r.iteration as usize, i);
+        assert!(r.new_rows > 0);
+        total += r.new_rows;
+        assert_eq!(r.rows, total, "iteration {i} trains on all data so far");
+        let d = read_dataset(std::slice::from_ref(&r.dataset)).unwrap();
+        assert_eq!(d.rows() as u64, r.new_rows);
+        assert!(r.model.exists());
+    }
+    assert_eq!(rows[0].beta, 1.0);
+    assert_eq!((rows[1].beta, rows[2].beta), (0.5, 0.25));
+    let csv = std::fs::read_to_string(&outcome.csv).unwrap();
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert!(
+        rows[2].mean_abs_track_pos < rows[0].mean_abs_track_pos,
+        "iteration 2 {} vs 0 {}",
+        rows[2].mean_abs_track_pos,
+        rows[0].mean_abs_track_pos
+    );
+    // Nothing is overwritten without force.
+    let e = dagger(&small_job(&out, 3), &mut |_| {}).unwrap_err();
+    assert!(format!("{e:#}").contains("exists"), "{e:#}");
+    assert!(rows[0].model.exists());
+}
+
+#[test]
+fn bad_options_are_refused_by_name_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bad");
+    let cases: Vec<(DaggerJob, &str)> = vec![
+        (small_job(&out, 0), "iterations"),
+        (
+            DaggerJob {
+                beta_decay: 1.5,
+                ..small_job(&out, 2)
+            },
+            "beta_decay",
+        ),
+        (
+            DaggerJob {
+                beta: Some(vec![-0.1]),
+                ..small_job(&out, 2)
+            },
+            "beta",
+        ),
+        (
+            DaggerJob {
+                beta: Some(vec![0.5, 0.5]),
+                ..small_job(&out, 2)
+            },
+            "one value per iteration",
+        ),
+        (
+            DaggerJob {
+                collect: CollectJob {
+                    width_scales: vec![0.0],
+                    ..small_job(&out, 2).collect
+                },
+                ..small_job(&out, 2)
+            },
+            "width_scale",
+        ),
+        (
+            DaggerJob {
+                collect: CollectJob {
+                    track: "oakfield,nowhere-ring".into(),
+                    ..small_job(&out, 2).collect
+                },
+                ..small_job(&out, 2)
+            },
+            "nowhere-ring",
+        ),
+    ];
+    for (job, says) in cases {
+        let e = format!("{:#}", dagger(&job, &mut |_| {}).unwrap_err());
+        assert!(e.contains(says), "expected {says:?} in {e}");
+        assert!(!out.exists(), "{says}: nothing may be written");
+    }
+}
