@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use bayesteer_sim::driver::{SpeedController, mph};
-use bayesteer_sim::log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
+use bayesteer_log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::{World, WorldParams};
 use rand::rngs::StdRng;
@@ -288,11 +288,9 @@ pub fn collect(
                 };
                 log.write_tick(&TickRecord {
                     time_ns: clock,
-                    pose: bayesteer_sim::log::CarPose {
-                        x: pose.x,
-                        y: pose.y,
-                        yaw: pose.yaw,
-                    },
+                    x: pose.x,
+                    y: pose.y,
+                    yaw: pose.yaw,
                     beam_angles: &angles,
                     ranges: &scan,
                     command: &command,

@@ -2,7 +2,7 @@
 //! Foxglove line strips.
 
 use bayesteer_sim::Track;
-use bayesteer_sim::log::TrackLine;
+use bayesteer_log::TrackLine;
 use bayesteer_sim::track::Boundary;
 
 /// The four boundaries of `track` as whole polylines (edges grey, walls

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{EpochStats, History, Kind, Model, ModelMetadata, TrainConfig};
-use bayesteer_sim::log::read_dataset;
+use bayesteer_log::read_dataset;
 use serde::Serialize;
 
 use crate::figures;

@@ -398,3 +398,54 @@ fn drive_refuses_bad_input() {
         &["sensor configuration", "differs"],
     );
 }
+
+#[test]
+fn a_drive_log_carries_the_drive_channels_with_their_schemas() {
+    let out = path("logged");
+    ok(&[
+        "drive",
+        "--model",
+        &path("bnn.safetensors"),
+        "--track",
+        "longmere",
+        "--samples",
+        "8",
+        "--time-limit",
+        "6",
+        "--seed",
+        "7",
+        "--out",
+        &out,
+    ]);
+    let bytes = std::fs::read(Path::new(&out).join("drive.mcap")).unwrap();
+    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut errors = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        let want = match m.channel.topic.as_str() {
+            "/uncertainty" => Some(bayesteer::drive::UNCERTAINTY.schema),
+            "/handover" => Some(bayesteer::drive::HANDOVER.schema),
+            _ => None,
+        };
+        if let Some(want) = want {
+            assert_eq!(schema.name, want.name);
+            assert_eq!(schema.data.as_ref(), want.text.as_bytes());
+            let schema: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+            let msg: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            errors.extend(bayesteer_log::schema_violations(
+                &schema,
+                &msg,
+                &m.channel.topic,
+            ));
+        }
+        *counts.entry(m.channel.topic.clone()).or_default() += 1;
+    }
+    assert!(errors.is_empty(), "{errors:#?}");
+    assert_eq!(counts["/uncertainty"], counts["/scan"], "{counts:?}");
+    // This drive hands over (the fixture's BNN is barely trained), and each
+    // handover is also a line on /log.
+    let handovers = counts.get("/handover").copied().unwrap_or(0);
+    assert!(handovers >= 1, "{counts:?}");
+    assert_eq!(counts["/log"], handovers, "{counts:?}");
+}

@@ -6,7 +6,7 @@
 //!  ├─ TrackError        bad track file or name (SimError::Track, ::TrackNotFound)
 //!  ├─ ConfigError       a parameter or configuration out of range
 //!  ├─ SimulationError   an action the world cannot take
-//!  ├─ DatasetError      a log or dataset file that is malformed or not ours
+//!  ├─ DatasetError      a log or dataset file that is malformed or not ours (LogError::Log)
 //!  ├─ ModelError        a model file that cannot be used
 //!  └─ SupervisorError   ticks out of order, a finished run
 //! ```
@@ -19,6 +19,7 @@
 use std::path::Path;
 
 use bayesteer_bnn::BnnError;
+use bayesteer_log::LogError;
 use bayesteer_sim::SimError;
 use bayesteer_supervisor::SupervisorError as SupError;
 use pyo3::create_exception;
@@ -115,7 +116,21 @@ fn sim_kind(e: &SimError, msg: String) -> PyErr {
         SimError::Track { .. } | SimError::TrackNotFound { .. } => TrackError::new_err(msg),
         SimError::InvalidParam { .. } => ConfigError::new_err(msg),
         SimError::InvalidAction(_) => SimulationError::new_err(msg),
-        SimError::Log { .. } => DatasetError::new_err(msg),
+    }
+}
+
+impl ToPyErr for LogError {
+    fn to_py(self) -> PyErr {
+        log_kind(&self, self.to_string())
+    }
+}
+
+/// The exception for a [`LogError`], with message `msg`.
+fn log_kind(e: &LogError, msg: String) -> PyErr {
+    match e {
+        LogError::Io { path, source } => io_error_msg(path, source, msg),
+        LogError::Log { .. } => DatasetError::new_err(msg),
+        LogError::InvalidParam { .. } => ConfigError::new_err(msg),
     }
 }
 
@@ -170,6 +185,9 @@ impl ToPyErr for anyhow::Error {
         for cause in self.chain() {
             if let Some(e) = cause.downcast_ref::<SimError>() {
                 return sim_kind(e, msg);
+            }
+            if let Some(e) = cause.downcast_ref::<LogError>() {
+                return log_kind(e, msg);
             }
             if let Some(e) = cause.downcast_ref::<BnnError>() {
                 return bnn_kind(e, msg);

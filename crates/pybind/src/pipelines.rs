@@ -78,7 +78,7 @@ pub fn read_dataset<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let paths = existing(paths_arg(paths, "paths")?)?;
     let ds = py
-        .detach(|| bayesteer_sim::log::read_dataset(&paths))
+        .detach(|| bayesteer_log::read_dataset(&paths))
         .py()?;
     let rows = ds.rows();
     let inputs = Array2::from_shape_vec((rows, ds.n_inputs), ds.inputs)

@@ -45,14 +45,6 @@ pub enum SimError {
     /// An action is out of range or not finite.
     #[error("invalid action: {0}")]
     InvalidAction(String),
-    /// A log or dataset file is malformed, truncated or not ours.
-    #[error("{path}: {message}")]
-    Log {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        message: String,
-    },
 }
 
 impl SimError {

@@ -4,10 +4,14 @@
 //! driver when the trigger holds for `on` ticks, and back after `off` clear
 //! ticks. Writes `drive.mcap`, `report.json` and `ticks.csv`.
 
+mod records;
 mod report;
 mod session;
 mod ticks;
 
+pub use records::{
+    HANDOVER, HandoverRecord, UNCERTAINTY, UncertaintyRecord, write_handover, write_uncertainty,
+};
 pub use report::{CrashInfo, DriveReport, HandoverSpan};
 pub use session::{DriveSession, TickStatus};
 pub use ticks::TickLog;

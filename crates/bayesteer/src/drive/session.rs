@@ -11,14 +11,12 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{Kind, Model, ModelMetadata, Prediction, Predictor};
 use bayesteer_sim::driver::{Action, Driver, SpeedController, mph};
-use bayesteer_sim::log::{
-    CarPose, CommandRecord, HandoverRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord,
-    UncertaintyRecord,
-};
+use bayesteer_log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::World;
 use bayesteer_supervisor::{Mode, Supervisor, TickMetrics, Trigger, check_sample_count};
 
+use super::records::{HandoverRecord, UncertaintyRecord, write_handover, write_uncertainty};
 use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
 use super::{model_lidar, output_files};
 use crate::collect::MAX_SPEED_MPH;
@@ -313,7 +311,7 @@ impl DriveSession {
                     to: e.to.to_string(),
                     reason: e.to_string(),
                 };
-                w.write_handover(time_ns, &record)?;
+                write_handover(w, time_ns, &record)?;
             }
             if tick.is_multiple_of(self.job.log_every as u64) {
                 let driver = if manual {
@@ -335,11 +333,9 @@ impl DriveSession {
                 };
                 w.write_tick(&TickRecord {
                     time_ns,
-                    pose: CarPose {
-                        x: pose.x,
-                        y: pose.y,
-                        yaw: pose.yaw,
-                    },
+                    x: pose.x,
+                    y: pose.y,
+                    yaw: pose.yaw,
                     beam_angles: &self.angles,
                     ranges: &self.scan,
                     command: &command,
@@ -353,7 +349,7 @@ impl DriveSession {
                     odd_total: out.odd_total,
                     mode: self.mode.to_string(),
                 };
-                w.write_uncertainty(time_ns, &record)?;
+                write_uncertainty(w, time_ns, &record)?;
             }
         }
         let before = self.world.progress();

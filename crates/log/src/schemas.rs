@@ -6,7 +6,7 @@
 //! <https://github.com/foxglove/foxglove-sdk>, MIT licence, copyright
 //! Foxglove Technologies Inc.). Foxglove draws a channel as a laser scan, a
 //! transform or a 3D scene when its schema name is the schema's `title`.
-//! The `bayesteer.*` schemas are the project's own.
+//! The `bayesteer.Command` schema is the project's own.
 //!
 //! All channels use schema encoding `jsonschema` and message encoding `json`.
 
@@ -49,16 +49,6 @@ pub const COMMAND: SchemaDef = SchemaDef {
     name: "bayesteer.Command",
     text: include_str!("schemas/bayesteer.Command.json"),
 };
-/// `bayesteer.Uncertainty`: the MC prediction's spread and the mode per tick.
-pub const UNCERTAINTY: SchemaDef = SchemaDef {
-    name: "bayesteer.Uncertainty",
-    text: include_str!("schemas/bayesteer.Uncertainty.json"),
-};
-/// `bayesteer.Handover`: a supervisor transition.
-pub const HANDOVER: SchemaDef = SchemaDef {
-    name: "bayesteer.Handover",
-    text: include_str!("schemas/bayesteer.Handover.json"),
-};
 
 /// The official Foxglove schemas we embed, with the file name they have in
 /// `@foxglove/schemas` (and in `../shared/foxglove-schemas/`).
@@ -69,16 +59,8 @@ pub const FOXGLOVE: [(&str, SchemaDef); 4] = [
     ("Log.json", LOG),
 ];
 
-/// Every schema bayesteer writes.
-pub const ALL: [SchemaDef; 7] = [
-    LASER_SCAN,
-    FRAME_TRANSFORM,
-    SCENE_UPDATE,
-    LOG,
-    COMMAND,
-    UNCERTAINTY,
-    HANDOVER,
-];
+/// Every schema of this crate's topics.
+pub const ALL: [SchemaDef; 5] = [LASER_SCAN, FRAME_TRANSFORM, SCENE_UPDATE, LOG, COMMAND];
 
 #[cfg(test)]
 mod tests {

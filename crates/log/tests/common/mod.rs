@@ -6,8 +6,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use bayesteer_sim::log::{
-    CarPose, CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord, TrackLine,
+use bayesteer_log::{
+    CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord, TrackLine,
 };
 
 /// SCR's default beam angles, rad.
@@ -77,11 +77,9 @@ pub fn write_ticks(w: &mut LogWriter, range: std::ops::Range<u64>) {
         command.s = i as f64 * 0.05;
         w.write_tick(&TickRecord {
             time_ns: i * 2_000_000,
-            pose: CarPose {
-                x: i as f64 * 0.05,
-                y: 0.0,
-                yaw: 0.1,
-            },
+            x: i as f64 * 0.05,
+            y: 0.0,
+            yaw: 0.1,
             beam_angles: &angles,
             ranges: &ranges,
             command: &command,

@@ -3,17 +3,17 @@
 //! exactly against the two edge circles, steering with a slight weave.
 //!
 //! ```text
-//! cargo run -p bayesteer-sim --example write_log -- out.mcap [ticks] [--force]
+//! cargo run -p bayesteer-log --example write_log -- out.mcap [ticks] [--force]
 //! ```
 //!
-//! A real use of the `bayesteer_sim::log` API, and the file the Python MCAP
+//! A real use of the `bayesteer_log` API, and the file the Python MCAP
 //! test reads.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use bayesteer_sim::log::{
-    CarPose, CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord, TrackLine,
+use bayesteer_log::{
+    CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord, TrackLine,
 };
 
 /// Centreline radius, m.
@@ -128,7 +128,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         command.steer = (0.1 - 0.3 * command.track_pos + 0.5 * command.angle).clamp(-1.0, 1.0);
         log.write_tick(&TickRecord {
             time_ns: tick * 2_000_000,
-            pose: CarPose { x, y, yaw },
+            x,
+            y,
+            yaw,
             beam_angles: &angles,
             ranges: &ranges,
             command: &command,

@@ -17,7 +17,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::error::{Result, SimError};
+use crate::error::{LogError, Result};
 
 /// Name of the metadata record.
 pub const METADATA_NAME: &str = "bayesteer";
@@ -79,7 +79,7 @@ impl LogMetadata {
     /// The record's key-value map.
     pub fn to_map(&self) -> Result<BTreeMap<String, String>> {
         if let Some(key) = self.extra.keys().find(|k| RESERVED.contains(&k.as_str())) {
-            return Err(SimError::param(
+            return Err(LogError::param(
                 "LogMetadata.extra",
                 format!("key `{key}` is reserved for the field of that name"),
             ));
@@ -97,7 +97,7 @@ impl LogMetadata {
 
     /// Parses the record of the log at `path` (named in errors).
     pub fn from_map(path: &Path, map: &BTreeMap<String, String>) -> Result<Self> {
-        let bad = |message: String| SimError::Log {
+        let bad = |message: String| LogError::Log {
             path: path.to_path_buf(),
             message,
         };

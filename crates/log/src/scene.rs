@@ -4,11 +4,11 @@
 
 use serde::Serialize;
 
-use super::channels::TRACK_FRAME;
-use super::foxglove::{
+use crate::channels::TRACK_FRAME;
+use crate::foxglove::{
     Color, KeyValuePair, LinePrimitive, LineType, Point3, Pose, SceneEntity, SceneUpdate, Time,
 };
-use crate::error::{Result, SimError};
+use crate::error::{LogError, Result};
 
 /// One polyline of the track to draw, e.g. the left edge or the right wall.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,19 +30,19 @@ pub(crate) fn write_track_scene(buf: &mut Vec<u8>, lines: &[TrackLine]) -> Resul
     for (i, line) in lines.iter().enumerate() {
         let what = format!("TrackLine[{i}] `{}`", line.name);
         if line.points.len() < 2 {
-            return Err(SimError::param(what, "needs at least two points"));
+            return Err(LogError::param(what, "needs at least two points"));
         }
         if line.points.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(SimError::param(what, "has a point that is not finite"));
+            return Err(LogError::param(what, "has a point that is not finite"));
         }
         if !line.color.iter().all(|c| (0.0..=1.0).contains(c)) {
-            return Err(SimError::param(what, "colour channels must be in [0, 1]"));
+            return Err(LogError::param(what, "colour channels must be in [0, 1]"));
         }
         if !(line.thickness.is_finite() && line.thickness > 0.0) {
-            return Err(SimError::param(what, "thickness must be positive"));
+            return Err(LogError::param(what, "thickness must be positive"));
         }
         if lines[..i].iter().any(|l| l.name == line.name) {
-            return Err(SimError::param(what, "name used twice"));
+            return Err(LogError::param(what, "name used twice"));
         }
     }
     let points: Vec<Vec<Point3>> = lines
@@ -113,7 +113,7 @@ pub(crate) fn write_track_scene(buf: &mut Vec<u8>, lines: &[TrackLine]) -> Resul
 
 fn serialize<T: Serialize>(buf: &mut Vec<u8>, value: &T) -> Result<()> {
     serde_json::to_writer(buf, value)
-        .map_err(|e| SimError::param("/track scene", format!("cannot serialise: {e}")))
+        .map_err(|e| LogError::param("/track scene", format!("cannot serialise: {e}")))
 }
 
 #[cfg(test)]

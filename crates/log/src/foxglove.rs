@@ -1,5 +1,5 @@
 //! Foxglove message types, as plain serde structs that serialise to JSON
-//! matching the official schemas in [`super::schemas`].
+//! matching the official schemas in [`crate::schemas`].
 //!
 //! Only the types bayesteer writes are here: `foxglove.LaserScan`,
 //! `foxglove.FrameTransform`, `foxglove.SceneUpdate` (with line primitives

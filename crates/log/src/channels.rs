@@ -1,15 +1,15 @@
-//! The topics bayesteer logs and the records of its own channels
-//! (`bayesteer.Command`, `bayesteer.Uncertainty`, `bayesteer.Handover`).
+//! The topics every bayesteer log has and the record of its own command
+//! channel (`bayesteer.Command`).
 //!
-//! The records are plain data: the world, the drivers and the supervisor
-//! fill them in; the [`super::LogWriter`] serialises them as JSON. A
-//! non-finite float serialises as `null` (serde_json's rule); the writer
-//! refuses that for a [`CommandRecord`], and the uncertainty schema allows
-//! it (the CoV is undefined where the mean is 0).
+//! The records are plain data: the pipelines fill them in; the
+//! [`crate::LogWriter`] serialises them as JSON. A non-finite float
+//! serialises as `null` (serde_json's rule); the writer refuses that for a
+//! [`CommandRecord`]. Other channels (a drive's uncertainty and handovers)
+//! are a [`Topic`] of their writer's making.
 
 use serde::{Deserialize, Serialize};
 
-use super::schemas::{self, SchemaDef};
+use crate::schemas::{self, SchemaDef};
 
 /// A topic: its name and the schema of its messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -48,16 +48,6 @@ pub const RAYS: Topic = Topic {
 pub const COMMAND: Topic = Topic {
     name: "/command",
     schema: schemas::COMMAND,
-};
-/// `/uncertainty`: `bayesteer.Uncertainty`, per tick of a drive.
-pub const UNCERTAINTY: Topic = Topic {
-    name: "/uncertainty",
-    schema: schemas::UNCERTAINTY,
-};
-/// `/handover`: `bayesteer.Handover`, one per supervisor transition.
-pub const HANDOVER: Topic = Topic {
-    name: "/handover",
-    schema: schemas::HANDOVER,
 };
 /// `/log`: `foxglove.Log`, human-readable events (handovers among them).
 pub const LOG: Topic = Topic {
@@ -125,57 +115,9 @@ impl CommandRecord {
     }
 }
 
-/// `bayesteer.Uncertainty`: the spread of the MC steering prediction at one
-/// tick and the supervisor's mode. Non-finite floats are written as `null`.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
-pub struct UncertaintyRecord {
-    /// Control tick index.
-    pub tick: u64,
-    /// Mean of the MC steering samples.
-    pub mean: f64,
-    /// Standard deviation of the MC steering samples.
-    pub std: f64,
-    /// Coefficient of variation, 100 * std / mean (signed); `null` in the
-    /// log where not finite.
-    pub cov: f64,
-    /// Samples farther than 2 std from the mean at this tick.
-    pub odd_count: u32,
-    /// Running total of odd counts.
-    pub odd_total: u64,
-    /// Supervisor mode, e.g. `autonomous` or `manual`.
-    pub mode: String,
-}
-
-/// `bayesteer.Handover`: one supervisor transition.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HandoverRecord {
-    /// Control tick of the transition.
-    pub tick: u64,
-    /// Arc length at the transition, m.
-    pub s: f64,
-    /// Mode before.
-    pub from: String,
-    /// Mode after.
-    pub to: String,
-    /// Why, e.g. `|cov| > 3 for 50 ticks`.
-    pub reason: String,
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn non_finite_cov_is_null() {
-        let u = UncertaintyRecord {
-            cov: f64::INFINITY,
-            ..Default::default()
-        };
-        let v: serde_json::Value = serde_json::to_value(&u).unwrap();
-        assert!(v["cov"].is_null());
-        assert_eq!(v["mean"], 0.0);
-    }
 
     #[test]
     fn invalid_command_fields_are_named() {

@@ -8,7 +8,7 @@
 
 use std::path::PathBuf;
 
-use super::dataset::{Dataset, read};
+use crate::dataset::{Dataset, read};
 use crate::error::Result;
 
 /// Where and why a log stops being readable.
@@ -50,9 +50,9 @@ impl Truncation {
     }
 }
 
-/// Like [`super::read_dataset`], but a file cut off in the middle (or
+/// Like [`crate::read_dataset`], but a file cut off in the middle (or
 /// damaged after its start) contributes the complete samples before the
-/// cut instead of failing; [`super::FileRows::truncation`] says where each
+/// cut instead of failing; [`crate::FileRows::truncation`] says where each
 /// was cut. Still an error: a file that is not a dataset, disagrees on the
 /// sensor, or has no complete sample.
 pub fn read_dataset_recover(paths: &[PathBuf]) -> Result<Dataset> {

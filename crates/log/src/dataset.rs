@@ -10,7 +10,7 @@
 //!
 //! All files must have the same sensor configuration (the `sensor`
 //! metadata, compared as JSON) and scan size. A file cut off in the middle
-//! is an error for [`read_dataset`]; [`super::read_dataset_recover`] keeps
+//! is an error for [`read_dataset`]; [`crate::read_dataset_recover`] keeps
 //! the complete samples before the cut.
 
 use std::collections::BTreeMap;
@@ -18,12 +18,12 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::channels;
-use super::metadata::{LogKind, LogMetadata, METADATA_NAME};
-use super::reader::{End, Event, walk};
-use super::recover::Truncation;
-use super::writer::partial_path;
-use crate::error::{Result, SimError};
+use crate::channels;
+use crate::metadata::{LogKind, LogMetadata, METADATA_NAME};
+use crate::reader::{End, Event, walk};
+use crate::recover::Truncation;
+use crate::writer::partial_path;
+use crate::error::{LogError, Result};
 
 /// Training arrays read from one or more dataset logs.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,7 +87,7 @@ pub fn read_dataset(paths: &[PathBuf]) -> Result<Dataset> {
 /// Reads `paths` with or without recovery of cut-off files.
 pub(crate) fn read(paths: &[PathBuf], recover: bool) -> Result<Dataset> {
     let Some((first, _)) = paths.split_first() else {
-        return Err(SimError::param("dataset paths", "no dataset file given"));
+        return Err(LogError::param("dataset paths", "no dataset file given"));
     };
     let mut ds: Option<Dataset> = None;
     for path in paths {
@@ -100,7 +100,7 @@ pub(crate) fn read(paths: &[PathBuf], recover: bool) -> Result<Dataset> {
             rows_per_file: Vec::new(),
         });
         if f.metadata.sensor != ds.sensor {
-            return Err(SimError::Log {
+            return Err(LogError::Log {
                 path: path.clone(),
                 message: format!(
                     "sensor configuration differs from that of {}: {} here, {} there",
@@ -111,7 +111,7 @@ pub(crate) fn read(paths: &[PathBuf], recover: bool) -> Result<Dataset> {
             });
         }
         if f.n_inputs != ds.n_inputs {
-            return Err(SimError::Log {
+            return Err(LogError::Log {
                 path: path.clone(),
                 message: format!(
                     "scans have {} ranges here but {} in {}",
@@ -130,7 +130,7 @@ pub(crate) fn read(paths: &[PathBuf], recover: bool) -> Result<Dataset> {
             truncation: f.truncation,
         });
     }
-    ds.ok_or_else(|| SimError::param("dataset paths", "no dataset file given"))
+    ds.ok_or_else(|| LogError::param("dataset paths", "no dataset file given"))
 }
 
 /// Shortens long JSON for an error message.
@@ -148,7 +148,7 @@ fn clip(s: &str) -> String {
 
 /// Reads one dataset log.
 pub(crate) fn read_file(path: &Path, recover: bool) -> Result<FileSamples> {
-    let err = |message: String| SimError::Log {
+    let err = |message: String| LogError::Log {
         path: path.to_path_buf(),
         message,
     };
@@ -329,7 +329,7 @@ fn pair(
     t: u64,
     ranges: Vec<f32>,
     steer: f32,
-    err: &impl Fn(String) -> SimError,
+    err: &impl Fn(String) -> LogError,
 ) -> Result<()> {
     if samples.insert(t, (ranges, steer)).is_some() {
         return Err(err(format!(

@@ -16,7 +16,7 @@ use std::path::Path;
 use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
-use crate::error::{Result, SimError};
+use crate::error::{LogError, Result};
 
 /// One thing found in the file.
 pub(crate) enum Event<'a> {
@@ -84,7 +84,7 @@ impl Channels {
 /// and message in file order. Errors from `visit` stop the walk and are
 /// returned; damage to the file ends it with [`End::Cut`].
 pub(crate) fn walk(path: &Path, mut visit: impl FnMut(Event<'_>) -> Result<()>) -> Result<End> {
-    let io = |e: std::io::Error| SimError::Io {
+    let io = |e: std::io::Error| LogError::Io {
         path: path.to_path_buf(),
         source: e,
     };
@@ -93,7 +93,7 @@ pub(crate) fn walk(path: &Path, mut visit: impl FnMut(Event<'_>) -> Result<()>) 
     let mut head = [0u8; 8];
     let got = read_up_to(&mut file, &mut head).map_err(io)?;
     if head[..got] != mcap::MAGIC[..got] || got == 0 {
-        return Err(SimError::Log {
+        return Err(LogError::Log {
             path: path.to_path_buf(),
             message: if got == 0 {
                 "is empty (0 bytes), not an MCAP file".into()

@@ -1,15 +1,15 @@
 //! Dataset logs round-trip through `LogWriter` and `read_dataset`, and
 //! every way a file can be wrong is a clear error.
 
-mod log_common;
+mod common;
 
 use std::collections::BTreeMap;
 
-use bayesteer_sim::SimError;
-use bayesteer_sim::log::{
+use bayesteer_log::LogError;
+use bayesteer_log::{
     LogKind, LogParams, LogWriter, partial_path, read_dataset, read_dataset_recover,
 };
-use log_common::{angles, metadata, sample, sensor, write_log, write_ticks};
+use common::{angles, metadata, sample, sensor, write_log, write_ticks};
 
 #[test]
 fn a_dataset_round_trips_exactly() {
@@ -216,7 +216,7 @@ fn a_file_that_is_not_mcap_is_named() {
     )
     .unwrap();
     let e = read_dataset(std::slice::from_ref(&path)).unwrap_err();
-    assert!(matches!(e, SimError::Log { .. }));
+    assert!(matches!(e, LogError::Log { .. }));
     let e = e.to_string();
     assert!(
         e.contains("notes.mcap") && e.contains("not an MCAP file"),
@@ -285,7 +285,7 @@ fn bad_ticks_are_refused_with_the_field_named() {
     write_ticks(&mut w, 5..6);
     let angles = angles();
     let ranges = vec![1.0f32; angles.len()];
-    let mut command = bayesteer_sim::log::CommandRecord::default();
+    let mut command = bayesteer_log::CommandRecord::default();
     let e = w
         .write_tick(&tick(&angles, 10_000_000, &ranges, &command))
         .unwrap_err();
@@ -315,11 +315,13 @@ fn tick<'a>(
     angles: &'a [f32],
     time_ns: u64,
     ranges: &'a [f32],
-    command: &'a bayesteer_sim::log::CommandRecord,
-) -> bayesteer_sim::log::TickRecord<'a> {
-    bayesteer_sim::log::TickRecord {
+    command: &'a bayesteer_log::CommandRecord,
+) -> bayesteer_log::TickRecord<'a> {
+    bayesteer_log::TickRecord {
         time_ns,
-        pose: Default::default(),
+        x: 0.0,
+        y: 0.0,
+        yaw: 0.0,
         beam_angles: angles,
         ranges,
         command,

@@ -4,7 +4,7 @@
 //! [`LogWriter::finish`], so a file at `<path>` is always complete. Dropping
 //! the writer without `finish` (an error, a panic) leaves the `.partial`
 //! as a killed process would: cut off after the last flushed chunk, readable
-//! by [`super::read_dataset_recover`].
+//! by [`crate::read_dataset_recover`].
 //!
 //! Per tick the writer serialises into one reused buffer, so a tick costs no
 //! allocation beyond the MCAP message index.
@@ -17,15 +17,20 @@ use std::path::{Path, PathBuf};
 use mcap::records::{MessageHeader, Metadata};
 use serde::Serialize;
 
-use super::channels::{self, CommandRecord, HandoverRecord, Topic, UncertaintyRecord};
-use super::foxglove::{
+use crate::channels::{self, CommandRecord, Topic};
+use crate::foxglove::{
     Color, FrameTransform, LaserScan, LinePrimitive, LineType, Log, LogLevel, Point3, Pose,
     Quaternion, SceneEntity, SceneUpdate, Time, Vector3,
 };
-use super::metadata::{LogMetadata, METADATA_NAME};
-use super::scene::{TrackLine, write_track_scene};
-use super::schemas::{MESSAGE_ENCODING, SCHEMA_ENCODING};
-use crate::error::{Result, SimError};
+use crate::metadata::{LogMetadata, METADATA_NAME};
+use crate::scene::{TrackLine, write_track_scene};
+use crate::schemas::{MESSAGE_ENCODING, SCHEMA_ENCODING};
+use crate::error::{LogError, Result};
+
+/// The MCAP header's `library` field. The writer was part of bayesteer-sim
+/// when the log format was fixed; the name stays so that a log is byte for
+/// byte what it was (same seed, same bytes).
+const LIBRARY: &str = concat!("bayesteer-sim/", env!("CARGO_PKG_VERSION"));
 
 /// How a log is written.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,17 +60,6 @@ impl Default for LogParams {
     }
 }
 
-/// Pose of the car in the track frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct CarPose {
-    /// x of the car's centre, m.
-    pub x: f64,
-    /// y of the car's centre, m.
-    pub y: f64,
-    /// Heading, rad, counter-clockwise from +x.
-    pub yaw: f64,
-}
-
 /// Everything logged at one control tick: `/scan`, `/tf`, `/command` (and
 /// `/rays` every [`LogParams::rays_every`] ticks), all at `time_ns`.
 #[derive(Debug, Clone, Copy)]
@@ -73,8 +67,12 @@ pub struct TickRecord<'a> {
     /// Simulated time, ns. Must increase from tick to tick: a dataset pairs
     /// a scan with the command of the same log time.
     pub time_ns: u64,
-    /// Car pose.
-    pub pose: CarPose,
+    /// x of the car's centre in the track frame, m.
+    pub x: f64,
+    /// y of the car's centre in the track frame, m.
+    pub y: f64,
+    /// Heading of the car, rad, counter-clockwise from +x.
+    pub yaw: f64,
     /// Bearing of each beam in the car frame, rad, counter-clockwise from
     /// forward.
     pub beam_angles: &'a [f32],
@@ -103,7 +101,7 @@ pub struct LogWriter {
     force: bool,
     params: LogParams,
     mcap: Option<mcap::Writer<BufWriter<File>>>,
-    channels: Vec<(&'static str, u16)>,
+    channels: Vec<(Topic, u16)>,
     buf: Vec<u8>,
     points: Vec<Point3>,
     sequence: u32,
@@ -129,12 +127,12 @@ impl LogWriter {
         force: bool,
         params: &LogParams,
     ) -> Result<Self> {
-        let err = |message: String| SimError::Log {
+        let err = |message: String| LogError::Log {
             path: path.to_path_buf(),
             message,
         };
         if params.chunk_size == 0 || params.buffer_bytes == 0 {
-            return Err(SimError::param(
+            return Err(LogError::param(
                 "LogParams",
                 "chunk_size and buffer_bytes must be positive",
             ));
@@ -172,7 +170,7 @@ impl LogWriter {
         let options = mcap::WriteOptions::new()
             .compression(params.compress.then_some(mcap::Compression::Lz4))
             .profile("")
-            .library(concat!("bayesteer-sim/", env!("CARGO_PKG_VERSION")))
+            .library(LIBRARY)
             .chunk_size(Some(params.chunk_size));
         let mcap = options
             .create(BufWriter::with_capacity(params.buffer_bytes, file))
@@ -226,7 +224,7 @@ impl LogWriter {
     pub fn write_tick(&mut self, tick: &TickRecord<'_>) -> Result<()> {
         let n = tick.ranges.len();
         if n == 0 || n != tick.beam_angles.len() {
-            return Err(SimError::param(
+            return Err(LogError::param(
                 "TickRecord.ranges",
                 format!(
                     "{n} ranges for {} beam angles (need as many, at least one)",
@@ -235,28 +233,28 @@ impl LogWriter {
             ));
         }
         if let Some(i) = tick.ranges.iter().position(|r| !r.is_finite()) {
-            return Err(SimError::param(
+            return Err(LogError::param(
                 "TickRecord.ranges",
                 format!("range {i} is {} (must be finite)", tick.ranges[i]),
             ));
         }
         if let Some((name, v, allowed)) = tick.command.first_invalid() {
-            return Err(SimError::param(
+            return Err(LogError::param(
                 format!("CommandRecord.{name}"),
                 format!("{v} at tick {} (must be {allowed})", tick.command.tick),
             ));
         }
-        let p = tick.pose;
-        if !(p.x.is_finite() && p.y.is_finite() && p.yaw.is_finite()) {
-            return Err(SimError::param(
-                "TickRecord.pose",
-                format!("{p:?} is not finite"),
+        let (x, y, yaw) = (tick.x, tick.y, tick.yaw);
+        if !(x.is_finite() && y.is_finite() && yaw.is_finite()) {
+            return Err(LogError::param(
+                "TickRecord pose",
+                format!("x = {x}, y = {y}, yaw = {yaw} is not finite"),
             ));
         }
         if let Some(last) = self.last_tick_ns
             && tick.time_ns <= last
         {
-            return Err(SimError::param(
+            return Err(LogError::param(
                 "TickRecord.time_ns",
                 format!(
                     "{} ns is not after the previous tick's {last} ns",
@@ -280,12 +278,8 @@ impl LogWriter {
             timestamp,
             parent_frame_id: channels::TRACK_FRAME,
             child_frame_id: channels::CAR_FRAME,
-            translation: Vector3 {
-                x: p.x,
-                y: p.y,
-                z: 0.0,
-            },
-            rotation: Quaternion::from_yaw(p.yaw),
+            translation: Vector3 { x, y, z: 0.0 },
+            rotation: Quaternion::from_yaw(yaw),
         };
         self.write_message(channels::TF, t, &tf)?;
         self.write_message(channels::COMMAND, t, tick.command)?;
@@ -296,21 +290,6 @@ impl LogWriter {
         self.last_tick_ns = Some(t);
         self.ticks += 1;
         Ok(())
-    }
-
-    /// Writes one `/uncertainty` record (drive logs).
-    pub fn write_uncertainty(&mut self, time_ns: u64, record: &UncertaintyRecord) -> Result<()> {
-        self.write_message(channels::UNCERTAINTY, time_ns, record)
-    }
-
-    /// Writes a handover to `/handover` and, as text, to `/log`.
-    pub fn write_handover(&mut self, time_ns: u64, record: &HandoverRecord) -> Result<()> {
-        self.write_message(channels::HANDOVER, time_ns, record)?;
-        let text = format!(
-            "handover at tick {} (s = {:.1} m): {} -> {}: {}",
-            record.tick, record.s, record.from, record.to, record.reason
-        );
-        self.write_log(time_ns, LogLevel::Info, "supervisor", &text)
     }
 
     /// Writes a text message to `/log`.
@@ -332,9 +311,12 @@ impl LogWriter {
         self.write_message(channels::LOG, time_ns, &log)
     }
 
-    /// Writes any serialisable message as JSON on `topic` at `time_ns`
-    /// (the channel is created on first use). The message must follow the
-    /// topic's schema.
+    /// Writes any serialisable message as JSON on `topic` at `time_ns`: the
+    /// channel (and its schema) is registered on first use, so a caller
+    /// adds a channel of its own by naming a [`Topic`] with its
+    /// [`SchemaDef`](crate::SchemaDef). The message must follow the topic's
+    /// schema; a topic name is registered once, with the schema it first
+    /// came with.
     pub fn write_message<T: Serialize + ?Sized>(
         &mut self,
         topic: Topic,
@@ -344,7 +326,7 @@ impl LogWriter {
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
         let res = serde_json::to_writer(&mut buf, message)
-            .map_err(|e| SimError::Log {
+            .map_err(|e| LogError::Log {
                 path: self.partial.clone(),
                 message: format!("cannot serialise a {} message: {e}", topic.name),
             })
@@ -366,7 +348,7 @@ impl LogWriter {
         file.sync_all().map_err(|e| io_error(&partial, e))?;
         drop(file);
         if !self.force && self.path.exists() {
-            return Err(SimError::Log {
+            return Err(LogError::Log {
                 path: self.path.clone(),
                 message: format!(
                     "appeared while the log was written; refusing to overwrite it (left {})",
@@ -374,7 +356,7 @@ impl LogWriter {
                 ),
             });
         }
-        std::fs::rename(&partial, &self.path).map_err(|e| SimError::Log {
+        std::fs::rename(&partial, &self.path).map_err(|e| LogError::Log {
             path: self.path.clone(),
             message: format!("cannot rename {} to it: {e}", partial.display()),
         })?;
@@ -465,7 +447,16 @@ impl LogWriter {
     }
 
     fn channel(&mut self, topic: Topic) -> Result<u16> {
-        if let Some(&(_, id)) = self.channels.iter().find(|(n, _)| *n == topic.name) {
+        if let Some(&(known, id)) = self.channels.iter().find(|(t, _)| t.name == topic.name) {
+            if known.schema.name != topic.schema.name {
+                return Err(LogError::param(
+                    format!("topic {}", topic.name),
+                    format!(
+                        "already written with schema {}, not {}",
+                        known.schema.name, topic.schema.name
+                    ),
+                ));
+            }
             return Ok(id);
         }
         let Some(mcap) = self.mcap.as_mut() else {
@@ -482,7 +473,7 @@ impl LogWriter {
         let id = mcap
             .add_channel(schema, topic.name, MESSAGE_ENCODING, &Default::default())
             .map_err(|e| mcap_error(partial, e))?;
-        self.channels.push((topic.name, id));
+        self.channels.push((topic, id));
         Ok(id)
     }
 }
@@ -498,26 +489,26 @@ impl Drop for LogWriter {
     }
 }
 
-fn failed(partial: &Path) -> SimError {
-    SimError::Log {
+fn failed(partial: &Path) -> LogError {
+    LogError::Log {
         path: partial.to_path_buf(),
         message: "the log writer was already finished or failed".into(),
     }
 }
 
-fn io_error(partial: &Path, e: std::io::Error) -> SimError {
-    SimError::Log {
+fn io_error(partial: &Path, e: std::io::Error) -> LogError {
+    LogError::Log {
         path: partial.to_path_buf(),
         message: format!("writing the log failed: {e}"),
     }
 }
 
-fn mcap_error(partial: &Path, e: mcap::McapError) -> SimError {
+fn mcap_error(partial: &Path, e: mcap::McapError) -> LogError {
     let message = match e {
         mcap::McapError::Io(io) => format!("writing the log failed: {io}"),
         other => format!("writing the log failed: {other}"),
     };
-    SimError::Log {
+    LogError::Log {
         path: partial.to_path_buf(),
         message,
     }

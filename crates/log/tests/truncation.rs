@@ -2,10 +2,10 @@
 //! complete samples before it, recovery keeps exactly those, and no byte
 //! sequence makes the reader panic.
 
-mod log_common;
+mod common;
 
-use bayesteer_sim::log::{LogKind, LogParams, read_dataset, read_dataset_recover};
-use log_common::{sample, truncated_copy, write_log};
+use bayesteer_log::{LogKind, LogParams, read_dataset, read_dataset_recover};
+use common::{sample, truncated_copy, write_log};
 use proptest::prelude::*;
 
 fn small_chunks() -> LogParams {

@@ -1,5 +1,11 @@
+//! # bayesteer-log
+//!
 //! MCAP logs with Foxglove schemas (JSON encoding): datasets and drive
-//! logs, and the dataset reader.
+//! logs, and the dataset reader. The crate knows records, not the rules
+//! that make them: it depends on no other bayesteer crate, and the records
+//! in the supervisor's language (uncertainty, handovers) are defined and
+//! registered by the code that writes them, through
+//! [`LogWriter::write_message`] with their own [`Topic`].
 //!
 //! `bayesteer collect` writes a *dataset* log, `bayesteer drive` a *drive*
 //! log; both are MCAP files (uncompressed chunks, indexed, with a summary)
@@ -17,9 +23,11 @@
 //! | `/command` | `bayesteer.Command` | every logged tick | the driver's command and the state it saw ([`CommandRecord`]) |
 //! | `/rays` | `foxglove.SceneUpdate` | every [`LogParams::rays_every`] ticks | the beams as line segments in frame `car` (Foxglove draws `/scan` at equal spacing, SCR's beams are not) |
 //! | `/track` | `foxglove.SceneUpdate` | once, t = 0 | the track's lines ([`TrackLine`]) in frame `track` |
-//! | `/uncertainty` | `bayesteer.Uncertainty` | every tick of a drive | mean, std, CoV, odd counts, mode ([`UncertaintyRecord`]); a non-finite value is `null` |
-//! | `/handover` | `bayesteer.Handover` | each supervisor transition | tick, s, from, to, reason ([`HandoverRecord`]) |
 //! | `/log` | `foxglove.Log` | events | text, e.g. each handover |
+//!
+//! A drive log adds `/uncertainty` (`bayesteer.Uncertainty`) and
+//! `/handover` (`bayesteer.Handover`); the `bayesteer` crate's drive owns
+//! those records and their schemas.
 //!
 //! `/scan`, `/tf` and `/command` of one tick share its log time; that is
 //! how the dataset reader pairs a scan with its steering.
@@ -40,20 +48,22 @@
 
 mod channels;
 mod dataset;
+pub mod error;
 pub mod foxglove;
 mod metadata;
 mod reader;
 mod recover;
 mod scene;
 pub mod schemas;
+mod validate;
 mod writer;
 
-pub use channels::{
-    CAR_FRAME, COMMAND, CommandRecord, HANDOVER, HandoverRecord, LOG, RAYS, SCAN, TF, TRACK,
-    TRACK_FRAME, Topic, UNCERTAINTY, UncertaintyRecord,
-};
+pub use channels::{CAR_FRAME, COMMAND, CommandRecord, LOG, RAYS, SCAN, TF, TRACK, TRACK_FRAME, Topic};
 pub use dataset::{Dataset, FileRows, read_dataset};
 pub use metadata::{FORMAT, LogKind, LogMetadata, METADATA_NAME};
 pub use recover::{Truncation, read_dataset_recover};
 pub use scene::TrackLine;
-pub use writer::{CarPose, LogParams, LogSummary, LogWriter, TickRecord, partial_path};
+pub use error::{LogError, Result};
+pub use schemas::SchemaDef;
+pub use validate::schema_violations;
+pub use writer::{LogParams, LogSummary, LogWriter, TickRecord, partial_path};
