@@ -2,7 +2,7 @@
 //! against the linear bicycle model, saturation near mu * g, 0-100 km/h,
 //! braking distance, low-speed soundness and bad car parameters.
 
-use bayesteer_sim::car::{CarParams, steady_state_radius};
+use bayesteer_sim::car::{CarParams, GRAVITY, steady_state_radius};
 use bayesteer_sim::driver::Action;
 use bayesteer_sim::track::{Segment, Shape, SideStrips, Track, TrackSpec};
 use bayesteer_sim::world::{World, WorldParams};
@@ -71,7 +71,7 @@ fn steady_state_radius_matches_the_bicycle_model() {
 #[test]
 fn lateral_acceleration_saturates_near_mu_g() {
     let p = CarParams::default();
-    let mu_g = p.tire_friction * 9.81;
+    let mu_g = p.tire_friction * GRAVITY;
     let mut w = world();
     w.reset(3000.0, 0.0, 0.0, 30.0).unwrap();
     let mut lat_acc = Vec::new();

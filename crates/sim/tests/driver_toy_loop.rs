@@ -3,6 +3,7 @@
 //! drivers' own model, to test robustness to model error), integrated at
 //! 2 ms along core-built tracks with a 15 m hairpin and a chicane.
 
+use bayesteer_sim::car::GRAVITY;
 use bayesteer_sim::driver::{
     Action, Driver, LongitudinalParams, MpcDriver, MpcParams, Observation, PidDriver, PidParams,
     mph,
@@ -141,7 +142,7 @@ impl ToyCar {
         let target = a.steer * lock;
         self.delta += (target - self.delta).clamp(-rate, rate);
         let mu = 1.6 * mu_surface;
-        let g = 9.81;
+        let g = GRAVITY;
         let l = la + lb;
         let (fzf, fzr) = (m * g * lb / l, m * g * la / l);
         let v = self.vx.max(1.0);

@@ -2,6 +2,7 @@
 //! longitudinal control, parameter checks, action ranges, and the MPC's
 //! fallback to the PID when a solve fails.
 
+use bayesteer_sim::car::GRAVITY;
 use bayesteer_sim::driver::{
     Driver, LongitudinalParams, MpcDriver, MpcParams, Observation, PidDriver, PidParams,
     SpeedController, mph,
@@ -64,14 +65,14 @@ fn target_speed_is_cruise_far_from_curves_and_the_curve_speed_in_them() {
     // Far from the hairpin: the cruise speed.
     assert_eq!(c.target_speed(&t, 10.0, p.cruise_speed), p.cruise_speed);
     // In the hairpin: sqrt(margin * mu * g * R).
-    let vc = (p.lateral_margin * p.tire_friction * 9.81 * 20.0).sqrt();
+    let vc = (p.lateral_margin * p.tire_friction * GRAVITY * 20.0).sqrt();
     let inside = c.target_speed(&t, 320.0, vc);
     assert!((inside - vc).abs() < 1e-9, "{inside} vs {vc}");
     // Before it: the braking envelope sqrt(vc^2 + 2 b mu g d), d shortened
     // by the lead distance.
     let (s, v) = (270.0, 20.0);
     let d = 300.0 - s - p.lead_time * v;
-    let env = (vc * vc + 2.0 * p.brake_margin * p.tire_friction * 9.81 * d).sqrt();
+    let env = (vc * vc + 2.0 * p.brake_margin * p.tire_friction * GRAVITY * d).sqrt();
     let before = c.target_speed(&t, s, v);
     assert!(
         (before - env.min(p.cruise_speed)).abs() < 1e-9,

@@ -11,5 +11,5 @@ mod params;
 mod tire;
 
 pub use bicycle::{BodyForces, BodyVelocity, Controls, forces, steady_state_radius};
-pub use params::CarParams;
+pub use params::{CarParams, GRAVITY};
 pub use tire::{lateral_force, slip_angle};

@@ -22,12 +22,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::Observation;
-use crate::car::CarParams;
+use crate::car::{CarParams, GRAVITY};
 use crate::error::{Result, SimError};
 use crate::track::Track;
-
-/// Standard gravity, m/s^2.
-pub const GRAVITY: f64 = 9.81;
 
 /// 60 mph in m/s, the paper's target speed.
 pub const MPH_60: f64 = 26.8224;

@@ -8,7 +8,7 @@ use rapier2d::parry::shape::Polyline;
 use rapier2d::prelude::Vector;
 
 use super::params::LidarTarget;
-use crate::track::{Boundary, CHUNK_LENGTH, Track};
+use crate::track::{Boundary, CHUNK_LENGTH, Track, bounding_box};
 use crate::world::walls::{chunk_of, chunk_points};
 
 /// One boundary chunk.
@@ -96,18 +96,7 @@ impl Geometry {
 }
 
 fn chunk_geom(points: Vec<[f64; 2]>) -> ChunkGeom {
-    let mut aabb = [
-        f64::INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
-    ];
-    for p in &points {
-        aabb[0] = aabb[0].min(p[0]);
-        aabb[1] = aabb[1].min(p[1]);
-        aabb[2] = aabb[2].max(p[0]);
-        aabb[3] = aabb[3].max(p[1]);
-    }
+    let aabb = bounding_box(&points);
     let centre = [0.5 * (aabb[0] + aabb[2]), 0.5 * (aabb[1] + aabb[3])];
     let verts: Vec<Vector> = points
         .iter()

@@ -68,6 +68,24 @@ pub struct Chunk {
     pub aabb: [f64; 4],
 }
 
+/// Bounding box `[min_x, min_y, max_x, max_y]` of `points`, m (inverted,
+/// +-infinity, when there are none).
+pub(crate) fn bounding_box(points: &[[f64; 2]]) -> [f64; 4] {
+    let mut aabb = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for p in points {
+        aabb[0] = aabb[0].min(p[0]);
+        aabb[1] = aabb[1].min(p[1]);
+        aabb[2] = aabb[2].max(p[0]);
+        aabb[3] = aabb[3].max(p[1]);
+    }
+    aabb
+}
+
 /// Cuts the four boundaries of `stations` into chunks; chunks are stored
 /// boundary by boundary, each boundary's in order of s.
 pub(crate) fn build(stations: &[Station]) -> Vec<Chunk> {
@@ -92,18 +110,7 @@ pub(crate) fn build(stations: &[Station]) -> Vec<Chunk> {
                     [x, y]
                 })
                 .collect();
-            let mut aabb = [
-                f64::INFINITY,
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-                f64::NEG_INFINITY,
-            ];
-            for p in &points {
-                aabb[0] = aabb[0].min(p[0]);
-                aabb[1] = aabb[1].min(p[1]);
-                aabb[2] = aabb[2].max(p[0]);
-                aabb[3] = aabb[3].max(p[1]);
-            }
+            let aabb = bounding_box(&points);
             out.push(Chunk {
                 boundary: b,
                 index,
@@ -146,7 +153,7 @@ impl Track {
         let mut hits: Vec<(f64, usize)> = Vec::new();
         let window = 0.5 * (behind.max(0.0) + ahead.max(0.0));
         let centre = s + 0.5 * (ahead.max(0.0) - behind.max(0.0));
-        for (lo, hi) in self.s_ranges(centre, window) {
+        for &(lo, hi) in self.s_ranges(centre, window).as_slice() {
             let start = first.partition_point(|c| c.s1 < lo);
             for c in &first[start..] {
                 if c.s0 > hi {

@@ -17,7 +17,8 @@ pub mod toml_format;
 pub mod torcs;
 
 pub use chunks::{Boundary, CHUNK_LENGTH, Chunk};
-pub use query::Projection;
+pub(crate) use chunks::bounding_box;
+pub use query::{Projection, SRanges};
 pub use segment::{Segment, Shape, SideStrips, Turn};
 pub use station::{MAX_STATION_SPACING, Station};
 pub use subsegment::{Pose2, SubSegment};

@@ -23,14 +23,44 @@ pub struct Projection {
     pub distance: f64,
 }
 
+/// The one or two ranges of arc length a window covers (two when it wraps
+/// past the start of a closed track); see [`Track::s_ranges`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SRanges {
+    ranges: [(f64, f64); 2],
+    count: usize,
+}
+
+impl SRanges {
+    fn one(lo: f64, hi: f64) -> SRanges {
+        SRanges {
+            ranges: [(lo, hi), (0.0, 0.0)],
+            count: 1,
+        }
+    }
+
+    fn two(a: (f64, f64), b: (f64, f64)) -> SRanges {
+        SRanges {
+            ranges: [a, b],
+            count: 2,
+        }
+    }
+
+    /// The ranges `(lo, hi)`, m, in order of the window.
+    pub fn as_slice(&self) -> &[(f64, f64)] {
+        &self.ranges[..self.count]
+    }
+}
+
 impl Track {
     /// Projects `(x, y)` onto the centreline within `window` metres of arc
-    /// length either side of `s_hint`. Exact on every sub-segment.
+    /// length either side of `s_hint`. Exact on every sub-segment; does not
+    /// allocate (the world projects the car every step).
     pub fn project(&self, x: f64, y: f64, s_hint: f64, window: f64) -> Projection {
+        let subs = self.subsegments();
         let mut best: Option<Projection> = None;
-        for (lo, hi) in self.s_ranges(s_hint, window) {
-            let first = self.sub_index(lo);
-            for (i, sub) in self.subsegments().iter().enumerate().skip(first) {
+        for &(lo, hi) in self.s_ranges(s_hint, window).as_slice() {
+            for sub in &subs[self.sub_index(lo)..] {
                 if sub.s0 > hi {
                     break;
                 }
@@ -41,16 +71,15 @@ impl Track {
                 }
                 let d = sub.nearest_local(x, y, a, b).clamp(a, b);
                 let p = sub.pose_at(d);
-                let dist = (x - p.x).hypot(y - p.y);
-                if best.is_none_or(|bp| dist < bp.distance) {
+                let d2 = (x - p.x) * (x - p.x) + (y - p.y) * (y - p.y);
+                if best.is_none_or(|bp| d2 < bp.distance * bp.distance) {
                     let (sn, cs) = p.heading.sin_cos();
-                    let lateral = -(x - p.x) * sn + (y - p.y) * cs;
                     best = Some(Projection {
                         s: self.wrap_s(sub.s0 + d),
-                        lateral,
+                        lateral: -(x - p.x) * sn + (y - p.y) * cs,
                         heading: p.heading,
-                        curvature: self.subsegments()[i].curvature,
-                        distance: dist,
+                        curvature: sub.curvature,
+                        distance: d2.sqrt(),
                     });
                 }
             }
@@ -74,25 +103,23 @@ impl Track {
 
     /// The ranges of arc length, inside `[0, length]`, covered by
     /// `[s_hint - window, s_hint + window]` (two ranges when it wraps).
-    pub fn s_ranges(&self, s_hint: f64, window: f64) -> Vec<(f64, f64)> {
+    pub fn s_ranges(&self, s_hint: f64, window: f64) -> SRanges {
         let l = self.length();
         let w = window.max(0.0);
         if !self.is_closed() {
-            let lo = (s_hint - w).clamp(0.0, l);
-            let hi = (s_hint + w).clamp(0.0, l);
-            return vec![(lo, hi)];
+            return SRanges::one((s_hint - w).clamp(0.0, l), (s_hint + w).clamp(0.0, l));
         }
         if 2.0 * w >= l {
-            return vec![(0.0, l)];
+            return SRanges::one(0.0, l);
         }
         let c = self.wrap_s(s_hint);
         let (lo, hi) = (c - w, c + w);
         if lo < 0.0 {
-            vec![(lo + l, l), (0.0, hi)]
+            SRanges::two((lo + l, l), (0.0, hi))
         } else if hi > l {
-            vec![(lo, l), (0.0, hi - l)]
+            SRanges::two((lo, l), (0.0, hi - l))
         } else {
-            vec![(lo, hi)]
+            SRanges::one(lo, hi)
         }
     }
 }

@@ -18,12 +18,16 @@
 //! Same seed and actions give bit-identical trajectories: a reset builds a
 //! fresh physics pipeline, and every step is a pure function of the state.
 
+mod action;
 mod events;
+mod observation;
 mod params;
 mod progress;
 pub(crate) mod walls;
 
+pub use action::Action;
 pub use events::{Crash, Lap, StepEvents};
+pub use observation::Observation;
 pub use params::WorldParams;
 pub use progress::LAP_TOLERANCE;
 pub use walls::FOLD_LIMIT;
@@ -36,11 +40,10 @@ use rapier2d::prelude::{
 };
 
 use crate::car::{self, BodyVelocity, Controls};
-use crate::driver::{Action, Observation};
 use crate::error::{Result, SimError};
 use crate::lidar::{Lidar, LidarPose};
 use crate::track::{Boundary, Projection, Track};
-use progress::{Progress, project_local};
+use progress::Progress;
 use walls::{Walls, chunk_of};
 
 /// A contact closer than this counts as touching the wall, m.
@@ -204,7 +207,7 @@ impl World {
             .rebuild(&mut self.phys, &track, chunk_of(&track, s), [x, y]);
 
         self.read_body();
-        self.proj = project_local(&track, x, y, s, 1.0);
+        self.proj = track.project(x, y, s, 1.0);
         self.progress = Progress::reset(self.proj.s);
         self.steer = 0.0;
         self.time = 0.0;
@@ -272,8 +275,7 @@ impl World {
         self.scan_fresh = false;
 
         let after = self.pose();
-        self.proj = project_local(
-            &track,
+        self.proj = track.project(
             after.x,
             after.y,
             self.proj.s,

@@ -1,68 +1,9 @@
-//! Where the car is along the track and how far it has come: a local,
-//! allocation-free projection to track coordinates, and the bookkeeping of
+//! How far the car has come along the track: the bookkeeping of
 //! laps (a lap counts only when the whole track was covered in the driving
 //! direction since the previous one), lap times and distances, and time
 //! spent off the main track.
 
-use crate::track::{Projection, Track};
-
-/// Projects `(x, y)` onto the centreline within `window` m of arc length
-/// either side of `s_hint` (the same answer as [`Track::project`], without
-/// allocating).
-pub(crate) fn project_local(track: &Track, x: f64, y: f64, s_hint: f64, window: f64) -> Projection {
-    let l = track.length();
-    let w = window.max(0.0);
-    let mut ranges = [(0.0, 0.0); 2];
-    let count = if !track.is_closed() {
-        ranges[0] = ((s_hint - w).clamp(0.0, l), (s_hint + w).clamp(0.0, l));
-        1
-    } else if 2.0 * w >= l {
-        ranges[0] = (0.0, l);
-        1
-    } else {
-        let c = track.wrap_s(s_hint);
-        let (lo, hi) = (c - w, c + w);
-        if lo < 0.0 {
-            ranges = [(lo + l, l), (0.0, hi)];
-            2
-        } else if hi > l {
-            ranges = [(lo, l), (0.0, hi - l)];
-            2
-        } else {
-            ranges[0] = (lo, hi);
-            1
-        }
-    };
-    let subs = track.subsegments();
-    let mut best: Option<Projection> = None;
-    for &(lo, hi) in &ranges[..count] {
-        for sub in &subs[track.sub_index(lo)..] {
-            if sub.s0 > hi {
-                break;
-            }
-            let a = (lo - sub.s0).max(0.0);
-            let b = (hi - sub.s0).min(sub.length);
-            if a > b {
-                continue;
-            }
-            let d = sub.nearest_local(x, y, a, b).clamp(a, b);
-            let p = sub.pose_at(d);
-            let d2 = (x - p.x) * (x - p.x) + (y - p.y) * (y - p.y);
-            if best.is_none_or(|bp| d2 < bp.distance * bp.distance) {
-                let dist = d2.sqrt();
-                let (sn, cs) = p.heading.sin_cos();
-                best = Some(Projection {
-                    s: track.wrap_s(sub.s0 + d),
-                    lateral: -(x - p.x) * sn + (y - p.y) * cs,
-                    heading: p.heading,
-                    curvature: sub.curvature,
-                    distance: dist,
-                });
-            }
-        }
-    }
-    best.unwrap_or_else(|| track.project(x, y, s_hint, window))
-}
+use crate::track::Track;
 
 /// Laps, lap times and off-track time since the last reset.
 #[derive(Debug, Clone, Default)]
