@@ -4,7 +4,8 @@
 use std::path::PathBuf;
 
 use anyhow::{Context as _, bail};
-use bayesteer_sim::track::{catalog, info::TrackInfo, render, torcs};
+use bayesteer::figures::track_render as render;
+use bayesteer_sim::track::{catalog, info::TrackInfo, torcs};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 

@@ -78,6 +78,24 @@ pub enum Anchor {
     Right,
 }
 
+/// How a line is stroked (joins are always round).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineStyle {
+    /// Round ends (`true`) or ends cut square at the end points.
+    pub round_ends: bool,
+    /// Dashes `[on, off, offset]`, px; `None` for a solid line.
+    pub dash: Option<[f32; 3]>,
+}
+
+impl Default for LineStyle {
+    fn default() -> Self {
+        LineStyle {
+            round_ends: true,
+            dash: None,
+        }
+    }
+}
+
 /// A white canvas of a fixed size in pixels.
 pub struct Canvas {
     pixmap: Pixmap,
@@ -109,8 +127,21 @@ impl Canvas {
         p
     }
 
-    /// Strokes a polyline through `points` (px); non-finite points break it.
+    /// Fills the whole canvas with `color`.
+    pub fn fill(&mut self, color: Rgb) {
+        self.pixmap
+            .fill(tiny_skia::Color::from_rgba8(color.0, color.1, color.2, 255));
+    }
+
+    /// Strokes a polyline through `points` (px) with round ends;
+    /// non-finite points break it.
     pub fn polyline(&mut self, points: &[(f32, f32)], color: Rgb, width: f32) {
+        self.stroke(points, color, width, &LineStyle::default());
+    }
+
+    /// Strokes a polyline through `points` (px) in `style`; non-finite
+    /// points break it.
+    pub fn stroke(&mut self, points: &[(f32, f32)], color: Rgb, width: f32, style: &LineStyle) {
         let mut pb = PathBuilder::new();
         let mut pen_down = false;
         for &(x, y) in points {
@@ -126,10 +157,18 @@ impl Canvas {
             }
         }
         if let Some(path) = pb.finish() {
+            let dash = style
+                .dash
+                .and_then(|[on, off, offset]| tiny_skia::StrokeDash::new(vec![on, off], offset));
             let stroke = Stroke {
                 width,
                 line_join: tiny_skia::LineJoin::Round,
-                line_cap: tiny_skia::LineCap::Round,
+                line_cap: if style.round_ends {
+                    tiny_skia::LineCap::Round
+                } else {
+                    tiny_skia::LineCap::Butt
+                },
+                dash,
                 ..Stroke::default()
             };
             self.pixmap.stroke_path(

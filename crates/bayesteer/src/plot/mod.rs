@@ -6,6 +6,6 @@ mod canvas;
 mod chart;
 mod ticks;
 
-pub use canvas::{Anchor, Canvas, Rgb, TextSize};
+pub use canvas::{Anchor, Canvas, LineStyle, Rgb, TextSize};
 pub use chart::{Band, Chart, HLine, Series, Style, column};
 pub use ticks::{label, nice_ticks, padded_range};

@@ -9,7 +9,6 @@ mod chunks;
 pub mod crossing;
 pub mod info;
 mod query;
-pub mod render;
 mod segment;
 mod station;
 mod subsegment;

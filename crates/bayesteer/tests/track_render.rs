@@ -1,8 +1,9 @@
-//! The PNG map and the info figures: images fit the requested size, show
-//! asphalt, edges, the yellow start arrow and the scale bar; bad render
-//! settings are refused; the info JSON has exactly its keys.
+//! The PNG map of a track: images fit the requested size, show asphalt,
+//! edges, the yellow start arrow and the scale bar; bad render settings are
+//! refused.
 
-use bayesteer_sim::track::{catalog, info::TrackInfo, render};
+use bayesteer::figures::track_render as render;
+use bayesteer_sim::track::catalog;
 
 fn decode(bytes: &[u8]) -> tiny_skia::Pixmap {
     tiny_skia::Pixmap::decode_png(bytes).unwrap()
@@ -72,31 +73,4 @@ fn render_png_writes_a_file_and_bad_settings_are_refused() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("no/such/dir/map.png"), "{e}");
-}
-
-#[test]
-fn info_json_has_exactly_its_keys() {
-    let t = catalog::load_track("oakfield").unwrap();
-    let info = TrackInfo::of(&t);
-    let v = serde_json::to_value(&info).unwrap();
-    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
-    keys.sort();
-    assert_eq!(
-        keys,
-        [
-            "closure_gap_m",
-            "closure_heading_deg",
-            "length_m",
-            "min_radius_m",
-            "name",
-            "self_crossing",
-            "subsegments",
-            "width_m"
-        ]
-    );
-    assert_eq!(info.name, "oakfield");
-    assert!((info.min_radius_m.unwrap() - 45.0).abs() < 1e-9);
-    assert_eq!(info.width_m, 12.0);
-    let back: TrackInfo = serde_json::from_value(v).unwrap();
-    assert_eq!(back, info);
 }
