@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use bayesteer_sim::driver::{SpeedController, mph};
 use bayesteer_log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
+use bayesteer_sim::driver::{SpeedController, mph};
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::{World, WorldParams};
 use rand::rngs::StdRng;

@@ -1,8 +1,8 @@
 //! What every log shows of the track: its main edges and walls as
 //! Foxglove line strips.
 
-use bayesteer_sim::Track;
 use bayesteer_log::TrackLine;
+use bayesteer_sim::Track;
 use bayesteer_sim::track::Boundary;
 
 /// The four boundaries of `track` as whole polylines (edges grey, walls

@@ -19,11 +19,11 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::channels;
+use crate::error::{LogError, Result};
 use crate::metadata::{LogKind, LogMetadata, METADATA_NAME};
 use crate::reader::{End, Event, walk};
 use crate::recover::Truncation;
 use crate::writer::partial_path;
-use crate::error::{LogError, Result};
 
 /// Training arrays read from one or more dataset logs.
 #[derive(Debug, Clone, PartialEq)]

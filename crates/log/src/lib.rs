@@ -58,12 +58,14 @@ pub mod schemas;
 mod validate;
 mod writer;
 
-pub use channels::{CAR_FRAME, COMMAND, CommandRecord, LOG, RAYS, SCAN, TF, TRACK, TRACK_FRAME, Topic};
+pub use channels::{
+    CAR_FRAME, COMMAND, CommandRecord, LOG, RAYS, SCAN, TF, TRACK, TRACK_FRAME, Topic,
+};
 pub use dataset::{Dataset, FileRows, read_dataset};
+pub use error::{LogError, Result};
 pub use metadata::{FORMAT, LogKind, LogMetadata, METADATA_NAME};
 pub use recover::{Truncation, read_dataset_recover};
 pub use scene::TrackLine;
-pub use error::{LogError, Result};
 pub use schemas::SchemaDef;
 pub use validate::schema_violations;
 pub use writer::{LogParams, LogSummary, LogWriter, TickRecord, partial_path};

@@ -5,10 +5,10 @@
 use serde::Serialize;
 
 use crate::channels::TRACK_FRAME;
+use crate::error::{LogError, Result};
 use crate::foxglove::{
     Color, KeyValuePair, LinePrimitive, LineType, Point3, Pose, SceneEntity, SceneUpdate, Time,
 };
-use crate::error::{LogError, Result};
 
 /// One polyline of the track to draw, e.g. the left edge or the right wall.
 #[derive(Debug, Clone, PartialEq)]

@@ -98,6 +98,9 @@ mod tests {
         assert_eq!(errors.len(), 3, "{errors:#?}");
         let good = serde_json::json!({"timestamp": {"sec": 1, "nsec": 0}, "level": 2,
             "message": "m", "name": "n", "file": "f", "line": 0});
-        assert_eq!(schema_violations(&schema, &good, "log"), Vec::<String>::new());
+        assert_eq!(
+            schema_violations(&schema, &good, "log"),
+            Vec::<String>::new()
+        );
     }
 }

@@ -18,6 +18,7 @@ use mcap::records::{MessageHeader, Metadata};
 use serde::Serialize;
 
 use crate::channels::{self, CommandRecord, Topic};
+use crate::error::{LogError, Result};
 use crate::foxglove::{
     Color, FrameTransform, LaserScan, LinePrimitive, LineType, Log, LogLevel, Point3, Pose,
     Quaternion, SceneEntity, SceneUpdate, Time, Vector3,
@@ -25,7 +26,6 @@ use crate::foxglove::{
 use crate::metadata::{LogMetadata, METADATA_NAME};
 use crate::scene::{TrackLine, write_track_scene};
 use crate::schemas::{MESSAGE_ENCODING, SCHEMA_ENCODING};
-use crate::error::{LogError, Result};
 
 /// The MCAP header's `library` field. The writer was part of bayesteer-sim
 /// when the log format was fixed; the name stays so that a log is byte for

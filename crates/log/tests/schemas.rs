@@ -10,8 +10,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use bayesteer_log::{
-    LogKind, LogParams, LogWriter, SchemaDef, Topic, foxglove::LogLevel, schema_violations,
-    schemas,
+    LogKind, LogParams, LogWriter, SchemaDef, Topic, foxglove::LogLevel, schema_violations, schemas,
 };
 use common::{metadata, sensor, write_ticks};
 use serde_json::Value;

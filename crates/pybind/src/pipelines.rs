@@ -77,9 +77,7 @@ pub fn read_dataset<'py>(
     paths: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let paths = existing(paths_arg(paths, "paths")?)?;
-    let ds = py
-        .detach(|| bayesteer_log::read_dataset(&paths))
-        .py()?;
+    let ds = py.detach(|| bayesteer_log::read_dataset(&paths)).py()?;
     let rows = ds.rows();
     let inputs = Array2::from_shape_vec((rows, ds.n_inputs), ds.inputs)
         .map_err(|e| DatasetError::new_err(format!("inputs: {e}")))?;

@@ -10,8 +10,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{Kind, Model, ModelMetadata, Prediction, Predictor};
-use bayesteer_sim::driver::{Action, Driver, SpeedController, mph};
 use bayesteer_log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
+use bayesteer_sim::driver::{Action, Driver, SpeedController, mph};
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::World;
 use bayesteer_supervisor::{Mode, Supervisor, TickMetrics, Trigger, check_sample_count};

@@ -15,8 +15,8 @@ mod subsegment;
 pub mod toml_format;
 pub mod torcs;
 
-pub use chunks::{Boundary, CHUNK_LENGTH, Chunk};
 pub(crate) use chunks::bounding_box;
+pub use chunks::{Boundary, CHUNK_LENGTH, Chunk};
 pub use query::{Projection, SRanges};
 pub use segment::{Segment, Shape, SideStrips, Turn};
 pub use station::{MAX_STATION_SPACING, Station};

@@ -275,12 +275,7 @@ impl World {
         self.scan_fresh = false;
 
         let after = self.pose();
-        self.proj = track.project(
-            after.x,
-            after.y,
-            self.proj.s,
-            self.params.projection_window,
-        );
+        self.proj = track.project(after.x, after.y, self.proj.s, self.params.projection_window);
         let mut ev = StepEvents::default();
         let off = self.track_pos().abs() > 1.0;
         ev.off_track = off;
