@@ -13,8 +13,8 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
+use bayesteer_log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
 use bayesteer_sim::driver::{SpeedController, mph};
-use bayesteer_sim::log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::track::{Track, TrackVariant};
 use bayesteer_sim::world::{World, WorldParams};
@@ -420,11 +420,9 @@ pub fn collect_with(
                 };
                 log.write_tick(&TickRecord {
                     time_ns: clock,
-                    pose: bayesteer_sim::log::CarPose {
-                        x: pose.x,
-                        y: pose.y,
-                        yaw: pose.yaw,
-                    },
+                    x: pose.x,
+                    y: pose.y,
+                    yaw: pose.yaw,
                     beam_angles: &angles,
                     ranges: &scan,
                     command: &command,

@@ -9,7 +9,6 @@ mod chunks;
 pub mod crossing;
 pub mod info;
 mod query;
-pub mod render;
 mod segment;
 mod station;
 mod subsegment;
@@ -17,8 +16,9 @@ pub mod toml_format;
 pub mod torcs;
 pub mod variant;
 
+pub(crate) use chunks::bounding_box;
 pub use chunks::{Boundary, CHUNK_LENGTH, Chunk};
-pub use query::Projection;
+pub use query::{Projection, SRanges};
 pub use segment::{Segment, Shape, SideStrips, Turn};
 pub use station::{MAX_STATION_SPACING, Station};
 pub use subsegment::{Pose2, SubSegment};
