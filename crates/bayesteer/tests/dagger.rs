@@ -8,7 +8,7 @@ use std::path::Path;
 use bayesteer::collect::{CollectJob, Learner, collect, collect_with};
 use bayesteer::dagger::{DaggerJob, dagger};
 use bayesteer_bnn::{Kind, TrainConfig};
-use bayesteer_sim::log::read_dataset;
+use bayesteer_log::read_dataset;
 
 /// One lap of oakfield at 50 mph, every 20th tick.
 fn lap(out: &Path) -> CollectJob {
