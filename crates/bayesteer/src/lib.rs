@@ -3,7 +3,8 @@
 //! The pipelines that compose the simulator, the network and the supervisor:
 //! `collect` (expert laps to a dataset), `train` (dataset to a model file),
 //! `drive` (a model, a track and a supervisor to a log and a report) and
-//! `eval` (drive over many tracks). The `bayesteer` binary is a thin clap
+//! `eval` (drive over many tracks), and the lateral task of the Gymnasium
+//! envs ([`lateral`]). The `bayesteer` binary is a thin clap
 //! front end over them.
 
 pub mod plot;
@@ -18,5 +19,7 @@ pub mod collect;
 pub mod drive;
 pub mod eval;
 pub mod expert;
+pub mod lateral;
+pub mod overrides;
 pub mod reproduce;
 pub mod scene;

@@ -2,6 +2,7 @@
 //! the examples the README points at cannot rot.
 
 use bayesteer::collect::CollectJob;
+use bayesteer::reproduce::{self, TrackSet};
 use bayesteer_bnn::TrainConfig;
 
 fn read(name: &str) -> String {
@@ -22,6 +23,18 @@ fn train_config_parses_and_validates() {
     let cfg: TrainConfig = toml::from_str(&read("train-paper.toml")).unwrap();
     assert_eq!(cfg.prior_std, 0.1);
     cfg.validate().unwrap();
+}
+
+/// The file says `bayesteer reproduce` trains with it; reproduce builds its
+/// settings in code, so the two must not drift apart.
+#[test]
+fn train_config_is_what_reproduce_trains_with() {
+    let file: TrainConfig = toml::from_str(&read("train-paper.toml")).unwrap();
+    let plan = reproduce::plan(TrackSet::Project, false, file.seed).unwrap();
+    assert_eq!(
+        plan.train, file,
+        "reproduce's full plan differs from train-paper.toml"
+    );
 }
 
 #[test]
