@@ -106,17 +106,20 @@ def test_world_functions(track: bayesteer.Track) -> None:
 
 
 def test_lateral_and_batch_functions(track: bayesteer.Track) -> None:
-    from bayesteer import LateralSim, WorldBatch
+    from bayesteer.engine import LateralSim, WorldBatch
     for key in ["world", "car", "lidar", "speed", "task"]:
         assert_no_panic(lambda v, k=key: LateralSim(track, **{k: v}), one_arg())
         assert_no_panic(lambda v, k=key: WorldBatch(track, 2, **{k: v}), one_arg())
     assert_no_panic(lambda v: LateralSim(track, task={"physics_steps": v}), one_arg())
     assert_no_panic(lambda v: LateralSim(track, speed={"cruise_speed": v}), one_arg())
     assert_no_panic(lambda v: WorldBatch(track, v), one_arg())
-    for key in ["start_s", "start_offset", "offset_fraction", "threads"]:
-        assert_no_panic(lambda v, k=key: WorldBatch(track, 2, random_start=False, **{k: v}),
+    for key in ["random", "s", "offset", "offset_fraction"]:
+        assert_no_panic(lambda v, k=key: WorldBatch(track, 2, task={"start": {"random": False, k: v}}),
                         one_arg())
+        assert_no_panic(lambda v, k=key: LateralSim(track, task={"start": {k: v}}), one_arg())
+    assert_no_panic(lambda v: WorldBatch(track, 2, threads=v), one_arg())
     sim = LateralSim(track)
+    assert_no_panic(sim.draw_start, one_arg())
     for a in BAD_SCALARS:
         assert_no_panic(sim.reset, [(a,), (0.0, a), (0.0, 0.0, a), (0.0, 0.0, 0.0, a),
                                     (0.0, 0.0, 0.0, None, a)])

@@ -63,7 +63,12 @@ def test_drive_gives_a_report_and_per_tick_arrays(dataset: str, tmp_path) -> Non
     for key in ["time", "s", "steer", "mean", "std", "cov"]:
         assert ticks[key].shape == (n,) and ticks[key].dtype == np.float64
     assert ticks["manual"].dtype == np.bool_
-    assert report["handover_count"] == len(report["handovers"])
+    # Every handover in the report is a rise of the per-tick manual flag.
+    manual = ticks["manual"].astype(int)
+    rises = int(np.sum(np.diff(np.concatenate([[0], manual])) == 1))
+    assert report["handover_count"] == rises
+    starts = [h["start_tick"] for h in report["handovers"]]
+    assert starts == [int(t) for t in ticks["tick"][np.flatnonzero(np.diff(np.concatenate([[0], manual])) == 1)]]
     # The same model in memory drives the same run.
     m = bayesteer.Model.load(out)
     report2, ticks2 = bayesteer.drive(m, track="oakfield", laps=1, time_limit_s=1.0,
@@ -92,8 +97,9 @@ def test_drive_session_ticks_to_the_same_run_as_drive(dataset: str, tmp_path) ->
     report, ticks = bayesteer.drive(out, **args)
     sess = bayesteer.DriveSession(out, **args)
     assert sess.tick(100) and sess.ticks == 100
-    assert sess.mode in ("autonomous", "manual")
-    assert len(sess.tick_log()["s"]) == 100
+    log = sess.tick_log()
+    assert len(log["s"]) == 100
+    assert sess.mode == ("manual" if log["manual"][-1] else "autonomous")
     while sess.tick(1000):
         pass
     report2, ticks2 = sess.finish()
@@ -101,6 +107,23 @@ def test_drive_session_ticks_to_the_same_run_as_drive(dataset: str, tmp_path) ->
     assert report2["ticks"] == report["ticks"]
     with pytest.raises(bayesteer.SimulationError, match="finished"):
         sess.tick()
+
+
+def test_drive_session_mode_follows_the_supervisor(dataset: str, tmp_path) -> None:
+    out = tmp_path / "m.safetensors"
+    bayesteer.train(dataset, out, kind="bnn", hidden=[16], epochs=2, seed=0)
+    args = dict(track="oakfield", laps=1, time_limit_s=0.5, samples=8, cruise_mph=30.0)
+    never = bayesteer.DriveSession(out, supervisor={"trigger": "never"}, **args)
+    never.tick(50)
+    assert never.mode == "autonomous"
+    # Any spread at all is too much: the wheel goes over after 5 ticks.
+    always = bayesteer.DriveSession(out, supervisor={"trigger": "std:1e-9", "on_ticks": 5},
+                                    **args)
+    always.tick(4)
+    assert always.mode == "autonomous"
+    always.tick(6)
+    assert always.mode == "manual"
+    assert list(always.tick_log()["manual"][:4]) == [False] * 4
 
 
 def test_eval_drives_every_track(dataset: str, tmp_path) -> None:

@@ -1,33 +1,44 @@
 """bayesteer: a Bayesian neural network steers a car from LIDAR ranges, and a
 supervisor hands the wheel to a safety driver when the network is unsure.
 
-The heavy lifting is in the Rust extension :mod:`bayesteer._core`; this
-package adds the Gymnasium environment (``bayesteer/Lateral-v0``, in
-:mod:`bayesteer.env` and :mod:`bayesteer.vector_env`), plots and the paper
-reproduction.
+- Tracks and the simulator: :class:`Track`, :func:`list_tracks`,
+  :class:`World`, :class:`Driver` (the expert PID, the MPC safety driver or a
+  Python callable).
+- The pipelines: :func:`collect` (expert laps to a dataset),
+  :func:`read_dataset`, :func:`train` and :class:`Model` (BNN or DNN),
+  :class:`Supervisor`, :func:`drive`, :class:`DriveSession` (a drive tick by
+  tick), :func:`eval`, and :mod:`bayesteer.reproduce` (the paper's experiment).
+- The Gymnasium environment ``bayesteer/Lateral-v0``:
+  :class:`~bayesteer.env.LateralEnv` and its native vectorised form
+  :class:`~bayesteer.vector_env.LateralVectorEnv`, sharing the arguments of
+  :class:`LateralArgs`. Their Rust engines are in :mod:`bayesteer.engine`.
+- The shapes of the dicts returned: :mod:`bayesteer.types`.
 
-Errors: every error bayesteer raises is a :class:`BayesteerError` (one
-subclass per kind), except missing files (:class:`FileNotFoundError` and the
-other :class:`OSError` subclasses), wrong shapes (:class:`ValueError`) and
-wrong types (:class:`TypeError`).
+The heavy lifting is in the Rust extension :mod:`bayesteer._core`.
+
+Errors: every error bayesteer raises on purpose is a :class:`BayesteerError`
+(one subclass per kind; :class:`ConfigError` and :class:`ShapeError` are also
+:class:`ValueError`, :class:`ArgumentTypeError` also :class:`TypeError`),
+except missing or unreadable files, which raise Python's own
+:class:`FileNotFoundError` and the other :class:`OSError` subclasses.
 """
 
 from bayesteer._core import (
+    ArgumentTypeError,
     BayesteerError,
     ConfigError,
     DatasetError,
     DriveSession,
     Driver,
-    LateralSim,
     Model,
     ModelError,
+    ShapeError,
     SimulationError,
     Supervisor,
     SupervisorError,
     Track,
     TrackError,
     World,
-    WorldBatch,
     __version__,
     collect,
     drive,
@@ -36,26 +47,32 @@ from bayesteer._core import (
     read_dataset,
     train,
 )
+from bayesteer._lateral import LateralArgs
 from bayesteer._register import register as _register
+from bayesteer.env import LateralEnv
+from bayesteer.vector_env import LateralVectorEnv
 
 _register()
 
 __all__ = [
+    "ArgumentTypeError",
     "BayesteerError",
     "ConfigError",
     "DatasetError",
     "DriveSession",
     "Driver",
-    "LateralSim",
+    "LateralArgs",
+    "LateralEnv",
+    "LateralVectorEnv",
     "Model",
     "ModelError",
+    "ShapeError",
     "SimulationError",
     "Supervisor",
     "SupervisorError",
     "Track",
     "TrackError",
     "World",
-    "WorldBatch",
     "__version__",
     "collect",
     "drive",

@@ -7,7 +7,22 @@ from typing import Any, TypeAlias, final
 import numpy as np
 import numpy.typing as npt
 
+from bayesteer.types import (
+    DriveReport,
+    LateralInfo,
+    Prediction,
+    ResultRow,
+    RunLog,
+    StepEvents,
+    StepLog,
+    SupervisorSummary,
+    TickLog,
+    TickMetrics,
+    TickOutcome,
+)
+
 __all__ = [
+    "ArgumentTypeError",
     "BayesteerError",
     "ConfigError",
     "DatasetError",
@@ -16,6 +31,7 @@ __all__ = [
     "LateralSim",
     "Model",
     "ModelError",
+    "ShapeError",
     "SimulationError",
     "Supervisor",
     "SupervisorError",
@@ -43,13 +59,19 @@ _ActionLike: TypeAlias = Sequence[float] | npt.ArrayLike | dict[str, float]
 # Errors ---------------------------------------------------------------------
 
 class BayesteerError(Exception):
-    """The root of every error bayesteer raises (besides OSError, ValueError and TypeError)."""
+    """The root of every error bayesteer raises on purpose (besides OSError for files)."""
 
 class TrackError(BayesteerError):
     """A track file is malformed or geometrically wrong, or no track has that name."""
 
-class ConfigError(BayesteerError):
-    """A parameter or configuration value is out of range."""
+class ConfigError(BayesteerError, ValueError):
+    """A parameter or configuration value is out of range, or names nothing bayesteer knows."""
+
+class ShapeError(BayesteerError, ValueError):
+    """An array argument has the wrong shape, or entries that are not finite."""
+
+class ArgumentTypeError(BayesteerError, TypeError):
+    """An argument has the wrong type."""
 
 class SimulationError(BayesteerError):
     """The world cannot do what was asked (an action out of range, a step before reset)."""
@@ -113,10 +135,10 @@ class World:
     ) -> _F32: ...
     def step(
         self, steer_or_action: float | _ActionLike, throttle: float = 0.0, brake: float = 0.0
-    ) -> dict[str, Any]: ...
+    ) -> StepEvents: ...
     def step_many(
         self, actions: npt.ArrayLike, n: int | None = None, *, stop_on_crash: bool = False
-    ) -> dict[str, _F64 | _Bool]: ...
+    ) -> StepLog: ...
     def scan(self) -> _F32: ...
     def observation(self) -> dict[str, Any]: ...
     def state_bytes(self) -> bytes: ...
@@ -187,6 +209,7 @@ class LateralSim:
         speed: dict[str, Any] | None = None,
         task: dict[str, Any] | None = None,
     ) -> LateralSim: ...
+    def draw_start(self, seed: int) -> tuple[float, float]: ...
     def reset(
         self,
         s: float = 0.0,
@@ -195,7 +218,7 @@ class LateralSim:
         speed: float | None = None,
         seed: int = 0,
     ) -> _F32: ...
-    def step(self, steer: float) -> tuple[_F32, float, bool, bool, dict[str, Any]]: ...
+    def step(self, steer: float) -> tuple[_F32, float, bool, bool, LateralInfo]: ...
     def start_speed(self, s: float) -> float: ...
     def state_bytes(self) -> bytes: ...
     @property
@@ -225,10 +248,6 @@ class WorldBatch:
         lidar: dict[str, Any] | None = None,
         speed: dict[str, Any] | None = None,
         task: dict[str, Any] | None = None,
-        random_start: bool = True,
-        start_s: float = 0.0,
-        start_offset: float = 0.0,
-        offset_fraction: float = 0.5,
         threads: int | None = None,
     ) -> WorldBatch: ...
     def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
@@ -266,7 +285,7 @@ class Driver:
     def name(self) -> str: ...
     def reset(self) -> None: ...
     def act(self, world: World) -> tuple[float, float, float]: ...
-    def run(self, world: World, steps: int, *, stop_on_crash: bool = True) -> dict[str, Any]: ...
+    def run(self, world: World, steps: int, *, stop_on_crash: bool = True) -> RunLog: ...
 
 # Models and pipelines -------------------------------------------------------
 
@@ -288,7 +307,7 @@ class Model:
     @staticmethod
     def load(path: str | os.PathLike[str]) -> Model: ...
     def save(self, path: str | os.PathLike[str], *, force: bool = False) -> None: ...
-    def predict(self, x: npt.ArrayLike, n: int = 100, *, seed: int = 0) -> dict[str, Any]: ...
+    def predict(self, x: npt.ArrayLike, n: int = 100, *, seed: int = 0) -> Prediction: ...
     @property
     def kind(self) -> str: ...
     @property
@@ -326,13 +345,13 @@ class Supervisor:
     """Decides who drives from the spread of the network's MC samples."""
 
     def __new__(cls, config: dict[str, Any] | None = None, **kwargs: Any) -> Supervisor: ...
-    def tick(self, tick: int, s: float, samples: npt.ArrayLike) -> dict[str, Any]: ...
+    def tick(self, tick: int, s: float, samples: npt.ArrayLike) -> TickOutcome: ...
     def tick_many(
         self, first_tick: int, s: npt.ArrayLike, samples: npt.ArrayLike
     ) -> dict[str, Any]: ...
     @staticmethod
-    def metrics(samples: npt.ArrayLike) -> dict[str, Any]: ...
-    def finish(self, final_tick: int, final_s: float) -> dict[str, Any]: ...
+    def metrics(samples: npt.ArrayLike) -> TickMetrics: ...
+    def finish(self, final_tick: int, final_s: float) -> SupervisorSummary: ...
     @property
     def mode(self) -> str: ...
     @property
@@ -346,7 +365,7 @@ class Supervisor:
 
 def drive(
     model: Model | str | os.PathLike[str], **kwargs: Any
-) -> tuple[dict[str, Any], dict[str, npt.NDArray[Any]]]: ...
+) -> tuple[DriveReport, TickLog]: ...
 def reproduce(
     out: str | os.PathLike[str],
     *,
@@ -356,7 +375,7 @@ def reproduce(
     jobs: int = 0,
     force: bool = False,
     verbose: bool = False,
-) -> list[dict[str, Any]]: ...
+) -> list[ResultRow]: ...
 def eval(
     model: str | os.PathLike[str],
     tracks: Sequence[str],
@@ -364,7 +383,7 @@ def eval(
     out: str | os.PathLike[str] | None = None,
     jobs: int = 1,
     **kwargs: Any,
-) -> list[dict[str, Any]]: ...
+) -> list[DriveReport]: ...
 
 @final
 class DriveSession:
@@ -378,8 +397,8 @@ class DriveSession:
         **kwargs: Any,
     ) -> DriveSession: ...
     def tick(self, n: int = 1) -> bool: ...
-    def tick_log(self) -> dict[str, npt.NDArray[Any]]: ...
-    def finish(self) -> tuple[dict[str, Any], dict[str, npt.NDArray[Any]]]: ...
+    def tick_log(self) -> TickLog: ...
+    def finish(self) -> tuple[DriveReport, TickLog]: ...
     @property
     def ticks(self) -> int: ...
     @property

@@ -93,19 +93,27 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
             num(&row["mean_abs_track_pos"]),
             num(&report["mean_abs_track_pos"])
         );
-        // The README shows the same numbers, rounded.
-        let line = format!(
-            "| {} | {} | {} |",
+        // The README's row for this track and controller shows the same
+        // numbers, rounded, in the columns of its header.
+        let prefix = format!(
+            "| {} | {} |",
             row["track"].as_str().unwrap(),
-            row["controller"].as_str().unwrap(),
-            if row["completed"].as_bool().unwrap() {
-                "yes"
-            } else {
-                "no"
-            }
+            row["controller"].as_str().unwrap()
         );
-        assert!(readme.contains(&line), "README lacks the row {line}");
-        assert!(readme.contains(&format!("{:.4}", num(&row["mean_std"]))));
+        let rows_md: Vec<&str> = readme.lines().filter(|l| l.starts_with(&prefix)).collect();
+        assert_eq!(rows_md.len(), 1, "README rows for {prefix}: {rows_md:?}");
+        let cells: Vec<&str> = rows_md[0].split('|').map(str::trim).collect();
+        let completed = if row["completed"].as_bool().unwrap() {
+            "yes"
+        } else {
+            "no"
+        };
+        assert_eq!(cells[3], completed, "{}", rows_md[0]);
+        assert_eq!(cells[5], row["handovers"].to_string(), "{}", rows_md[0]);
+        assert_eq!(cells[6], format!("{:.3}", num(&row["autonomy_share"])));
+        assert_eq!(cells[7], format!("{:.3}", num(&row["mean_abs_track_pos"])));
+        assert_eq!(cells[8], format!("{:.4}", num(&row["mean_std"])));
+        assert_eq!(cells[9], row["odd_total"].to_string(), "{}", rows_md[0]);
     }
     reproduce(&b);
     for f in ["results.csv", "README.md"] {

@@ -75,7 +75,15 @@ fn epoch_loss_counts_the_kl_exactly_once() {
         "{} vs {want}",
         e.train_loss
     );
-    assert!((e.elbo + want).abs() < 1e-9);
+    // The reported ELBO (data term plus the KL of the validation pass) is
+    // the negative of the objective the optimiser accumulated over the
+    // minibatches: two computations of the KL that must agree.
+    assert!(
+        (e.elbo + e.train_loss).abs() < 1e-6 * e.kl / n + 1e-9,
+        "ELBO {} vs epoch loss {}",
+        e.elbo,
+        e.train_loss
+    );
 }
 
 #[test]

@@ -1,9 +1,9 @@
 //! Reading array arguments (anything numpy can turn into float64) and
 //! actions, with errors that name the argument and the expected shape.
 
+use bayesteer::lateral::run::MAX_TICKS_PER_CALL;
 use bayesteer_sim::driver::Action;
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyInt};
 
@@ -23,14 +23,14 @@ pub fn f64_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f64>, Vec<
         ));
     }
     let arr = np.call_method1("ascontiguousarray", (arr, "float64"))?;
-    let arr = arr
-        .cast::<PyArrayDyn<f64>>()
-        .map_err(|_| PyTypeError::new_err(format!("{what}: expected a float64 array")))?;
+    let arr = arr.cast::<PyArrayDyn<f64>>().map_err(|_| {
+        crate::errors::ArgumentTypeError::new_err(format!("{what}: expected a float64 array"))
+    })?;
     let ro = arr.readonly();
     let shape = ro.shape().to_vec();
     let data = ro
         .as_slice()
-        .map_err(|e| PyTypeError::new_err(format!("{what}: {e}")))?
+        .map_err(|e| crate::errors::ArgumentTypeError::new_err(format!("{what}: {e}")))?
         .to_vec();
     Ok((data, shape))
 }
@@ -58,7 +58,7 @@ pub fn action_arg(first: &Bound<'_, PyAny>, throttle: f64, brake: f64) -> PyResu
                 "throttle" => a.throttle = x,
                 "brake" => a.brake = x,
                 _ => {
-                    return Err(PyTypeError::new_err(format!(
+                    return Err(crate::errors::ArgumentTypeError::new_err(format!(
                         "action: unknown key {key:?}; expected steer, throttle, brake"
                     )));
                 }
@@ -80,9 +80,6 @@ pub fn action_arg(first: &Bound<'_, PyAny>, throttle: f64, brake: f64) -> PyResu
         brake: v[2],
     })
 }
-
-/// Most steps one batched call may take (bounds the per-step outputs).
-pub const MAX_STEPS_PER_CALL: usize = 10_000_000;
 
 /// The actions of a batched call: an `(n, 3)` array (one row per step), or
 /// one `(3,)` action for `repeat` steps. Returns the rows and the step count;
@@ -113,9 +110,9 @@ pub fn actions_arg(
             ));
         }
     };
-    if n > MAX_STEPS_PER_CALL {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "n = {n}: at most {MAX_STEPS_PER_CALL} steps per call"
+    if n > MAX_TICKS_PER_CALL {
+        return Err(crate::errors::ConfigError::new_err(format!(
+            "n = {n}: at most {MAX_TICKS_PER_CALL} steps per call"
         )));
     }
     Ok((rows, n))

@@ -4,17 +4,17 @@
 
 use std::sync::{Arc, Mutex};
 
+use bayesteer::lateral::run::MAX_TICKS_PER_CALL;
+use bayesteer::lateral::{RunLog, run_driver};
 use bayesteer_sim::driver::{
     Action, Driver, LongitudinalParams, MpcDriver, MpcParams, Observation, PidDriver, PidParams,
     SpeedController,
 };
-use bayesteer_sim::world::World;
 use numpy::{IntoPyArray, PyArray1};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyInt};
 
-use crate::arrays::{MAX_STEPS_PER_CALL, action_arg};
+use crate::arrays::action_arg;
 use crate::errors::{OrPyErr, type_error};
 use crate::json;
 use crate::world::PyWorld;
@@ -81,7 +81,7 @@ impl CallableDriver {
 
 fn type_error_from(py: Python<'_>, out: &Bound<'_, PyAny>, e: PyErr) -> PyErr {
     let msg = e.value(py).to_string();
-    pyo3::exceptions::PyTypeError::new_err(format!(
+    crate::errors::ArgumentTypeError::new_err(format!(
         "driver callable returned {}: expected a steer float, [steer, throttle, brake] or a \
          dict ({msg})",
         out.get_type()
@@ -160,7 +160,7 @@ impl PyDriver {
                 Box::new(MpcDriver::new(p).py()?)
             }
             other => {
-                return Err(PyValueError::new_err(format!(
+                return Err(crate::errors::ConfigError::new_err(format!(
                     "kind: unknown driver {other:?}; expected \"pid\" or \"mpc\""
                 )));
             }
@@ -233,82 +233,38 @@ impl PyDriver {
         steps: usize,
         stop_on_crash: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        if steps > MAX_STEPS_PER_CALL {
-            return Err(PyValueError::new_err(format!(
-                "steps = {steps}: at most {MAX_STEPS_PER_CALL} per call"
+        if steps > MAX_TICKS_PER_CALL {
+            return Err(crate::errors::ConfigError::new_err(format!(
+                "steps = {steps}: at most {MAX_TICKS_PER_CALL} per call"
             )));
         }
         let driver = &mut self.inner;
         let error = &self.error;
         let w = &mut world.inner;
-        let (log, err) = py.detach(|| run_loop(driver.as_mut(), w, steps, stop_on_crash, error));
+        let failed = || error.lock().map(|e| e.is_some()).unwrap_or(true);
+        let log = py.detach(|| run_driver(driver.as_mut(), w, steps, stop_on_crash, &failed));
         if let Some(e) = self.take_error() {
             return Err(e);
         }
-        if let Some(e) = err {
-            return Err(e).py();
-        }
-        log.into_dict(py)
+        run_log_dict(py, log.py()?)
     }
 }
 
-/// The per-tick record of [`PyDriver::run`].
-#[derive(Default)]
-struct DriveLog {
-    f: [Vec<f64>; 7],
-    crash: Vec<bool>,
-    off_track: Vec<bool>,
-}
-
-const FIELDS: [&str; 7] = [
-    "time", "s", "lateral", "speed", "steer", "throttle", "brake",
-];
-
-impl DriveLog {
-    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-        let d = PyDict::new(py);
-        for (k, v) in FIELDS.iter().zip(self.f) {
-            d.set_item(*k, v.into_pyarray(py))?;
-        }
-        d.set_item("crash", self.crash.into_pyarray(py))?;
-        d.set_item("off_track", self.off_track.into_pyarray(py))?;
-        Ok(d)
+/// The record of `run` as a dict of numpy arrays.
+fn run_log_dict(py: Python<'_>, log: RunLog) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for (k, v) in [
+        ("time", log.time),
+        ("s", log.s),
+        ("lateral", log.lateral),
+        ("speed", log.speed),
+        ("steer", log.steer),
+        ("throttle", log.throttle),
+        ("brake", log.brake),
+    ] {
+        d.set_item(k, v.into_pyarray(py))?;
     }
-}
-
-fn run_loop(
-    driver: &mut (dyn Driver + Send + Sync),
-    w: &mut World,
-    steps: usize,
-    stop_on_crash: bool,
-    error: &ErrorSlot,
-) -> (DriveLog, Option<bayesteer_sim::SimError>) {
-    let mut log = DriveLog::default();
-    for _ in 0..steps {
-        let a = driver.act(&w.observation());
-        if error.lock().map(|e| e.is_some()).unwrap_or(true) {
-            break;
-        }
-        let ev = match w.step(a) {
-            Ok(ev) => ev,
-            Err(e) => return (log, Some(e)),
-        };
-        for (v, x) in log.f.iter_mut().zip([
-            w.time(),
-            w.s(),
-            w.lateral(),
-            w.speed(),
-            a.steer,
-            a.throttle,
-            a.brake,
-        ]) {
-            v.push(x);
-        }
-        log.crash.push(ev.crash.is_some());
-        log.off_track.push(ev.off_track);
-        if stop_on_crash && ev.crash.is_some() {
-            break;
-        }
-    }
-    (log, None)
+    d.set_item("crash", log.crash.into_pyarray(py))?;
+    d.set_item("off_track", log.off_track.into_pyarray(py))?;
+    Ok(d)
 }

@@ -3,21 +3,27 @@
 //!
 //! ```text
 //! BayesteerError
-//!  ├─ TrackError        bad track file or name (SimError::Track, ::TrackNotFound)
-//!  ├─ ConfigError       a parameter or configuration out of range
-//!  ├─ SimulationError   an action the world cannot take
-//!  ├─ DatasetError      a log or dataset file that is malformed or not ours
-//!  ├─ ModelError        a model file that cannot be used
-//!  └─ SupervisorError   ticks out of order, a finished run
+//!  ├─ TrackError         bad track file or name (SimError::Track, ::TrackNotFound)
+//!  ├─ ConfigError        a parameter or configuration out of range (also a ValueError)
+//!  ├─ ShapeError         an array of the wrong shape or with non-finite entries (also a ValueError)
+//!  ├─ ArgumentTypeError  an argument of the wrong type (also a TypeError)
+//!  ├─ SimulationError    an action the world cannot take
+//!  ├─ DatasetError       a log or dataset file that is malformed or not ours
+//!  ├─ ModelError         a model file that cannot be used
+//!  └─ SupervisorError    ticks out of order, a finished run
 //! ```
 //!
-//! Operating-system errors become the matching `OSError` subclass (a missing
-//! file is `FileNotFoundError`) with the file name set; wrong shapes raise
-//! `ValueError` and wrong types `TypeError`, both built by [`shape_error`]
-//! and [`type_error`] so that they name what was expected.
+//! So `except BayesteerError` catches every error bayesteer raises on
+//! purpose, and `except ValueError` / `except TypeError` still work as
+//! Python users expect. The three classes with two bases are built with
+//! Python's `type()` at first use (pyo3's `create_exception!` takes one
+//! base). Operating-system errors become the matching `OSError` subclass (a
+//! missing file is `FileNotFoundError`) with the file name set.
+//! [`shape_error`] and [`type_error`] name what was expected.
 
 use std::path::Path;
 
+use bayesteer::overrides::OverrideError;
 use bayesteer_bnn::BnnError;
 use bayesteer_sim::SimError;
 use bayesteer_supervisor::SupervisorError as SupError;
@@ -27,12 +33,14 @@ use pyo3::exceptions::{
     PyValueError,
 };
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple, PyType};
 
 create_exception!(
     bayesteer,
     BayesteerError,
     PyException,
-    "The root of every error bayesteer raises (besides OSError, ValueError and TypeError)."
+    "The root of every error bayesteer raises on purpose (besides OSError for files)."
 );
 create_exception!(
     bayesteer,
@@ -40,12 +48,97 @@ create_exception!(
     BayesteerError,
     "A track file is malformed or geometrically wrong, or no track has that name."
 );
-create_exception!(
-    bayesteer,
-    ConfigError,
-    BayesteerError,
-    "A parameter or configuration value is out of range."
+/// An exception class of bayesteer that is also one of Python's own.
+struct TwoBased {
+    name: &'static str,
+    doc: &'static str,
+    cell: PyOnceLock<Py<PyType>>,
+}
+
+impl TwoBased {
+    const fn new(name: &'static str, doc: &'static str) -> Self {
+        TwoBased {
+            name,
+            doc,
+            cell: PyOnceLock::new(),
+        }
+    }
+
+    /// The class: `name(BayesteerError, python_base)` in module `bayesteer`.
+    fn get<'py>(
+        &self,
+        py: Python<'py>,
+        python_base: Bound<'py, PyType>,
+    ) -> PyResult<Bound<'py, PyType>> {
+        let t = self.cell.get_or_try_init(py, || {
+            let bases = PyTuple::new(py, [py.get_type::<BayesteerError>(), python_base])?;
+            let dict = PyDict::new(py);
+            dict.set_item("__module__", "bayesteer")?;
+            dict.set_item("__doc__", self.doc)?;
+            let t = py
+                .get_type::<PyType>()
+                .call1((self.name, bases, dict))?
+                .cast_into::<PyType>()?;
+            Ok::<_, PyErr>(t.unbind())
+        })?;
+        Ok(t.bind(py).clone())
+    }
+}
+
+static CONFIG_ERROR: TwoBased = TwoBased::new(
+    "ConfigError",
+    "A parameter or configuration value is out of range, or names nothing bayesteer knows.",
 );
+static SHAPE_ERROR: TwoBased = TwoBased::new(
+    "ShapeError",
+    "An array argument has the wrong shape, or entries that are not finite.",
+);
+static ARGUMENT_TYPE_ERROR: TwoBased =
+    TwoBased::new("ArgumentTypeError", "An argument has the wrong type.");
+
+/// `ConfigError(BayesteerError, ValueError)`.
+pub struct ConfigError;
+/// `ShapeError(BayesteerError, ValueError)`.
+pub struct ShapeError;
+/// `ArgumentTypeError(BayesteerError, TypeError)`.
+pub struct ArgumentTypeError;
+
+/// An instance of `kind` with message `msg` (the bare Python base if the
+/// class cannot be built).
+fn two_based_err(kind: &'static TwoBased, type_base: bool, msg: String) -> PyErr {
+    Python::attach(|py| {
+        let base = if type_base {
+            py.get_type::<PyTypeError>()
+        } else {
+            py.get_type::<PyValueError>()
+        };
+        match kind.get(py, base) {
+            Ok(t) => PyErr::from_type(t, msg),
+            Err(e) => e,
+        }
+    })
+}
+
+impl ConfigError {
+    /// The exception with message `msg`.
+    pub fn new_err(msg: impl Into<String>) -> PyErr {
+        two_based_err(&CONFIG_ERROR, false, msg.into())
+    }
+}
+
+impl ShapeError {
+    /// The exception with message `msg`.
+    pub fn new_err(msg: impl Into<String>) -> PyErr {
+        two_based_err(&SHAPE_ERROR, false, msg.into())
+    }
+}
+
+impl ArgumentTypeError {
+    /// The exception with message `msg`.
+    pub fn new_err(msg: impl Into<String>) -> PyErr {
+        two_based_err(&ARGUMENT_TYPE_ERROR, true, msg.into())
+    }
+}
 create_exception!(
     bayesteer,
     SimulationError,
@@ -76,7 +169,18 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("BayesteerError", py.get_type::<BayesteerError>())?;
     m.add("TrackError", py.get_type::<TrackError>())?;
-    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add(
+        "ConfigError",
+        CONFIG_ERROR.get(py, py.get_type::<PyValueError>())?,
+    )?;
+    m.add(
+        "ShapeError",
+        SHAPE_ERROR.get(py, py.get_type::<PyValueError>())?,
+    )?;
+    m.add(
+        "ArgumentTypeError",
+        ARGUMENT_TYPE_ERROR.get(py, py.get_type::<PyTypeError>())?,
+    )?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add("DatasetError", py.get_type::<DatasetError>())?;
     m.add("ModelError", py.get_type::<ModelError>())?;
@@ -134,7 +238,7 @@ fn sup_kind(e: &SupError, msg: String) -> PyErr {
         | SupError::TooFewSamples { .. } => ConfigError::new_err(msg),
         SupError::NonFiniteSample { .. }
         | SupError::InvalidMetric { .. }
-        | SupError::NonFiniteS { .. } => PyValueError::new_err(msg),
+        | SupError::NonFiniteS { .. } => ShapeError::new_err(msg),
         SupError::TickOutOfOrder { .. }
         | SupError::FinalTickBeforeLast { .. }
         | SupError::Finished { .. } => SupervisorError::new_err(msg),
@@ -155,10 +259,16 @@ fn bnn_kind(e: &BnnError, msg: String) -> PyErr {
         | BnnError::NonFinite { .. }
         | BnnError::TooSmallToSplit { .. } => DatasetError::new_err(msg),
         BnnError::Config { .. } | BnnError::LayerSizes { .. } => ConfigError::new_err(msg),
-        BnnError::PredictInput(_) => PyValueError::new_err(msg),
+        BnnError::PredictInput(_) => ShapeError::new_err(msg),
         BnnError::Io { path, source } => io_error_msg(path, source, msg),
         BnnError::FileExists { .. } => PyFileExistsError::new_err(msg),
         _ => ModelError::new_err(msg),
+    }
+}
+
+impl ToPyErr for OverrideError {
+    fn to_py(self) -> PyErr {
+        ConfigError::new_err(self.to_string())
     }
 }
 
@@ -176,6 +286,9 @@ impl ToPyErr for anyhow::Error {
             }
             if let Some(e) = cause.downcast_ref::<SupError>() {
                 return sup_kind(e, msg);
+            }
+            if cause.downcast_ref::<OverrideError>().is_some() {
+                return ConfigError::new_err(msg);
             }
             if let Some(e) = cause.downcast_ref::<std::io::Error>() {
                 return io_error_msg(Path::new(""), e, msg);
@@ -204,17 +317,17 @@ pub fn io_error_msg(path: &Path, err: &std::io::Error, msg: String) -> PyErr {
     }
 }
 
-/// A `ValueError` saying what shape `what` must have and what it had.
+/// A `ShapeError` saying what shape `what` must have and what it had.
 pub fn shape_error(what: &str, expected: &str, found: &[usize]) -> PyErr {
-    PyValueError::new_err(format!("{what}: expected shape {expected}, got {found:?}"))
+    ShapeError::new_err(format!("{what}: expected shape {expected}, got {found:?}"))
 }
 
-/// A `TypeError` saying what `what` must be and what it was.
+/// An `ArgumentTypeError` saying what `what` must be and what it was.
 pub fn type_error(what: &str, expected: &str, found: &Bound<'_, PyAny>) -> PyErr {
     let ty = found
         .get_type()
         .name()
         .map(|n| n.to_string())
         .unwrap_or_else(|_| "?".into());
-    PyTypeError::new_err(format!("{what}: expected {expected}, got {ty}"))
+    ArgumentTypeError::new_err(format!("{what}: expected {expected}, got {ty}"))
 }

@@ -3,14 +3,13 @@
 //! as a plain dict, with serde's own error messages naming unknown or
 //! mistyped fields.
 
-use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Number, Value};
 
-use crate::errors::ConfigError;
+use crate::errors::{ConfigError, OrPyErr};
 
 /// Deepest nesting accepted from Python (guards against cyclic structures).
 const MAX_DEPTH: usize = 32;
@@ -22,7 +21,7 @@ pub fn to_value(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Value> {
 
 fn convert(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<Value> {
     if depth > MAX_DEPTH {
-        return Err(PyTypeError::new_err(format!(
+        return Err(crate::errors::ArgumentTypeError::new_err(format!(
             "{what}: nested deeper than {MAX_DEPTH} levels"
         )));
     }
@@ -39,7 +38,7 @@ fn convert(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<Value> 
         if let Ok(u) = obj.extract::<u64>() {
             return Ok(Value::from(u));
         }
-        return Err(PyTypeError::new_err(format!(
+        return Err(crate::errors::ArgumentTypeError::new_err(format!(
             "{what}: integer out of range"
         )));
     }
@@ -49,9 +48,9 @@ fn convert(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<Value> 
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut map = Map::new();
         for (k, v) in d.iter() {
-            let key: String = k
-                .extract()
-                .map_err(|_| PyTypeError::new_err(format!("{what}: dict keys must be str")))?;
+            let key: String = k.extract().map_err(|_| {
+                crate::errors::ArgumentTypeError::new_err(format!("{what}: dict keys must be str"))
+            })?;
             let inner = format!("{what}.{key}");
             map.insert(key, convert(&v, &inner, depth + 1)?);
         }
@@ -74,7 +73,7 @@ fn convert(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<Value> 
             .ok_or_else(|| ConfigError::new_err(format!("{what}: {x} is not a finite number")));
     }
     let ty = obj.get_type().name()?.to_string();
-    Err(PyTypeError::new_err(format!(
+    Err(crate::errors::ArgumentTypeError::new_err(format!(
         "{what}: expected a dict, list, str, number, bool or None, got {ty}"
     )))
 }
@@ -141,7 +140,7 @@ pub fn dict_value(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Map<String, Va
         Value::Object(m) => Ok(m),
         _ => {
             let ty = obj.get_type().name()?.to_string();
-            Err(PyTypeError::new_err(format!(
+            Err(crate::errors::ArgumentTypeError::new_err(format!(
                 "{what}: expected a dict, got {ty}"
             )))
         }
@@ -149,39 +148,11 @@ pub fn dict_value(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Map<String, Va
 }
 
 /// A serde struct from its defaults with each layer's fields replaced in
-/// turn (nested dicts merge into nested structs).
+/// turn (see [`bayesteer::overrides::layered`]); a bad field is a
+/// `ConfigError`.
 pub fn layered<T: Serialize + DeserializeOwned + Default>(
     layers: Vec<Map<String, Value>>,
     what: &str,
 ) -> PyResult<T> {
-    let mut base = serde_json::to_value(T::default())
-        .map_err(|e| ConfigError::new_err(format!("{what}: {e}")))?;
-    for layer in layers {
-        merge(&mut base, layer, what)?;
-    }
-    serde_json::from_value(base).map_err(|e| ConfigError::new_err(format!("{what}: {e}")))
-}
-
-/// Replaces the fields of `base` named in `over`, recursing into nested
-/// structs; a name `base` does not have is an error listing the known ones.
-fn merge(base: &mut Value, over: Map<String, Value>, what: &str) -> PyResult<()> {
-    let Value::Object(b) = base else {
-        return Ok(());
-    };
-    for (k, v) in over {
-        let Some(slot) = b.get_mut(&k) else {
-            let known: Vec<&str> = b.keys().map(String::as_str).collect();
-            return Err(ConfigError::new_err(format!(
-                "{what}: unknown field `{k}`; known fields: {}",
-                known.join(", ")
-            )));
-        };
-        match (slot, v) {
-            (slot @ Value::Object(_), Value::Object(inner)) => {
-                merge(slot, inner, &format!("{what}.{k}"))?
-            }
-            (slot, v) => *slot = v,
-        }
-    }
-    Ok(())
+    bayesteer::overrides::layered(layers, what).py()
 }

@@ -7,7 +7,6 @@ use std::sync::Arc;
 use bayesteer_bnn::{History, Kind, Model, ModelMetadata, TrainConfig, paper_layer_sizes};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -23,7 +22,7 @@ pub fn kind_arg(kind: &str) -> PyResult<Kind> {
     match kind {
         "bnn" => Ok(Kind::Bnn),
         "dnn" => Ok(Kind::Dnn),
-        other => Err(PyValueError::new_err(format!(
+        other => Err(crate::errors::ConfigError::new_err(format!(
             "kind: unknown network {other:?}; expected \"bnn\" or \"dnn\""
         ))),
     }
@@ -159,7 +158,7 @@ impl PyModel {
         seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
         if !(1..=MAX_SAMPLES).contains(&n) {
-            return Err(PyValueError::new_err(format!(
+            return Err(crate::errors::ConfigError::new_err(format!(
                 "n = {n}: must be in [1, {MAX_SAMPLES}]"
             )));
         }
@@ -172,7 +171,7 @@ impl PyModel {
             ));
         }
         if rows.saturating_mul(n) > 100_000_000 {
-            return Err(PyValueError::new_err(format!(
+            return Err(crate::errors::ConfigError::new_err(format!(
                 "{rows} inputs x {n} samples: at most 1e8 samples per call"
             )));
         }

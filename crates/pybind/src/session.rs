@@ -4,12 +4,10 @@
 use std::sync::Mutex;
 
 use bayesteer::drive::{DriveSession, TickStatus};
-use bayesteer_supervisor::Mode;
-use pyo3::exceptions::PyValueError;
+use bayesteer::lateral::run::MAX_TICKS_PER_CALL;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::MAX_STEPS_PER_CALL;
 use crate::drive::{job_and_model, ticks_dict};
 use crate::drivers::{ErrorSlot, PyDriver};
 use crate::errors::OrPyErr;
@@ -68,9 +66,9 @@ impl PyDriveSession {
     /// is still running.
     #[pyo3(signature = (n=1))]
     fn tick(&mut self, py: Python<'_>, n: usize) -> PyResult<bool> {
-        if n > MAX_STEPS_PER_CALL {
-            return Err(PyValueError::new_err(format!(
-                "n = {n}: at most {MAX_STEPS_PER_CALL}"
+        if n > MAX_TICKS_PER_CALL {
+            return Err(crate::errors::ConfigError::new_err(format!(
+                "n = {n}: at most {MAX_TICKS_PER_CALL}"
             )));
         }
         let error = self.error.clone();
@@ -106,11 +104,8 @@ impl PyDriveSession {
     }
     /// `"autonomous"` or `"manual"`.
     #[getter]
-    fn mode(&mut self) -> PyResult<&'static str> {
-        Ok(match self.get()?.mode() {
-            Mode::Autonomous => "autonomous",
-            Mode::Manual => "manual",
-        })
+    fn mode(&mut self) -> PyResult<String> {
+        Ok(self.get()?.mode().to_string())
     }
     /// The car's arc length, m.
     #[getter]

@@ -3,6 +3,7 @@
 //! stepped one action at a time or many steps per call without the GIL,
 //! with its scan as float32 numpy and its state as attributes.
 
+use bayesteer::lateral::step_actions;
 use bayesteer_sim::world::{StepEvents, World, WorldParams};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
@@ -133,25 +134,21 @@ impl PyWorld {
     ) -> PyResult<Bound<'py, PyDict>> {
         let (rows, n) = actions_arg(actions, n, "actions")?;
         let world = &mut self.inner;
-        let (log, err) = py.detach(|| {
-            let mut log = StepLog::with_capacity(n);
-            for i in 0..n {
-                match world.step(rows[i % rows.len()]) {
-                    Ok(ev) => {
-                        log.push(world, &ev);
-                        if stop_on_crash && ev.crash.is_some() {
-                            break;
-                        }
-                    }
-                    Err(e) => return (log, Some(e)),
-                }
-            }
-            (log, None)
-        });
-        if let Some(e) = err {
-            return Err(e).py();
+        let log = py
+            .detach(|| step_actions(world, &rows, n, stop_on_crash))
+            .py()?;
+        let d = PyDict::new(py);
+        for (k, v) in [("s", log.s), ("lateral", log.lateral), ("speed", log.speed)] {
+            d.set_item(k, v.into_pyarray(py))?;
         }
-        log.into_dict(py)
+        for (k, v) in [
+            ("crash", log.crash),
+            ("off_track", log.off_track),
+            ("lap", log.lap),
+        ] {
+            d.set_item(k, v.into_pyarray(py))?;
+        }
+        Ok(d)
     }
 
     /// The LIDAR ranges for the current pose, m (float32; all -1 off track).
@@ -307,49 +304,5 @@ impl PyWorld {
             self.inner.s(),
             self.inner.speed()
         )
-    }
-}
-
-/// The per-step record of `step_many`.
-struct StepLog {
-    s: Vec<f64>,
-    lateral: Vec<f64>,
-    speed: Vec<f64>,
-    crash: Vec<bool>,
-    off_track: Vec<bool>,
-    lap: Vec<bool>,
-}
-
-impl StepLog {
-    fn with_capacity(n: usize) -> Self {
-        let n = n.min(1 << 20);
-        StepLog {
-            s: Vec::with_capacity(n),
-            lateral: Vec::with_capacity(n),
-            speed: Vec::with_capacity(n),
-            crash: Vec::with_capacity(n),
-            off_track: Vec::with_capacity(n),
-            lap: Vec::with_capacity(n),
-        }
-    }
-
-    fn push(&mut self, w: &World, ev: &StepEvents) {
-        self.s.push(w.s());
-        self.lateral.push(w.lateral());
-        self.speed.push(w.speed());
-        self.crash.push(ev.crash.is_some());
-        self.off_track.push(ev.off_track);
-        self.lap.push(ev.lap.is_some());
-    }
-
-    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("s", self.s.into_pyarray(py))?;
-        d.set_item("lateral", self.lateral.into_pyarray(py))?;
-        d.set_item("speed", self.speed.into_pyarray(py))?;
-        d.set_item("crash", self.crash.into_pyarray(py))?;
-        d.set_item("off_track", self.off_track.into_pyarray(py))?;
-        d.set_item("lap", self.lap.into_pyarray(py))?;
-        Ok(d)
     }
 }
