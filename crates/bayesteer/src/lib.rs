@@ -4,7 +4,8 @@
 //! `collect` (expert laps to a dataset), `train` (dataset to a model file),
 //! `drive` (a model, a track and a supervisor to a log and a report) and
 //! `eval` (drive over many tracks), `dagger` (imitation on the states the
-//! network visits). The `bayesteer` binary is a thin clap
+//! network visits), and the lateral task of the Gymnasium envs
+//! ([`lateral`]). The `bayesteer` binary is a thin clap
 //! front end over them.
 
 pub mod plot;
@@ -20,5 +21,7 @@ pub mod dagger;
 pub mod drive;
 pub mod eval;
 pub mod expert;
+pub mod lateral;
+pub mod overrides;
 pub mod reproduce;
 pub mod scene;
