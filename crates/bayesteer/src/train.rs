@@ -16,7 +16,8 @@ use crate::outputs::{check_free, ensure_parent, sibling, write_atomic};
 pub struct TrainJob {
     /// Dataset MCAP files (all with the same sensor configuration).
     pub datasets: Vec<PathBuf>,
-    /// BNN or its deterministic twin.
+    /// BNN, its deterministic twin, the twin with dropout or an ensemble of
+    /// twins.
     pub kind: Kind,
     /// Hidden layer sizes (the paper's: 256, 128, 64, 32, 16).
     pub hidden: Vec<usize>,
@@ -89,7 +90,7 @@ pub fn train(
         .save(&job.out, &meta, job.force)
         .with_context(|| format!("saving the model to {}", job.out.display()))?;
     write_atomic(&csv, history.to_csv().as_bytes())?;
-    figures::loss_curves(&[(kind_name(job.kind), &history)])
+    figures::loss_curves(&[(job.kind.as_str(), &history)])
         .save_png(&png)
         .with_context(|| format!("writing {}", png.display()))?;
     write_atomic(&job_path, serde_json::to_string_pretty(job)?.as_bytes())?;
@@ -101,14 +102,6 @@ pub fn train(
         rows: data.rows(),
         history,
     })
-}
-
-/// `bnn` or `dnn`.
-pub fn kind_name(kind: Kind) -> &'static str {
-    match kind {
-        Kind::Bnn => "bnn",
-        Kind::Dnn => "dnn",
-    }
 }
 
 /// Loads a model file, with the path in the error.

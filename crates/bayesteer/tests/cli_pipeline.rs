@@ -46,7 +46,8 @@ fn fails(args: &[&str], needles: &[&str]) {
     }
 }
 
-/// A dataset and a BNN and a DNN trained on it, made once for all tests.
+/// A dataset and a model of every kind trained on it, made once for all
+/// tests.
 struct Fixture {
     _dir: tempfile::TempDir,
     root: PathBuf,
@@ -69,7 +70,7 @@ fn fixture() -> &'static Fixture {
             "--out",
             &p("d.mcap"),
         ]);
-        for kind in ["bnn", "dnn"] {
+        for kind in ["bnn", "dnn", "dropout", "ensemble"] {
             ok(&[
                 "train",
                 &p("d.mcap"),
@@ -79,6 +80,10 @@ fn fixture() -> &'static Fixture {
                 "3",
                 "--hidden",
                 "32,16",
+                "--members",
+                "3",
+                "--dropout-rate",
+                "0.2",
                 "--out",
                 &p(&format!("{kind}.safetensors")),
             ]);
@@ -146,6 +151,60 @@ fn collect_train_drive_eval_produce_every_file() {
     let table = std::fs::read_to_string(root.join("eval/eval.csv")).unwrap();
     assert_eq!(table.lines().count(), 3, "{table}");
     assert!(table.contains("kestrel-ridge"));
+}
+
+/// Every estimator drives under the paper's supervisor: MC dropout and the
+/// ensemble through their samples, the BNN's moments without any.
+#[test]
+fn every_estimator_drives_and_the_report_says_what_it_sampled() {
+    let drive = |model: &str, extra: &[&str], out: &str| {
+        let mut args = vec![
+            "drive",
+            "--model",
+            model,
+            "--track",
+            "longmere",
+            "--samples",
+            "6",
+            "--time-limit",
+            "1",
+            "--out",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        ok(&args);
+        let text = std::fs::read_to_string(Path::new(out).join("report.json")).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text).unwrap()
+    };
+    let r = drive(&path("bnn.safetensors"), &["--estimator", "moments"], &path("mom"));
+    assert_eq!(r["samples"], 0, "moments draw no samples");
+    assert!(r["mean_std"].as_f64().unwrap() > 0.0, "{r}");
+    let job = std::fs::read_to_string(Path::new(&path("mom")).join("job.json")).unwrap();
+    assert!(job.contains("\"estimator\": \"moments\""), "{job}");
+    let r = drive(&path("ensemble.safetensors"), &[], &path("ens"));
+    assert_eq!((r["model_kind"].as_str(), r["samples"].as_u64()), (Some("ensemble"), Some(3)));
+    assert!(r["mean_std"].as_f64().unwrap() > 0.0, "{r}");
+    let r = drive(&path("dropout.safetensors"), &[], &path("drop"));
+    assert_eq!((r["model_kind"].as_str(), r["samples"].as_u64()), (Some("dropout"), Some(6)));
+    assert!(r["mean_std"].as_f64().unwrap() > 0.0, "{r}");
+    fails(
+        &[
+            "drive",
+            "--model",
+            &path("ensemble.safetensors"),
+            "--track",
+            "longmere",
+            "--estimator",
+            "moments",
+            "--out",
+            &path("bad_mom"),
+        ],
+        &["moments", "ensemble"],
+    );
+    fails(
+        &["train", &path("d.mcap"), "--kind", "gp", "--out", &path("gp.safetensors")],
+        &["gp", "ensemble"],
+    );
 }
 
 #[test]

@@ -4,6 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{BnnError, Result};
+use crate::layout::Kind;
+use crate::novelty::NoveltyParams;
 
 /// How a model is trained. Every field has a default, so a TOML table may
 /// name only what it changes.
@@ -39,8 +41,24 @@ pub struct TrainConfig {
     pub val_fraction: f64,
     /// Seed of every random draw (split, init, shuffling, weight noise).
     pub seed: u64,
-    /// Worker threads per step; results are identical for any count.
+    /// Worker threads per step; results are identical for any count. An
+    /// ensemble trains its members concurrently instead, on
+    /// `max(threads, min(cores, members))` threads, one member each.
     pub threads: usize,
+    /// Probability of dropping a hidden unit (kind `dropout`: in training
+    /// and at prediction, where each MC sample draws its own masks).
+    pub dropout_rate: f64,
+    /// Networks of a deep ensemble (kind `ensemble`), each from its own
+    /// seed.
+    pub members: usize,
+    /// Train each ensemble member on a bootstrap resample of the training
+    /// split (rows drawn with replacement) rather than on the split itself.
+    pub bootstrap: bool,
+    /// Training rows kept in the model file for the k-NN novelty distance.
+    pub novelty_subsample: usize,
+    /// Neighbours the k-NN novelty distance averages (1: exactly 0 on a
+    /// kept training scan).
+    pub novelty_k: usize,
 }
 
 impl Default for TrainConfig {
@@ -59,6 +77,11 @@ impl Default for TrainConfig {
             val_fraction: 0.1,
             seed: 0,
             threads: 1,
+            dropout_rate: 0.1,
+            members: 5,
+            bootstrap: false,
+            novelty_subsample: 1000,
+            novelty_k: 1,
         }
     }
 }
@@ -97,6 +120,30 @@ impl TrainConfig {
         if self.threads == 0 {
             return bad("threads", self.threads, "must be at least 1");
         }
+        if !(self.dropout_rate >= 0.0 && self.dropout_rate < 1.0) {
+            return bad(
+                "dropout_rate",
+                self.dropout_rate,
+                "must be in [0, 1): the probability of dropping a unit",
+            );
+        }
+        if self.members == 0 {
+            return bad("members", self.members, "must be at least 1");
+        }
+        if self.novelty_subsample == 0 {
+            return bad(
+                "novelty_subsample",
+                self.novelty_subsample,
+                "must be at least 1",
+            );
+        }
+        if self.novelty_k == 0 || self.novelty_k > self.novelty_subsample {
+            return bad(
+                "novelty_k",
+                self.novelty_k,
+                "must be between 1 and novelty_subsample",
+            );
+        }
         positive("learning_rate", self.learning_rate)?;
         positive("prior_std", self.prior_std)?;
         positive("posterior_std_init", self.posterior_std_init)?;
@@ -109,6 +156,35 @@ impl TrainConfig {
             );
         }
         Ok(())
+    }
+
+    /// [`TrainConfig::validate`] plus what `kind` needs: a dropout network
+    /// drops something, an ensemble has two members or more.
+    pub fn validate_for(&self, kind: Kind) -> Result<()> {
+        self.validate()?;
+        if kind == Kind::Dropout && self.dropout_rate <= 0.0 {
+            return bad(
+                "dropout_rate",
+                self.dropout_rate,
+                "must be > 0 for a dropout network (0 is a plain DNN)",
+            );
+        }
+        if kind == Kind::Ensemble && self.members < 2 {
+            return bad(
+                "members",
+                self.members,
+                "an ensemble needs at least 2 members to disagree",
+            );
+        }
+        Ok(())
+    }
+
+    /// The novelty fit's parameters.
+    pub(crate) fn novelty(&self) -> NoveltyParams {
+        NoveltyParams {
+            subsample: self.novelty_subsample,
+            k: self.novelty_k,
+        }
     }
 }
 
@@ -140,6 +216,19 @@ mod tests {
             ..Default::default()
         };
         assert!(c.validate().unwrap_err().to_string().contains("batch_size"));
+        let c = TrainConfig {
+            dropout_rate: 0.0,
+            ..Default::default()
+        };
+        c.validate_for(Kind::Dnn).unwrap();
+        let e = c.validate_for(Kind::Dropout).unwrap_err().to_string();
+        assert!(e.contains("dropout_rate"), "{e}");
+        let c = TrainConfig {
+            members: 1,
+            ..Default::default()
+        };
+        let e = c.validate_for(Kind::Ensemble).unwrap_err().to_string();
+        assert!(e.contains("members"), "{e}");
     }
 
     #[test]

@@ -16,9 +16,11 @@
 //! reduced in chunk order, so the result is bit-identical for any thread
 //! count.
 
-use rand::Rng;
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::{Rng, SeedableRng};
 
 use crate::activation::softplus_and_sigmoid;
+use crate::dropout::Dropout;
 use crate::layer_bayes::{kl_backward, kl_gaussian, posterior_backward, sample_weights};
 use crate::layout::{Kind, ParamLayout};
 use crate::network::{ChunkWork, DataLoss};
@@ -39,6 +41,16 @@ pub(crate) struct Objective {
     pub mc_samples: usize,
     /// Training-set size N (the KL weight is 1 / N per row).
     pub n_train: usize,
+    /// Dropout after every hidden ReLU while training (deterministic
+    /// kinds): one `u64` of the step's RNG seeds the masks, each chunk
+    /// its own stream from it, so the masks do not depend on the thread
+    /// count. Evaluation never drops.
+    pub dropout: Option<Dropout>,
+}
+
+/// The mask RNG of chunk `c` of a step seeded by `step`.
+fn chunk_rng(step: u64, c: usize) -> Xoshiro256PlusPlus {
+    Xoshiro256PlusPlus::seed_from_u64(step ^ (c as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15))
 }
 
 /// One evaluation of the objective.
@@ -79,6 +91,7 @@ fn run_chunks<T: Real>(
     rows: usize,
     loss: DataLoss<T>,
     backward: bool,
+    dropout: Option<(Dropout, u64)>,
 ) -> (f64, f64) {
     let n_in = layout.sizes[0];
     let active = rows.div_ceil(CHUNK_ROWS);
@@ -87,7 +100,8 @@ fn run_chunks<T: Real>(
         let r0 = c * CHUNK_ROWS;
         let rc = CHUNK_ROWS.min(rows - r0);
         let xc = &x[r0 * n_in..(r0 + rc) * n_in];
-        ws.forward(layout, w, xc, rc);
+        let mut rng = dropout.map(|(d, step)| (d, chunk_rng(step, c)));
+        ws.forward(layout, w, xc, rc, rng.as_mut().map(|(d, r)| (*d, r)));
         ws.loss_and_backward(layout, w, xc, &y[r0..r0 + rc], rc, loss, backward);
     });
     if backward {
@@ -170,8 +184,9 @@ impl<T: Real> Engine<T> {
         let d = self.layout.dense_len;
         grad.fill(T::ZERO);
         match self.layout.kind {
-            Kind::Dnn => {
+            Kind::Dnn | Kind::Dropout | Kind::Ensemble => {
                 let scale = T::ONE / T::from_f64(rows as f64);
+                let dropout = obj.dropout.map(|d| (d, rng.next_u64()));
                 let (sum, _) = run_chunks(
                     &self.layout,
                     self.threads,
@@ -183,6 +198,7 @@ impl<T: Real> Engine<T> {
                     rows,
                     DataLoss::Squared { scale },
                     true,
+                    dropout,
                 );
                 let data = sum / rows as f64;
                 StepLoss {
@@ -227,6 +243,7 @@ impl<T: Real> Engine<T> {
                         rows,
                         loss,
                         true,
+                        None,
                     );
                     posterior_backward(&self.dense_grad, &self.eps, &self.dsigma, g_mu, g_rho);
                     sum += s;
@@ -262,7 +279,7 @@ impl<T: Real> Engine<T> {
         let n_in = self.layout.sizes[0];
         let cap = self.capacity();
         let (draws, kl, loss) = match self.layout.kind {
-            Kind::Dnn => {
+            Kind::Dnn | Kind::Dropout | Kind::Ensemble => {
                 self.w.copy_from_slice(&params[..d]);
                 (1, 0.0, DataLoss::Squared { scale: T::ONE })
             }
@@ -300,6 +317,7 @@ impl<T: Real> Engine<T> {
                     rc,
                     loss,
                     false,
+                    None,
                 );
                 sum += s;
                 r0 += rc;
@@ -346,6 +364,7 @@ mod tests {
             noise_std: 0.3,
             mc_samples: mc,
             n_train: 500,
+            dropout: (kind == Kind::Dropout).then(|| Dropout::new(0.3)),
         };
         let mut eng = Engine::<f64>::new(layout.clone(), rows, 2);
         let mut grad = vec![0.0; layout.len];
@@ -384,6 +403,13 @@ mod tests {
         check(Kind::Dnn, false, 1);
     }
 
+    /// Training with dropout: the masks are fixed by the seeded step RNG,
+    /// so the objective is a smooth function of the weights between kinks.
+    #[test]
+    fn dropout_objective_gradient_matches_finite_differences() {
+        check(Kind::Dropout, false, 1);
+    }
+
     #[test]
     fn result_is_bit_identical_for_any_thread_count() {
         let layout = ParamLayout::new(Kind::Bnn, &[3, 8, 1], true).unwrap();
@@ -397,6 +423,7 @@ mod tests {
             noise_std: 0.1,
             mc_samples: 1,
             n_train: 200,
+            dropout: None,
         };
         let run = |threads| {
             let mut eng = Engine::<f32>::new(layout.clone(), 200, threads);

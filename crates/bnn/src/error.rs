@@ -53,6 +53,29 @@ pub enum BnnError {
         /// What is wrong with them.
         reason: String,
     },
+    /// A model kind name that is none of the known ones.
+    #[error("unknown model kind `{0}`; expected one of bnn, dnn, dropout, ensemble")]
+    UnknownKind(String),
+    /// The file holds another kind of model than the caller asked for.
+    #[error("{path}: the file holds a `{found}` model, not a `{expected}` one")]
+    WrongKind {
+        /// The file.
+        path: PathBuf,
+        /// The kind asked for.
+        expected: String,
+        /// The kind the file holds.
+        found: String,
+    },
+    /// An estimator that does not apply to the model's kind.
+    #[error("the `{estimator}` estimator does not apply to a `{kind}` model: {reason}")]
+    Estimator {
+        /// The estimator asked for.
+        estimator: String,
+        /// The model's kind.
+        kind: String,
+        /// Which estimators do apply.
+        reason: &'static str,
+    },
     /// A prediction input has the wrong length or bad values.
     #[error("invalid prediction input: {0}")]
     PredictInput(String),

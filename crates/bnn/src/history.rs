@@ -55,6 +55,10 @@ pub struct History {
     pub n_train: usize,
     /// Rows in the validation split.
     pub n_val: usize,
+    /// An ensemble's per-member histories (member 0 first; the fields above
+    /// are member 0's). Empty for a single network.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub members: Vec<History>,
 }
 
 impl History {

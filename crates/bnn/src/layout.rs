@@ -15,7 +15,10 @@ use crate::activation::inverse_softplus;
 use crate::error::{BnnError, Result};
 use crate::real::Real;
 
-/// Which network: the mean-field Gaussian BNN or its deterministic twin.
+/// Which network: the mean-field Gaussian BNN, its deterministic twin, the
+/// twin trained with dropout (MC dropout at prediction) or a deep ensemble
+/// of twins. The one mapping between kinds and their names (`as_str`,
+/// `FromStr`), used by the model files, the CLI and Python.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {
@@ -23,15 +26,50 @@ pub enum Kind {
     Bnn,
     /// Deterministic dense network of the same shape; trained on MSE.
     Dnn,
+    /// The deterministic network with dropout after every hidden ReLU
+    /// (trained on MSE with dropout; MC dropout at prediction).
+    Dropout,
+    /// Several deterministic networks from different seeds (and optionally
+    /// bootstrap resamples) in one model; prediction runs every member.
+    Ensemble,
 }
 
 impl Kind {
-    /// `"bnn"` or `"dnn"`.
+    /// Every kind, in the order of their names in messages.
+    pub const ALL: [Kind; 4] = [Kind::Bnn, Kind::Dnn, Kind::Dropout, Kind::Ensemble];
+
+    /// `"bnn"`, `"dnn"`, `"dropout"` or `"ensemble"`.
     pub fn as_str(self) -> &'static str {
         match self {
             Kind::Bnn => "bnn",
             Kind::Dnn => "dnn",
+            Kind::Dropout => "dropout",
+            Kind::Ensemble => "ensemble",
         }
+    }
+
+    /// Whether the parameters are `[mu | rho]` (the BNN) rather than one
+    /// dense set of weights per network.
+    pub fn is_bayesian(self) -> bool {
+        self == Kind::Bnn
+    }
+}
+
+impl std::fmt::Display for Kind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Kind {
+    type Err = BnnError;
+
+    /// The kind named `s` (exactly as [`Kind::as_str`] writes it).
+    fn from_str(s: &str) -> Result<Kind> {
+        Kind::ALL
+            .into_iter()
+            .find(|k| k.as_str() == s)
+            .ok_or_else(|| BnnError::UnknownKind(s.to_string()))
     }
 }
 
@@ -113,9 +151,11 @@ impl ParamLayout {
             slots.push(LayerSlot { n_in, n_out, w, b });
         }
         let dense_len = off;
-        let mut len = match kind {
-            Kind::Bnn => 2 * dense_len,
-            Kind::Dnn => dense_len,
+        // one network's parameters (an ensemble holds one such set per member)
+        let mut len = if kind.is_bayesian() {
+            2 * dense_len
+        } else {
+            dense_len
         };
         let noise = (kind == Kind::Bnn && learn_noise).then(|| {
             len += 1;
@@ -152,7 +192,7 @@ impl ParamLayout {
                 *v = scale * T::standard_normal(rng);
             }
         }
-        if self.kind == Kind::Bnn {
+        if self.kind.is_bayesian() {
             let rho = T::from_f64(inverse_softplus(posterior_std_init));
             p[self.dense_len..2 * self.dense_len].fill(rho);
         }
@@ -178,6 +218,16 @@ mod tests {
         let dnn = ParamLayout::new(Kind::Dnn, &paper_layer_sizes(19), true).unwrap();
         assert_eq!(dnn.len, d);
         assert_eq!(dnn.noise, None);
+    }
+
+    #[test]
+    fn every_kind_round_trips_through_its_name() {
+        for k in Kind::ALL {
+            assert_eq!(k.as_str().parse::<Kind>().unwrap(), k);
+            assert_eq!(serde_json::to_string(&k).unwrap(), format!("\"{k}\""));
+        }
+        let e = "mlp".parse::<Kind>().unwrap_err().to_string();
+        assert!(e.contains("mlp") && e.contains("ensemble"), "{e}");
     }
 
     #[test]

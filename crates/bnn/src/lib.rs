@@ -2,10 +2,14 @@
 //!
 //! A hand-written mean-field Gaussian Bayesian neural network trained by
 //! maximising the ELBO with the reparameterisation trick (Bayes by backprop),
-//! its deterministic twin, Adam, the training loop, Monte Carlo prediction
-//! and the safetensors model files. Depends on no other bayesteer crate.
+//! its deterministic twin, MC dropout and deep ensembles of the twin, Adam,
+//! the training loop, every estimator behind one [`Predictor`] (Monte
+//! Carlo, moment propagation, dropout masks, ensemble members, input
+//! novelty) and the safetensors model files. Depends on no other bayesteer
+//! crate.
 
 mod activation;
+mod dropout;
 mod elbo;
 mod error;
 mod gemm;
@@ -15,6 +19,7 @@ mod layout;
 mod network;
 mod normal;
 mod normal_stream;
+mod novelty;
 mod parallel;
 mod real;
 
@@ -30,7 +35,12 @@ mod model_file;
 mod packed_kernels;
 mod packed_moments;
 mod predict;
+mod predict_dropout;
+mod predict_ensemble;
+mod predict_moments;
 mod predict_reference;
+mod prediction;
+mod rowvec;
 mod simd;
 mod standardise;
 mod train;
@@ -40,6 +50,8 @@ pub use dataset::check_dataset;
 pub use history::{EpochStats, History, StopReason};
 pub use model::Model;
 pub use model_file::{FORMAT, FORMAT_VERSION, ModelMetadata};
-pub use predict::{Prediction, Predictor};
+pub use novelty::{Novelty, NoveltyParams, NoveltyScore, RIDGE as NOVELTY_RIDGE};
+pub use predict::Predictor;
+pub use prediction::{Estimator, Prediction, Signals};
 pub use standardise::Standardiser;
 pub use train::train;

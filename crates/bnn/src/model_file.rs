@@ -8,17 +8,28 @@
 //! |---|---|---|
 //! | bnn | `layers.{i}.weight_mu`, `layers.{i}.weight_rho` | `[n_in, n_out]` |
 //! | bnn | `layers.{i}.bias_mu`, `layers.{i}.bias_rho` | `[n_out]` |
-//! | dnn | `layers.{i}.weight` | `[n_in, n_out]` |
-//! | dnn | `layers.{i}.bias` | `[n_out]` |
-//! | both | `input_mean`, `input_std` | `[n_inputs]` |
+//! | dnn, dropout | `layers.{i}.weight` | `[n_in, n_out]` |
+//! | dnn, dropout | `layers.{i}.bias` | `[n_out]` |
+//! | ensemble | `members.{m}.layers.{i}.weight` | `[n_in, n_out]` |
+//! | ensemble | `members.{m}.layers.{i}.bias` | `[n_out]` |
+//! | all | `input_mean`, `input_std` | `[n_inputs]` |
+//! | all, with novelty | `novelty.mean` | `[n_inputs]` |
+//! | all, with novelty | `novelty.inverse_cholesky` (lower-triangular) | `[n_inputs, n_inputs]` |
+//! | all, with novelty | `novelty.scans` (standardised training scans) | `[rows, n_inputs]` |
 //!
 //! Posterior std = softplus(rho) = ln(1 + e^rho). Metadata keys (values are
 //! strings; JSON where structured): `format` = `bayesteer-model`,
-//! `format_version` = `1`, `kind` (`bnn`/`dnn`), `layer_sizes` (JSON
-//! array), `prior` (JSON `{"distribution": "normal", "mean": 0, "std": s}`),
-//! `noise_std`, `input_standardisation` (JSON `{"mean": [..], "std": [..]}`,
-//! equal to the tensors), `sensor_config` (JSON, opaque), `train_config`
-//! (JSON), `seed`, `epochs_run`, `best_val_loss`, `program_version`.
+//! `format_version` = `1`, `kind` (`bnn`/`dnn`/`dropout`/`ensemble`),
+//! `members` (networks: the ensemble's M, else 1), `dropout_rate` (0
+//! unless dropout), `layer_sizes` (JSON array), `prior` (JSON
+//! `{"distribution": "normal", "mean": 0, "std": s}`), `noise_std`,
+//! `input_standardisation` (JSON `{"mean": [..], "std": [..]}`, equal to
+//! the tensors), `novelty` (JSON `{"k", "fit_rows", "subsample_rows",
+//! "ridge"}`, present with the novelty tensors), `sensor_config` (JSON,
+//! opaque), `train_config` (JSON), `seed`, `epochs_run`, `best_val_loss`,
+//! `program_version`. Files written before `members`, `dropout_rate` and
+//! `novelty` existed hold a `bnn` or `dnn` and load with 1, 0 and no
+//! novelty statistics.
 //!
 //! Writing goes to a temporary file in the target folder, then a rename;
 //! an existing file is only replaced when asked.
@@ -36,6 +47,7 @@ use crate::error::{BnnError, Result};
 use crate::history::History;
 use crate::layout::{Kind, ParamLayout, validate_layer_sizes};
 use crate::model::Model;
+use crate::novelty::{Novelty, RIDGE};
 use crate::standardise::Standardiser;
 
 /// The `format` metadata value that marks a bayesteer model.
@@ -79,22 +91,25 @@ impl ModelMetadata {
 }
 
 /// (name, shape, offset into params) of every network tensor.
-fn tensor_specs(layout: &ParamLayout) -> Vec<(String, Vec<usize>, usize)> {
+fn tensor_specs(layout: &ParamLayout, members: usize) -> Vec<(String, Vec<usize>, usize)> {
     let d = layout.dense_len;
     let mut v = Vec::new();
-    for (i, s) in layout.slots.iter().enumerate() {
-        let ws = vec![s.n_in, s.n_out];
-        let bs = vec![s.n_out];
-        match layout.kind {
-            Kind::Bnn => {
+    for m in 0..members {
+        let (prefix, base) = match layout.kind {
+            Kind::Ensemble => (format!("members.{m}."), m * layout.len),
+            _ => (String::new(), 0),
+        };
+        for (i, s) in layout.slots.iter().enumerate() {
+            let ws = vec![s.n_in, s.n_out];
+            let bs = vec![s.n_out];
+            if layout.kind.is_bayesian() {
                 v.push((format!("layers.{i}.weight_mu"), ws.clone(), s.w));
                 v.push((format!("layers.{i}.weight_rho"), ws, d + s.w));
                 v.push((format!("layers.{i}.bias_mu"), bs.clone(), s.b));
                 v.push((format!("layers.{i}.bias_rho"), bs, d + s.b));
-            }
-            Kind::Dnn => {
-                v.push((format!("layers.{i}.weight"), ws, s.w));
-                v.push((format!("layers.{i}.bias"), bs, s.b));
+            } else {
+                v.push((format!("{prefix}layers.{i}.weight"), ws, base + s.w));
+                v.push((format!("{prefix}layers.{i}.bias"), bs, base + s.b));
             }
         }
     }
@@ -118,7 +133,7 @@ impl Model {
                 path: path.to_path_buf(),
             });
         }
-        let mut owned: Vec<(String, Vec<usize>, Vec<u8>)> = tensor_specs(&self.layout)
+        let mut owned: Vec<(String, Vec<usize>, Vec<u8>)> = tensor_specs(&self.layout, self.members)
             .into_iter()
             .map(|(name, shape, off)| {
                 let len: usize = shape.iter().product();
@@ -136,6 +151,19 @@ impl Model {
             vec![n_in],
             le_bytes(&self.standardiser.std),
         ));
+        if let Some(nv) = &self.novelty {
+            owned.push(("novelty.mean".into(), vec![n_in], le_bytes(&nv.mean)));
+            owned.push((
+                "novelty.inverse_cholesky".into(),
+                vec![n_in, n_in],
+                le_bytes(&nv.inv_chol),
+            ));
+            owned.push((
+                "novelty.scans".into(),
+                vec![nv.subsample_rows(), n_in],
+                le_bytes(&nv.scans),
+            ));
+        }
         let ser = |reason: String| BnnError::Serialise {
             path: path.to_path_buf(),
             reason,
@@ -146,10 +174,12 @@ impl Model {
             .collect::<std::result::Result<Vec<_>, _>>()
             .map_err(|e| ser(e.to_string()))?;
         let j = |v: &Value| v.to_string();
-        let header: HashMap<String, String> = [
+        let mut header: HashMap<String, String> = [
             ("format", FORMAT.to_string()),
             ("format_version", FORMAT_VERSION.to_string()),
             ("kind", self.kind().as_str().to_string()),
+            ("members", self.members.to_string()),
+            ("dropout_rate", self.dropout_rate.to_string()),
             ("layer_sizes", j(&json!(self.layer_sizes()))),
             (
                 "prior",
@@ -170,6 +200,13 @@ impl Model {
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
         .collect();
+        if let Some(nv) = &self.novelty {
+            header.insert(
+                "novelty".into(),
+                j(&json!({"k": nv.k, "fit_rows": nv.fit_rows,
+                          "subsample_rows": nv.subsample_rows(), "ridge": RIDGE})),
+            );
+        }
         let bytes = safetensors::serialize(views, Some(header)).map_err(|e| ser(e.to_string()))?;
         let dir = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
@@ -194,7 +231,21 @@ impl Model {
         Ok(())
     }
 
-    /// Reads a model file written by [`Model::save`].
+    /// Reads a model file written by [`Model::save`], which must hold a
+    /// `kind` model: another kind is [`BnnError::WrongKind`].
+    pub fn load_kind(path: &Path, kind: Kind) -> Result<(Model, ModelMetadata)> {
+        let (model, meta) = Self::load(path)?;
+        if model.kind() != kind {
+            return Err(BnnError::WrongKind {
+                path: path.to_path_buf(),
+                expected: kind.to_string(),
+                found: model.kind().to_string(),
+            });
+        }
+        Ok((model, meta))
+    }
+
+    /// Reads a model file written by [`Model::save`] (of any kind).
     pub fn load(path: &Path) -> Result<(Model, ModelMetadata)> {
         let bytes = std::fs::read(path).map_err(|source| BnnError::Io {
             path: path.to_path_buf(),
@@ -223,11 +274,36 @@ impl Model {
                 format!("version {version} is not supported (this build reads {FORMAT_VERSION})"),
             ));
         }
-        let kind = match r.str("kind")? {
-            "bnn" => Kind::Bnn,
-            "dnn" => Kind::Dnn,
-            other => return Err(r.bad("kind", format!("`{other}` is neither `bnn` nor `dnn`"))),
+        let kind: Kind = r
+            .str("kind")?
+            .parse()
+            .map_err(|e: BnnError| r.bad("kind", e.to_string()))?;
+        let single = matches!(kind, Kind::Bnn | Kind::Dnn);
+        let members: usize = match r.md.get("members") {
+            None if single => 1,
+            _ => r.num("members")?,
         };
+        let dropout_rate: f32 = match r.md.get("dropout_rate") {
+            None if single => 0.0,
+            _ => r.num("dropout_rate")?,
+        };
+        match kind {
+            Kind::Ensemble if members < 2 => {
+                return Err(r.bad("members", format!("an ensemble of {members} member(s)")));
+            }
+            Kind::Ensemble => {}
+            _ if members != 1 => {
+                return Err(r.bad("members", format!("{members} for a `{kind}` model (1 expected)")));
+            }
+            _ => {}
+        }
+        let rate_ok = match kind {
+            Kind::Dropout => dropout_rate > 0.0 && dropout_rate < 1.0,
+            _ => dropout_rate == 0.0,
+        };
+        if !rate_ok {
+            return Err(r.bad("dropout_rate", format!("{dropout_rate} does not fit a `{kind}` model")));
+        }
         let sizes: Vec<usize> = r.json("layer_sizes")?;
         validate_layer_sizes(&sizes).map_err(|e| r.bad("layer_sizes", e.to_string()))?;
         let prior: Value = r.json("prior")?;
@@ -248,8 +324,12 @@ impl Model {
         };
         let layout = ParamLayout::new(kind, &sizes, false)
             .map_err(|e| r.bad("layer_sizes", e.to_string()))?;
-        let mut params = vec![0.0f32; layout.len];
-        for (name, shape, off) in tensor_specs(&layout) {
+        let total = members
+            .checked_mul(layout.len)
+            .filter(|&t| t.saturating_mul(4) <= bytes.len())
+            .ok_or_else(|| r.bad("members", format!("{members} members do not fit the file")))?;
+        let mut params = vec![0.0f32; total];
+        for (name, shape, off) in tensor_specs(&layout, members) {
             let v = read_tensor(&st, path, &name, &shape)?;
             params[off..off + v.len()].copy_from_slice(&v);
         }
@@ -274,7 +354,43 @@ impl Model {
                 format!("std of input {i} is not positive"),
             ));
         }
-        let model = Model::from_parts(kind, &sizes, params, standardiser, prior_std, noise_std)?;
+        let mut model = Model::from_parts(
+            kind,
+            &sizes,
+            params,
+            members,
+            dropout_rate,
+            standardiser,
+            prior_std,
+            noise_std,
+        )?;
+        if r.md.contains_key("novelty") {
+            let nv: Value = r.json("novelty")?;
+            let field = |k: &str| {
+                nv.get(k)
+                    .and_then(Value::as_u64)
+                    .map(|v| v as usize)
+                    .ok_or_else(|| r.bad("novelty", format!("no whole number `{k}`")))
+            };
+            let (k, fit_rows, rows) = (field("k")?, field("fit_rows")?, field("subsample_rows")?);
+            if rows == 0 || k == 0 || k > rows {
+                return Err(r.bad(
+                    "novelty",
+                    format!("k = {k} neighbours of {rows} subsample rows"),
+                ));
+            }
+            if rows.saturating_mul(n_in).saturating_mul(4) > bytes.len() {
+                return Err(r.bad("novelty", format!("{rows} rows do not fit the file")));
+            }
+            model.novelty = Some(Novelty {
+                n_in,
+                mean: read_tensor(&st, path, "novelty.mean", &[n_in])?,
+                inv_chol: read_tensor(&st, path, "novelty.inverse_cholesky", &[n_in, n_in])?,
+                scans: read_tensor(&st, path, "novelty.scans", &[rows, n_in])?,
+                k,
+                fit_rows,
+            });
+        }
         Ok((model, meta))
     }
 }

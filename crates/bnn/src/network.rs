@@ -1,8 +1,12 @@
 //! Forward and backward through the whole layer stack for one chunk of rows
 //! with one set of concrete (dense-layout) weights: dense layers, ReLU
-//! between them, a linear output, and the data term of the loss at the end.
+//! (and, when training with dropout, inverted dropout) between them, a
+//! linear output, and the data term of the loss at the end.
+
+use rand::rngs::Xoshiro256PlusPlus;
 
 use crate::activation::{relu_backward, relu_forward};
+use crate::dropout::{Dropout, relu_dropout_backward};
 use crate::layer_dense::{dense_backward, dense_forward};
 use crate::layout::ParamLayout;
 use crate::real::Real;
@@ -32,6 +36,8 @@ pub(crate) struct ChunkWork<T> {
     pub loss_sum: f64,
     /// Sum over the rows of `1 - r^2 / s^2` (d NLL / d ln s).
     pub dlog_noise_sum: f64,
+    /// The dropout scale of the last forward pass, when it dropped units.
+    dropout_scale: Option<f64>,
 }
 
 impl<T: Real> ChunkWork<T> {
@@ -47,12 +53,23 @@ impl<T: Real> ChunkWork<T> {
             grad: vec![T::ZERO; layout.dense_len],
             loss_sum: 0.0,
             dlog_noise_sum: 0.0,
+            dropout_scale: None,
         }
     }
 
     /// Forward pass over `x[rows, n_in]`; the output lands in `acts.last()`.
-    pub fn forward(&mut self, layout: &ParamLayout, w: &[T], x: &[T], rows: usize) {
+    /// With `dropout`, every hidden layer's ReLU output is dropped out with
+    /// masks from its RNG (row-major per layer, layer after layer).
+    pub fn forward(
+        &mut self,
+        layout: &ParamLayout,
+        w: &[T],
+        x: &[T],
+        rows: usize,
+        mut dropout: Option<(Dropout, &mut Xoshiro256PlusPlus)>,
+    ) {
         let n = layout.slots.len();
+        self.dropout_scale = dropout.as_ref().map(|(d, _)| d.scale);
         for (l, s) in layout.slots.iter().enumerate() {
             let (done, rest) = self.acts.split_at_mut(l);
             let input: &[T] = if l == 0 { x } else { &done[l - 1] };
@@ -68,6 +85,9 @@ impl<T: Real> ChunkWork<T> {
             );
             if l + 1 < n {
                 relu_forward(out);
+                if let Some((d, rng)) = dropout.as_mut() {
+                    d.forward(out, &mut **rng);
+                }
             }
         }
     }
@@ -126,10 +146,14 @@ impl<T: Real> ChunkWork<T> {
                 dx,
             );
             if l > 0 {
-                relu_backward(
+                let (a, d) = (
                     &self.acts[l - 1][..rows * s.n_in],
                     &mut self.d_next[..rows * s.n_in],
                 );
+                match self.dropout_scale {
+                    Some(scale) => relu_dropout_backward(a, d, scale),
+                    None => relu_backward(a, d),
+                }
                 std::mem::swap(&mut self.d_cur, &mut self.d_next);
             }
         }

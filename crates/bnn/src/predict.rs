@@ -1,4 +1,8 @@
-//! Monte Carlo prediction with the local reparameterisation.
+//! The [`Predictor`]: one seeded object per model that gives the
+//! [`Prediction`] of every kind and estimator (see `prediction.rs`), and
+//! the BNN's Monte Carlo prediction with the local reparameterisation.
+//! Moments, MC dropout and the ensemble live in `predict_moments.rs`,
+//! `predict_dropout.rs` and `predict_ensemble.rs`.
 //!
 //! For one input `x`, the MC sample `s` of a BNN draws its own weights; at
 //! each layer its pre-activations given the layer's input `h_s` are then
@@ -27,37 +31,38 @@ use crate::layer_dense::dense_forward;
 use crate::layout::{Kind, LayerSlot};
 use crate::model::Model;
 use crate::normal_stream::NormalStream;
+use crate::novelty::{Novelty, NoveltyScore};
 use crate::packed_moments::{Epilogue, PackedLayer, Scratch, Source};
+use crate::predict_dropout::DropoutNet;
+use crate::predict_ensemble::EnsembleNet;
+use crate::predict_moments::MomentsNet;
+use crate::prediction::{Estimator, Prediction, mutual_information};
 use crate::standardise::Standardiser;
 
-/// The MC prediction for one input.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Prediction {
-    /// Mean of the samples (target units: steering command).
-    pub mean: f32,
-    /// Sample standard deviation (n - 1 denominator; 0 for n = 1 and for
-    /// the DNN).
-    pub std: f32,
-    /// The n samples of the network output (DNN: n copies of the output).
-    pub samples: Vec<f32>,
+/// The per-kind networks outside the batched BNN MC / DNN path.
+#[derive(Clone, Debug)]
+enum Other {
+    /// BNN MC or DNN: `run` below.
+    None,
+    Moments(MomentsNet),
+    Dropout(DropoutNet),
+    Ensemble(EnsembleNet),
 }
 
-impl Prediction {
-    /// Fills `mean` and `std` from `samples`.
-    pub(crate) fn summarise(&mut self) {
-        let n = self.samples.len();
-        let mean = self.samples.iter().map(|&v| v as f64).sum::<f64>() / n.max(1) as f64;
-        let var = if n > 1 {
-            self.samples
-                .iter()
-                .map(|&v| (v as f64 - mean).powi(2))
-                .sum::<f64>()
-                / (n - 1) as f64
-        } else {
-            0.0
-        };
-        self.mean = mean as f32;
-        self.std = var.sqrt() as f32;
+/// Novelty statistics with their scratch.
+#[derive(Clone, Debug)]
+struct NoveltyWork {
+    stats: Novelty,
+    work: Vec<f32>,
+    best: Vec<f32>,
+}
+
+impl NoveltyWork {
+    fn score(&mut self, z: &[f32]) -> NoveltyScore {
+        NoveltyScore {
+            mahalanobis: self.stats.mahalanobis(z, &mut self.work),
+            knn: self.stats.knn(z, &mut self.best),
+        }
     }
 }
 
@@ -87,16 +92,45 @@ pub struct Predictor {
     v: Vec<f32>,
     /// `[inputs * n, max_width]`: the standard normal draws of one layer.
     eps: Vec<f32>,
+    estimator: Estimator,
+    other: Other,
+    /// The BNN's observation noise std (for the mutual information).
+    noise_std: f32,
+    /// The model's novelty statistics, when the score is asked for.
+    novelty: Option<NoveltyWork>,
 }
 
 impl Predictor {
-    /// A predictor for `model` whose draws come from `seed`.
+    /// A Monte Carlo predictor for `model` whose draws come from `seed`.
     pub fn new(model: &Model, seed: u64) -> Self {
+        Self::build(model, seed, Estimator::Mc)
+    }
+
+    /// A predictor using `estimator`; [`Estimator::Moments`] applies to the
+    /// BNN only (the other kinds have no weight distribution to propagate).
+    pub fn with_estimator(model: &Model, seed: u64, estimator: Estimator) -> Result<Self> {
+        if estimator == Estimator::Moments && model.kind() != Kind::Bnn {
+            return Err(BnnError::Estimator {
+                estimator: estimator.to_string(),
+                kind: model.kind().to_string(),
+                reason: "moment propagation needs the BNN's weight distribution; use `mc`",
+            });
+        }
+        Ok(Self::build(model, seed, estimator))
+    }
+
+    fn build(model: &Model, seed: u64, estimator: Estimator) -> Self {
         let d = model.layout.dense_len;
         let mu = &model.params[..d];
-        // the BNN keeps only the packed layers; the DNN its dense means
-        let (packed, dense) = match model.kind() {
-            Kind::Bnn => {
+        let other = match (model.kind(), estimator) {
+            (Kind::Bnn, Estimator::Moments) => Other::Moments(MomentsNet::new(model)),
+            (Kind::Dropout, _) => Other::Dropout(DropoutNet::new(model, seed)),
+            (Kind::Ensemble, _) => Other::Ensemble(EnsembleNet::new(model)),
+            _ => Other::None,
+        };
+        // the BNN's MC path keeps only the packed layers; the DNN its dense means
+        let (packed, dense) = match (model.kind(), &other) {
+            (Kind::Bnn, Other::None) => {
                 let var: Vec<f32> = model.params[d..2 * d]
                     .iter()
                     .map(|&r| {
@@ -122,7 +156,8 @@ impl Predictor {
                     .collect();
                 (packed, Vec::new())
             }
-            Kind::Dnn => (Vec::new(), mu.to_vec()),
+            (Kind::Dnn, _) => (Vec::new(), mu.to_vec()),
+            _ => (Vec::new(), Vec::new()),
         };
         Predictor {
             kind: model.kind(),
@@ -139,12 +174,45 @@ impl Predictor {
             m: Vec::new(),
             v: Vec::new(),
             eps: Vec::new(),
+            estimator,
+            other,
+            noise_std: model.noise_std,
+            novelty: None,
         }
+    }
+
+    /// The estimator in use.
+    pub fn estimator(&self) -> Estimator {
+        self.estimator
+    }
+
+    /// Computes the input-novelty score with every prediction (into
+    /// [`Signals::novelty`](crate::Signals)) when `on`; an error when the
+    /// model file holds no novelty statistics.
+    pub fn set_novelty(&mut self, model: &Model, on: bool) -> Result<()> {
+        self.novelty = if on {
+            let stats = model.novelty.clone().ok_or_else(|| {
+                BnnError::PredictInput(
+                    "the model holds no novelty statistics (retrain it to get them)".into(),
+                )
+            })?;
+            Some(NoveltyWork {
+                work: vec![0.0; stats.n_in],
+                best: Vec::new(),
+                stats,
+            })
+        } else {
+            None
+        };
+        Ok(())
     }
 
     /// Restarts the random stream from `seed`.
     pub fn reseed(&mut self, seed: u64) {
         self.normals = NormalStream::new(seed);
+        if let Other::Dropout(d) = &mut self.other {
+            d.reseed(seed);
+        }
     }
 
     /// Sizes the buffers for `inputs` inputs of `n` samples each, so later
@@ -202,8 +270,9 @@ impl Predictor {
             self.standardiser.apply(row, o);
         }
         let last = self.slots.len() - 1;
-        match self.kind {
-            Kind::Dnn => {
+        // the DNN has no packed layers (other kinds never come here)
+        match self.packed.is_empty() {
+            true => {
                 self.h[..inputs * n_in].copy_from_slice(&self.xs[..inputs * n_in]);
                 for (l, s) in self.slots.iter().enumerate() {
                     let (w, b) = (&self.mu[s.w_range()], &self.mu[s.b_range()]);
@@ -218,7 +287,7 @@ impl Predictor {
                     self.h[i * n..(i + 1) * n].fill(y);
                 }
             }
-            Kind::Bnn => {
+            false => {
                 let rows = inputs * n;
                 for (l, (s, pk)) in self.slots.iter().zip(&self.packed).enumerate() {
                     let (inner, k) = (l < last, s.n_out);
@@ -258,16 +327,64 @@ impl Predictor {
         }
     }
 
-    /// Mean, std and `n` samples for one input `x[n_in]`, written into
-    /// `out` (whose `samples` buffer is reused: no allocation once it and
-    /// this predictor have grown to `n`).
+    /// The prediction for one input `x[n_in]` with `n` samples (BNN and
+    /// dropout MC; the ensemble has one per member and moments none),
+    /// written into `out` (whose `samples` buffer is reused: no allocation
+    /// once it and this predictor have grown to `n`).
     pub fn predict_into(&mut self, x: &[f32], n: usize, out: &mut Prediction) -> Result<()> {
         self.check(x, 1, n)?;
-        self.run(x, 1, n);
-        out.samples.clear();
-        out.samples.extend_from_slice(&self.h[..n]);
-        out.summarise();
+        if matches!(self.other, Other::None) {
+            self.run(x, 1, n);
+            out.samples.clear();
+            out.samples.extend_from_slice(&self.h[..n]);
+            out.summarise();
+        } else {
+            let n_in = self.sizes[0];
+            if self.xs.len() < n_in {
+                self.xs.resize(n_in, 0.0);
+            }
+            self.standardiser.apply(x, &mut self.xs[..n_in]);
+            let xs = &self.xs[..n_in];
+            match &mut self.other {
+                Other::Moments(net) => {
+                    let (m, v) = net.run(xs);
+                    out.samples.clear();
+                    out.mean = m;
+                    out.std = v.sqrt();
+                }
+                Other::Dropout(net) => {
+                    net.run(xs, n, &mut out.samples);
+                    out.summarise();
+                }
+                Other::Ensemble(net) => {
+                    net.run(xs, &mut out.samples);
+                    out.summarise();
+                }
+                Other::None => {}
+            }
+        }
+        self.fill_signals(x, out);
         Ok(())
+    }
+
+    /// The signals beyond mean and std (see `prediction.rs`).
+    fn fill_signals(&mut self, x: &[f32], out: &mut Prediction) {
+        out.signals.mutual_information = match self.kind {
+            Kind::Bnn => mutual_information(out.std, self.noise_std),
+            _ => None,
+        };
+        out.signals.disagreement = match self.kind {
+            Kind::Ensemble => Some(out.population_std()),
+            _ => None,
+        };
+        out.signals.novelty = match &mut self.novelty {
+            Some(nw) => {
+                let n_in = self.sizes[0];
+                self.standardiser.apply(x, &mut self.xs[..n_in]);
+                Some(nw.score(&self.xs[..n_in]))
+            }
+            None => None,
+        };
     }
 
     /// Mean, std and `n` samples for one input `x[n_in]`.
@@ -282,10 +399,22 @@ impl Predictor {
 
     /// Predictions for `inputs` rows of `x[inputs, n_in]`, `n` samples each
     /// (independent draws per input), in one batched pass.
+    /// (The BNN's MC and the DNN run all inputs in one pass; the other
+    /// estimators one input after another.)
     pub fn predict_batch(&mut self, x: &[f32], inputs: usize, n: usize) -> Result<Vec<Prediction>> {
         self.check(x, inputs, n)?;
+        let n_in = self.sizes[0];
+        if !matches!(self.other, Other::None) {
+            return x
+                .chunks_exact(n_in)
+                .map(|row| {
+                    let mut p = Prediction::default();
+                    self.predict_into(row, n, &mut p).map(|()| p)
+                })
+                .collect();
+        }
         self.run(x, inputs, n);
-        Ok((0..inputs)
+        let mut preds: Vec<Prediction> = (0..inputs)
             .map(|i| {
                 let mut p = Prediction {
                     samples: self.h[i * n..(i + 1) * n].to_vec(),
@@ -294,14 +423,25 @@ impl Predictor {
                 p.summarise();
                 p
             })
-            .collect())
+            .collect();
+        for (p, row) in preds.iter_mut().zip(x.chunks_exact(n_in)) {
+            self.fill_signals(row, p);
+        }
+        Ok(preds)
     }
 }
 
 impl Model {
-    /// A seeded [`Predictor`] for this model (keep it for repeated calls).
+    /// A seeded Monte Carlo [`Predictor`] for this model (keep it for
+    /// repeated calls).
     pub fn predictor(&self, seed: u64) -> Predictor {
         Predictor::new(self, seed)
+    }
+
+    /// A seeded [`Predictor`] using `estimator` (an error when it does not
+    /// apply to this kind).
+    pub fn predictor_with(&self, seed: u64, estimator: Estimator) -> Result<Predictor> {
+        Predictor::with_estimator(self, seed, estimator)
     }
 
     /// One-off prediction for one input with the draws seeded by `seed`

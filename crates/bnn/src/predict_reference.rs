@@ -11,7 +11,7 @@ use crate::layer_bayes::sample_weights;
 use crate::layer_dense::dense_forward;
 use crate::layout::Kind;
 use crate::model::Model;
-use crate::predict::Prediction;
+use crate::prediction::Prediction;
 use crate::real::Real;
 
 impl Model {
@@ -34,9 +34,16 @@ impl Model {
         }
         let d = self.layout.dense_len;
         let mu = &self.params[..d];
+        if matches!(self.kind(), Kind::Dropout | Kind::Ensemble) {
+            return Err(BnnError::Estimator {
+                estimator: "weight sampling".into(),
+                kind: self.kind().to_string(),
+                reason: "it samples a BNN's weights; use a Predictor",
+            });
+        }
         let sigma: Vec<f32> = match self.kind() {
             Kind::Bnn => self.params[d..2 * d].iter().map(|&r| softplus(r)).collect(),
-            Kind::Dnn => vec![0.0; d],
+            _ => vec![0.0; d],
         };
         let width = self.layout.max_width();
         let (mut w, mut eps) = (vec![0.0f32; d], vec![0.0f32; d]);

@@ -1,24 +1,34 @@
-//! The training loop: checks, seeded split, standardisation, minibatch Adam
-//! on the objective of `elbo.rs`, validation each epoch, early stopping
-//! with the best epoch's weights restored.
+//! The training loop: checks, seeded split, standardisation, the novelty
+//! statistics of the training scans, minibatch Adam on the objective of
+//! `elbo.rs`, validation each epoch, early stopping with the best epoch's
+//! weights restored. A deep ensemble trains each member that way from its
+//! own seed (and optionally its own bootstrap resample), on one split and
+//! one standardisation, members in parallel.
 //!
 //! Random streams (all `Xoshiro256PlusPlus` from the config seed, one per
 //! purpose so changing one use does not shift the others): split, init,
-//! shuffling, training weight noise, validation weight noise (re-seeded each
-//! epoch: the same draws every epoch).
+//! shuffling, training weight noise (and dropout masks), validation weight
+//! noise (re-seeded each epoch: the same draws every epoch), the novelty
+//! subsample; per ensemble member init, shuffling, noise and bootstrap come
+//! from the member's seed ([`member_seed`]).
 
-use rand::SeedableRng;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::seq::SliceRandom;
+use rand::{RngExt, SeedableRng};
 
 use crate::adam::{Adam, AdamParams};
 use crate::config::TrainConfig;
 use crate::dataset::{check_dataset, split};
+use crate::dropout::Dropout;
 use crate::elbo::{Engine, Objective};
 use crate::error::{BnnError, Result};
 use crate::history::{EpochStats, History, StopReason};
 use crate::layout::{Kind, ParamLayout};
 use crate::model::Model;
+use crate::novelty::Novelty;
 use crate::standardise::Standardiser;
 
 const STREAM_SPLIT: u64 = 1;
@@ -26,6 +36,18 @@ const STREAM_INIT: u64 = 2;
 const STREAM_SHUFFLE: u64 = 3;
 const STREAM_NOISE: u64 = 4;
 const STREAM_VAL: u64 = 5;
+const STREAM_NOVELTY: u64 = 6;
+const STREAM_BOOTSTRAP: u64 = 7;
+
+/// The seed of ensemble member `m`: the config seed for member 0, a mix of
+/// it and `m` for the others.
+pub(crate) fn member_seed(seed: u64, m: usize) -> u64 {
+    if m == 0 {
+        seed
+    } else {
+        seed ^ (m as u64).wrapping_mul(0xD1B5_4A32_D192_ED03)
+    }
+}
 
 /// The RNG of one purpose, derived from the seed.
 fn stream(seed: u64, id: u64) -> Xoshiro256PlusPlus {
@@ -59,13 +81,33 @@ fn finite(epoch: usize, what: &'static str, v: f64) -> Result<f64> {
     }
 }
 
+/// The standardised splits one or more networks train on.
+struct Prepared {
+    n_in: usize,
+    x_tr: Vec<f32>,
+    y_tr: Vec<f32>,
+    x_va: Vec<f32>,
+    y_va: Vec<f32>,
+}
+
+/// One trained network: its best parameters (noise parameter removed),
+/// history and noise std.
+struct Fitted {
+    params: Vec<f32>,
+    history: History,
+    noise_std: f32,
+}
+
 /// Trains a `kind` network of `layer_sizes` (inputs first, 1 output last;
 /// e.g. [`paper_layer_sizes`](crate::paper_layer_sizes)) on
 /// `inputs[rows, n_inputs]` (row-major) and `targets[rows]`.
 ///
 /// `on_epoch` sees every epoch's statistics and returns `false` to stop
 /// (the best weights so far are kept). Returns the model with the best
-/// validation epoch's weights and the loss history.
+/// validation epoch's weights and the loss history. For an ensemble,
+/// `on_epoch` sees every member's epochs as they finish (members train
+/// concurrently, so epochs of different members interleave) and the
+/// history is member 0's with every member's in [`History::members`].
 pub fn train(
     inputs: &[f32],
     n_inputs: usize,
@@ -75,7 +117,7 @@ pub fn train(
     config: &TrainConfig,
     on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
 ) -> Result<(Model, History)> {
-    config.validate()?;
+    config.validate_for(kind)?;
     let layout = ParamLayout::new(kind, layer_sizes, config.learn_noise)?;
     if layer_sizes[0] != n_inputs {
         return Err(BnnError::LayerSizes {
@@ -92,10 +134,131 @@ pub fn train(
     let standardiser = Standardiser::fit(inputs, n_inputs, &sp.train);
     let (x_tr, y_tr) = gather(inputs, n_inputs, targets, &sp.train, &standardiser);
     let (x_va, y_va) = gather(inputs, n_inputs, targets, &sp.val, &standardiser);
-    let (n_train, n_val) = (sp.train.len(), sp.val.len());
+    let novelty = Novelty::fit(
+        &x_tr,
+        n_inputs,
+        config.novelty(),
+        &mut stream(config.seed, STREAM_NOVELTY),
+    );
+    let data = Prepared {
+        n_in: n_inputs,
+        x_tr,
+        y_tr,
+        x_va,
+        y_va,
+    };
+    let (members, dropout_rate) = match kind {
+        Kind::Ensemble => (config.members, 0.0),
+        Kind::Dropout => (1, Dropout::new(config.dropout_rate).rate() as f32),
+        Kind::Bnn | Kind::Dnn => (1, 0.0),
+    };
+    let (params, history, noise_std) = if kind == Kind::Ensemble {
+        let fitted = train_members(&layout, &data, config, on_epoch)?;
+        let params: Vec<f32> = fitted.iter().flat_map(|f| f.params.clone()).collect();
+        let mut history = fitted[0].history.clone();
+        history.members = fitted.into_iter().map(|f| f.history).collect();
+        (params, history, 0.0)
+    } else {
+        let f = fit(&layout, &data, config, config.seed, false, on_epoch)?;
+        (f.params, f.history, f.noise_std)
+    };
+    let mut model = Model::from_parts(
+        kind,
+        layer_sizes,
+        params,
+        members,
+        dropout_rate,
+        standardiser,
+        config.prior_std as f32,
+        noise_std,
+    )?;
+    model.novelty = Some(novelty);
+    Ok((model, history))
+}
+
+/// Trains the ensemble's members, `workers` at a time (each single
+/// threaded), relaying their epochs to `on_epoch` on this thread.
+fn train_members(
+    layout: &ParamLayout,
+    data: &Prepared,
+    config: &TrainConfig,
+    on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
+) -> Result<Vec<Fitted>> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let workers = config.threads.max(cores.min(config.members)).max(1);
+    let member_config = TrainConfig {
+        threads: 1,
+        ..config.clone()
+    };
+    let stop = AtomicBool::new(false);
+    let (tx, rx) = mpsc::channel::<EpochStats>();
+    let mut results: Vec<(usize, Result<Fitted>)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..workers)
+            .map(|w| {
+                let (tx, stop, cfg) = (tx.clone(), &stop, &member_config);
+                s.spawn(move || {
+                    (w..cfg.members)
+                        .step_by(workers)
+                        .map(|m| {
+                            let seed = member_seed(cfg.seed, m);
+                            let mut relay = |e: &EpochStats| {
+                                // the receiver outlives every sender
+                                let _ = tx.send(*e);
+                                !stop.load(Ordering::Relaxed)
+                            };
+                            (m, fit(layout, data, cfg, seed, cfg.bootstrap, &mut relay))
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        drop(tx);
+        for e in rx {
+            if !on_epoch(&e) {
+                stop.store(true, Ordering::Relaxed);
+            }
+        }
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    });
+    results.sort_by_key(|(m, _)| *m);
+    results.into_iter().map(|(_, r)| r).collect()
+}
+
+/// Trains one network from `seed` (init, shuffling, noise; the bootstrap
+/// resample of the training split when `bootstrap`).
+fn fit(
+    layout: &ParamLayout,
+    data: &Prepared,
+    config: &TrainConfig,
+    seed: u64,
+    bootstrap: bool,
+    on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
+) -> Result<Fitted> {
+    let kind = layout.kind;
+    let n_inputs = data.n_in;
+    let (x_va, y_va) = (&data.x_va, &data.y_va);
+    let resampled;
+    let (x_tr, y_tr) = if bootstrap {
+        let n = data.y_tr.len();
+        let mut rng = stream(seed, STREAM_BOOTSTRAP);
+        let rows: Vec<usize> = (0..n).map(|_| rng.random_range(0..n)).collect();
+        resampled = (
+            rows.iter()
+                .flat_map(|&r| data.x_tr[r * n_inputs..(r + 1) * n_inputs].iter().copied())
+                .collect::<Vec<f32>>(),
+            rows.iter().map(|&r| data.y_tr[r]).collect::<Vec<f32>>(),
+        );
+        (&resampled.0, &resampled.1)
+    } else {
+        (&data.x_tr, &data.y_tr)
+    };
+    let (n_train, n_val) = (y_tr.len(), y_va.len());
 
     let mut params: Vec<f32> = layout.init(
-        &mut stream(config.seed, STREAM_INIT),
+        &mut stream(seed, STREAM_INIT),
         config.posterior_std_init,
         config.noise_std,
     );
@@ -112,15 +275,16 @@ pub fn train(
     let obj = Objective {
         prior_std: config.prior_std,
         noise_std: config.noise_std,
-        mc_samples: if kind == Kind::Bnn {
+        mc_samples: if kind.is_bayesian() {
             config.mc_samples
         } else {
             1
         },
         n_train,
+        dropout: (kind == Kind::Dropout).then(|| Dropout::new(config.dropout_rate)),
     };
-    let mut shuffle_rng = stream(config.seed, STREAM_SHUFFLE);
-    let mut noise_rng = stream(config.seed, STREAM_NOISE);
+    let mut shuffle_rng = stream(seed, STREAM_SHUFFLE);
+    let mut noise_rng = stream(seed, STREAM_NOISE);
     let mut order: Vec<usize> = (0..n_train).collect();
     let mut xb = vec![0.0f32; batch * n_inputs];
     let mut yb = vec![0.0f32; batch];
@@ -129,6 +293,13 @@ pub fn train(
     let mut epochs = Vec::new();
     let mut since_best = 0;
     let mut stop = StopReason::MaxEpochs;
+    let noise_of = |p: &[f32]| -> f64 {
+        match (kind.is_bayesian(), layout.noise) {
+            (false, _) => 0.0,
+            (true, Some(i)) => (p[i] as f64).exp(),
+            (true, None) => config.noise_std,
+        }
+    };
     for epoch in 0..config.epochs {
         order.shuffle(&mut shuffle_rng);
         let (mut loss_acc, mut data_acc) = (0.0, 0.0);
@@ -147,11 +318,11 @@ pub fn train(
             data_acc += w * l.data;
             adam.step(&mut params, &grad);
         }
-        let mut val_rng = stream(config.seed, STREAM_VAL);
+        let mut val_rng = stream(seed, STREAM_VAL);
         let v = engine.evaluate(
             &params,
-            &x_va,
-            &y_va,
+            x_va,
+            y_va,
             n_val,
             &obj,
             &mut val_rng,
@@ -167,11 +338,6 @@ pub fn train(
         } else {
             since_best += 1;
         }
-        let noise_std = match (kind, layout.noise) {
-            (Kind::Dnn, _) => 0.0,
-            (Kind::Bnn, Some(i)) => (params[i] as f64).exp(),
-            (Kind::Bnn, None) => config.noise_std,
-        };
         let stats = EpochStats {
             epoch,
             train_loss: loss_acc,
@@ -179,7 +345,7 @@ pub fn train(
             train_data_loss: data_acc,
             kl: v.kl,
             elbo: -(data_acc + v.kl / n_train as f64),
-            noise_std,
+            noise_std: noise_of(&params),
             improved,
         };
         epochs.push(stats);
@@ -193,23 +359,16 @@ pub fn train(
         }
     }
     let (best_val_loss, best_epoch, mut best_params) = best;
-    let noise_std = match (kind, layout.noise) {
-        (Kind::Dnn, _) => 0.0,
-        (Kind::Bnn, Some(i)) => best_params[i].exp(),
-        (Kind::Bnn, None) => config.noise_std as f32,
+    let noise_std = match (kind.is_bayesian(), layout.noise) {
+        (false, _) => 0.0,
+        (true, Some(i)) => best_params[i].exp(),
+        (true, None) => config.noise_std as f32,
     };
-    best_params.truncate(match kind {
-        Kind::Bnn => 2 * layout.dense_len,
-        Kind::Dnn => layout.dense_len,
+    best_params.truncate(if kind.is_bayesian() {
+        2 * layout.dense_len
+    } else {
+        layout.dense_len
     });
-    let model = Model::from_parts(
-        kind,
-        layer_sizes,
-        best_params,
-        standardiser,
-        config.prior_std as f32,
-        noise_std,
-    )?;
     let history = History {
         epochs,
         best_epoch,
@@ -217,6 +376,11 @@ pub fn train(
         stop,
         n_train,
         n_val,
+        members: Vec::new(),
     };
-    Ok((model, history))
+    Ok(Fitted {
+        params: best_params,
+        history,
+        noise_std,
+    })
 }

@@ -48,7 +48,15 @@ fn tensors_and_metadata_are_named_as_documented() {
     let st = safetensors::SafeTensors::deserialize(&bytes).unwrap();
     let mut names = st.names();
     names.sort();
-    let mut want = vec!["input_mean".to_string(), "input_std".to_string()];
+    let mut want: Vec<String> = [
+        "input_mean",
+        "input_std",
+        "novelty.mean",
+        "novelty.inverse_cholesky",
+        "novelty.scans",
+    ]
+    .map(String::from)
+    .to_vec();
     for i in 0..3 {
         for t in ["weight_mu", "weight_rho", "bias_mu", "bias_rho"] {
             want.push(format!("layers.{i}.{t}"));
@@ -62,7 +70,10 @@ fn tensors_and_metadata_are_named_as_documented() {
     assert_eq!(md["format"], "bayesteer-model");
     assert_eq!(md["kind"], "bnn");
     assert_eq!(md["layer_sizes"], "[4,16,8,1]");
+    assert_eq!(md["members"], "1");
+    assert_eq!(md["dropout_rate"], "0");
     for k in [
+        "novelty",
         "prior",
         "noise_std",
         "input_standardisation",

@@ -18,23 +18,10 @@ use crate::json;
 /// Most MC samples per prediction.
 pub const MAX_SAMPLES: usize = 1_000_000;
 
-/// `"bnn"` or `"dnn"`.
+/// `"bnn"`, `"dnn"`, `"dropout"` or `"ensemble"` (the names of `Kind`).
 pub fn kind_arg(kind: &str) -> PyResult<Kind> {
-    match kind {
-        "bnn" => Ok(Kind::Bnn),
-        "dnn" => Ok(Kind::Dnn),
-        other => Err(PyValueError::new_err(format!(
-            "kind: unknown network {other:?}; expected \"bnn\" or \"dnn\""
-        ))),
-    }
-}
-
-/// The name of a kind.
-pub fn kind_name(kind: Kind) -> &'static str {
-    match kind {
-        Kind::Bnn => "bnn",
-        Kind::Dnn => "dnn",
-    }
+    kind.parse()
+        .map_err(|e| PyValueError::new_err(format!("kind: {e}")))
 }
 
 /// A float32 copy of a 2-D (or, with `allow_1d`, 1-D) array argument, with
@@ -205,7 +192,7 @@ impl PyModel {
     /// `"bnn"` or `"dnn"`.
     #[getter]
     fn kind(&self) -> &'static str {
-        kind_name(self.model.kind())
+        self.model.kind().as_str()
     }
     /// Layer sizes, inputs first, 1 output last.
     #[getter]

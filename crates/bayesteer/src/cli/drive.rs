@@ -7,6 +7,7 @@ use anyhow::Context as _;
 use bayesteer::drive::{DriveJob, drive};
 use bayesteer::eval::{EvalJob, eval, table_markdown};
 use bayesteer::expert::ExpertKind;
+use bayesteer_bnn::Estimator;
 use bayesteer_sim::lidar::LidarParams;
 use bayesteer_supervisor::{SupervisorConfig, Trigger};
 use clap::Args;
@@ -33,6 +34,10 @@ pub struct DriveSettings {
     /// Monte Carlo samples of the steering per tick.
     #[arg(long, default_value_t = 30)]
     samples: usize,
+    /// How a BNN's spread is estimated: `mc` (the samples) or `moments`
+    /// (mean and variance propagated through the layers in one pass).
+    #[arg(long, default_value = "mc")]
+    estimator: Estimator,
     /// Laps to drive.
     #[arg(long, default_value_t = 1)]
     laps: u32,
@@ -78,6 +83,7 @@ impl DriveSettings {
             track,
             supervisor,
             samples: self.samples,
+            estimator: self.estimator,
             laps: self.laps,
             time_limit_s: self.time_limit,
             safety: self.safety,

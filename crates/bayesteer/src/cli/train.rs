@@ -1,23 +1,14 @@
-//! `bayesteer train`: a dataset to a BNN or DNN model file, with the loss
-//! history beside it.
+//! `bayesteer train`: a dataset to a model file (BNN, DNN, dropout network
+//! or deep ensemble), with the loss history beside it.
 
 use std::path::PathBuf;
 
 use anyhow::Context as _;
 use bayesteer::train::{TrainJob, train};
 use bayesteer_bnn::{Kind, PAPER_HIDDEN, TrainConfig};
-use clap::{Args, ValueEnum};
+use clap::Args;
 
 use super::{Context, progress, read_toml};
-
-/// Model kinds on the command line.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum KindArg {
-    /// The mean-field Gaussian Bayesian network (ELBO).
-    Bnn,
-    /// Its deterministic twin of the same shape (MSE).
-    Dnn,
-}
 
 /// Arguments of `bayesteer train`.
 #[derive(Debug, Args)]
@@ -26,9 +17,12 @@ pub struct TrainArgs {
     /// sensor configuration.
     #[arg(required = true)]
     datasets: Vec<PathBuf>,
-    /// Which network.
-    #[arg(long, value_enum, default_value = "bnn")]
-    kind: KindArg,
+    /// Which model: `bnn` (the mean-field Gaussian Bayesian network, ELBO),
+    /// `dnn` (its deterministic twin, MSE), `dropout` (the twin trained
+    /// with dropout, MC dropout at prediction) or `ensemble` (several twins
+    /// from different seeds in one file).
+    #[arg(long, default_value = "bnn")]
+    kind: Kind,
     /// The model file to write (.safetensors); the loss history goes beside
     /// it as NAME.loss.csv and NAME.loss.png, the resolved job as
     /// NAME.train.json.
@@ -65,6 +59,16 @@ pub struct TrainArgs {
     /// Worker threads (results do not depend on it).
     #[arg(long)]
     threads: Option<usize>,
+    /// Probability of dropping a hidden unit (`--kind dropout`).
+    #[arg(long)]
+    dropout_rate: Option<f64>,
+    /// Networks in the ensemble (`--kind ensemble`).
+    #[arg(long)]
+    members: Option<usize>,
+    /// Train each ensemble member on a bootstrap resample of the training
+    /// split.
+    #[arg(long)]
+    bootstrap: bool,
     /// Replace existing outputs.
     #[arg(long)]
     force: bool,
@@ -81,11 +85,12 @@ impl TrainArgs {
             ($($f:ident <- $a:ident),*) => { $( if let Some(v) = self.$a { config.$f = v; } )* };
         }
         over!(epochs <- epochs, patience <- patience, batch_size <- batch_size, learning_rate <- lr,
-              prior_std <- prior_std, mc_samples <- samples, seed <- seed, threads <- threads);
-        let kind = match self.kind {
-            KindArg::Bnn => Kind::Bnn,
-            KindArg::Dnn => Kind::Dnn,
-        };
+              prior_std <- prior_std, mc_samples <- samples, seed <- seed, threads <- threads,
+              dropout_rate <- dropout_rate, members <- members);
+        if self.bootstrap {
+            config.bootstrap = true;
+        }
+        let kind = self.kind;
         let job = TrainJob {
             datasets: self.datasets.clone(),
             kind,

@@ -15,7 +15,7 @@ pub use ticks::TickLog;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use bayesteer_bnn::{Model, ModelMetadata};
+use bayesteer_bnn::{Estimator, Model, ModelMetadata};
 use bayesteer_sim::lidar::LidarParams;
 use bayesteer_sim::world::WorldParams;
 use bayesteer_supervisor::SupervisorConfig;
@@ -32,8 +32,13 @@ pub struct DriveJob {
     pub track: String,
     /// Trigger and hysteresis.
     pub supervisor: SupervisorConfig,
-    /// MC samples per tick (BNN).
+    /// MC samples per tick (BNN and dropout with the `mc` estimator; an
+    /// ensemble has one per member).
     pub samples: usize,
+    /// How the BNN's spread is estimated: `mc` (samples) or `moments`
+    /// (propagated in one pass). Left out of job.json when `mc`.
+    #[serde(default, skip_serializing_if = "is_mc")]
+    pub estimator: Estimator,
     /// Laps to drive.
     pub laps: u32,
     /// Simulated time limit, s (default: long enough for the laps at a
@@ -59,6 +64,10 @@ pub struct DriveJob {
     pub force: bool,
 }
 
+fn is_mc(e: &Estimator) -> bool {
+    *e == Estimator::Mc
+}
+
 impl Default for DriveJob {
     fn default() -> Self {
         DriveJob {
@@ -66,6 +75,7 @@ impl Default for DriveJob {
             track: "torcs:e-track-4".into(),
             supervisor: SupervisorConfig::default(),
             samples: 30,
+            estimator: Estimator::Mc,
             laps: 1,
             time_limit_s: None,
             safety: ExpertKind::Mpc,

@@ -17,7 +17,8 @@ use bayesteer_sim::log::{
 };
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::World;
-use bayesteer_supervisor::{Mode, Supervisor, TickMetrics, Trigger, check_sample_count};
+use bayesteer_supervisor::metrics::coefficient_of_variation;
+use bayesteer_supervisor::{MIN_SAMPLES, Mode, Supervisor, TickMetrics, Trigger, check_sample_count};
 
 use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
 use super::{model_lidar, output_files};
@@ -25,7 +26,6 @@ use crate::collect::MAX_SPEED_MPH;
 use crate::expert::{longitudinal, make_driver};
 use crate::outputs::{check_free, write_atomic};
 use crate::scene::track_lines;
-use crate::train::kind_name;
 
 fn check_cruise(job: &DriveJob) -> Result<()> {
     if !(job.cruise_mph.is_finite() && job.cruise_mph > 0.0 && job.cruise_mph <= MAX_SPEED_MPH) {
@@ -109,10 +109,17 @@ impl DriveSession {
         {
             bail!("time limit must be a positive number of seconds, got {t}");
         }
-        let bnn = model.kind() == Kind::Bnn;
-        if bnn {
-            check_sample_count(job.samples)?;
-        } else if job.supervisor.trigger != Trigger::Never {
+        // samples per prediction: the ensemble's are its members, moments
+        // draw none (n only sizes the predictor)
+        let n = match model.kind() {
+            Kind::Dnn => 1,
+            Kind::Ensemble => model.members(),
+            Kind::Bnn | Kind::Dropout => job.samples,
+        };
+        let moments = job.estimator == bayesteer_bnn::Estimator::Moments;
+        if model.kind() != Kind::Dnn && !moments {
+            check_sample_count(n)?;
+        } else if model.kind() == Kind::Dnn && job.supervisor.trigger != Trigger::Never {
             bail!(
                 "a DNN has no uncertainty to watch: drive it with --trigger never (got {})",
                 job.supervisor.trigger
@@ -175,8 +182,9 @@ impl DriveSession {
         world
             .reset(0.0, 0.0, 0.0, cruise.min(10.0))
             .context("placing the car on the start line")?;
-        let n = if bnn { job.samples } else { 1 };
-        let mut predictor = model.predictor(job.seed);
+        let mut predictor = model
+            .predictor_with(job.seed, job.estimator)
+            .with_context(|| format!("{}", job.model.display()))?;
         predictor.reserve(1, n);
         Ok(DriveSession {
             model_kind: model.kind(),
@@ -256,14 +264,17 @@ impl DriveSession {
         let (s, tp, t, v) = (obs.s, obs.track_pos, obs.time, obs.speed);
         self.predictor
             .predict_into(&self.scan, self.n, &mut self.pred)?;
-        let out = if self.model_kind == Kind::Bnn {
+        let out = if self.model_kind != Kind::Dnn && self.pred.samples.len() >= MIN_SAMPLES {
             self.sup.tick(tick, s, &self.pred.samples)?
         } else {
+            // the DNN (std 0) and moment propagation (no samples)
+            let (mean, std) = (self.pred.mean as f64, self.pred.std as f64);
+            let (cov, cov_saturated) = coefficient_of_variation(mean, std);
             let m = TickMetrics {
-                mean: self.pred.mean as f64,
-                std: 0.0,
-                cov: 0.0,
-                cov_saturated: false,
+                mean,
+                std,
+                cov,
+                cov_saturated,
                 odd_count: 0,
             };
             self.sup.tick_metrics(tick, s, m)?
@@ -319,7 +330,7 @@ impl DriveSession {
                 let driver = if manual {
                     self.safety.name()
                 } else {
-                    kind_name(self.model_kind)
+                    self.model_kind.as_str()
                 };
                 let command = CommandRecord {
                     tick,
@@ -388,11 +399,15 @@ impl DriveSession {
             track: w.track().name().to_string(),
             track_length_m: w.track().length(),
             model: job.model.display().to_string(),
-            model_kind: kind_name(self.model_kind).to_string(),
+            model_kind: self.model_kind.as_str().to_string(),
             trigger: job.supervisor.trigger.to_string(),
             on_ticks: job.supervisor.on_ticks,
             off_ticks: job.supervisor.off_ticks,
-            samples: self.n,
+            samples: if self.job.estimator == bayesteer_bnn::Estimator::Moments {
+                0
+            } else {
+                self.n
+            },
             safety_driver: self.safety.name().to_string(),
             cruise_speed: mph(job.cruise_mph),
             seed: job.seed,

@@ -1,0 +1,184 @@
+//! One input row through one dense layer, the hot path of the ensemble,
+//! MC dropout's shared first layer and moment propagation: `y = b + x W`
+//! with `W` row-major `[n_in, n_out]`, as row-wise `axpy`s over contiguous
+//! weight rows (no packing: a GEMM library packs `W` on every call, which
+//! for one row costs more than the product).
+//!
+//! The loops are plain Rust compiled twice, once for AVX2 + FMA (chosen at
+//! run time, `simd.rs`) and once portable; inputs that are exactly 0 (a
+//! ReLU switched them off) are skipped, which is exact (`0 * w` adds 0).
+
+#![allow(unsafe_code)]
+
+use crate::simd::Isa;
+
+/// `y[n_out] = b[n_out] + x[n_in] W[n_in, n_out]`.
+#[inline(always)]
+fn vecmat_body(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
+    let n_out = b.len();
+    y[..n_out].copy_from_slice(b);
+    let y = &mut y[..n_out];
+    for (&xi, row) in x.iter().zip(w.chunks_exact(n_out)) {
+        if xi == 0.0 {
+            continue;
+        }
+        for (yj, &wj) in y.iter_mut().zip(row) {
+            *yj += xi * wj;
+        }
+    }
+}
+
+/// The moments of one mean-field Gaussian layer whose inputs are
+/// independent with means `m[n_in]` and variances `v[n_in]`:
+///
+/// ```text
+/// mo_j = mu_b_j + sum_i m_i mu_ij
+/// vo_j = s2_b_j + sum_i v_i mu_ij^2 + (m_i^2 + v_i) s2_ij
+/// ```
+///
+/// (`Var(h w) = Var(h) E[w]^2 + E[h^2] Var(w)` for independent `h`, `w`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn moments_body(
+    m: &[f32],
+    v: &[f32],
+    mu: &[f32],
+    s2: &[f32],
+    mu_b: &[f32],
+    s2_b: &[f32],
+    mo: &mut [f32],
+    vo: &mut [f32],
+) {
+    let n_out = mu_b.len();
+    mo[..n_out].copy_from_slice(mu_b);
+    vo[..n_out].copy_from_slice(s2_b);
+    let (mo, vo) = (&mut mo[..n_out], &mut vo[..n_out]);
+    for (i, (&mi, &vi)) in m.iter().zip(v).enumerate() {
+        if mi == 0.0 && vi == 0.0 {
+            continue;
+        }
+        let qi = mi * mi + vi;
+        let (wm, ws) = (
+            &mu[i * n_out..(i + 1) * n_out],
+            &s2[i * n_out..(i + 1) * n_out],
+        );
+        for (((a, c), &u), &s) in mo.iter_mut().zip(vo.iter_mut()).zip(wm).zip(ws) {
+            *a += mi * u;
+            *c += vi * (u * u) + qi * s;
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn vecmat_avx2(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
+    vecmat_body(x, w, b, y)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+fn moments_avx2(
+    m: &[f32],
+    v: &[f32],
+    mu: &[f32],
+    s2: &[f32],
+    mu_b: &[f32],
+    s2_b: &[f32],
+    mo: &mut [f32],
+    vo: &mut [f32],
+) {
+    moments_body(m, v, mu, s2, mu_b, s2_b, mo, vo)
+}
+
+/// `y = b + x W` (see the module doc); `w.len() = x.len() * b.len()`.
+pub(crate) fn vecmat(isa: Isa, x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
+    assert_eq!(w.len(), x.len() * b.len(), "weight shape");
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `isa` comes from `simd::detect`: AVX2 and FMA are present
+        Isa::Avx512 | Isa::Avx2 => unsafe { vecmat_avx2(x, w, b, y) },
+        Isa::Portable => vecmat_body(x, w, b, y),
+    }
+}
+
+/// The layer moments of `moments_body`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn layer_moments(
+    isa: Isa,
+    m: &[f32],
+    v: &[f32],
+    mu: &[f32],
+    s2: &[f32],
+    mu_b: &[f32],
+    s2_b: &[f32],
+    mo: &mut [f32],
+    vo: &mut [f32],
+) {
+    assert!(
+        mu.len() == m.len() * mu_b.len() && s2.len() == mu.len() && v.len() == m.len(),
+        "moment shapes"
+    );
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `isa` comes from `simd::detect`: AVX2 and FMA are present
+        Isa::Avx512 | Isa::Avx2 => unsafe { moments_avx2(m, v, mu, s2, mu_b, s2_b, mo, vo) },
+        Isa::Portable => moments_body(m, v, mu, s2, mu_b, s2_b, mo, vo),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::layer_dense::dense_forward;
+    use crate::simd::available;
+
+    #[test]
+    fn vecmat_matches_the_gemm_layer_on_every_isa() {
+        let (n_in, n_out) = (7, 21);
+        let x: Vec<f32> = (0..n_in)
+            .map(|i| if i == 3 { 0.0 } else { (i as f32 * 0.9).sin() })
+            .collect();
+        let w: Vec<f32> = (0..n_in * n_out).map(|i| (i as f32 * 0.31).cos()).collect();
+        let b: Vec<f32> = (0..n_out).map(|i| i as f32 * 0.01).collect();
+        let mut want = vec![0.0; n_out];
+        dense_forward(&x, 1, n_in, n_out, &w, &b, &mut want);
+        for isa in available() {
+            let mut y = vec![0.0; n_out];
+            vecmat(isa, &x, &w, &b, &mut y);
+            for (a, b) in y.iter().zip(&want) {
+                assert!((a - b).abs() < 1e-5, "{isa:?}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn layer_moments_match_the_formula_in_f64() {
+        let (n_in, n_out) = (5, 18);
+        let m: Vec<f32> = (0..n_in).map(|i| (i as f32 * 0.7).sin()).collect();
+        let v: Vec<f32> = (0..n_in).map(|i| 0.1 + i as f32 * 0.05).collect();
+        let mu: Vec<f32> = (0..n_in * n_out).map(|i| (i as f32 * 0.13).cos()).collect();
+        let s2: Vec<f32> = (0..n_in * n_out).map(|i| 0.01 + (i % 7) as f32 * 0.003).collect();
+        let mu_b: Vec<f32> = (0..n_out).map(|j| j as f32 * 0.02).collect();
+        let s2_b: Vec<f32> = (0..n_out).map(|j| 0.001 * j as f32).collect();
+        for isa in available() {
+            let (mut mo, mut vo) = (vec![0.0; n_out], vec![0.0; n_out]);
+            layer_moments(isa, &m, &v, &mu, &s2, &mu_b, &s2_b, &mut mo, &mut vo);
+            for j in 0..n_out {
+                let (mut em, mut ev) = (mu_b[j] as f64, s2_b[j] as f64);
+                for i in 0..n_in {
+                    let (a, s, u, q) = (
+                        m[i] as f64,
+                        v[i] as f64,
+                        mu[i * n_out + j] as f64,
+                        s2[i * n_out + j] as f64,
+                    );
+                    em += a * u;
+                    ev += s * u * u + (a * a + s) * q;
+                }
+                assert!((mo[j] as f64 - em).abs() < 1e-5, "{isa:?} mean {j}");
+                assert!((vo[j] as f64 - ev).abs() < 1e-5, "{isa:?} var {j}");
+            }
+        }
+    }
+}
