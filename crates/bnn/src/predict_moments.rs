@@ -184,6 +184,63 @@ mod tests {
         assert_eq!(relu_moments(2.5, 0.0), (2.5, 0.0));
     }
 
+    /// One hidden layer whose ReLUs are surely on (biases far above the
+    /// spread): moments are exact, checked against the closed form
+    /// `Var(h w) = E[h^2] E[w^2] - E[h]^2 E[w]^2` in f64 and against
+    /// 400 000 full weight draws.
+    #[test]
+    fn moments_are_exact_without_an_active_relu_nonlinearity() {
+        use crate::activation::inverse_softplus;
+        use crate::layout::{Kind, ParamLayout};
+        use crate::standardise::Standardiser;
+        use rand::SeedableRng;
+        let sizes = [3, 5, 1];
+        let layout = ParamLayout::new(Kind::Bnn, &sizes, false).unwrap();
+        let d = layout.dense_len;
+        let mut p = vec![0.0f32; 2 * d];
+        for (i, v) in p[..d].iter_mut().enumerate() {
+            *v = ((i as f32) * 0.77).sin();
+        }
+        let s0 = layout.slots[0];
+        p[s0.b_range()].fill(20.0); // pre-activations ~ N(20 +- 2, < 0.5^2)
+        for (i, v) in p[d..].iter_mut().enumerate() {
+            *v = inverse_softplus(0.05 + 0.1 * ((i * 7 % 5) as f64) / 4.0) as f32;
+        }
+        let st = Standardiser {
+            mean: vec![0.0; 3],
+            std: vec![1.0; 3],
+        };
+        let model = Model::from_parts(Kind::Bnn, &sizes, p.clone(), 1, 0.0, st, 1.0, 0.1).unwrap();
+        let x = [0.6f32, -0.4, 1.1];
+        let (m, v) = MomentsNet::new(&model).run(&x);
+        // closed form in f64
+        let sp = |r: f32| softplus(r as f64);
+        let s1 = layout.slots[1];
+        let (mut em, mut ev) = (p[s1.b] as f64, sp(p[d + s1.b]).powi(2));
+        for j in 0..5 {
+            let mut eh = p[s0.b + j] as f64;
+            let mut vh = sp(p[d + s0.b + j]).powi(2);
+            for i in 0..3 {
+                let k = s0.w + i * 5 + j;
+                eh += x[i] as f64 * p[k] as f64;
+                vh += (x[i] as f64).powi(2) * sp(p[d + k]).powi(2);
+            }
+            let (uw, vw) = (p[s1.w + j] as f64, sp(p[d + s1.w + j]).powi(2));
+            em += eh * uw;
+            ev += (vh + eh * eh) * (vw + uw * uw) - eh * eh * uw * uw;
+        }
+        assert!((m as f64 - em).abs() < 1e-5 * (1.0 + em.abs()), "{m} vs {em}");
+        assert!((v as f64 - ev).abs() < 1e-5 * ev, "{v} vs {ev}");
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
+        let n = 400_000;
+        let mc = model.predict_weight_sampling(&x, n, &mut rng).unwrap();
+        let sd = ev.sqrt();
+        let se_mean = sd / (n as f64).sqrt();
+        assert!((mc.mean as f64 - em).abs() < 5.0 * se_mean, "MC mean {}", mc.mean);
+        // the std's standard error is about sd / sqrt(2 n) (plus a kurtosis term)
+        assert!((mc.std as f64 / sd - 1.0).abs() < 5.0 * (2.0 / n as f64).sqrt() + 2e-3, "MC std {}", mc.std);
+    }
+
     #[test]
     fn erfc_matches_known_values() {
         // erfc(0) = 1, erfc(1) = 0.157299207050285, erfc(3) = 2.20904969985854e-5
