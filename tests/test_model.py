@@ -83,3 +83,29 @@ def test_bad_inputs(bnn: Model, tmp_path) -> None:
     junk.write_bytes(b"\x00" * 20)
     with pytest.raises(bayesteer.ModelError, match="junk"):
         Model.load(junk)
+
+
+def test_every_estimator_and_the_novelty_score(bnn: Model) -> None:
+    """Moments: no samples, deterministic, close to a large MC estimate; the
+    novelty score comes with a prediction when asked for."""
+    x = np.array([0.2, -0.1, 0.4], dtype=np.float32)
+    mom = bnn.predict(x, estimator="moments")
+    assert mom["samples"].shape == (0,)
+    assert mom == {**mom, "mean": bnn.predict(x, estimator="moments", seed=9)["mean"]}
+    mc = bnn.predict(x, 100_000, seed=1)
+    assert abs(mom["mean"] - mc["mean"]) < 0.1 * mc["std"] + 1e-3
+    assert abs(mom["std"] / mc["std"] - 1.0) < 0.2
+    assert mom["mutual_information"] > 0
+    batch = bnn.predict(np.stack([x, x + 1]), estimator="moments", novelty=True)
+    assert batch["samples"].shape == (2, 0)
+    assert batch["novelty"]["mahalanobis"][1] > batch["novelty"]["mahalanobis"][0]
+    one = bnn.novelty(x)
+    assert set(one) == {"mahalanobis", "knn"}
+    with pytest.raises(ValueError, match="estimator"):
+        bnn.predict(x, estimator="laplace")
+    dnn = Model.fit(np.zeros((20, 3), np.float32) + np.arange(20)[:, None], np.zeros(20),
+                    kind="dnn", hidden=[4], epochs=1)
+    with pytest.raises(bayesteer.ModelError, match="moments"):
+        dnn.predict(x, estimator="moments")
+    with pytest.raises(ValueError, match="kind"):
+        Model.fit(np.zeros((20, 3)), np.zeros(20), kind="gp")

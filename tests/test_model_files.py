@@ -66,3 +66,56 @@ def test_the_dnn_forward_pass_from_raw_tensors_matches_predict(tmp_path: Path) -
             h = np.maximum(h, 0.0)
     got = model.predict(x, 2)["mean"]
     assert abs(float(h[0]) - float(got)) < 1e-4
+
+
+@pytest.mark.parametrize("kind", ["dropout", "ensemble"])
+def test_safetensors_loads_the_new_kinds(tmp_path: Path, kind: str) -> None:
+    """The dropout network and the ensemble are plain safetensors too, with
+    their members, dropout rate and novelty statistics in the file."""
+    rng = np.random.default_rng(0)
+    x = rng.uniform(1.0, 60.0, size=(400, 19)).astype(np.float32)
+    y = (0.01 * (x[:, 0] - x[:, 18])).astype(np.float32)
+    model = bayesteer.Model.fit(x, y, kind=kind, hidden=[16, 8], epochs=2, seed=1, members=3,
+                                dropout_rate=0.25, novelty_subsample=100)
+    path = tmp_path / f"{kind}.safetensors"
+    model.save(path)
+    tensors = safetensors_numpy.load_file(str(path))
+    with safetensors.safe_open(str(path), framework="np") as f:
+        meta = f.metadata()
+    assert meta["kind"] == kind
+    members = 3 if kind == "ensemble" else 1
+    assert int(meta["members"]) == members == model.members
+    assert abs(float(meta["dropout_rate"]) - (0.25 if kind == "dropout" else 0.0)) < 1e-4
+    prefixes = [f"members.{m}." for m in range(3)] if kind == "ensemble" else [""]
+    for p in prefixes:
+        assert tensors[f"{p}layers.0.weight"].shape == (19, 16)
+        assert tensors[f"{p}layers.2.bias"].shape == (1,)
+    assert tensors["novelty.scans"].shape == (100, 19)
+    assert tensors["novelty.inverse_cholesky"].shape == (19, 19)
+    assert json.loads(meta["novelty"])["subsample_rows"] == 100
+    back = bayesteer.Model.load(path, kind=kind)
+    assert back.kind == kind
+    with pytest.raises(bayesteer.ModelError, match="bnn"):
+        bayesteer.Model.load(path, kind="bnn")
+
+
+def test_the_ensemble_from_raw_tensors_matches_predict(tmp_path: Path) -> None:
+    """Each member's forward pass from its tensors gives its sample, and the
+    prediction's mean is their average."""
+    model = bayesteer.Model.fit(
+        np.random.default_rng(2).uniform(1.0, 60.0, size=(300, 19)).astype(np.float32),
+        np.linspace(-0.5, 0.5, 300, dtype=np.float32), kind="ensemble", hidden=[8], epochs=2,
+        members=3)
+    path = tmp_path / "e.safetensors"
+    model.save(path)
+    t = safetensors_numpy.load_file(str(path))
+    x = np.linspace(2.0, 50.0, 19, dtype=np.float32)
+    outs = []
+    for m in range(3):
+        h = (x - t["input_mean"]) / t["input_std"]
+        h = np.maximum(h @ t[f"members.{m}.layers.0.weight"] + t[f"members.{m}.layers.0.bias"], 0)
+        outs.append(float((h @ t[f"members.{m}.layers.1.weight"] + t[f"members.{m}.layers.1.bias"])[0]))
+    p = model.predict(x)
+    assert np.allclose(p["samples"], outs, atol=1e-4)
+    assert abs(float(p["mean"]) - float(np.mean(outs))) < 1e-4
+    assert p["disagreement"] is not None and p["mutual_information"] is None

@@ -176,16 +176,26 @@ fn every_estimator_drives_and_the_report_says_what_it_sampled() {
         let text = std::fs::read_to_string(Path::new(out).join("report.json")).unwrap();
         serde_json::from_str::<serde_json::Value>(&text).unwrap()
     };
-    let r = drive(&path("bnn.safetensors"), &["--estimator", "moments"], &path("mom"));
+    let r = drive(
+        &path("bnn.safetensors"),
+        &["--estimator", "moments"],
+        &path("mom"),
+    );
     assert_eq!(r["samples"], 0, "moments draw no samples");
     assert!(r["mean_std"].as_f64().unwrap() > 0.0, "{r}");
     let job = std::fs::read_to_string(Path::new(&path("mom")).join("job.json")).unwrap();
     assert!(job.contains("\"estimator\": \"moments\""), "{job}");
     let r = drive(&path("ensemble.safetensors"), &[], &path("ens"));
-    assert_eq!((r["model_kind"].as_str(), r["samples"].as_u64()), (Some("ensemble"), Some(3)));
+    assert_eq!(
+        (r["model_kind"].as_str(), r["samples"].as_u64()),
+        (Some("ensemble"), Some(3))
+    );
     assert!(r["mean_std"].as_f64().unwrap() > 0.0, "{r}");
     let r = drive(&path("dropout.safetensors"), &[], &path("drop"));
-    assert_eq!((r["model_kind"].as_str(), r["samples"].as_u64()), (Some("dropout"), Some(6)));
+    assert_eq!(
+        (r["model_kind"].as_str(), r["samples"].as_u64()),
+        (Some("dropout"), Some(6))
+    );
     assert!(r["mean_std"].as_f64().unwrap() > 0.0, "{r}");
     fails(
         &[
@@ -202,7 +212,14 @@ fn every_estimator_drives_and_the_report_says_what_it_sampled() {
         &["moments", "ensemble"],
     );
     fails(
-        &["train", &path("d.mcap"), "--kind", "gp", "--out", &path("gp.safetensors")],
+        &[
+            "train",
+            &path("d.mcap"),
+            "--kind",
+            "gp",
+            "--out",
+            &path("gp.safetensors"),
+        ],
         &["gp", "ensemble"],
     );
 }

@@ -101,7 +101,10 @@ mod tests {
             a
         };
         let a = f(&z);
-        assert!(a.iter().zip(&z).any(|(a, z)| *a == 0.0 && *z > 0.0), "some dropped");
+        assert!(
+            a.iter().zip(&z).any(|(a, z)| *a == 0.0 && *z > 0.0),
+            "some dropped"
+        );
         let mut g = c.clone();
         relu_dropout_backward(&a, &mut g, d.scale);
         let loss = |z: &[f64]| f(z).iter().zip(&c).map(|(a, c)| a * c).sum::<f64>();

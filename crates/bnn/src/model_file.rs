@@ -133,13 +133,14 @@ impl Model {
                 path: path.to_path_buf(),
             });
         }
-        let mut owned: Vec<(String, Vec<usize>, Vec<u8>)> = tensor_specs(&self.layout, self.members)
-            .into_iter()
-            .map(|(name, shape, off)| {
-                let len: usize = shape.iter().product();
-                (name, shape, le_bytes(&self.params[off..off + len]))
-            })
-            .collect();
+        let mut owned: Vec<(String, Vec<usize>, Vec<u8>)> =
+            tensor_specs(&self.layout, self.members)
+                .into_iter()
+                .map(|(name, shape, off)| {
+                    let len: usize = shape.iter().product();
+                    (name, shape, le_bytes(&self.params[off..off + len]))
+                })
+                .collect();
         let n_in = self.n_inputs();
         owned.push((
             "input_mean".into(),
@@ -293,7 +294,10 @@ impl Model {
             }
             Kind::Ensemble => {}
             _ if members != 1 => {
-                return Err(r.bad("members", format!("{members} for a `{kind}` model (1 expected)")));
+                return Err(r.bad(
+                    "members",
+                    format!("{members} for a `{kind}` model (1 expected)"),
+                ));
             }
             _ => {}
         }
@@ -302,7 +306,10 @@ impl Model {
             _ => dropout_rate == 0.0,
         };
         if !rate_ok {
-            return Err(r.bad("dropout_rate", format!("{dropout_rate} does not fit a `{kind}` model")));
+            return Err(r.bad(
+                "dropout_rate",
+                format!("{dropout_rate} does not fit a `{kind}` model"),
+            ));
         }
         let sizes: Vec<usize> = r.json("layer_sizes")?;
         validate_layer_sizes(&sizes).map_err(|e| r.bad("layer_sizes", e.to_string()))?;

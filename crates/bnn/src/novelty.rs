@@ -121,6 +121,11 @@ impl Novelty {
         self.scans.len() / self.n_in
     }
 
+    /// Row `i` of the k-NN subsample (a standardised training scan).
+    pub fn subsample_row(&self, i: usize) -> Option<&[f32]> {
+        self.scans.chunks_exact(self.n_in).nth(i)
+    }
+
     /// Neighbours averaged by the k-NN distance.
     pub fn k(&self) -> usize {
         self.k
@@ -131,9 +136,10 @@ impl Novelty {
         self.fit_rows
     }
 
-    /// Mahalanobis distance of a standardised scan `z[n_in]`; `work[n_in]`
+    /// Mahalanobis distance of a standardised scan `z[n_in]` (see
+    /// [`Standardiser::apply`](crate::Standardiser::apply)); `work[n_in]`
     /// is scratch.
-    pub(crate) fn mahalanobis(&self, z: &[f32], work: &mut [f32]) -> f32 {
+    pub fn mahalanobis(&self, z: &[f32], work: &mut [f32]) -> f32 {
         let n = self.n_in;
         for ((w, &v), &m) in work.iter_mut().zip(z).zip(&self.mean) {
             *w = v - m;
@@ -150,7 +156,7 @@ impl Novelty {
 
     /// Mean distance of `z[n_in]` to its `k` nearest subsample rows; `best`
     /// is scratch (`k` slots).
-    pub(crate) fn knn(&self, z: &[f32], best: &mut Vec<f32>) -> f32 {
+    pub fn knn(&self, z: &[f32], best: &mut Vec<f32>) -> f32 {
         best.clear();
         best.resize(self.k, f32::INFINITY);
         for r in self.scans.chunks_exact(self.n_in) {
@@ -271,17 +277,22 @@ mod tests {
         let (rows, n) = (400, 5);
         let x = data(rows, n);
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
-        let nv = Novelty::fit(&x, n, NoveltyParams { subsample: 50, k: 1 }, &mut rng);
+        let nv = Novelty::fit(
+            &x,
+            n,
+            NoveltyParams {
+                subsample: 50,
+                k: 1,
+            },
+            &mut rng,
+        );
         let mut w = vec![0.0; n];
         let mean_d2: f64 = x
             .chunks_exact(n)
             .map(|r| (nv.mahalanobis(r, &mut w) as f64).powi(2))
             .sum::<f64>()
             / rows as f64;
-        assert!(
-            mean_d2 < n as f64 && mean_d2 > n as f64 - 0.2,
-            "{mean_d2}"
-        );
+        assert!(mean_d2 < n as f64 && mean_d2 > n as f64 - 0.2, "{mean_d2}");
         assert!(nv.mahalanobis(&nv.mean.clone(), &mut w) < 1e-6);
     }
 }

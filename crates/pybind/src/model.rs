@@ -1,10 +1,14 @@
-//! `bayesteer.Model`: a BNN or DNN trained from numpy arrays, its Monte
-//! Carlo predictions (mean, std, samples) as numpy, and its model files.
+//! `bayesteer.Model`: a model of any kind (BNN, DNN, dropout, ensemble)
+//! trained from numpy arrays, its predictions by any estimator (mean, std,
+//! samples, signals) as numpy, its novelty score and its model files.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use bayesteer_bnn::{History, Kind, Model, ModelMetadata, TrainConfig, paper_layer_sizes};
+use bayesteer_bnn::{
+    Estimator, History, Kind, Model, ModelMetadata, NoveltyScore, Prediction, TrainConfig,
+    paper_layer_sizes,
+};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyValueError;
@@ -22,6 +26,21 @@ pub const MAX_SAMPLES: usize = 1_000_000;
 pub fn kind_arg(kind: &str) -> PyResult<Kind> {
     kind.parse()
         .map_err(|e| PyValueError::new_err(format!("kind: {e}")))
+}
+
+/// `"mc"` or `"moments"`.
+fn estimator_arg(estimator: &str) -> PyResult<Estimator> {
+    estimator
+        .parse()
+        .map_err(|e| PyValueError::new_err(format!("estimator: {e}")))
+}
+
+/// A novelty score as a dict.
+fn novelty_dict<'py>(py: Python<'py>, s: &NoveltyScore) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("mahalanobis", s.mahalanobis)?;
+    d.set_item("knn", s.knn)?;
+    Ok(d)
 }
 
 /// A float32 copy of a 2-D (or, with `allow_1d`, 1-D) array argument, with
@@ -57,7 +76,8 @@ pub struct PyModel {
 
 #[pymethods]
 impl PyModel {
-    /// Trains a `kind` network (`"bnn"` or `"dnn"`) on `inputs` `(rows,
+    /// Trains a `kind` model (`"bnn"`, `"dnn"`, `"dropout"` or
+    /// `"ensemble"`) on `inputs` `(rows,
     /// n_inputs)` and `targets` `(rows,)` with the GIL released. `hidden`
     /// are the hidden layer sizes (default the paper's 256, 128, 64, 32, 16);
     /// `config` and the keyword arguments are `TrainConfig` fields (`epochs`,
@@ -116,10 +136,18 @@ impl PyModel {
         })
     }
 
-    /// Loads a model file (`.safetensors` written by bayesteer).
+    /// Loads a model file (`.safetensors` written by bayesteer); with
+    /// `kind`, a file holding another kind is an error.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let (model, meta) = py.detach(|| Model::load(&path)).py()?;
+    #[pyo3(signature = (path, *, kind=None))]
+    fn load(py: Python<'_>, path: PathBuf, kind: Option<&str>) -> PyResult<Self> {
+        let kind = kind.map(kind_arg).transpose()?;
+        let (model, meta) = py
+            .detach(|| match kind {
+                Some(k) => Model::load_kind(&path, k),
+                None => Model::load(&path),
+            })
+            .py()?;
         Ok(PyModel {
             model: Arc::new(model),
             meta,
@@ -133,23 +161,32 @@ impl PyModel {
         py.detach(|| self.model.save(&path, &self.meta, force)).py()
     }
 
-    /// `n` Monte Carlo predictions per input (seeded by `seed`): for `x` of
-    /// shape `(n_inputs,)` a dict of `mean` and `std` (floats) and `samples`
-    /// `(n,)`; for `(rows, n_inputs)` arrays `mean`, `std` `(rows,)` and
-    /// `samples` `(rows, n)`. float32 throughout; the GIL is released.
-    #[pyo3(signature = (x, n=100, *, seed=0))]
+    /// Predictions per input (seeded by `seed`) with `estimator` (`"mc"`,
+    /// or `"moments"` for a BNN): for `x` of shape `(n_inputs,)` a dict of
+    /// `mean` and `std` (floats), `samples` `(k,)` and the signals
+    /// `disagreement`, `mutual_information` (floats or None) and, with
+    /// `novelty=True`, `novelty` (a dict of `mahalanobis` and `knn`); for
+    /// `(rows, n_inputs)` arrays `mean`, `std` `(rows,)`, `samples` `(rows,
+    /// k)`, the signals as `(rows,)` arrays (NaN where they do not apply)
+    /// and `novelty` a dict of `(rows,)` arrays. `k` is `n` (BNN and
+    /// dropout MC; the DNN repeats its output), the ensemble's member count,
+    /// or 0 for moments. float32 throughout; the GIL is released.
+    #[pyo3(signature = (x, n=100, *, seed=0, estimator="mc", novelty=false))]
     fn predict<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         n: usize,
         seed: u64,
+        estimator: &str,
+        novelty: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         if !(1..=MAX_SAMPLES).contains(&n) {
             return Err(PyValueError::new_err(format!(
                 "n = {n}: must be in [1, {MAX_SAMPLES}]"
             )));
         }
+        let estimator = estimator_arg(estimator)?;
         let (v, rows, cols, one) = f32_matrix(x, "x", true)?;
         if cols != self.model.n_inputs() {
             return Err(shape_error(
@@ -164,32 +201,82 @@ impl PyModel {
             )));
         }
         let model = self.model.clone();
-        let preds = py
-            .detach(move || model.predictor(seed).predict_batch(&v, rows, n))
+        let preds: Vec<Prediction> = py
+            .detach(move || {
+                let mut p = model.predictor_with(seed, estimator)?;
+                p.set_novelty(&model, novelty)?;
+                p.predict_batch(&v, rows, n)
+            })
             .py()?;
         let d = PyDict::new(py);
+        let opt = |o: Option<f32>| o.unwrap_or(f32::NAN);
         if one {
             let p = &preds[0];
             d.set_item("mean", p.mean)?;
             d.set_item("std", p.std)?;
             d.set_item("samples", PyArray1::from_slice(py, &p.samples))?;
+            d.set_item("disagreement", p.signals.disagreement)?;
+            d.set_item("mutual_information", p.signals.mutual_information)?;
+            if let Some(s) = &p.signals.novelty {
+                d.set_item("novelty", novelty_dict(py, s)?)?;
+            }
         } else {
-            let mean: Vec<f32> = preds.iter().map(|p| p.mean).collect();
-            let std: Vec<f32> = preds.iter().map(|p| p.std).collect();
+            let col = |f: &dyn Fn(&Prediction) -> f32| -> Vec<f32> { preds.iter().map(f).collect() };
+            let k = preds.first().map_or(0, |p| p.samples.len());
             let flat: Vec<f32> = preds
                 .iter()
                 .flat_map(|p| p.samples.iter().copied())
                 .collect();
-            let samples = Array2::from_shape_vec((rows, n), flat)
+            let samples = Array2::from_shape_vec((rows, k), flat)
                 .map_err(|e| ConfigError::new_err(format!("samples: {e}")))?;
-            d.set_item("mean", mean.into_pyarray(py))?;
-            d.set_item("std", std.into_pyarray(py))?;
+            d.set_item("mean", col(&|p| p.mean).into_pyarray(py))?;
+            d.set_item("std", col(&|p| p.std).into_pyarray(py))?;
             d.set_item("samples", samples.into_pyarray(py))?;
+            d.set_item(
+                "disagreement",
+                col(&|p| opt(p.signals.disagreement)).into_pyarray(py),
+            )?;
+            d.set_item(
+                "mutual_information",
+                col(&|p| opt(p.signals.mutual_information)).into_pyarray(py),
+            )?;
+            if novelty {
+                let nv = PyDict::new(py);
+                let score = |p: &Prediction| p.signals.novelty.unwrap_or_default();
+                nv.set_item("mahalanobis", col(&|p| score(p).mahalanobis).into_pyarray(py))?;
+                nv.set_item("knn", col(&|p| score(p).knn).into_pyarray(py))?;
+                d.set_item("novelty", nv)?;
+            }
         }
         Ok(d)
     }
 
-    /// `"bnn"` or `"dnn"`.
+    /// The input-novelty score of one scan `x` `(n_inputs,)`: a dict of
+    /// `mahalanobis` and `knn` (standardised units).
+    fn novelty<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        let (v, rows, cols, one) = f32_matrix(x, "x", true)?;
+        if !one || cols != self.model.n_inputs() {
+            return Err(shape_error(
+                "x",
+                &format!("({},) (one scan)", self.model.n_inputs()),
+                &[rows, cols],
+            ));
+        }
+        let s = self.model.novelty(&v).py()?;
+        novelty_dict(py, &s)
+    }
+
+    /// Networks in the model: the ensemble's members, else 1.
+    #[getter]
+    fn members(&self) -> usize {
+        self.model.members()
+    }
+    /// Probability of dropping a hidden unit (dropout kind; else 0).
+    #[getter]
+    fn dropout_rate(&self) -> f32 {
+        self.model.dropout_rate()
+    }
+    /// `"bnn"`, `"dnn"`, `"dropout"` or `"ensemble"`.
     #[getter]
     fn kind(&self) -> &'static str {
         self.model.kind().as_str()

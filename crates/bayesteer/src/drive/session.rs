@@ -18,7 +18,9 @@ use bayesteer_sim::log::{
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::World;
 use bayesteer_supervisor::metrics::coefficient_of_variation;
-use bayesteer_supervisor::{MIN_SAMPLES, Mode, Supervisor, TickMetrics, Trigger, check_sample_count};
+use bayesteer_supervisor::{
+    MIN_SAMPLES, Mode, Supervisor, TickMetrics, Trigger, check_sample_count,
+};
 
 use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
 use super::{model_lidar, output_files};
