@@ -6,7 +6,7 @@ checker sees every key; at run time they are plain dicts."""
 
 from __future__ import annotations
 
-from typing import Any, Literal, TypedDict
+from typing import Any, Literal, NotRequired, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -121,13 +121,25 @@ class RunLog(TypedDict):
     off_track: _Bool
 
 
+class Novelty(TypedDict):
+    """How far inputs are from the training scans."""
+
+    mahalanobis: float | _F32
+    knn: float | _F32
+
+
 class Prediction(TypedDict):
     """:meth:`bayesteer.Model.predict`: floats for one input, ``(rows,)``
-    arrays (and ``(rows, n)`` samples) for many."""
+    arrays (and ``(rows, n)`` samples) for many. ``disagreement`` and
+    ``mutual_information`` are ``None`` where the estimator has none;
+    ``novelty`` is there when asked for."""
 
     mean: float | _F32
     std: float | _F32
     samples: _F32
+    disagreement: float | _F32 | None
+    mutual_information: float | _F32 | None
+    novelty: NotRequired[Novelty]
 
 
 class TickMetrics(TypedDict):
