@@ -1,5 +1,8 @@
-//! The TORCS importer against the values TORCS 1.3.7 itself computes
-//! (../shared/torcs/REFERENCE.md), for all fourteen reference tracks.
+//! The TORCS importer against the figures TORCS 1.3.7's own track loader
+//! computes (tests/fixtures/torcs/native-figures.txt, a copy of
+//! ../shared/torcs/native-figures.txt: all 38 tracks of Debian's
+//! torcs-data, road, oval and dirt), for every TORCS track installed in the
+//! data folder.
 //!
 //! The data folder comes from BAYESTEER_TORCS_DIR, else the default folders;
 //! without it the tests print a skip message and pass, unless
@@ -10,9 +13,10 @@ use std::path::PathBuf;
 use bayesteer_sim::track::Track;
 use bayesteer_sim::track::torcs;
 
-/// One row of REFERENCE.md's table.
+/// One line of native-figures.txt.
+#[derive(Debug)]
 struct Reference {
-    track: &'static str,
+    track: String,
     subsegs: usize,
     length: f64,
     width: f64,
@@ -21,44 +25,47 @@ struct Reference {
     gap: f64,
 }
 
-const fn r(
-    track: &'static str,
-    subsegs: usize,
-    length: f64,
-    width: f64,
-    wall: (f64, f64),
-    min_r: f64,
-    gap: f64,
-) -> Reference {
-    Reference {
-        track,
-        subsegs,
-        length,
-        width,
-        wall,
-        min_r,
-        gap,
+/// Parses native-figures.txt: `cat/name Title... vN nseg=.. length=..
+/// width=.. wall[min,max]=a,b minR=.. gap=.. ...`.
+fn references() -> Vec<Reference> {
+    let text = include_str!("fixtures/torcs/native-figures.txt");
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|line| {
+            let track = line.split_whitespace().next().unwrap().to_string();
+            let field = |key: &str| -> &str {
+                let at = line
+                    .find(&format!(" {key}="))
+                    .unwrap_or_else(|| panic!("{track}: no {key}"));
+                line[at + key.len() + 2..].split_whitespace().next().unwrap()
+            };
+            let num = |key: &str| -> f64 {
+                field(key)
+                    .parse()
+                    .unwrap_or_else(|e| panic!("{track}: {key}: {e}"))
+            };
+            let (lo, hi) = field("wall[min,max]").split_once(',').unwrap();
+            Reference {
+                subsegs: field("nseg").parse().unwrap(),
+                length: num("length"),
+                width: num("width"),
+                wall: (lo.parse().unwrap(), hi.parse().unwrap()),
+                min_r: num("minR"),
+                gap: num("gap"),
+                track,
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn the_figures_cover_all_38_tracks_of_torcs_data() {
+    let refs = references();
+    assert_eq!(refs.len(), 38);
+    for cat in ["road", "oval", "dirt"] {
+        assert!(refs.iter().any(|r| r.track.starts_with(&format!("{cat}/"))));
     }
 }
-
-/// REFERENCE.md's table: track, subsegs, length m, width m, wall m, minR m, gap m.
-#[rustfmt::skip]
-const REFERENCE: [Reference; 14] = [
-    r("road/forza", 1509, 5784.10, 11.0, (15.0, 69.0), 16.5, 0.150),
-    r("road/e-track-4", 709, 7041.68, 15.0, (28.0, 52.0), 70.0, 0.008),
-    r("road/e-track-6", 481, 4441.29, 13.0, (35.0, 65.0), 33.3, 0.007),
-    r("road/wheel-2", 1200, 6205.46, 12.0, (17.0, 82.0), 15.0, 0.260),
-    r("road/spring", 2956, 22129.77, 12.0, (15.0, 49.0), 20.0, 0.012),
-    r("oval/a-speedway", 244, 1908.32, 25.0, (34.0, 43.0), 100.0, 0.001),
-    r("oval/b-speedway", 410, 3999.12, 30.0, (39.0, 46.0), 300.0, 0.000),
-    r("oval/c-speedway", 336, 3294.40, 30.0, (39.0, 46.0), 300.0, 0.004),
-    r("oval/d-speedway", 349, 3427.43, 30.0, (39.0, 46.0), 300.0, 0.002),
-    r("oval/e-speedway", 420, 4103.84, 30.0, (39.0, 46.0), 300.0, 0.000),
-    r("oval/e-track-5", 335, 1621.73, 20.0, (28.0, 28.0), 100.0, 0.001),
-    r("oval/f-speedway", 380, 3703.83, 30.0, (39.0, 46.0), 300.0, 0.001),
-    r("oval/g-speedway", 306, 2977.60, 30.0, (39.0, 46.0), 250.0, 0.002),
-    r("oval/michigan", 248, 2311.79, 18.0, (33.0, 33.0), 119.8, 0.007),
-];
 
 /// The TORCS data folder, or `None` (after printing why) when the tests
 /// should skip; panics when BAYESTEER_REQUIRE_TORCS=1 and there is none.
@@ -82,13 +89,23 @@ fn build(name: &str) -> Track {
 }
 
 #[test]
-fn every_reference_track_matches_torcs() {
+fn every_installed_track_matches_torcs() {
     if data().is_none() {
         return;
     }
+    let refs = references();
+    let installed = torcs::installed();
+    assert!(!installed.is_empty(), "a TORCS data folder without tracks");
     let mut failures = Vec::new();
-    for rf in &REFERENCE {
-        let t = build(rf.track);
+    let mut compared = 0;
+    for entry in &installed {
+        let name = format!("{}/{}", entry.category, entry.name);
+        let t = build(&name);
+        let Some(rf) = refs.iter().find(|r| r.track == name) else {
+            eprintln!("{name:18} loads; TORCS's figures do not list it");
+            continue;
+        };
+        compared += 1;
         let mut check = |ok: bool, what: String| {
             if !ok {
                 failures.push(format!("{}: {what}", rf.track));
@@ -128,11 +145,15 @@ fn every_reference_track_matches_torcs() {
             ),
         );
         eprintln!(
-            "{:16} subsegs {n:5} length {l:9.3} min R {mr:7.2} gap {gap:.4} walls {lo:.2}-{hi:.2}",
+            "{:18} subsegs {n:5} length {l:9.3} min R {mr:7.2} gap {gap:.4} walls {lo:.2}-{hi:.2}",
             rf.track
         );
-        assert!(t.check_closure().is_ok(), "{}: closure", rf.track);
+        check(t.check_closure().is_ok(), "does not close".into());
     }
+    eprintln!(
+        "{compared} of {} installed tracks compared with TORCS's figures",
+        installed.len()
+    );
     assert!(failures.is_empty(), "mismatches:\n{}", failures.join("\n"));
 }
 
@@ -154,12 +175,12 @@ fn names_resolve_with_and_without_category() {
     assert_eq!(bare, torcs::resolve("road/forza").unwrap());
     assert_eq!(bare, dir.join("tracks/road/forza/forza.xml"));
     let all = torcs::installed();
-    for rf in &REFERENCE {
-        let (cat, name) = rf.track.split_once('/').unwrap();
-        assert!(
-            all.iter().any(|e| e.category == cat && e.name == name),
-            "{} not listed",
-            rf.track
-        );
+    for e in &all {
+        let by_name = torcs::resolve(&format!("{}/{}", e.category, e.name)).unwrap();
+        assert_eq!(by_name, e.path);
     }
+    assert!(
+        all.iter().any(|e| e.category == "road" && e.name == "forza"),
+        "road/forza not listed"
+    );
 }

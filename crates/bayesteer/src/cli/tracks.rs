@@ -75,7 +75,12 @@ impl TracksArgs {
 
 fn load(name: &str) -> anyhow::Result<bayesteer_sim::Track> {
     tracing::info!("loading track {name}");
-    catalog::load_track(name).with_context(|| format!("cannot load track '{name}'"))
+    let track =
+        catalog::load_track(name).with_context(|| format!("cannot load track '{name}'"))?;
+    for w in track.warnings() {
+        tracing::warn!("{w}");
+    }
+    Ok(track)
 }
 
 /// One row of `tracks list`.

@@ -61,7 +61,8 @@ pub fn list() -> Vec<TrackEntry> {
 
 /// Loads a track by project name, `torcs:` name, or path (see the module
 /// doc). Unknown names give [`SimError::TrackNotFound`] listing the project
-/// tracks and where TORCS tracks were looked for.
+/// tracks and where TORCS tracks were looked for. What a TORCS file's loader
+/// passed over is in [`Track::warnings`].
 pub fn load_track(name_or_path: &str) -> Result<Track> {
     let name = name_or_path.trim();
     if name.is_empty() {
@@ -72,7 +73,7 @@ pub fn load_track(name_or_path: &str) -> Result<Track> {
     }
     if let Some(rest) = name.strip_prefix("torcs:") {
         let path = torcs::resolve(rest)?;
-        return Track::new(torcs::load(&path)?);
+        return load_torcs(&path);
     }
     if builtin::source(name).is_some() {
         return builtin::load(name);
@@ -96,12 +97,18 @@ pub fn load_track(name_or_path: &str) -> Result<Track> {
     }
     match ext.as_deref() {
         Some("toml") => toml_format::load(path),
-        Some("xml") => Track::new(torcs::load(path)?),
+        Some("xml") => load_torcs(path),
         _ => Err(SimError::track(
             name,
             "not a track file: expected a .toml (bayesteer) or .xml (TORCS) track file",
         )),
     }
+}
+
+/// A TORCS file as a track carrying the loader's warnings.
+fn load_torcs(path: &Path) -> Result<Track> {
+    let loaded = torcs::load_with_warnings(path)?;
+    Ok(Track::new(loaded.spec)?.with_warnings(loaded.warnings))
 }
 
 /// What to say when `name` is not found: the project tracks, where TORCS

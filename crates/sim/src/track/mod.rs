@@ -68,6 +68,7 @@ pub struct Track {
     chunks: Vec<Chunk>,
     length: f64,
     closure: Closure,
+    warnings: Vec<String>,
 }
 
 impl Track {
@@ -98,7 +99,22 @@ impl Track {
             chunks,
             length,
             closure,
+            warnings: Vec::new(),
         })
+    }
+
+    /// The track with `warnings` attached (what its file loader passed over;
+    /// see [`Track::warnings`]).
+    pub fn with_warnings(mut self, warnings: Vec<String>) -> Track {
+        self.warnings = warnings;
+        self
+    }
+
+    /// What the loader passed over in the track's file (TORCS attributes in
+    /// sections the geometry does not use), one line each, for the caller
+    /// to show; empty for a clean file.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Fails when a closed track's end misses its start by more than the

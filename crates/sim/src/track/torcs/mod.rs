@@ -15,13 +15,19 @@
 //! Choices where TORCS is lenient: a missing Main Track "width" is 15 m as
 //! in TORCS (a zero, negative or non-numeric one is an error); a missing or
 //! non-positive `lg`, `radius` or `arc` is an error naming the segment (TORCS
-//! would build a degenerate segment); an unknown unit is an error naming the
-//! section and attribute; negative strip widths mean no strip, as in TORCS.
+//! would build a degenerate segment); negative strip widths mean no strip,
+//! as in TORCS. Units are gfParm's whole table ([`units`]). A value that is
+//! not a number, a unit not in that table, or an element gfParm does not
+//! know is an error naming the section and attribute when the section is one
+//! the geometry reads ("Header", "Main Track", "Surfaces" and the main
+//! surface's own section), and a warning anywhere else ("Local Info",
+//! "Graphic", cameras, ...), as TORCS loads such files.
 
 pub mod entities;
 pub mod params;
 mod shape;
 pub mod surfaces;
+pub mod units;
 pub mod v3;
 pub mod v4;
 
@@ -170,10 +176,26 @@ pub fn resolve_in(dir: &Path, name: &str) -> Result<PathBuf> {
     }
 }
 
+/// A loaded TORCS track and what in its file was passed over.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loaded {
+    /// The track.
+    pub spec: TrackSpec,
+    /// One line per attribute or element left out of a section the geometry
+    /// does not use, naming the file, section and attribute.
+    pub warnings: Vec<String>,
+}
+
+/// Loads a TORCS track XML file (see [`load_with_warnings`]), dropping the
+/// warnings.
+pub fn load(path: &Path) -> Result<TrackSpec> {
+    load_with_warnings(path).map(|l| l.spec)
+}
+
 /// Loads a TORCS track XML file. The spec is named `torcs:<category>/<name>`
 /// when the file sits in a TORCS layout (`.../tracks/<category>/<name>/<name>.xml`),
 /// else after the file stem; TORCS tracks are loops (`closed: true`).
-pub fn load(path: &Path) -> Result<TrackSpec> {
+pub fn load_with_warnings(path: &Path) -> Result<Loaded> {
     let origin = path.display().to_string();
     let text = read_text(path)?;
     let dir = path.parent().unwrap_or(Path::new("."));
@@ -185,16 +207,27 @@ pub fn load(path: &Path) -> Result<TrackSpec> {
             "not a TORCS track: no \"Main Track\" section",
         ));
     };
+    let surface = main.str("surface").unwrap_or("").to_string();
+    let warnings = tree.check(&origin, |section| used_by_geometry(section, &surface))?;
     let geom = read_geometry(&tree, main, &origin)?;
     let friction = surfaces::main_friction(&tree, main, data_dir().as_deref(), &origin)?;
-    Ok(TrackSpec {
+    let spec = TrackSpec {
         name: track_name(path),
         origin,
         width: geom.width,
         closed: true,
         friction,
         segments: geom.segments,
-    })
+    };
+    Ok(Loaded { spec, warnings })
+}
+
+/// Whether the geometry reads the section at `path`: "Header" (the
+/// version), "Main Track" and everything under it, "Surfaces" and the
+/// top-level section named after the main `surface`.
+fn used_by_geometry(path: &str, surface: &str) -> bool {
+    let top = path.split('/').next().unwrap_or("");
+    matches!(top, "Header" | "Main Track" | "Surfaces") || (!surface.is_empty() && top == surface)
 }
 
 /// Reads the segments as a version 3 or 4 file, as "Header/version" says;

@@ -6,9 +6,36 @@
 //! TORCS reads corkscrew, e-track-2, ...); a section that appears twice under
 //! one parent is merged into the first. Numbers are the leading numeric part
 //! of `val` (`0x` means hex, `nan` and `inf` are read as such and rejected
-//! later by whoever needs a finite value), converted to SI by [`unit_factor`].
+//! later by whoever needs a finite value), converted to SI by
+//! [`super::units::unit_factor`].
+//!
+//! TORCS loads a file whatever its attributes say. So an `attnum` whose
+//! value is not a number or whose unit is not in gfParm's table, and an
+//! element gfParm does not know, do not stop the parse: the attribute is
+//! left out and the trouble recorded as a [`Problem`] of its section. The
+//! caller decides which sections matter ([`Params::check`]).
 
+pub use super::units::unit_factor;
 use crate::error::{Result, SimError};
+
+/// Something in a section TORCS would pass over: an attribute left out.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Problem {
+    /// The section's full path (empty at the top level).
+    pub section: String,
+    /// What is wrong, naming the attribute.
+    pub message: String,
+}
+
+impl std::fmt::Display for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.section.is_empty() {
+            write!(f, "top level: {}", self.message)
+        } else {
+            write!(f, "section \"{}\", {}", self.section, self.message)
+        }
+    }
+}
 
 /// One `<section>`: its attributes and subsections.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -90,6 +117,7 @@ impl Section {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Params {
     root: Section,
+    problems: Vec<Problem>,
 }
 
 impl Params {
@@ -99,8 +127,28 @@ impl Params {
         let doc = roxmltree::Document::parse(xml)
             .map_err(|e| SimError::track(origin, format!("malformed XML: {e}")))?;
         let mut root = Section::default();
-        read_section(doc.root_element(), &mut root, origin)?;
-        Ok(Params { root })
+        let mut problems = Vec::new();
+        read_section(doc.root_element(), &mut root, origin, &mut problems)?;
+        Ok(Params { root, problems })
+    }
+
+    /// Every attribute left out while parsing, in file order.
+    pub fn problems(&self) -> &[Problem] {
+        &self.problems
+    }
+
+    /// Splits [`Params::problems`] by whether their section is `used`: the
+    /// first in a used section is an error naming `origin`, the others are
+    /// returned as warnings (`origin: section ..., ...`).
+    pub fn check(&self, origin: &str, used: impl Fn(&str) -> bool) -> Result<Vec<String>> {
+        if let Some(p) = self.problems.iter().find(|p| used(&p.section)) {
+            return Err(SimError::track(origin, p.to_string()));
+        }
+        Ok(self
+            .problems
+            .iter()
+            .map(|p| format!("{origin}: {p} (ignored: the track geometry does not use it)"))
+            .collect())
     }
 
     /// The section at `path`, e.g. `Main Track/Track Segments`.
@@ -119,45 +167,61 @@ impl Params {
     }
 }
 
-fn read_section(node: roxmltree::Node, into: &mut Section, origin: &str) -> Result<()> {
+fn read_section(
+    node: roxmltree::Node,
+    into: &mut Section,
+    origin: &str,
+    problems: &mut Vec<Problem>,
+) -> Result<()> {
     for el in node.children().filter(|n| n.is_element()) {
         let attr_name = el.attribute("name");
-        match el.tag_name().name() {
+        let tag = el.tag_name().name();
+        match tag {
             "section" => {
                 let name = attr_name.ok_or_else(|| missing(origin, into, "section", "name"))?;
-                read_section(el, into.child_mut(name), origin)?;
+                read_section(el, into.child_mut(name), origin, problems)?;
             }
             "attnum" => {
                 let name = attr_name.ok_or_else(|| missing(origin, into, "attnum", "name"))?;
-                let bad = |m: String| {
-                    SimError::track(
-                        origin,
-                        format!("section \"{}\", attnum \"{name}\": {m}", into.path),
-                    )
-                };
-                let val = el
-                    .attribute("val")
-                    .ok_or_else(|| bad("has no val".into()))?;
-                let v = parse_number(val)
-                    .ok_or_else(|| bad(format!("val \"{val}\" is not a number")))?;
-                let factor = match el.attribute("unit") {
-                    None => 1.0,
-                    Some(u) => unit_factor(u).ok_or_else(|| {
-                        bad(format!(
-                            "unknown unit \"{u}\" (known: m, km, cm, mm, ft, in, deg, rad, %)"
-                        ))
-                    })?,
-                };
-                into.add_num(name, v * factor);
+                match read_number(el) {
+                    Ok(v) => into.add_num(name, v),
+                    Err(m) => problems.push(Problem {
+                        section: into.path.clone(),
+                        message: format!("attnum \"{name}\": {m}"),
+                    }),
+                }
             }
             "attstr" => {
                 let name = attr_name.ok_or_else(|| missing(origin, into, "attstr", "name"))?;
                 into.add_str(name, el.attribute("val").unwrap_or(""));
             }
-            _ => {}
+            other => problems.push(Problem {
+                section: into.path.clone(),
+                message: format!(
+                    "unknown element <{other}>{} (gfParm knows section, attnum, attstr)",
+                    attr_name.map_or(String::new(), |n| format!(" \"{n}\""))
+                ),
+            }),
         }
     }
     Ok(())
+}
+
+/// An `attnum`'s value in SI, or what is wrong with it.
+fn read_number(el: roxmltree::Node) -> std::result::Result<f64, String> {
+    let val = el.attribute("val").ok_or("has no val")?;
+    let v = parse_number(val).ok_or_else(|| format!("val \"{val}\" is not a number"))?;
+    let factor = match el.attribute("unit") {
+        None => 1.0,
+        Some(u) => unit_factor(u).ok_or_else(|| {
+            format!(
+                "unknown unit \"{u}\" (gfParm's units: m, km, cm, mm, ft, feet, in, inch, \
+                 deg, rad, s, h, hour, day, kg, lb, lbs, slug, lbf, Pa, kPa, MPa, psi, rpm, \
+                 mph, %, percent, combined with '.', '/' and '2')"
+            )
+        })?,
+    };
+    Ok(v * factor)
 }
 
 fn missing(origin: &str, s: &Section, tag: &str, attr: &str) -> SimError {
@@ -167,22 +231,6 @@ fn missing(origin: &str, s: &Section, tag: &str, attr: &str) -> SimError {
         format!("section \"{}\"", s.path)
     };
     SimError::track(origin, format!("{at}: a <{tag}> without a {attr}"))
-}
-
-/// The SI factor of a TORCS unit: m, km, cm, mm, ft (0.304801 m as in
-/// TORCS), in, deg, rad, % (0.01); `None` for anything else.
-pub fn unit_factor(unit: &str) -> Option<f64> {
-    Some(match unit.trim() {
-        "" | "m" | "M" | "rad" => 1.0,
-        "km" => 1000.0,
-        "cm" => 0.01,
-        "mm" => 0.001,
-        "ft" | "feet" => 0.304801,
-        "in" | "inch" => 0.0254,
-        "deg" => std::f64::consts::PI / 180.0,
-        "%" => 0.01,
-        _ => return None,
-    })
 }
 
 /// The leading numeric part of `s`, as C's `strtod` reads it: decimal with
@@ -270,8 +318,12 @@ mod tests {
 
     #[test]
     fn unknown_unit_names_file_section_and_attribute() {
-        let xml = r#"<params><section name="A"><attnum name="w" val="1" unit="furlong"/></section></params>"#;
-        let e = Params::parse(xml, "f.xml").unwrap_err().to_string();
+        let xml = r#"<params><section name="A"><attnum name="w" val="1" unit="furlong"/>
+            <attnum name="v" val="2"/></section></params>"#;
+        let p = Params::parse(xml, "f.xml").unwrap();
+        assert_eq!(p.num("A", "w"), None, "the attribute is left out");
+        assert_eq!(p.num("A", "v"), Some(2.0), "the rest of the section is kept");
+        let e = p.check("f.xml", |s| s == "A").unwrap_err().to_string();
         assert!(
             e.contains("f.xml")
                 && e.contains("\"A\"")
@@ -279,5 +331,20 @@ mod tests {
                 && e.contains("furlong"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn problems_in_unused_sections_are_warnings() {
+        let xml = r#"<params><section name="Local Info">
+            <attnum name="time of day" val="12" unit="fortnight"/>
+            <attnum name="rain" val="lots"/><attbool name="x" val="1"/>
+            </section><section name="A"><attnum name="w" val="3" unit="hour"/></section></params>"#;
+        let p = Params::parse(xml, "f.xml").unwrap();
+        assert_eq!(p.num("A", "w"), Some(3.0 * 3600.0));
+        let w = p.check("f.xml", |s| s == "A").unwrap();
+        assert_eq!(w.len(), 3, "{w:?}");
+        assert!(w[0].contains("Local Info") && w[0].contains("fortnight"), "{w:?}");
+        assert!(w[1].contains("\"rain\"") && w[1].contains("lots"), "{w:?}");
+        assert!(w[2].contains("<attbool>"), "{w:?}");
     }
 }
