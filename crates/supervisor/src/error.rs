@@ -87,6 +87,12 @@ pub enum SupervisorError {
         /// The final tick given to `finish`.
         got: u64,
     },
+    /// A sensor description for [`crate::SensorHealth`] that cannot be.
+    #[error("bad sensor for the health check: {reason}")]
+    BadSensor {
+        /// What is wrong.
+        reason: String,
+    },
     /// A tick or a second `finish` after the run was finished.
     #[error("the run already finished at tick {final_tick}: no tick or finish may follow")]
     Finished {

@@ -12,12 +12,16 @@
 //!   `never`, parsed from and written to strings.
 //! - [`state`]: the [`HandoverMachine`] and its [`State`] enum, with the
 //!   diagram.
+//! - [`sensor_health`]: [`SensorHealth`], whether a scan is possible at all
+//!   (checked before the network is asked; an impossible one hands over at
+//!   once, [`Supervisor::sensor_fault`]).
 //! - [`supervisor`]: [`Supervisor::tick`] per tick, [`Supervisor::finish`]
 //!   for the [`Summary`].
 
 pub mod config;
 pub mod error;
 pub mod metrics;
+pub mod sensor_health;
 pub mod state;
 pub mod summary;
 pub mod supervisor;
@@ -26,6 +30,7 @@ pub mod trigger;
 pub use config::{PAPER_HYSTERESIS_TICKS, SupervisorConfig};
 pub use error::{Result, SupervisorError};
 pub use metrics::{COV_CAP, MIN_SAMPLES, Sample, TickMetrics, check_sample_count};
+pub use sensor_health::{ScanFault, SensorHealth};
 pub use state::{HandoverEvent, HandoverMachine, Input, Mode, Reason, State};
 pub use summary::{Handover, Summary};
 pub use supervisor::{Supervisor, TickOutcome};

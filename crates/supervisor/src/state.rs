@@ -13,6 +13,8 @@
 //!    held:  held += 1            (enter Autonomous with held: 0)   clear: clear += 1
 //!    clear: held = 0                                               held:  clear = 0
 //!           |                                                               |
+//!    sensor: -> Manual { clear: 0 } at once   sensor: clear = 0
+//!           |                                                               |
 //!           +------------------------------ finish -------------------------+
 //!                                             |
 //!                                             v
@@ -27,6 +29,10 @@
 //! (`Manual`), and `clear` counts the consecutive clear ticks; a held tick
 //! resets it. On the `K_off`-th consecutive clear tick the network drives
 //! again. So exactly `K_on - 1` held ticks never switch, and `K_on` do.
+//! An impossible scan (`sensor`, see [`crate::sensor_health`]) needs no
+//! count: the safety driver takes over on that very tick, and in `Manual` it
+//! counts as a held tick (the wheel goes back only after `K_off` clear
+//! ticks with a working sensor).
 //!
 //! Time is passed in: every input carries the tick index (after tick `n`
 //! comes tick `n + 1`; the first tick may be any number) and `s`, the car's
@@ -47,6 +53,7 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SupervisorError};
+use crate::sensor_health::ScanFault;
 
 /// Who drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -117,6 +124,11 @@ pub enum Reason {
         /// Length of the run of clear ticks, ticks.
         ticks: u32,
     },
+    /// The scan was impossible: the network was not asked.
+    Sensor {
+        /// What was wrong with it.
+        fault: ScanFault,
+    },
 }
 
 impl fmt::Display for Reason {
@@ -128,6 +140,7 @@ impl fmt::Display for Reason {
             Reason::TriggerClear { ticks } => {
                 write!(f, "trigger clear for {ticks} consecutive ticks")
             }
+            Reason::Sensor { fault } => write!(f, "sensor: {fault}"),
         }
     }
 }
@@ -164,6 +177,8 @@ pub enum Input {
     Held,
     /// A tick on which the trigger was clear.
     Clear,
+    /// A tick whose scan was impossible.
+    Sensor(ScanFault),
     /// The end of the run.
     Finish,
 }
@@ -222,6 +237,16 @@ impl HandoverMachine {
         self.transition(Input::Clear, tick, s)
     }
 
+    /// A tick whose scan was impossible: hands over at once.
+    pub fn sensor_failed(
+        &mut self,
+        tick: u64,
+        s: f64,
+        fault: ScanFault,
+    ) -> Result<Option<HandoverEvent>> {
+        self.transition(Input::Sensor(fault), tick, s)
+    }
+
     /// The end of the run at `final_tick` (not before the last tick
     /// processed). Never produces an event: a run ending in `Manual` leaves
     /// its handover open.
@@ -271,6 +296,10 @@ impl HandoverMachine {
                 }
             }
             (State::Manual { .. }, Input::Held) => (State::Manual { clear: 0 }, None),
+            (State::Autonomous { .. }, Input::Sensor(fault)) => {
+                (State::Manual { clear: 0 }, Some(Reason::Sensor { fault }))
+            }
+            (State::Manual { .. }, Input::Sensor(_)) => (State::Manual { clear: 0 }, None),
         };
         let from = self.state.mode();
         self.state = next;
@@ -301,7 +330,9 @@ impl HandoverMachine {
             (Input::Finish, Some(last)) if tick < last => {
                 Err(SupervisorError::FinalTickBeforeLast { last, got: tick })
             }
-            (Input::Held | Input::Clear, Some(last)) if Some(tick) != last.checked_add(1) => {
+            (Input::Held | Input::Clear | Input::Sensor(_), Some(last))
+                if Some(tick) != last.checked_add(1) =>
+            {
                 Err(SupervisorError::TickOutOfOrder {
                     last,
                     expected: last.saturating_add(1),
@@ -325,6 +356,23 @@ mod tests {
         assert_eq!(e.reason, Reason::TriggerHeld { ticks: 1 });
         let e = m.trigger_clear(1, 2.0).unwrap().unwrap();
         assert_eq!((e.tick, e.s, e.to), (1, 2.0, Mode::Autonomous));
+    }
+
+    #[test]
+    fn an_impossible_scan_hands_over_at_once_and_holds_the_wheel() {
+        let mut m = HandoverMachine::new(50, 2).unwrap();
+        m.trigger_clear(0, 0.0).unwrap();
+        let fault = ScanFault::NonFinite { beam: 9 };
+        let e = m.sensor_failed(1, 3.0, fault).unwrap().unwrap();
+        assert_eq!((e.tick, e.from, e.to), (1, Mode::Autonomous, Mode::Manual));
+        assert_eq!(e.reason, Reason::Sensor { fault });
+        assert_eq!(e.to_string(), "tick 1 (s = 3.0 m): autonomous -> manual: sensor: beam 9 is not a finite number");
+        m.trigger_clear(2, 0.0).unwrap();
+        assert_eq!(m.sensor_failed(3, 0.0, fault).unwrap(), None);
+        assert_eq!(m.state(), State::Manual { clear: 0 }, "a bad scan resets the count");
+        m.trigger_clear(4, 0.0).unwrap();
+        let back = m.trigger_clear(5, 0.0).unwrap().unwrap();
+        assert_eq!(back.reason, Reason::TriggerClear { ticks: 2 });
     }
 
     #[test]

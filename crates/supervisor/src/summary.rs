@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::metrics::TickMetrics;
-use crate::state::{HandoverEvent, Mode};
+use crate::state::{HandoverEvent, Mode, Reason};
 use crate::trigger::Trigger;
 
 /// One spell of the safety driver at the wheel.
@@ -26,6 +26,8 @@ pub struct Handover {
     pub end_s: Option<f64>,
     /// Ticks driven by the safety driver in this spell.
     pub ticks: u64,
+    /// Why the safety driver took over (`trigger_held` or `sensor`).
+    pub reason: Reason,
 }
 
 /// The summary of a run (or of the run so far).
@@ -47,6 +49,8 @@ pub struct Summary {
     pub triggered_ticks: u64,
     /// Ticks whose CoV was clamped (mean near zero).
     pub cov_saturated_ticks: u64,
+    /// Ticks whose scan was impossible (the network was not asked).
+    pub sensor_fault_ticks: u64,
     /// Number of handovers to the safety driver.
     pub handover_count: usize,
     /// Every handover, in order.
@@ -60,8 +64,8 @@ pub struct Summary {
     pub ended_in_manual: bool,
     /// Sum of the per-tick odd counts.
     pub odd_total: u64,
-    /// Mean over ticks of the per-tick std, steering units; `None` without
-    /// ticks.
+    /// Mean over the ticks the network was asked of the per-tick std,
+    /// steering units; `None` without such ticks.
     pub mean_std: Option<f64>,
     /// Largest per-tick std, steering units; `None` without ticks.
     pub max_std: Option<f64>,
@@ -84,6 +88,7 @@ pub(crate) struct Totals {
     pub manual_ticks: u64,
     pub triggered_ticks: u64,
     pub cov_saturated_ticks: u64,
+    pub sensor_fault_ticks: u64,
     pub odd_total: u64,
     pub std_sum: f64,
     pub max_std: f64,
@@ -101,13 +106,24 @@ impl Totals {
         mode: Mode,
         event: Option<&HandoverEvent>,
     ) {
-        self.first_tick.get_or_insert(tick);
-        self.ticks += 1;
         self.triggered_ticks += u64::from(triggered);
         self.cov_saturated_ticks += u64::from(metrics.cov_saturated);
         self.odd_total += u64::from(metrics.odd_count);
         self.std_sum += metrics.std;
         self.max_std = self.max_std.max(metrics.std);
+        self.count(tick, mode, event);
+    }
+
+    /// Counts one tick whose scan was impossible (no metrics).
+    pub fn record_sensor_fault(&mut self, tick: u64, mode: Mode, event: Option<&HandoverEvent>) {
+        self.sensor_fault_ticks += 1;
+        self.count(tick, mode, event);
+    }
+
+    /// The counts every tick adds to: ticks, modes, handovers.
+    fn count(&mut self, tick: u64, mode: Mode, event: Option<&HandoverEvent>) {
+        self.first_tick.get_or_insert(tick);
+        self.ticks += 1;
         if let Some(e) = event {
             match e.to {
                 Mode::Manual => self.handovers.push(Handover {
@@ -116,6 +132,7 @@ impl Totals {
                     end_tick: None,
                     end_s: None,
                     ticks: 0,
+                    reason: e.reason,
                 }),
                 Mode::Autonomous => {
                     if let Some(open) = self.handovers.last_mut() {
@@ -136,13 +153,18 @@ impl Totals {
         }
     }
 
-    /// Mean of the per-tick std, `None` without ticks.
-    pub fn mean_std(&self) -> Option<f64> {
-        (self.ticks > 0).then(|| self.std_sum / self.ticks as f64)
+    /// Ticks with metrics (the network was asked).
+    fn measured(&self) -> u64 {
+        self.ticks - self.sensor_fault_ticks
     }
 
-    /// Largest per-tick std, `None` without ticks.
+    /// Mean of the per-tick std, `None` without measured ticks.
+    pub fn mean_std(&self) -> Option<f64> {
+        (self.measured() > 0).then(|| self.std_sum / self.measured() as f64)
+    }
+
+    /// Largest per-tick std, `None` without measured ticks.
     pub fn max_std(&self) -> Option<f64> {
-        (self.ticks > 0).then_some(self.max_std)
+        (self.measured() > 0).then_some(self.max_std)
     }
 }

@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::SupervisorConfig;
 use crate::error::Result;
 use crate::metrics::{Sample, TickMetrics};
+use crate::sensor_health::ScanFault;
 use crate::state::{HandoverEvent, HandoverMachine, Input, Mode, State};
 use crate::summary::{Summary, Totals};
 
@@ -35,8 +36,12 @@ pub struct TickOutcome {
     pub tick: u64,
     /// The car's arc length along the track, m, as passed in.
     pub s: f64,
-    /// The uncertainty metrics of this tick's samples.
+    /// The uncertainty metrics of this tick's samples; all zero on a tick
+    /// whose scan was impossible (`sensor` is set, the network was not
+    /// asked, nothing was measured).
     pub metrics: TickMetrics,
+    /// Why this tick's scan was impossible, if it was.
+    pub sensor: Option<ScanFault>,
     /// Whether the trigger held on this tick.
     pub triggered: bool,
     /// Who steers this tick (after any transition on it).
@@ -126,6 +131,37 @@ impl Supervisor {
             mode,
             event,
             odd_total: self.totals.odd_total,
+            sensor: None,
+        })
+    }
+
+    /// A tick whose scan was impossible ([`crate::SensorHealth::check`]):
+    /// the network was not asked, the safety driver takes over on this
+    /// tick (reason `sensor`) or keeps the wheel. The tick counts in the
+    /// mode totals and [`Summary::sensor_fault_ticks`], not in the
+    /// uncertainty totals. Same time rules as [`Supervisor::tick`].
+    pub fn sensor_fault(&mut self, tick: u64, s: f64, fault: ScanFault) -> Result<TickOutcome> {
+        let event = self.machine.transition(Input::Sensor(fault), tick, s)?;
+        let mode = self.machine.mode();
+        self.totals.record_sensor_fault(tick, mode, event.as_ref());
+        if let Some(e) = event {
+            self.events.push(e);
+        }
+        Ok(TickOutcome {
+            tick,
+            s,
+            metrics: TickMetrics {
+                mean: 0.0,
+                std: 0.0,
+                cov: 0.0,
+                cov_saturated: false,
+                odd_count: 0,
+            },
+            triggered: false,
+            mode,
+            event,
+            odd_total: self.totals.odd_total,
+            sensor: Some(fault),
         })
     }
 
@@ -151,6 +187,7 @@ impl Supervisor {
             manual_ticks: t.manual_ticks,
             triggered_ticks: t.triggered_ticks,
             cov_saturated_ticks: t.cov_saturated_ticks,
+            sensor_fault_ticks: t.sensor_fault_ticks,
             handover_count: t.handovers.len(),
             handovers: t.handovers.clone(),
             events: self.events.clone(),

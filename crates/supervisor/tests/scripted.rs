@@ -106,6 +106,7 @@ fn the_network_drives_again_after_fifty_clear_ticks() {
             end_tick: Some(149),
             end_s: Some(14.9),
             ticks: 100,
+            reason: Reason::TriggerHeld { ticks: 50 },
         }]
     );
     assert_eq!(
