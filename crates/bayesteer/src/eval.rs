@@ -1,12 +1,18 @@
 //! The `eval` pipeline: one model driven over many tracks, in parallel (a
 //! worker per core, each drive deterministic on its own), summarised in one
 //! table with a row per track (Markdown and CSV).
+//!
+//! Every track is loaded before the first drive ([`check_tracks`]); one
+//! that does not load stops the evaluation there, naming each such track. A
+//! drive that fails on the way is a row with status `failed` and its error;
+//! the other rows are kept and the table is written all the same.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, anyhow, bail};
+use bayesteer_sim::track::catalog::load_track;
 
 use crate::drive::{DriveJob, DriveReport, drive_model};
 use crate::outputs::{check_free, write_atomic};
@@ -44,8 +50,82 @@ pub fn track_folder(track: &str) -> String {
         .collect()
 }
 
-/// Runs the drives and writes the table; reports come back in track order.
-pub fn eval(job: &EvalJob) -> Result<Vec<DriveReport>> {
+/// Loads every track of `tracks` and fails, naming each one that does not
+/// load and why, if any does not; otherwise returns what the loaders passed
+/// over (one line per warning, each naming its file). The study checks its
+/// grid's tracks with this before its first cell.
+pub fn check_tracks(tracks: &[String]) -> Result<Vec<String>> {
+    let mut warnings = Vec::new();
+    let mut failures = Vec::new();
+    for t in tracks {
+        match load_track(t) {
+            Ok(track) => warnings.extend(track.warnings().iter().cloned()),
+            Err(e) => failures.push(format!("{t}: {e}")),
+        }
+    }
+    if !failures.is_empty() {
+        bail!(
+            "{} of {} tracks do not load, nothing was driven:\n  {}",
+            failures.len(),
+            tracks.len(),
+            failures.join("\n  ")
+        );
+    }
+    Ok(warnings)
+}
+
+/// One track's row: its report, or the error its drive ended with.
+#[derive(Debug)]
+pub struct EvalRow {
+    /// The track name as given.
+    pub track: String,
+    /// The drive's report, or its error (with its causes, `: `-joined).
+    pub outcome: std::result::Result<DriveReport, String>,
+}
+
+/// What [`eval`] did: one row per track, in the order given.
+#[derive(Debug)]
+pub struct EvalOutcome {
+    /// The rows.
+    pub rows: Vec<EvalRow>,
+    /// What the track loaders passed over ([`check_tracks`]).
+    pub warnings: Vec<String>,
+}
+
+impl EvalOutcome {
+    /// The rows whose drive failed.
+    pub fn failed(&self) -> impl Iterator<Item = &EvalRow> {
+        self.rows.iter().filter(|r| r.outcome.is_err())
+    }
+
+    /// The reports, or an error naming every failed drive and its error.
+    pub fn into_reports(self) -> Result<Vec<DriveReport>> {
+        if let Some(e) = self.failure() {
+            return Err(e);
+        }
+        Ok(self.rows.into_iter().filter_map(|r| r.outcome.ok()).collect())
+    }
+
+    /// An error naming every failed drive, `None` when all completed.
+    pub fn failure(&self) -> Option<anyhow::Error> {
+        let failed: Vec<String> = self
+            .failed()
+            .map(|r| format!("{}: {}", r.track, r.outcome.as_ref().err().map_or("", |e| e)))
+            .collect();
+        (!failed.is_empty()).then(|| {
+            anyhow!(
+                "{} of {} drives failed:\n  {}",
+                failed.len(),
+                self.rows.len(),
+                failed.join("\n  ")
+            )
+        })
+    }
+}
+
+/// Checks the tracks, runs the drives and writes the table (a row per
+/// track, failed drives included); rows come back in track order.
+pub fn eval(job: &EvalJob) -> Result<EvalOutcome> {
     if job.tracks.is_empty() {
         bail!("no tracks given");
     }
@@ -53,6 +133,11 @@ pub fn eval(job: &EvalJob) -> Result<Vec<DriveReport>> {
     if let Some(out) = &job.out {
         check_free(&[out.join("eval.md"), out.join("eval.csv")], job.base.force)?;
     }
+    let beams = crate::drive::model_lidar(&meta, &job.base.model)?.beams();
+    for f in &job.base.faults {
+        f.check_beams(beams)?;
+    }
+    let warnings = check_tracks(&job.tracks)?;
     let workers = if job.jobs == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
@@ -73,9 +158,11 @@ pub fn eval(job: &EvalJob) -> Result<Vec<DriveReport>> {
                     let mut dj = job.base.clone();
                     dj.track = track.clone();
                     dj.out = job.out.as_ref().map(|o| o.join(track_folder(track)));
-                    let r = drive_model(&dj, &model, &meta, &mut |_| {})
-                        .map(|o| o.report)
-                        .with_context(|| format!("driving {track}"));
+                    // A panic is a bug, but it fails this row, not the others.
+                    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        drive_model(&dj, &model, &meta, &mut |_| {}).map(|o| o.report)
+                    }))
+                    .unwrap_or_else(|p| Err(anyhow!("the drive panicked: {}", panic_text(&p))));
                     if let Ok(mut v) = results.lock() {
                         v[i] = Some(r);
                     }
@@ -85,18 +172,32 @@ pub fn eval(job: &EvalJob) -> Result<Vec<DriveReport>> {
     });
     let results = results
         .into_inner()
-        .map_err(|_| anyhow::anyhow!("a drive worker panicked"))?;
-    let mut reports = Vec::new();
-    for r in results {
-        match r {
-            Some(r) => reports.push(r?),
-            None => bail!("a drive did not run"),
-        }
-    }
+        .map_err(|_| anyhow!("a drive worker panicked"))?;
+    let rows = job
+        .tracks
+        .iter()
+        .zip(results)
+        .map(|(track, r)| EvalRow {
+            track: track.clone(),
+            outcome: match r {
+                Some(r) => r.map_err(|e| format!("{e:#}")),
+                None => Err("the drive did not run".into()),
+            },
+        })
+        .collect();
+    let outcome = EvalOutcome { rows, warnings };
     if let Some(out) = &job.out {
-        write_tables(out, &reports)?;
+        write_tables(out, &outcome.rows)?;
     }
-    Ok(reports)
+    Ok(outcome)
+}
+
+/// The message of a caught panic.
+fn panic_text(p: &Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".into())
 }
 
 /// The columns of the evaluation table: (header, cell).
@@ -127,35 +228,111 @@ const COLUMNS: [Column; 12] = [
     ("off_track_s", |r| format!("{:.2}", r.off_track_time)),
 ];
 
+/// A row's cells: the track, its status (`ok` or `failed`), the report's
+/// columns (blank for a failed drive) and the error (blank for a drive that
+/// ran).
+fn cells(row: &EvalRow) -> Vec<String> {
+    let mut v = vec![row.track.clone()];
+    match &row.outcome {
+        Ok(r) => {
+            v.push("ok".into());
+            v.extend(COLUMNS[1..].iter().map(|c| c.1(r)));
+            v.push(String::new());
+        }
+        Err(e) => {
+            v.push("failed".into());
+            v.extend(COLUMNS[1..].iter().map(|_| String::new()));
+            v.push(e.clone());
+        }
+    }
+    v
+}
+
+/// The table's header cells, in [`cells`]'s order.
+fn header() -> Vec<&'static str> {
+    let mut h = vec![COLUMNS[0].0, "status"];
+    h.extend(COLUMNS[1..].iter().map(|c| c.0));
+    h.push("error");
+    h
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
 /// The table as CSV.
-pub fn table_csv(reports: &[DriveReport]) -> String {
-    let mut s = COLUMNS.map(|c| c.0).join(",");
+pub fn table_csv(rows: &[EvalRow]) -> String {
+    let mut s = header().join(",");
     s.push('\n');
-    for r in reports {
-        s.push_str(&COLUMNS.map(|c| c.1(r)).join(","));
+    for r in rows {
+        let line: Vec<String> = cells(r).iter().map(|c| csv_field(c)).collect();
+        s.push_str(&line.join(","));
         s.push('\n');
     }
     s
 }
 
 /// The table as Markdown.
-pub fn table_markdown(reports: &[DriveReport]) -> String {
-    let mut s = format!("| {} |\n", COLUMNS.map(|c| c.0).join(" | "));
-    s.push_str(&format!("|{}\n", "---|".repeat(COLUMNS.len())));
-    for r in reports {
-        s.push_str(&format!("| {} |\n", COLUMNS.map(|c| c.1(r)).join(" | ")));
+pub fn table_markdown(rows: &[EvalRow]) -> String {
+    let h = header();
+    let mut s = format!("| {} |\n", h.join(" | "));
+    s.push_str(&format!("|{}\n", "---|".repeat(h.len())));
+    for r in rows {
+        let line: Vec<String> = cells(r)
+            .iter()
+            .map(|c| c.replace('|', "\\|").replace(['\n', '\r'], " "))
+            .collect();
+        s.push_str(&format!("| {} |\n", line.join(" | ")));
     }
     s
 }
 
-fn write_tables(out: &Path, reports: &[DriveReport]) -> Result<()> {
-    write_atomic(&out.join("eval.md"), table_markdown(reports).as_bytes())?;
-    write_atomic(&out.join("eval.csv"), table_csv(reports).as_bytes())
+fn write_tables(out: &Path, rows: &[EvalRow]) -> Result<()> {
+    write_atomic(&out.join("eval.md"), table_markdown(rows).as_bytes())?;
+    write_atomic(&out.join("eval.csv"), table_csv(rows).as_bytes())
 }
 
 #[cfg(test)]
 mod tests {
-    use super::track_folder;
+    use super::*;
+
+    #[test]
+    fn a_failed_drive_is_a_row_with_its_error() {
+        let rows = [EvalRow {
+            track: "torcs:spring".into(),
+            outcome: Err("driving: the world said \"no\", twice\nand | more".into()),
+        }];
+        let csv = table_csv(&rows);
+        let mut lines = csv.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(head[1], "status");
+        assert_eq!(*head.last().unwrap(), "error");
+        assert!(
+            csv.contains("torcs:spring,failed,") && csv.contains("\"driving: the world said \"\"no\"\", twice"),
+            "{csv}"
+        );
+        let md = table_markdown(&rows);
+        assert_eq!(md.lines().count(), 3, "{md}");
+        assert!(md.contains("and \\| more"), "{md}");
+    }
+
+    #[test]
+    fn tracks_that_do_not_load_are_all_named_up_front() {
+        let e = check_tracks(&["oakfield".into(), "no-such-a".into(), "no-such-b.toml".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("2 of 3") && e.contains("no-such-a") && e.contains("no-such-b.toml"),
+            "{e}"
+        );
+        assert!(!e.contains("oakfield:"), "{e}");
+        assert!(check_tracks(&["oakfield".into()]).unwrap().is_empty());
+    }
 
     #[test]
     fn folders_are_plain_names() {

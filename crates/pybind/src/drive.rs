@@ -118,6 +118,8 @@ pub fn eval<'py>(
         out,
         jobs: jobs.clamp(1, 64),
     };
-    let reports = py.detach(|| bayesteer::eval::eval(&job)).py()?;
+    let reports = py
+        .detach(|| bayesteer::eval::eval(&job).and_then(|o| o.into_reports()))
+        .py()?;
     reports.iter().map(|r| json::to_py(py, r)).collect()
 }

@@ -5,9 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use bayesteer::drive::{DriveJob, drive};
-use bayesteer::eval::{EvalJob, eval, table_markdown};
+use bayesteer::eval::{EvalJob, check_tracks, eval, table_markdown};
 use bayesteer::expert::ExpertKind;
-use bayesteer_sim::lidar::LidarParams;
+use bayesteer_sim::lidar::{LidarParams, SensorFault};
 use bayesteer_supervisor::{SupervisorConfig, Trigger};
 use clap::Args;
 
@@ -56,6 +56,14 @@ pub struct DriveSettings {
     /// must be the model's (default: the model's).
     #[arg(long)]
     lidar: Option<PathBuf>,
+    /// A sensor fault on the network's scan, KIND[:VALUE]:BEAMS@T (from T s
+    /// on; BEAMS `all` or indices like 0,9,18): dead[:max|-1], stuck,
+    /// noise:K (std times K), bias:M (offset, m), dropout:DURATION:all (no
+    /// scan for e.g. 200ms), nan, inf. Repeatable, applied in order.
+    /// Examples: nan:9@10, dead:0,9,18@20, noise:5:all@0, bias:2.0:9@5,
+    /// dropout:200ms:all@10.
+    #[arg(long = "fault", value_name = "SPEC")]
+    faults: Vec<SensorFault>,
     /// Replace existing outputs.
     #[arg(long)]
     force: bool,
@@ -84,6 +92,7 @@ impl DriveSettings {
             cruise_mph: self.speed,
             seed: self.seed,
             lidar,
+            faults: self.faults.clone(),
             out,
             log_every: self.log_every,
             force: self.force,
@@ -111,6 +120,9 @@ impl DriveArgs {
         let job = self
             .settings
             .job(self.track.clone(), Some(self.out.clone()))?;
+        for w in check_tracks(std::slice::from_ref(&self.track))? {
+            tracing::warn!("{w}");
+        }
         let pb = progress::bar(
             ctx,
             1000,
@@ -153,14 +165,21 @@ impl EvalArgs {
     /// Runs the command.
     pub fn run(self, _ctx: &Context) -> anyhow::Result<()> {
         let base = self.settings.job(String::new(), None)?;
-        let reports = eval(&EvalJob {
+        let outcome = eval(&EvalJob {
             base,
             tracks: self.tracks.clone(),
             out: Some(self.out.clone()),
             jobs: self.jobs,
         })?;
-        print!("{}", table_markdown(&reports));
+        for w in &outcome.warnings {
+            tracing::warn!("{w}");
+        }
+        print!("{}", table_markdown(&outcome.rows));
         println!("wrote {}", self.out.display());
-        Ok(())
+        // The table holds every row; the exit code still says some failed.
+        match outcome.failure() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 }

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use bayesteer_bnn::{Model, ModelMetadata};
-use bayesteer_sim::lidar::LidarParams;
+use bayesteer_sim::lidar::{LidarParams, SensorFault};
 use bayesteer_sim::world::WorldParams;
 use bayesteer_supervisor::SupervisorConfig;
 use serde::{Deserialize, Serialize};
@@ -50,6 +50,11 @@ pub struct DriveJob {
     pub lidar: Option<LidarParams>,
     /// World and car parameters (the LIDAR comes from the model).
     pub world: WorldParams,
+    /// Sensor faults applied to the network's scan, in order (each
+    /// `KIND[:VALUE]:BEAMS@T`, see [`SensorFault`]); the safety driver's own
+    /// sensing is not affected.
+    #[serde(default)]
+    pub faults: Vec<SensorFault>,
     /// Output folder (drive.mcap, report.json, ticks.csv, job.json); none
     /// writes nothing.
     pub out: Option<PathBuf>,
@@ -73,6 +78,7 @@ impl Default for DriveJob {
             seed: 0,
             lidar: None,
             world: WorldParams::default(),
+            faults: Vec::new(),
             out: None,
             log_every: 1,
             force: false,

@@ -1,9 +1,12 @@
 //! [`DriveSession`]: one supervised drive, advanced a tick at a time (so a
 //! bench, a Python loop or a GUI can drive it), then finished into a report.
 //!
-//! A tick: scan, predict N MC samples of the steering, let the supervisor
-//! see them, steer with the MC mean (autonomous) or the safety driver
-//! (manual), hold the speed with the shared controller, log, step.
+//! A tick: scan (with the job's sensor faults applied), check the scan is
+//! possible at all (when a supervisor watches: an impossible one hands over
+//! at once and the network is not asked), predict N MC samples of the
+//! steering, let the supervisor see them, steer with the MC mean
+//! (autonomous) or the safety driver (manual), hold the speed with the
+//! shared controller, log, step.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -11,13 +14,16 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{Kind, Model, ModelMetadata, Prediction, Predictor};
 use bayesteer_sim::driver::{Action, Driver, SpeedController, mph};
+use bayesteer_sim::lidar::FaultInjector;
 use bayesteer_sim::log::{
     CarPose, CommandRecord, HandoverRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord,
     UncertaintyRecord,
 };
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::World;
-use bayesteer_supervisor::{Mode, Supervisor, TickMetrics, Trigger, check_sample_count};
+use bayesteer_supervisor::{
+    Mode, SensorHealth, Supervisor, TickMetrics, TickOutcome, Trigger, check_sample_count,
+};
 
 use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
 use super::{model_lidar, output_files};
@@ -26,6 +32,9 @@ use crate::expert::{longitudinal, make_driver};
 use crate::outputs::{check_free, write_atomic};
 use crate::scene::track_lines;
 use crate::train::kind_name;
+
+/// Mixed into the job's seed for the fault injector's own RNG.
+const FAULT_SEED: u64 = 0x5e45_0f4a_u64;
 
 fn check_cruise(job: &DriveJob) -> Result<()> {
     if !(job.cruise_mph.is_finite() && job.cruise_mph > 0.0 && job.cruise_mph <= MAX_SPEED_MPH) {
@@ -61,6 +70,11 @@ pub struct DriveSession {
     files: Option<[PathBuf; 4]>,
     angles: Vec<f32>,
     scan: Vec<f32>,
+    faults: FaultInjector,
+    /// The scan before the faults (kept only when there are faults).
+    clean_scan: Vec<f32>,
+    /// The scan check, `None` for the network alone (trigger `never`).
+    health: Option<SensorHealth>,
     dt_ns: u64,
     limit: f64,
     goal: f64,
@@ -138,6 +152,19 @@ impl DriveSession {
                 lidar.beams()
             );
         }
+        let faults = FaultInjector::new(
+            job.faults.clone(),
+            lidar.beams(),
+            lidar.range,
+            lidar.noise_std,
+            lidar.noise,
+            job.seed ^ FAULT_SEED,
+        )?;
+        let health = if job.supervisor.trigger == Trigger::Never {
+            None
+        } else {
+            Some(SensorHealth::new(lidar.beams(), lidar.plausible_max())?)
+        };
         let track = load_track(&job.track)?;
         let mut params = job.world.clone();
         params.lidar = lidar.clone();
@@ -194,6 +221,9 @@ impl DriveSession {
                 .map(|a| a.to_radians() as f32)
                 .collect(),
             scan: Vec::with_capacity(lidar.beams()),
+            faults,
+            clean_scan: Vec::new(),
+            health,
             dt_ns: (params.dt * 1e9).round() as u64,
             limit: job
                 .time_limit_s
@@ -251,22 +281,22 @@ impl DriveSession {
         }
         let tick = self.tick;
         let obs = self.world.observation();
+        let (s, tp, t, v) = (obs.s, obs.track_pos, obs.time, obs.speed);
         self.scan.clear();
         self.scan.extend_from_slice(obs.scan);
-        let (s, tp, t, v) = (obs.s, obs.track_pos, obs.time, obs.speed);
-        self.predictor
-            .predict_into(&self.scan, self.n, &mut self.pred)?;
-        let out = if self.model_kind == Kind::Bnn {
-            self.sup.tick(tick, s, &self.pred.samples)?
+        if !self.faults.is_empty() {
+            self.clean_scan.clear();
+            self.clean_scan.extend_from_slice(obs.scan);
+            self.faults.apply(t, &mut self.scan);
+        }
+        let bad_scan = self.health.and_then(|h| h.check(&self.scan));
+        let out = if let Some(fault) = bad_scan {
+            self.sup.sensor_fault(tick, s, fault)?
         } else {
-            let m = TickMetrics {
-                mean: self.pred.mean as f64,
-                std: 0.0,
-                cov: 0.0,
-                cov_saturated: false,
-                odd_count: 0,
-            };
-            self.sup.tick_metrics(tick, s, m)?
+            self.predictor
+                .predict_into(&self.scan, self.n, &mut self.pred)
+                .with_context(|| format!("tick {tick} (t = {t:.3} s): the network cannot read the scan"))?;
+            supervise(&mut self.sup, self.model_kind, &self.pred, tick, s)?
         };
         if out.mode == Mode::Manual && self.mode == Mode::Autonomous {
             self.safety.reset();
@@ -294,9 +324,11 @@ impl DriveSession {
         tl.track_pos.push(tp);
         tl.speed.push(v);
         tl.steer.push(steer);
-        tl.mean.push(out.metrics.mean);
-        tl.std.push(out.metrics.std);
-        tl.cov.push(out.metrics.cov);
+        // A tick whose scan was impossible measured nothing.
+        let unmeasured = |v: f64| if out.sensor.is_some() { f64::NAN } else { v };
+        tl.mean.push(unmeasured(out.metrics.mean));
+        tl.std.push(unmeasured(out.metrics.std));
+        tl.cov.push(unmeasured(out.metrics.cov));
         tl.odd_count.push(out.metrics.odd_count);
         tl.odd_total.push(out.odd_total);
         tl.triggered.push(out.triggered);
@@ -341,7 +373,13 @@ impl DriveSession {
                         yaw: pose.yaw,
                     },
                     beam_angles: &self.angles,
-                    ranges: &self.scan,
+                    // An impossible scan cannot go into a LaserScan: the
+                    // undamaged one is logged, the handover names the fault.
+                    ranges: if bad_scan.is_some() {
+                        &self.clean_scan
+                    } else {
+                        &self.scan
+                    },
                     command: &command,
                 })?;
                 let record = UncertaintyRecord {
@@ -353,7 +391,9 @@ impl DriveSession {
                     odd_total: out.odd_total,
                     mode: self.mode.to_string(),
                 };
-                w.write_uncertainty(time_ns, &record)?;
+                if out.sensor.is_none() {
+                    w.write_uncertainty(time_ns, &record)?;
+                }
             }
         }
         let before = self.world.progress();
@@ -441,4 +481,27 @@ impl DriveSession {
             ticks: self.ticks,
         })
     }
+}
+
+/// The supervisor's tick on this tick's prediction: the BNN's samples, or a
+/// DNN's single output with no spread.
+fn supervise(
+    sup: &mut Supervisor,
+    kind: Kind,
+    pred: &Prediction,
+    tick: u64,
+    s: f64,
+) -> Result<TickOutcome> {
+    Ok(if kind == Kind::Bnn {
+        sup.tick(tick, s, &pred.samples)?
+    } else {
+        let m = TickMetrics {
+            mean: pred.mean as f64,
+            std: 0.0,
+            cov: 0.0,
+            cov_saturated: false,
+            odd_count: 0,
+        };
+        sup.tick_metrics(tick, s, m)?
+    })
 }

@@ -4,13 +4,16 @@
 //! arc length, following the track ahead and behind as SCR does; a reading
 //! is the range when nothing is hit, and every reading is -1 when the car
 //! is off the main track. Optional multiplicative noise N(1, 0.1) from the
-//! LIDAR's own seeded RNG.
+//! LIDAR's own seeded RNG. Broken sensors: [`SensorFault`] applied by a
+//! [`FaultInjector`].
 
 mod cast;
+mod faults;
 mod geometry;
 mod params;
 mod sweep;
 
+pub use faults::{Beams, DeadReading, FaultInjector, FaultKind, SensorFault};
 pub use params::{LidarParams, LidarTarget, SCR_ANGLES_DEG, ScanMethod};
 
 use rand::SeedableRng;

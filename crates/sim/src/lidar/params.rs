@@ -97,6 +97,17 @@ impl LidarParams {
         self.angles_deg.len()
     }
 
+    /// The largest reading a working sensor gives, m: the range, or with
+    /// noise on the range times 1 + 6 `noise_std` (a draw beyond six
+    /// standard deviations comes once in about 10^9 readings).
+    pub fn plausible_max(&self) -> f64 {
+        if self.noise {
+            self.range * (1.0 + 6.0 * self.noise_std)
+        } else {
+            self.range
+        }
+    }
+
     /// Checks beams, range, noise and windows.
     pub fn validate(&self) -> Result<()> {
         if self.angles_deg.is_empty() {
