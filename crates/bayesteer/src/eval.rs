@@ -103,14 +103,24 @@ impl EvalOutcome {
         if let Some(e) = self.failure() {
             return Err(e);
         }
-        Ok(self.rows.into_iter().filter_map(|r| r.outcome.ok()).collect())
+        Ok(self
+            .rows
+            .into_iter()
+            .filter_map(|r| r.outcome.ok())
+            .collect())
     }
 
     /// An error naming every failed drive, `None` when all completed.
     pub fn failure(&self) -> Option<anyhow::Error> {
         let failed: Vec<String> = self
             .failed()
-            .map(|r| format!("{}: {}", r.track, r.outcome.as_ref().err().map_or("", |e| e)))
+            .map(|r| {
+                format!(
+                    "{}: {}",
+                    r.track,
+                    r.outcome.as_ref().err().map_or("", |e| e)
+                )
+            })
             .collect();
         (!failed.is_empty()).then(|| {
             anyhow!(
@@ -313,7 +323,8 @@ mod tests {
         assert_eq!(head[1], "status");
         assert_eq!(*head.last().unwrap(), "error");
         assert!(
-            csv.contains("torcs:spring,failed,") && csv.contains("\"driving: the world said \"\"no\"\", twice"),
+            csv.contains("torcs:spring,failed,")
+                && csv.contains("\"driving: the world said \"\"no\"\", twice"),
             "{csv}"
         );
         let md = table_markdown(&rows);
@@ -323,9 +334,13 @@ mod tests {
 
     #[test]
     fn tracks_that_do_not_load_are_all_named_up_front() {
-        let e = check_tracks(&["oakfield".into(), "no-such-a".into(), "no-such-b.toml".into()])
-            .unwrap_err()
-            .to_string();
+        let e = check_tracks(&[
+            "oakfield".into(),
+            "no-such-a".into(),
+            "no-such-b.toml".into(),
+        ])
+        .unwrap_err()
+        .to_string();
         assert!(
             e.contains("2 of 3") && e.contains("no-such-a") && e.contains("no-such-b.toml"),
             "{e}"

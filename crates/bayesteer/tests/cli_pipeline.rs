@@ -440,11 +440,18 @@ fn a_nan_beam_hands_over_on_its_first_tick_with_reason_sensor() {
     assert_eq!(first["reason"]["kind"], "sensor", "{report}");
     assert_eq!(first["reason"]["fault"]["fault"], "non_finite", "{report}");
     assert_eq!(first["reason"]["fault"]["beam"], 9, "{report}");
-    assert_eq!(first["end_tick"], serde_json::Value::Null, "the beam stays broken");
+    assert_eq!(
+        first["end_tick"],
+        serde_json::Value::Null,
+        "the beam stays broken"
+    );
     let rows = time_and_manual(&std::fs::read_to_string(dir.join("ticks.csv")).unwrap());
     let k = rows.iter().position(|r| r.0 >= 1.0).unwrap();
     assert!(!rows[k - 1].1, "autonomous before the fault");
-    assert!(rows[k..].iter().all(|r| r.1), "manual from the fault's first tick on");
+    assert!(
+        rows[k..].iter().all(|r| r.1),
+        "manual from the fault's first tick on"
+    );
     assert_eq!(first["start_tick"], k as u64);
 }
 

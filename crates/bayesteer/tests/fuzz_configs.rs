@@ -17,7 +17,10 @@ const TRAIN: &str = include_str!("../../../configs/train-paper.toml");
 
 fn job_json() -> Vec<u8> {
     let job = DriveJob {
-        faults: vec!["nan:9@10".parse().unwrap(), "dropout:200ms:all@1".parse().unwrap()],
+        faults: vec![
+            "nan:9@10".parse().unwrap(),
+            "dropout:200ms:all@1".parse().unwrap(),
+        ],
         ..DriveJob::default()
     };
     serde_json::to_vec_pretty(&job).unwrap()

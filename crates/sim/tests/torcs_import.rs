@@ -37,7 +37,10 @@ fn references() -> Vec<Reference> {
                 let at = line
                     .find(&format!(" {key}="))
                     .unwrap_or_else(|| panic!("{track}: no {key}"));
-                line[at + key.len() + 2..].split_whitespace().next().unwrap()
+                line[at + key.len() + 2..]
+                    .split_whitespace()
+                    .next()
+                    .unwrap()
             };
             let num = |key: &str| -> f64 {
                 field(key)
@@ -180,7 +183,8 @@ fn names_resolve_with_and_without_category() {
         assert_eq!(by_name, e.path);
     }
     assert!(
-        all.iter().any(|e| e.category == "road" && e.name == "forza"),
+        all.iter()
+            .any(|e| e.category == "road" && e.name == "forza"),
         "road/forza not listed"
     );
 }

@@ -57,7 +57,10 @@ impl fmt::Display for ScanFault {
                 write!(f, "beam {beam} reads beyond the sensor's range")
             }
             ScanFault::Negative { beam } => {
-                write!(f, "beam {beam} reads negative in a scan that is not off-track")
+                write!(
+                    f,
+                    "beam {beam} reads negative in a scan that is not off-track"
+                )
             }
         }
     }
@@ -157,10 +160,7 @@ mod tests {
             Some(ScanFault::Negative { beam: 3 }),
             "one -1 among readings is not the off-track scan"
         );
-        assert_eq!(
-            h.check(&[-0.5; 4]),
-            Some(ScanFault::Negative { beam: 0 })
-        );
+        assert_eq!(h.check(&[-0.5; 4]), Some(ScanFault::Negative { beam: 0 }));
     }
 
     #[test]

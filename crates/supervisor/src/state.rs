@@ -366,10 +366,17 @@ mod tests {
         let e = m.sensor_failed(1, 3.0, fault).unwrap().unwrap();
         assert_eq!((e.tick, e.from, e.to), (1, Mode::Autonomous, Mode::Manual));
         assert_eq!(e.reason, Reason::Sensor { fault });
-        assert_eq!(e.to_string(), "tick 1 (s = 3.0 m): autonomous -> manual: sensor: beam 9 is not a finite number");
+        assert_eq!(
+            e.to_string(),
+            "tick 1 (s = 3.0 m): autonomous -> manual: sensor: beam 9 is not a finite number"
+        );
         m.trigger_clear(2, 0.0).unwrap();
         assert_eq!(m.sensor_failed(3, 0.0, fault).unwrap(), None);
-        assert_eq!(m.state(), State::Manual { clear: 0 }, "a bad scan resets the count");
+        assert_eq!(
+            m.state(),
+            State::Manual { clear: 0 },
+            "a bad scan resets the count"
+        );
         m.trigger_clear(4, 0.0).unwrap();
         let back = m.trigger_clear(5, 0.0).unwrap().unwrap();
         assert_eq!(back.reason, Reason::TriggerClear { ticks: 2 });

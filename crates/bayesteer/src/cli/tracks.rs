@@ -75,8 +75,7 @@ impl TracksArgs {
 
 fn load(name: &str) -> anyhow::Result<bayesteer_sim::Track> {
     tracing::info!("loading track {name}");
-    let track =
-        catalog::load_track(name).with_context(|| format!("cannot load track '{name}'"))?;
+    let track = catalog::load_track(name).with_context(|| format!("cannot load track '{name}'"))?;
     for w in track.warnings() {
         tracing::warn!("{w}");
     }

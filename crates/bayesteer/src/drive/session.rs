@@ -295,7 +295,9 @@ impl DriveSession {
         } else {
             self.predictor
                 .predict_into(&self.scan, self.n, &mut self.pred)
-                .with_context(|| format!("tick {tick} (t = {t:.3} s): the network cannot read the scan"))?;
+                .with_context(|| {
+                    format!("tick {tick} (t = {t:.3} s): the network cannot read the scan")
+                })?;
             supervise(&mut self.sup, self.model_kind, &self.pred, tick, s)?
         };
         if out.mode == Mode::Manual && self.mode == Mode::Autonomous {

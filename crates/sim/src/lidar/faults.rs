@@ -186,9 +186,9 @@ impl FromStr for SensorFault {
             "bias" => FaultKind::Bias(number("offset in m")?),
             "dropout" => {
                 let v = value.ok_or_else(|| bad(spec, "dropout needs a duration, e.g. 200ms"))?;
-                let d = parse_time(v).filter(|d| *d > 0.0).ok_or_else(|| {
-                    bad(spec, format!("duration \"{v}\" is not a positive time"))
-                })?;
+                let d = parse_time(v)
+                    .filter(|d| *d > 0.0)
+                    .ok_or_else(|| bad(spec, format!("duration \"{v}\" is not a positive time")))?;
                 if beams != Beams::All {
                     return Err(bad(
                         spec,
@@ -450,7 +450,10 @@ mod tests {
             ("", "no start time"),
         ] {
             let e = s.parse::<SensorFault>().unwrap_err().to_string();
-            assert!(e.contains(want) && e.contains(&format!("\"{s}\"")), "{s}: {e}");
+            assert!(
+                e.contains(want) && e.contains(&format!("\"{s}\"")),
+                "{s}: {e}"
+            );
         }
     }
 
@@ -506,9 +509,15 @@ mod tests {
 
     #[test]
     fn off_track_readings_are_left_to_plausible_faults() {
-        let mut inj =
-            FaultInjector::new(vec![p("bias:2:all@0"), p("noise:5:all@0")], 2, 200.0, 0.1, true, 1)
-                .unwrap();
+        let mut inj = FaultInjector::new(
+            vec![p("bias:2:all@0"), p("noise:5:all@0")],
+            2,
+            200.0,
+            0.1,
+            true,
+            1,
+        )
+        .unwrap();
         let mut scan = vec![-1.0, -1.0];
         inj.apply(0.0, &mut scan);
         assert_eq!(scan, vec![-1.0, -1.0]);

@@ -32,7 +32,13 @@ pub const HOSTILE: [&[u8]; 16] = [
 /// `seed` with one to eight random edits.
 pub fn mutated(seed: Vec<u8>) -> impl Strategy<Value = Vec<u8>> {
     prop::collection::vec(
-        (0..5u8, any::<Index>(), any::<u8>(), 0usize..64, 0..HOSTILE.len()),
+        (
+            0..5u8,
+            any::<Index>(),
+            any::<u8>(),
+            0usize..64,
+            0..HOSTILE.len(),
+        ),
         1..8,
     )
     .prop_map(move |ops| {

@@ -322,7 +322,11 @@ mod tests {
             <attnum name="v" val="2"/></section></params>"#;
         let p = Params::parse(xml, "f.xml").unwrap();
         assert_eq!(p.num("A", "w"), None, "the attribute is left out");
-        assert_eq!(p.num("A", "v"), Some(2.0), "the rest of the section is kept");
+        assert_eq!(
+            p.num("A", "v"),
+            Some(2.0),
+            "the rest of the section is kept"
+        );
         let e = p.check("f.xml", |s| s == "A").unwrap_err().to_string();
         assert!(
             e.contains("f.xml")
@@ -343,7 +347,10 @@ mod tests {
         assert_eq!(p.num("A", "w"), Some(3.0 * 3600.0));
         let w = p.check("f.xml", |s| s == "A").unwrap();
         assert_eq!(w.len(), 3, "{w:?}");
-        assert!(w[0].contains("Local Info") && w[0].contains("fortnight"), "{w:?}");
+        assert!(
+            w[0].contains("Local Info") && w[0].contains("fortnight"),
+            "{w:?}"
+        );
         assert!(w[1].contains("\"rain\"") && w[1].contains("lots"), "{w:?}");
         assert!(w[2].contains("<attbool>"), "{w:?}");
     }
