@@ -251,6 +251,7 @@ fn sup_kind(e: &SupError, msg: String) -> PyErr {
         | SupError::BadTrigger { .. }
         | SupError::BadHandBack { .. }
         | SupError::BadContext { .. }
+        | SupError::BadSensor { .. }
         | SupError::ZeroTicks { .. }
         | SupError::TooFewSamples { .. } => ConfigError::new_err(msg),
         SupError::NonFiniteSample { .. }

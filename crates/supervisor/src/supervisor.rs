@@ -180,6 +180,7 @@ impl Supervisor {
     /// mode totals and [`Summary::sensor_fault_ticks`], not in the
     /// uncertainty totals. Same time rules as [`Supervisor::tick`].
     pub fn sensor_fault(&mut self, tick: u64, s: f64, fault: ScanFault) -> Result<TickOutcome> {
+        let before = self.machine.mode();
         let event = self.machine.transition(Input::Sensor(fault), tick, s)?;
         let mode = self.machine.mode();
         self.totals.record_sensor_fault(tick, mode, event.as_ref());
@@ -197,6 +198,8 @@ impl Supervisor {
                 odd_count: 0,
             },
             triggered: false,
+            // A manual tick with a broken scan never counts towards giving back.
+            ready: (before == Mode::Manual).then_some(false),
             mode,
             event,
             odd_total: self.totals.odd_total,
