@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use bayesteer_sim::driver::{SpeedController, mph};
+use bayesteer_sim::driver::{CarDrivers, mph};
 use bayesteer_sim::log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::{World, WorldParams};
@@ -15,7 +15,7 @@ use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use crate::expert::{ExpertKind, longitudinal, make_driver};
+use crate::expert::{ExpertKind, make_driver};
 use crate::scene::track_lines;
 
 /// Highest cruise speed accepted, mph.
@@ -230,8 +230,8 @@ pub fn collect(
     let mut scan = Vec::new();
     for (run, &(speed_mph, offset)) in runs.iter().enumerate() {
         let cruise = mph(speed_mph);
-        let mut driver = make_driver(job.driver, cruise)?;
-        let speed_ctl = SpeedController::new(longitudinal(cruise))?;
+        let mut driver = make_driver(job.driver, &job.world.car, cruise)?;
+        let speed_ctl = CarDrivers::for_car(&job.world.car, cruise).speed_controller()?;
         world.reseed(job.seed.wrapping_add(run as u64));
         world
             .reset(0.0, offset, 0.0, cruise.min(10.0))

@@ -5,9 +5,8 @@ use std::fmt;
 use std::str::FromStr;
 
 use anyhow::{Result, bail};
-use bayesteer_sim::driver::{
-    Driver, LongitudinalParams, MpcDriver, MpcParams, PidDriver, PidParams,
-};
+use bayesteer_sim::car::CarParams;
+use bayesteer_sim::driver::{CarDrivers, Driver};
 use serde::{Deserialize, Serialize};
 
 /// The drivers that can lap a track on privileged state.
@@ -40,21 +39,15 @@ impl fmt::Display for ExpertKind {
     }
 }
 
-/// The longitudinal parameters for a cruise speed in m/s.
-pub fn longitudinal(cruise_mps: f64) -> LongitudinalParams {
-    LongitudinalParams::with_cruise(cruise_mps)
-}
-
-/// A driver of `kind` cruising at `cruise_mps`.
-pub fn make_driver(kind: ExpertKind, cruise_mps: f64) -> Result<Box<dyn Driver + Send>> {
+/// A driver of `kind` for `car` cruising at `cruise_mps`.
+pub fn make_driver(
+    kind: ExpertKind,
+    car: &CarParams,
+    cruise_mps: f64,
+) -> Result<Box<dyn Driver + Send>> {
+    let drivers = CarDrivers::for_car(car, cruise_mps);
     Ok(match kind {
-        ExpertKind::Pid => Box::new(PidDriver::new(PidParams {
-            longitudinal: longitudinal(cruise_mps),
-            ..PidParams::default()
-        })?),
-        ExpertKind::Mpc => Box::new(MpcDriver::new(MpcParams {
-            longitudinal: longitudinal(cruise_mps),
-            ..MpcParams::default()
-        })?),
+        ExpertKind::Pid => Box::new(drivers.pid()?),
+        ExpertKind::Mpc => Box::new(drivers.mpc()?),
     })
 }

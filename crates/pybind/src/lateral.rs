@@ -6,7 +6,9 @@
 
 use std::sync::Arc;
 
-use bayesteer_sim::driver::{Action, LongitudinalParams, Observation, SpeedController};
+use bayesteer_sim::driver::{
+    Action, CarDrivers, LongitudinalParams, Observation, SpeedController,
+};
 use bayesteer_sim::world::{World, WorldParams};
 use bayesteer_sim::{Result, SimError, Track};
 use numpy::PyArray1;
@@ -225,7 +227,9 @@ pub fn core_from_args(
     // The controller plans with the car's own tire friction unless told.
     let mut sp: LongitudinalParams = json::layered(speed_layers.clone(), "LongitudinalParams")?;
     if !speed_layers.iter().any(|m| m.contains_key("tire_friction")) {
-        sp.tire_friction = LongitudinalParams::for_car(&params.car).tire_friction;
+        sp.tire_friction = CarDrivers::for_car(&params.car, sp.cruise_speed)
+            .longitudinal
+            .tire_friction;
     }
     let cfg: LateralConfig = json::with_overrides(task, "LateralConfig")?;
     Ok((track, params, sp, cfg))

@@ -43,6 +43,11 @@ pub struct DriveSettings {
     /// The safety driver: mpc or pid.
     #[arg(long, default_value = "mpc")]
     safety: ExpertKind,
+    /// Turn the takeover mode off: at a handover the safety driver steers
+    /// only and the shared speed controller keeps the cruise (default: it
+    /// owns the speed until it has recovered the line).
+    #[arg(long)]
+    no_takeover: bool,
     /// Cruise speed, mph (capped in curves by the shared speed controller).
     #[arg(long, default_value_t = 60.0)]
     speed: f64,
@@ -81,6 +86,7 @@ impl DriveSettings {
             laps: self.laps,
             time_limit_s: self.time_limit,
             safety: self.safety,
+            takeover: !self.no_takeover,
             cruise_mph: self.speed,
             seed: self.seed,
             lidar,

@@ -41,6 +41,11 @@ pub struct DriveJob {
     pub time_limit_s: Option<f64>,
     /// The safety driver.
     pub safety: ExpertKind,
+    /// Takeover mode: at each handover the safety driver owns the speed
+    /// until it has recovered the line (on by default; off, it steers only
+    /// and the shared speed controller keeps the cruise).
+    #[serde(default = "takeover_default")]
+    pub takeover: bool,
     /// Cruise speed, mph.
     pub cruise_mph: f64,
     /// Seed of the MC draws and of the world.
@@ -69,6 +74,7 @@ impl Default for DriveJob {
             laps: 1,
             time_limit_s: None,
             safety: ExpertKind::Mpc,
+            takeover: true,
             cruise_mph: 60.0,
             seed: 0,
             lidar: None,
@@ -78,6 +84,10 @@ impl Default for DriveJob {
             force: false,
         }
     }
+}
+
+fn takeover_default() -> bool {
+    true
 }
 
 /// A drive's results.

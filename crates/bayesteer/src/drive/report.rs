@@ -39,6 +39,9 @@ pub struct DriveReport {
     pub samples: usize,
     /// The safety driver.
     pub safety_driver: String,
+    /// Whether the safety driver took the speed at each handover (takeover
+    /// mode).
+    pub takeover: bool,
     /// Cruise speed, m/s.
     pub cruise_speed: f64,
     /// Seed of the run.
@@ -83,7 +86,8 @@ pub struct DriveReport {
     pub max_std: f64,
     /// Total odd counts.
     pub odd_total: u64,
-    /// Ticks on which the safety driver's MPC fell back to PID.
+    /// Ticks on which the safety driver's fallback steered (the MPC's PID
+    /// after a failed solve), as counted by the driver.
     pub safety_fallbacks: u64,
 }
 

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{Kind, Model, ModelMetadata, Prediction, Predictor};
-use bayesteer_sim::driver::{Action, Driver, SpeedController, mph};
+use bayesteer_sim::driver::{Action, CarDrivers, Driver, SpeedController, mph};
 use bayesteer_sim::log::{
     CarPose, CommandRecord, HandoverRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord,
     UncertaintyRecord,
@@ -22,7 +22,7 @@ use bayesteer_supervisor::{Mode, Supervisor, TickMetrics, Trigger, check_sample_
 use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
 use super::{model_lidar, output_files};
 use crate::collect::MAX_SPEED_MPH;
-use crate::expert::{longitudinal, make_driver};
+use crate::expert::make_driver;
 use crate::outputs::{check_free, write_atomic};
 use crate::scene::track_lines;
 use crate::train::kind_name;
@@ -53,6 +53,8 @@ pub struct DriveSession {
     world: World,
     speed: SpeedController,
     safety: Box<dyn Driver + Send>,
+    /// The safety driver took the speed at the last handover (takeover mode).
+    safety_owns_speed: bool,
     sup: Supervisor,
     predictor: Predictor,
     pred: Prediction,
@@ -82,14 +84,15 @@ impl DriveSession {
     /// safety driver is the job's (`pid` or `mpc`).
     pub fn new(job: &DriveJob, model: &Model, meta: &ModelMetadata) -> Result<DriveSession> {
         check_cruise(job)?;
-        let safety = make_driver(job.safety, mph(job.cruise_mph))?;
+        let safety = make_driver(job.safety, &job.world.car, mph(job.cruise_mph))?;
         Self::with_safety(job, model, meta, safety)
     }
 
     /// As [`DriveSession::new`], with any [`Driver`] as the safety driver
     /// (a Python callable, a person at a joystick); it steers only, the
-    /// shared speed controller keeps the throttle and brake. The job's
-    /// `safety` field is then unused.
+    /// shared speed controller keeps the throttle and brake, unless its
+    /// [`Driver::take_over`] says it takes the speed. The job's `safety`
+    /// field is then unused.
     pub fn with_safety(
         job: &DriveJob,
         model: &Model,
@@ -180,8 +183,9 @@ impl DriveSession {
         predictor.reserve(1, n);
         Ok(DriveSession {
             model_kind: model.kind(),
-            speed: SpeedController::new(longitudinal(cruise))?,
+            speed: CarDrivers::for_car(&params.car, cruise).speed_controller()?,
             safety,
+            safety_owns_speed: false,
             sup: bayesteer_supervisor::Supervisor::new(job.supervisor)?,
             predictor,
             pred: Prediction::default(),
@@ -269,13 +273,26 @@ impl DriveSession {
             self.sup.tick_metrics(tick, s, m)?
         };
         if out.mode == Mode::Manual && self.mode == Mode::Autonomous {
-            self.safety.reset();
+            // Takeover mode: the safety driver owns the speed until it has
+            // recovered the line; off, it steers only.
+            self.safety_owns_speed = if self.job.takeover {
+                self.safety.take_over()
+            } else {
+                self.safety.reset();
+                false
+            };
         }
         self.mode = out.mode;
         let manual = self.mode == Mode::Manual;
-        let (throttle, brake) = self.speed.longitudinal(&obs);
+        let (mut throttle, mut brake) = self.speed.longitudinal(&obs);
+        let mut fell_back = false;
         let steer = if manual {
-            self.safety.act(&obs).steer
+            let a = self.safety.act(&obs);
+            fell_back = self.safety.fell_back();
+            if self.safety_owns_speed {
+                (throttle, brake) = (a.throttle, a.brake);
+            }
+            a.steer
         } else {
             (self.pred.mean as f64).clamp(-1.0, 1.0)
         };
@@ -301,6 +318,7 @@ impl DriveSession {
         tl.odd_total.push(out.odd_total);
         tl.triggered.push(out.triggered);
         tl.manual.push(manual);
+        tl.safety_fallback.push(fell_back);
         self.sum_tp += tp.abs();
         self.max_tp = self.max_tp.max(tp.abs());
         let time_ns = tick * self.dt_ns;
@@ -316,10 +334,10 @@ impl DriveSession {
                 w.write_handover(time_ns, &record)?;
             }
             if tick.is_multiple_of(self.job.log_every as u64) {
-                let driver = if manual {
-                    self.safety.name()
-                } else {
-                    kind_name(self.model_kind)
+                let driver = match (manual, fell_back) {
+                    (true, true) => format!("{}:pid-fallback", self.safety.name()),
+                    (true, false) => self.safety.name().to_string(),
+                    (false, _) => kind_name(self.model_kind).to_string(),
                 };
                 let command = CommandRecord {
                     tick,
@@ -331,7 +349,7 @@ impl DriveSession {
                     angle: self.world.angle(),
                     s,
                     target_speed: self.speed.last_target(),
-                    driver: driver.to_string(),
+                    driver,
                 };
                 w.write_tick(&TickRecord {
                     time_ns,
@@ -394,6 +412,7 @@ impl DriveSession {
             off_ticks: job.supervisor.off_ticks,
             samples: self.n,
             safety_driver: self.safety.name().to_string(),
+            takeover: job.takeover,
             cruise_speed: mph(job.cruise_mph),
             seed: job.seed,
             laps_requested: job.laps,
@@ -428,7 +447,7 @@ impl DriveSession {
             mean_std: summary.mean_std.unwrap_or(0.0),
             max_std: summary.max_std.unwrap_or(0.0),
             odd_total: summary.odd_total,
-            safety_fallbacks: 0,
+            safety_fallbacks: self.safety.fallbacks(),
         };
         if let (Some(log), Some(f)) = (self.log.take(), &self.files) {
             log.finish()?;

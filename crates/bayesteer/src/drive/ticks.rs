@@ -36,6 +36,9 @@ pub struct TickLog {
     pub triggered: Vec<bool>,
     /// Whether the safety driver steered this tick.
     pub manual: Vec<bool>,
+    /// Whether the safety driver's fallback steered this tick (the MPC's
+    /// solve failed and its PID stood in).
+    pub safety_fallback: Vec<bool>,
 }
 
 impl TickLog {
@@ -52,11 +55,11 @@ impl TickLog {
     /// Writes the columns as CSV.
     pub fn to_csv(&self) -> String {
         let mut out = String::from(
-            "tick,time,s,x,y,track_pos,speed,steer,mean,std,cov,odd_count,odd_total,triggered,manual\n",
+            "tick,time,s,x,y,track_pos,speed,steer,mean,std,cov,odd_count,odd_total,triggered,manual,safety_fallback\n",
         );
         for i in 0..self.len() {
             out.push_str(&format!(
-                "{},{:.3},{:.3},{:.3},{:.3},{:.5},{:.3},{:.5},{:.6},{:.6},{:.3},{},{},{},{}\n",
+                "{},{:.3},{:.3},{:.3},{:.3},{:.5},{:.3},{:.5},{:.6},{:.6},{:.3},{},{},{},{},{}\n",
                 self.tick[i],
                 self.time[i],
                 self.s[i],
@@ -72,6 +75,7 @@ impl TickLog {
                 self.odd_total[i],
                 u8::from(self.triggered[i]),
                 u8::from(self.manual[i]),
+                u8::from(self.safety_fallback[i]),
             ));
         }
         out

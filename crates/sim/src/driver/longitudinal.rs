@@ -147,6 +147,20 @@ impl LongitudinalParams {
     }
 }
 
+/// Margins of one target-speed look-ahead
+/// ([`SpeedController::target_speed_within`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedLimits {
+    /// Fraction of the friction limit the lateral acceleration may use.
+    pub lateral_margin: f64,
+    /// Fraction of the friction limit the planned braking may use.
+    pub brake_margin: f64,
+    /// Path curvature added to the track's, 1/m, ...
+    pub extra_curvature: f64,
+    /// ... over this distance from the car, m.
+    pub extra_distance: f64,
+}
+
 /// The shared speed controller: target speed from the track ahead, PI on
 /// the speed error.
 #[derive(Debug, Clone)]
@@ -205,8 +219,35 @@ impl SpeedController {
     /// the cruise speed capped by the curves within braking distance.
     pub fn target_speed(&self, track: &Track, s: f64, speed: f64) -> f64 {
         let p = &self.params;
+        let limits = SpeedLimits {
+            lateral_margin: p.lateral_margin,
+            brake_margin: p.brake_margin,
+            extra_curvature: 0.0,
+            extra_distance: 0.0,
+        };
+        self.target_speed_within(track, s, speed, &limits)
+    }
+
+    /// As [`SpeedController::target_speed`] with other margins and an
+    /// extra path curvature near the car (a takeover's correction).
+    pub fn target_speed_within(
+        &self,
+        track: &Track,
+        s: f64,
+        speed: f64,
+        limits: &SpeedLimits,
+    ) -> f64 {
+        let p = &self.params;
         let mu = self.grip(track);
-        let decel = p.brake_margin * mu * GRAVITY;
+        let decel = limits.brake_margin * mu * GRAVITY;
+        let lateral = limits.lateral_margin * mu * GRAVITY;
+        let curve_speed = |k: f64| {
+            if k < 1e-9 {
+                f64::INFINITY
+            } else {
+                (lateral / k).sqrt()
+            }
+        };
         let v = speed.max(p.cruise_speed);
         let lead = p.lead_time * speed.max(0.0);
         let horizon = lead + v * v / (2.0 * decel) + p.extra_lookahead;
@@ -221,7 +262,12 @@ impl SpeedController {
         let mut target = p.cruise_speed;
         let mut dist_to_next = subs[i].s0 + subs[i].length - s0;
         for _ in 0..n {
-            let vc = self.curve_speed(mu, subs[i].curvature);
+            let extra = if d <= limits.extra_distance {
+                limits.extra_curvature
+            } else {
+                0.0
+            };
+            let vc = curve_speed(subs[i].curvature.abs() + extra);
             target = target.min((vc * vc + 2.0 * decel * (d - lead).max(0.0)).sqrt());
             d += dist_to_next;
             if d > horizon {
@@ -242,6 +288,12 @@ impl SpeedController {
     /// Throttle and brake, each in [0, 1], for this tick.
     pub fn longitudinal(&mut self, obs: &Observation<'_>) -> (f64, f64) {
         let target = self.target_speed(obs.track, obs.s, obs.speed);
+        self.track_speed(obs, target, 1.0)
+    }
+
+    /// Throttle and brake, each in [0, 1], that track `target` (m/s) this
+    /// tick with the brake at most `max_brake`.
+    pub fn track_speed(&mut self, obs: &Observation<'_>, target: f64, max_brake: f64) -> (f64, f64) {
         self.last_target = target;
         let dt = match self.last_time {
             Some(t) if obs.time > t && obs.time - t < 1.0 => obs.time - t,
@@ -275,7 +327,7 @@ impl SpeedController {
             };
             (u.min(1.0).min(cap), 0.0)
         } else {
-            (0.0, (-u * p.brake_gain).min(1.0))
+            (0.0, (-u * p.brake_gain).min(max_brake.clamp(0.0, 1.0)))
         }
     }
 }

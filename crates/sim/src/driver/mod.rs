@@ -54,16 +54,39 @@ pub trait Driver {
     /// Forgets any internal state (integrators, previous errors, warm
     /// starts); called when the world is reset.
     fn reset(&mut self) {}
+    /// The wheel is handed to this driver mid-drive (a supervisor's switch
+    /// to manual): forgets internal state as [`Driver::reset`] and, for a
+    /// safety driver with a takeover mode, takes the speed too until it
+    /// has recovered the line. True when the driver's throttle and brake
+    /// are to be used from now on.
+    fn take_over(&mut self) -> bool {
+        self.reset();
+        false
+    }
+    /// Ticks so far on which the driver could not drive as designed and
+    /// a simpler fallback steered (the MPC's failed solves); 0 for a
+    /// driver without a fallback.
+    fn fallbacks(&self) -> u64 {
+        0
+    }
+    /// Whether the last tick's action came from the fallback.
+    fn fell_back(&self) -> bool {
+        false
+    }
 }
 
+mod car_drivers;
 mod longitudinal;
 mod mpc;
 mod mpc_model;
 mod mpc_qp;
 mod pid;
+mod takeover;
 mod vehicle;
 
-pub use longitudinal::{GRAVITY, LongitudinalParams, MPH_60, SpeedController, mph};
+pub use car_drivers::CarDrivers;
+pub use longitudinal::{GRAVITY, LongitudinalParams, MPH_60, SpeedController, SpeedLimits, mph};
 pub use mpc::{MpcDriver, MpcParams};
 pub use pid::{PidDriver, PidParams};
+pub use takeover::{SpeedPlan, Takeover, TakeoverParams};
 pub use vehicle::BicycleParams;

@@ -6,6 +6,16 @@
 //! solves it commands the planned wheel angle. Speed comes from the shared
 //! [`SpeedController`].
 //!
+//! Taking over mid-drive ([`Driver::take_over`]) the [`Takeover`] owns the
+//! speed until the line is recovered: it brakes to a feasible speed, and
+//! the QP plans with that deceleration: each step's model is discretised
+//! at the speed the car will have then (`v_k = max(target, v_0 - a t_k)`),
+//! the curvature preview is read where the car will be, and the wheel
+//! angle is bounded by what the front tyres can use after the braking
+//! force (the friction circle): the steady-state angle for a lateral
+//! acceleration of `sqrt((mu g)^2 - a^2)` at `v_k`, times
+//! `MpcParams::grip_angle_factor`.
+//!
 //! A solve that fails (clarabel refuses the data, or ends with any status
 //! but `Solved`) leaves no plan: that tick is steered by the fallback
 //! [`PidDriver`], counted in [`MpcDriver::fallbacks`], and the next tick
@@ -13,10 +23,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::longitudinal::{LongitudinalParams, SpeedController};
-use super::mpc_model::{self, NX, State};
+use super::longitudinal::{GRAVITY, LongitudinalParams, SpeedController};
+use super::mpc_model::{self, Discrete, NX, State};
 use super::mpc_qp::{self, QpFailure, QpSpec};
 use super::pid::{PidDriver, PidParams};
+use super::takeover::{SpeedPlan, Takeover, TakeoverParams};
 use super::vehicle::BicycleParams;
 use super::{Action, Driver, Observation};
 use crate::error::{Result, SimError};
@@ -67,7 +78,14 @@ pub struct MpcParams {
     pub vehicle: BicycleParams,
     /// Speed control.
     pub longitudinal: LongitudinalParams,
-    /// The fallback's steering law (its `longitudinal` is not used).
+    /// During a takeover's braking the wheel angle is at most this times
+    /// the steady-state angle of the lateral acceleration the friction
+    /// circle leaves (the transient needs more than the steady state).
+    pub grip_angle_factor: f64,
+    /// The takeover after a handover.
+    pub takeover: TakeoverParams,
+    /// The fallback's steering law (its `vehicle` and `longitudinal` are
+    /// not used: the fallback plans with the MPC's).
     pub fallback: PidParams,
 }
 
@@ -93,6 +111,8 @@ impl Default for MpcParams {
             rate_fraction: 0.9,
             vehicle: BicycleParams::default(),
             longitudinal: LongitudinalParams::default(),
+            grip_angle_factor: 1.5,
+            takeover: TakeoverParams::default(),
             fallback: PidParams::default(),
         }
     }
@@ -128,6 +148,7 @@ impl MpcParams {
             ("control_step", self.control_step),
             ("min_speed", self.min_speed),
             ("rate_fraction", self.rate_fraction),
+            ("grip_angle_factor", self.grip_angle_factor),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(name, format!("must be positive and finite, got {v}"));
@@ -168,6 +189,7 @@ impl MpcParams {
         }
         self.vehicle.validate()?;
         self.longitudinal.validate()?;
+        self.takeover.validate()?;
         self.fallback.validate()
     }
 }
@@ -185,7 +207,10 @@ struct Plan {
 pub struct MpcDriver {
     params: MpcParams,
     speed: SpeedController,
+    takeover: Takeover,
+    speed_plan: Option<SpeedPlan>,
     fallback: PidDriver,
+    fell_back: bool,
     plan: Option<Plan>,
     ticks_since_solve: u32,
     last_time: Option<f64>,
@@ -203,13 +228,17 @@ impl MpcDriver {
     pub fn new(params: MpcParams) -> Result<Self> {
         params.validate()?;
         let fallback = PidParams {
+            vehicle: params.vehicle,
             longitudinal: params.longitudinal,
             ..params.fallback
         };
         Ok(MpcDriver {
             params,
             speed: SpeedController::new(params.longitudinal)?,
+            takeover: Takeover::new(params.takeover)?,
+            speed_plan: None,
             fallback: PidDriver::new(fallback)?,
+            fell_back: false,
             plan: None,
             ticks_since_solve: 0,
             last_time: None,
@@ -231,6 +260,16 @@ impl MpcDriver {
     /// Ticks steered by the fallback PID because a solve failed.
     pub fn fallbacks(&self) -> u64 {
         self.fallbacks
+    }
+
+    /// Whether the last tick was steered by the fallback PID.
+    pub fn fell_back(&self) -> bool {
+        self.fell_back
+    }
+
+    /// The takeover (whether it owns the speed now).
+    pub fn takeover(&self) -> &Takeover {
+        &self.takeover
     }
 
     /// QPs attempted.
@@ -304,19 +343,63 @@ impl MpcDriver {
         ]);
         let track = obs.track;
         let n = p.horizon;
-        let ds = vx * p.step;
+        // The speed over the horizon: held, or braking at the takeover's
+        // deceleration down to its target.
+        let braking = self
+            .speed_plan
+            .filter(|sp| sp.decel > 0.0 && obs.speed > sp.target);
+        let speed_at = |k: usize| match braking {
+            Some(sp) => (obs.speed - sp.decel * p.step * k as f64)
+                .max(sp.target)
+                .max(p.min_speed),
+            None => vx,
+        };
         self.kappa.clear();
+        let mut s_ahead = obs.s;
         for k in 0..n {
-            let s0 = obs.s + ds * k as f64;
+            let ds = speed_at(k) * p.step;
+            let s0 = match braking {
+                None => obs.s + ds * k as f64,
+                Some(_) => s_ahead,
+            };
+            s_ahead += ds;
             let mean = (0..4)
                 .map(|i| track.curvature_at(s0 + ds * (i as f64 + 0.5) / 4.0))
                 .sum::<f64>()
                 / 4.0;
             self.kappa.push(mean);
         }
-        let model = mpc_model::discretise(car, vx, p.step);
-        let pred = mpc_model::predict(&model, &x0, &self.kappa);
-        let gamma = mpc_model::blocked_gamma(&pred, p.block);
+        let nb = n.div_ceil(p.block);
+        let u_max = p.rate_fraction * car.steer_rate;
+        let (free, gamma, delta_bounds) = match braking {
+            None => {
+                let model = mpc_model::discretise(car, vx, p.step);
+                let pred = mpc_model::predict(&model, &x0, &self.kappa);
+                let gamma = mpc_model::blocked_gamma(&pred, p.block);
+                (pred.free, gamma, vec![delta_max; nb])
+            }
+            Some(sp) => {
+                let models: Vec<Discrete> = (0..n)
+                    .map(|k| mpc_model::discretise(car, speed_at(k), p.step))
+                    .collect();
+                let (free, gamma) =
+                    mpc_model::predict_varying(&models, &x0, &self.kappa, p.block);
+                let mu_g = self.speed.grip(track) * GRAVITY;
+                let bounds = (0..nb)
+                    .map(|b| {
+                        let end = ((b + 1) * p.block).min(n);
+                        let v = speed_at(end - 1);
+                        let ax = if v > sp.target { sp.decel } else { 0.0 };
+                        let lat = (mu_g * mu_g - ax * ax).max(0.0).sqrt();
+                        let grip =
+                            p.grip_angle_factor * car.steady_state_wheel_angle(lat / (v * v), v);
+                        let reach = delta0.abs() - u_max * p.step * end as f64;
+                        grip.max(reach).min(delta_max)
+                    })
+                    .collect();
+                (free, gamma, bounds)
+            }
+        };
         let mut q = [0.0; NX];
         q[0] = p.weight_lateral;
         q[1] = p.weight_heading;
@@ -328,13 +411,13 @@ impl MpcDriver {
             r_u: p.weight_steer_rate,
             rho_1: p.slack_linear,
             rho_2: p.slack_quadratic,
-            u_max: p.rate_fraction * car.steer_rate,
-            delta_max,
+            u_max,
+            delta_max: delta_bounds,
             half_width: 0.5 * track.width() - p.edge_margin,
             block: p.block,
             max_iterations: p.max_iterations,
         };
-        match mpc_qp::solve(&pred, &gamma, &spec) {
+        match mpc_qp::solve(&free, &gamma, &spec) {
             Ok(sol) => {
                 self.last_iterations = sol.iterations;
                 self.last_max_slack = sol.max_slack;
@@ -376,7 +459,9 @@ impl Driver for MpcDriver {
             self.reset();
         }
         self.last_time = Some(obs.time);
-        let (throttle, brake) = self.speed.longitudinal(obs);
+        let plan = self.takeover.plan(&self.speed, obs);
+        self.speed_plan = Some(plan);
+        let (throttle, brake) = self.speed.track_speed(obs, plan.target, plan.max_brake);
         let pid_steer = self.fallback.steer(obs);
         if self.plan.is_none() || self.ticks_since_solve >= self.params.solve_every {
             self.ticks_since_solve = 0;
@@ -385,10 +470,12 @@ impl Driver for MpcDriver {
         self.ticks_since_solve += 1;
         let steer = match &self.plan {
             Some(plan) => {
+                self.fell_back = false;
                 let delta = self.planned_angle(plan, obs.time + self.params.control_step);
                 (delta / self.params.vehicle.steer_lock).clamp(-1.0, 1.0)
             }
             None => {
+                self.fell_back = true;
                 self.fallbacks += 1;
                 pid_steer
             }
@@ -400,8 +487,25 @@ impl Driver for MpcDriver {
         }
     }
 
+    fn fallbacks(&self) -> u64 {
+        self.fallbacks
+    }
+
+    fn fell_back(&self) -> bool {
+        self.fell_back
+    }
+
+    fn take_over(&mut self) -> bool {
+        self.reset();
+        self.takeover.engage();
+        true
+    }
+
     fn reset(&mut self) {
         self.speed.reset();
+        self.takeover.disengage();
+        self.speed_plan = None;
+        self.fell_back = false;
         self.fallback.reset();
         self.plan = None;
         self.ticks_since_solve = 0;

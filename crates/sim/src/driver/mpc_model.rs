@@ -19,6 +19,11 @@
 //! Condensed: `x_{k+1} = c_k + sum_{j<=k} G_{k-j} u_j` for `k = 0..N-1`, with
 //! `c` the free response (zero input, curvature preview included) and
 //! `G_m = A^m B` the impulse response.
+//!
+//! When the speed changes over the horizon (a takeover braking at a planned
+//! deceleration) each step has its own model `A_k, B_k, E_k`, discretised at
+//! that step's speed, and [`predict_varying`] condenses the time-varying
+//! chain directly into the blocked input map.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -113,6 +118,34 @@ pub(crate) fn predict(model: &Discrete, x0: &State, kappa: &[f64]) -> Prediction
     Prediction { free, impulse }
 }
 
+/// The free response and the blocked input map (`[n][n_blocks]`, as
+/// [`blocked_gamma`]) of the time-varying chain `x_{k+1} = A_k x_k + B_k
+/// u_k + E_k kappa_k`, `models[k]` the model of step k.
+pub(crate) fn predict_varying(
+    models: &[Discrete],
+    x0: &State,
+    kappa: &[f64],
+    block: usize,
+) -> (Vec<State>, Vec<Vec<State>>) {
+    let n = kappa.len().min(models.len());
+    let block = block.max(1);
+    let nb = n.div_ceil(block);
+    let mut free = Vec::with_capacity(n);
+    let mut gamma: Vec<Vec<State>> = Vec::with_capacity(n);
+    let mut x = *x0;
+    let mut row = vec![State::zeros(); nb];
+    for (k, (m, &kap)) in models.iter().zip(kappa).take(n).enumerate() {
+        x = m.a * x + m.e * kap;
+        free.push(x);
+        for g in row.iter_mut() {
+            *g = m.a * *g;
+        }
+        row[k / block] += m.b;
+        gamma.push(row.clone());
+    }
+    (free, gamma)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,6 +170,23 @@ mod tests {
         let last = p.free.last().unwrap();
         assert!((last[1] - x0[1]).abs() < 1e-3, "{last}");
         assert!(last[0].abs() < 0.05, "{last}");
+    }
+
+    #[test]
+    fn the_varying_chain_at_one_speed_is_the_constant_one() {
+        let car = BicycleParams::default();
+        let d = discretise(&car, 20.0, 0.075);
+        let x0 = State::from([0.5, 0.1, 0.2, 0.05, 0.01]);
+        let kappa: Vec<f64> = (0..20).map(|k| 0.002 * k as f64).collect();
+        let p = predict(&d, &x0, &kappa);
+        let g = blocked_gamma(&p, 2);
+        let (free, gv) = predict_varying(&[d; 20], &x0, &kappa, 2);
+        for k in 0..20 {
+            assert!((free[k] - p.free[k]).norm() < 1e-9);
+            for b in 0..10 {
+                assert!((gv[k][b] - g[k][b]).norm() < 1e-9, "{k} {b}");
+            }
+        }
     }
 
     #[test]

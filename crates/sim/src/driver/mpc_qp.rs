@@ -17,13 +17,16 @@
 //!
 //! ```text
 //! rows 0B..2B  |u_b| <= u_max                        (hard: steering rate)
-//! rows 2B..4B  |delta_{k_b}| <= delta_max            (hard: steering lock)
+//! rows 2B..4B  |delta_{k_b}| <= delta_max_b          (hard: steering lock)
 //! rows 4B..6B  |e_{k_b}| - sigma_b <= half_width     (soft: track edges)
 //! rows 6B..7B  -sigma_b <= 0
 //! ```
 //!
-//! With `|delta_0| <= delta_max` the hard rows are always feasible (`u = 0`)
-//! and the slacks make the rest feasible, so a failure means numerical
+//! `delta_max_b` is the lock, or during a takeover's braking the wheel
+//! angle the front tyres can use after the deceleration, but never below
+//! `|delta_0| - u_max t_b` (what full rate towards straight reaches by the
+//! block's end), so the hard rows are always feasible (`u` at full rate
+//! towards straight) and the slacks make the rest feasible, so a failure means numerical
 //! trouble, which the caller handles by falling back. Every entry of the
 //! lower-triangular blocks is stored, zero or not, so the sparsity pattern
 //! depends only on `N` and `B`.
@@ -31,7 +34,7 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 
-use super::mpc_model::{DELTA, E, NX, Prediction, State};
+use super::mpc_model::{DELTA, E, NX, State};
 
 /// Weights and bounds of one QP.
 #[derive(Debug, Clone)]
@@ -48,8 +51,8 @@ pub(crate) struct QpSpec {
     pub rho_2: f64,
     /// Largest wheel-angle rate, rad/s.
     pub u_max: f64,
-    /// Largest wheel angle, rad.
-    pub delta_max: f64,
+    /// Largest wheel angle at the end of each block, rad.
+    pub delta_max: Vec<f64>,
     /// Allowed |lateral offset|, m.
     pub half_width: f64,
     /// Steps per input block.
@@ -80,17 +83,12 @@ pub(crate) enum QpFailure {
     NotFinite,
 }
 
-/// Builds and solves the QP for `pred` with the blocked map `gamma`
-/// (`[N][B]`, see `mpc_model::blocked_gamma`).
-pub(crate) fn solve(
-    pred: &Prediction,
-    gamma: &[Vec<State>],
-    spec: &QpSpec,
-) -> Result<QpSolution, QpFailure> {
-    let n = pred.free.len();
+/// Builds and solves the QP for the free response `c` with the blocked map
+/// `gamma` (`[N][B]`, see `mpc_model::blocked_gamma`).
+pub(crate) fn solve(c: &[State], gamma: &[Vec<State>], spec: &QpSpec) -> Result<QpSolution, QpFailure> {
+    let n = c.len();
     let nb = gamma.first().map_or(0, Vec::len);
     let block = spec.block.max(1);
-    let c = &pred.free;
     let ends: Vec<usize> = (0..nb).map(|b| ((b + 1) * block).min(n) - 1).collect();
     let weight = |k: usize, s: usize| {
         spec.q[s]
@@ -177,8 +175,9 @@ pub(crate) fn solve(
     for (b, &k) in ends.iter().enumerate() {
         rhs[b] = spec.u_max;
         rhs[nb + b] = spec.u_max;
-        rhs[2 * nb + b] = spec.delta_max - c[k][DELTA];
-        rhs[3 * nb + b] = spec.delta_max + c[k][DELTA];
+        let dm = spec.delta_max.get(b).copied().unwrap_or(f64::INFINITY);
+        rhs[2 * nb + b] = dm - c[k][DELTA];
+        rhs[3 * nb + b] = dm + c[k][DELTA];
         rhs[4 * nb + b] = hw - c[k][E];
         rhs[5 * nb + b] = hw + c[k][E];
     }

@@ -19,10 +19,14 @@
 //! above `schedule_speed`, because the same wheel angle turns the car's
 //! path faster at speed. The output is clamped to [-1, 1] (the controller's
 //! own saturation; the integrator stops while saturated).
+//!
+//! Taking over mid-drive ([`Driver::take_over`]) the [`Takeover`] owns the
+//! speed until the line is recovered (see `takeover`).
 
 use serde::{Deserialize, Serialize};
 
 use super::longitudinal::{LongitudinalParams, SpeedController};
+use super::takeover::{Takeover, TakeoverParams};
 use super::vehicle::BicycleParams;
 use super::{Action, Driver, Observation};
 use crate::error::{Result, SimError};
@@ -54,6 +58,8 @@ pub struct PidParams {
     pub vehicle: BicycleParams,
     /// Speed control.
     pub longitudinal: LongitudinalParams,
+    /// The takeover after a handover.
+    pub takeover: TakeoverParams,
 }
 
 impl Default for PidParams {
@@ -70,6 +76,7 @@ impl Default for PidParams {
             schedule_speed: 15.0,
             vehicle: BicycleParams::default(),
             longitudinal: LongitudinalParams::default(),
+            takeover: TakeoverParams::default(),
         }
     }
 }
@@ -96,7 +103,8 @@ impl PidParams {
             }
         }
         self.vehicle.validate()?;
-        self.longitudinal.validate()
+        self.longitudinal.validate()?;
+        self.takeover.validate()
     }
 }
 
@@ -105,6 +113,7 @@ impl PidParams {
 pub struct PidDriver {
     params: PidParams,
     speed: SpeedController,
+    takeover: Takeover,
     integral: f64,
     last_time: Option<f64>,
 }
@@ -116,6 +125,7 @@ impl PidDriver {
         Ok(PidDriver {
             params,
             speed: SpeedController::new(params.longitudinal)?,
+            takeover: Takeover::new(params.takeover)?,
             integral: 0.0,
             last_time: None,
         })
@@ -129,6 +139,11 @@ impl PidDriver {
     /// The speed controller (for its last target speed).
     pub fn speed_controller(&self) -> &SpeedController {
         &self.speed
+    }
+
+    /// The takeover (whether it owns the speed now).
+    pub fn takeover(&self) -> &Takeover {
+        &self.takeover
     }
 
     /// The steering command in [-1, 1] for this tick (lateral control only;
@@ -182,7 +197,7 @@ impl Driver for PidDriver {
 
     fn act(&mut self, obs: &Observation<'_>) -> Action {
         let steer = self.steer(obs);
-        let (throttle, brake) = self.speed.longitudinal(obs);
+        let (throttle, brake) = self.takeover.longitudinal(&mut self.speed, obs);
         Action {
             steer,
             throttle,
@@ -190,9 +205,16 @@ impl Driver for PidDriver {
         }
     }
 
+    fn take_over(&mut self) -> bool {
+        self.reset();
+        self.takeover.engage();
+        true
+    }
+
     fn reset(&mut self) {
         self.integral = 0.0;
         self.last_time = None;
         self.speed.reset();
+        self.takeover.disengage();
     }
 }

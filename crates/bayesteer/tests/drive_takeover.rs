@@ -1,0 +1,106 @@
+//! The safety driver in a supervised drive: at a handover it takes the
+//! speed (takeover mode, on by default) or steers only (off), and every
+//! tick its MPC falls back to the PID is counted in the report and marked
+//! in the tick log, not silently absorbed.
+
+use bayesteer::drive::{DriveJob, DriveSession, TickStatus};
+use bayesteer_bnn::{Kind, Model, ModelMetadata, TrainConfig, train};
+use bayesteer_sim::driver::{CarDrivers, MpcParams, mph};
+use bayesteer_sim::lidar::LidarParams;
+use bayesteer_sim::world::WorldParams;
+use bayesteer_supervisor::{SupervisorConfig, Trigger};
+
+/// A small BNN trained for one epoch on synthetic scans: it only has to
+/// produce a spread for the trigger.
+fn model() -> (Model, ModelMetadata) {
+    let rows = 128;
+    let inputs: Vec<f32> = (0..rows * 19)
+        .map(|i| ((i * 37 % 200) as f32) * 0.5)
+        .collect();
+    let targets: Vec<f32> = (0..rows).map(|i| ((i % 21) as f32 - 10.0) * 0.01).collect();
+    let cfg = TrainConfig {
+        epochs: 1,
+        ..TrainConfig::default()
+    };
+    let (m, h) = train(&inputs, 19, &targets, Kind::Bnn, &[19, 8, 1], &cfg, &mut |_| true)
+        .expect("training the test model");
+    let sensor = serde_json::to_value(LidarParams::default()).expect("sensor JSON");
+    (m, ModelMetadata::from_training(&cfg, &h, sensor))
+}
+
+/// A job whose trigger holds from the first tick (any spread), so the
+/// safety driver has the wheel after `on_ticks`.
+fn job(takeover: bool) -> DriveJob {
+    DriveJob {
+        track: "oakfield".into(),
+        supervisor: SupervisorConfig {
+            trigger: Trigger::Std { threshold: 0.0 },
+            on_ticks: 5,
+            off_ticks: 1_000_000,
+        },
+        samples: 5,
+        time_limit_s: Some(1.0),
+        takeover,
+        ..DriveJob::default()
+    }
+}
+
+/// An MPC whose every solve fails (one interior-point iteration).
+fn failing_mpc() -> Box<dyn bayesteer_sim::driver::Driver + Send> {
+    let d = CarDrivers::for_car(&WorldParams::default().car, mph(60.0));
+    let params = MpcParams {
+        max_iterations: 1,
+        ..d.mpc_params_from(MpcParams::default())
+    };
+    Box::new(bayesteer_sim::driver::MpcDriver::new(params).expect("mpc"))
+}
+
+fn drive(session: &mut DriveSession) {
+    while session.tick().expect("tick") == TickStatus::Running {}
+}
+
+#[test]
+fn every_fallback_is_counted_in_the_report_and_marked_per_tick() {
+    let (model, meta) = model();
+    let mut session =
+        DriveSession::with_safety(&job(true), &model, &meta, failing_mpc()).expect("session");
+    drive(&mut session);
+    let out = session.finish().expect("finish");
+    let marked = out.ticks.safety_fallback.iter().filter(|&&f| f).count() as u64;
+    let manual = out.ticks.manual.iter().filter(|&&m| m).count() as u64;
+    assert!(manual > 100, "the safety driver never drove ({manual} ticks)");
+    assert_eq!(out.report.safety_fallbacks, manual, "every solve fails");
+    assert_eq!(out.report.safety_fallbacks, marked);
+    assert!(out.ticks.to_csv().lines().next().unwrap().ends_with(",safety_fallback"));
+}
+
+#[test]
+fn a_working_mpc_reports_no_fallbacks() {
+    let (model, meta) = model();
+    let mut session = DriveSession::new(&job(true), &model, &meta).expect("session");
+    drive(&mut session);
+    let out = session.finish().expect("finish");
+    assert!(out.ticks.manual.iter().any(|&m| m));
+    assert_eq!(out.report.safety_fallbacks, 0);
+    assert!(out.ticks.safety_fallback.iter().all(|&f| !f));
+}
+
+/// Handed the wheel at 10 m/s on the start straight, the takeover holds
+/// the speed it was handed (it does not accelerate before it has recovered
+/// the line) while the shared controller's cruise speeds up; off, the
+/// safety driver steers only and the car speeds up as the network's would.
+#[test]
+fn the_takeover_owns_the_speed_and_can_be_switched_off() {
+    let (model, meta) = model();
+    let top = |takeover: bool| {
+        let mut job = job(takeover);
+        job.world.seed = 1;
+        let mut session = DriveSession::new(&job, &model, &meta).expect("session");
+        drive(&mut session);
+        let out = session.finish().expect("finish");
+        assert_eq!(out.report.takeover, takeover);
+        out.ticks.speed.iter().copied().fold(0.0, f64::max)
+    };
+    let (with, without) = (top(true), top(false));
+    assert!(with < without - 0.5, "with {with} m/s, without {without} m/s");
+}

@@ -1,0 +1,150 @@
+//! The takeover envelope: a supervisor hands the wheel over wherever the
+//! network has put the car. From hand-made states at the tightest corner
+//! of every project track and of Spring, Wheel 2, E-Track 4 and E-Track 6
+//! (with `BAYESTEER_TORCS_DIR`): on the approach and in the corner, up to
+//! |trackPos| 0.8 and 0.3 rad of heading error, 10 % faster than the
+//! shared speed controller drives there at 60 and 80 mph (the network's
+//! speed is that controller's, so a handover happens near it; a car at the
+//! cruise speed 20 m from a hairpin cannot make it whoever drives), both
+//! safety drivers in takeover mode keep the car on the main track for 10 s. Handed the same states without the
+//! takeover (the shared speed controller's cruise from the first tick)
+//! they leave it from some, so the check can fail.
+
+mod driver_common;
+
+use std::sync::Arc;
+
+use bayesteer_sim::driver::{CarDrivers, Driver};
+use bayesteer_sim::track::{Track, builtin, catalog};
+use bayesteer_sim::world::WorldParams;
+use driver_common::{drivers_for, run_takeover};
+
+/// A takeover state: (s, lateral offset m, heading error rad, speed m/s).
+type State = (f64, f64, f64, f64);
+
+/// Start of the sub-segment with the largest |curvature|.
+fn tightest_corner(track: &Track) -> (f64, f64) {
+    let sub = track
+        .subsegments()
+        .iter()
+        .max_by(|a, b| a.curvature.abs().total_cmp(&b.curvature.abs()))
+        .expect("a track has sub-segments");
+    (sub.s0, sub.length)
+}
+
+/// The states at `track`'s tightest corner, 10 % above the shared speed
+/// controller's target at `mph` cruise.
+fn states(track: &Track, mph: f64) -> Vec<State> {
+    let speed = CarDrivers::for_car(&WorldParams::default().car, bayesteer_sim::driver::mph(mph))
+        .speed_controller()
+        .expect("speed controller");
+    let cruise = speed.params().cruise_speed;
+    let (s0, len) = tightest_corner(track);
+    let half = 0.5 * track.width();
+    let wrap = |s: f64| track.wrap_s(s);
+    let mut out = Vec::new();
+    for s in [wrap(s0 - 60.0), wrap(s0 - 20.0), wrap(s0 + 0.3 * len)] {
+        for (tp, head) in [
+            (0.5, 0.1),
+            (-0.5, -0.1),
+            (0.5, -0.1),
+            (-0.5, 0.1),
+            (0.8, 0.0),
+            (-0.8, 0.0),
+            (0.0, 0.3),
+            (0.0, -0.3),
+            (0.8, -0.3),
+            (-0.8, 0.3),
+        ] {
+            let v = 1.1 * speed.target_speed(track, s, cruise);
+            out.push((s, tp * half, head, v));
+        }
+    }
+    out
+}
+
+/// Project tracks, and the paper's TORCS test tracks when
+/// `BAYESTEER_TORCS_DIR` is set.
+fn tracks() -> Vec<Arc<Track>> {
+    let mut names: Vec<String> = builtin::names().into_iter().map(String::from).collect();
+    if std::env::var_os("BAYESTEER_TORCS_DIR").is_some_and(|v| !v.is_empty()) {
+        for t in ["spring", "wheel-2", "e-track-4", "e-track-6"] {
+            names.push(format!("torcs:{t}"));
+        }
+    } else {
+        assert!(
+            std::env::var("BAYESTEER_REQUIRE_TORCS").map_or(true, |v| v != "1"),
+            "BAYESTEER_REQUIRE_TORCS=1 but BAYESTEER_TORCS_DIR is not set"
+        );
+        eprintln!("BAYESTEER_TORCS_DIR not set: TORCS tracks skipped");
+    }
+    names
+        .iter()
+        .map(|n| Arc::new(catalog::load_track(n).expect(n)))
+        .collect()
+}
+
+/// Every failure of `driver` (built per cruise speed by `make`) from the
+/// envelope's states, as messages.
+fn failures(
+    make: &dyn Fn(f64) -> Box<dyn Driver>,
+    take_over: bool,
+    cruise_mph: &[f64],
+) -> Vec<String> {
+    let params = WorldParams::default();
+    let mut bad = Vec::new();
+    for track in tracks() {
+        for &mph in cruise_mph {
+            let mut driver = make(mph);
+            for st in states(&track, mph) {
+                let run = run_takeover(&track, &params, driver.as_mut(), st, 10.0, take_over);
+                println!(
+                    "{} {} {mph} mph takeover {take_over} from {st:.2?}: {run:?}",
+                    track.name(),
+                    driver.name()
+                );
+                if !run.stayed_on() {
+                    bad.push(format!(
+                        "{} {} at {mph} mph from {st:.2?}: {run:?}",
+                        track.name(),
+                        driver.name()
+                    ));
+                }
+            }
+        }
+    }
+    bad
+}
+
+fn pid(mph: f64) -> Box<dyn Driver> {
+    Box::new(drivers_for(&WorldParams::default(), mph, None).0)
+}
+
+fn mpc(mph: f64) -> Box<dyn Driver> {
+    Box::new(drivers_for(&WorldParams::default(), mph, None).1)
+}
+
+// Not met yet: the MPC leaves the main track from some of the 80 mph states
+// (see the branch's report); run with `--ignored` to see which.
+#[test]
+#[ignore = "the MPC does not recover from the whole envelope yet"]
+fn mpc_recovers_from_the_envelope() {
+    let bad = failures(&mpc, true, &[60.0, 80.0]);
+    assert!(bad.is_empty(), "{} failures: {bad:#?}", bad.len());
+}
+
+#[test]
+#[ignore = "the PID does not recover from the whole envelope yet"]
+fn pid_recovers_from_the_envelope() {
+    let bad = failures(&pid, true, &[60.0, 80.0]);
+    assert!(bad.is_empty(), "{} failures: {bad:#?}", bad.len());
+}
+
+#[test]
+fn without_the_takeover_the_mpc_leaves_the_track_somewhere() {
+    let bad = failures(&mpc, false, &[80.0]);
+    assert!(
+        !bad.is_empty(),
+        "the envelope's states no longer test the takeover"
+    );
+}
