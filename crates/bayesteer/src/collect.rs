@@ -14,7 +14,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use bayesteer_log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
-use bayesteer_sim::driver::{SpeedController, mph};
+use bayesteer_sim::driver::{CarDrivers, mph};
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::track::{Track, TrackVariant};
 use bayesteer_sim::world::{World, WorldParams};
@@ -22,7 +22,7 @@ use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use crate::expert::{ExpertKind, longitudinal, make_driver};
+use crate::expert::{ExpertKind, make_driver};
 use crate::scene::track_lines;
 
 /// Highest cruise speed accepted, mph.
@@ -350,8 +350,8 @@ pub fn collect_with(
         let world = &mut worlds[track_index];
         let track = world.track().clone();
         let cruise = mph(speed_mph);
-        let mut driver = make_driver(job.driver, cruise)?;
-        let speed_ctl = SpeedController::new(longitudinal(cruise))?;
+        let mut driver = make_driver(job.driver, &job.world.car, cruise)?;
+        let speed_ctl = CarDrivers::for_car(&job.world.car, cruise).speed_controller()?;
         world.reseed(job.seed.wrapping_add(run as u64));
         world
             .reset(0.0, offset, 0.0, cruise.min(10.0))

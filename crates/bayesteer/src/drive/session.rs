@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{Kind, Model, ModelMetadata, Prediction, Predictor};
 use bayesteer_log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
-use bayesteer_sim::driver::{Action, Driver, SpeedController, mph};
+use bayesteer_sim::driver::{Action, CarDrivers, Driver, SpeedController, mph};
 use bayesteer_sim::lidar::FaultInjector;
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::World;
@@ -28,7 +28,7 @@ use super::records::{HandoverRecord, UncertaintyRecord, write_handover, write_un
 use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
 use super::{model_lidar, output_files};
 use crate::collect::MAX_SPEED_MPH;
-use crate::expert::{longitudinal, make_driver};
+use crate::expert::make_driver;
 use crate::outputs::{check_free, write_atomic};
 use crate::scene::track_lines;
 
@@ -76,6 +76,8 @@ pub struct DriveSession {
     world: World,
     speed: SpeedController,
     safety: Box<dyn Driver + Send>,
+    /// The safety driver took the speed at the last handover (takeover mode).
+    safety_owns_speed: bool,
     sup: Supervisor,
     /// The steering the safety driver applied on the last tick it drove.
     last_safety_steer: Option<f64>,
@@ -112,14 +114,15 @@ impl DriveSession {
     /// safety driver is the job's (`pid` or `mpc`).
     pub fn new(job: &DriveJob, model: &Model, meta: &ModelMetadata) -> Result<DriveSession> {
         check_cruise(job)?;
-        let safety = make_driver(job.safety, mph(job.cruise_mph))?;
+        let safety = make_driver(job.safety, &job.world.car, mph(job.cruise_mph))?;
         Self::with_safety(job, model, meta, safety)
     }
 
     /// As [`DriveSession::new`], with any [`Driver`] as the safety driver
     /// (a Python callable, a person at a joystick); it steers only, the
-    /// shared speed controller keeps the throttle and brake. The job's
-    /// `safety` field is then unused.
+    /// shared speed controller keeps the throttle and brake, unless its
+    /// [`Driver::take_over`] says it takes the speed. The job's `safety`
+    /// field is then unused.
     pub fn with_safety(
         job: &DriveJob,
         model: &Model,
@@ -231,8 +234,9 @@ impl DriveSession {
         predictor.reserve(1, n);
         Ok(DriveSession {
             model_kind: model.kind(),
-            speed: SpeedController::new(longitudinal(cruise))?,
+            speed: CarDrivers::for_car(&params.car, cruise).speed_controller()?,
             safety,
+            safety_owns_speed: false,
             sup: bayesteer_supervisor::Supervisor::new(job.supervisor.clone())?,
             last_safety_steer: None,
             predictor,
@@ -332,20 +336,34 @@ impl DriveSession {
                         Some(max_curvature_ahead(obs.track, s, HAND_BACK_LOOKAHEAD_M))
                     }
                 },
-                safety_busy: false,
+                // No wheel back while the safety driver still brakes or
+                // recovers the line after its takeover.
+                safety_busy: self.mode == Mode::Manual && self.safety.recovering(),
             };
             self.sup.tick_with(tick, s, m, &ctx)?
         };
         if out.mode == Mode::Manual && self.mode == Mode::Autonomous {
-            self.safety.reset();
+            // Takeover mode: the safety driver owns the speed until it has
+            // recovered the line; off, it steers only.
+            self.safety_owns_speed = if self.job.takeover {
+                self.safety.take_over()
+            } else {
+                self.safety.reset();
+                false
+            };
         }
         self.mode = out.mode;
         let manual = self.mode == Mode::Manual;
-        let (throttle, brake) = self.speed.longitudinal(&obs);
+        let (mut throttle, mut brake) = self.speed.longitudinal(&obs);
+        let mut fell_back = false;
         let steer = if manual {
-            let steer = self.safety.act(&obs).steer;
-            self.last_safety_steer = Some(steer);
-            steer
+            let a = self.safety.act(&obs);
+            fell_back = self.safety.fell_back();
+            if self.safety_owns_speed {
+                (throttle, brake) = (a.throttle, a.brake);
+            }
+            self.last_safety_steer = Some(a.steer);
+            a.steer
         } else {
             (self.pred.mean as f64).clamp(-1.0, 1.0)
         };
@@ -373,6 +391,7 @@ impl DriveSession {
         tl.odd_total.push(out.odd_total);
         tl.triggered.push(out.triggered);
         tl.manual.push(manual);
+        tl.safety_fallback.push(fell_back);
         self.sum_tp += tp.abs();
         self.max_tp = self.max_tp.max(tp.abs());
         let time_ns = tick * self.dt_ns;
@@ -388,10 +407,10 @@ impl DriveSession {
                 write_handover(w, time_ns, &record)?;
             }
             if tick.is_multiple_of(self.job.log_every as u64) {
-                let driver = if manual {
-                    self.safety.name()
-                } else {
-                    self.model_kind.as_str()
+                let driver = match (manual, fell_back) {
+                    (true, true) => format!("{}:pid-fallback", self.safety.name()),
+                    (true, false) => self.safety.name().to_string(),
+                    (false, _) => self.model_kind.as_str().to_string(),
                 };
                 let command = CommandRecord {
                     tick,
@@ -403,7 +422,7 @@ impl DriveSession {
                     angle: self.world.angle(),
                     s,
                     target_speed: self.speed.last_target(),
-                    driver: driver.to_string(),
+                    driver,
                 };
                 w.write_tick(&TickRecord {
                     time_ns,
@@ -476,6 +495,7 @@ impl DriveSession {
                 self.n
             },
             safety_driver: self.safety.name().to_string(),
+            takeover: job.takeover,
             cruise_speed: mph(job.cruise_mph),
             seed: job.seed,
             laps_requested: job.laps,
@@ -510,7 +530,7 @@ impl DriveSession {
             mean_std: summary.mean_std.unwrap_or(0.0),
             max_std: summary.max_std.unwrap_or(0.0),
             odd_total: summary.odd_total,
-            safety_fallbacks: 0,
+            safety_fallbacks: self.safety.fallbacks(),
         };
         if let (Some(log), Some(f)) = (self.log.take(), &self.files) {
             log.finish()?;
