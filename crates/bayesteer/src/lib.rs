@@ -20,3 +20,4 @@ pub mod eval;
 pub mod expert;
 pub mod reproduce;
 pub mod scene;
+pub mod study;

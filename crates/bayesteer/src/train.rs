@@ -85,6 +85,11 @@ pub fn train(
     .context("training")?;
     let mut meta = ModelMetadata::from_training(&job.config, &history, data.sensor.clone());
     meta.program_version = crate::VERSION.to_string();
+    for f in &data.rows_per_file {
+        if !meta.train_tracks.contains(&f.metadata.track) {
+            meta.train_tracks.push(f.metadata.track.clone());
+        }
+    }
     model
         .save(&job.out, &meta, job.force)
         .with_context(|| format!("saving the model to {}", job.out.display()))?;

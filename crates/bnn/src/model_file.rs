@@ -18,7 +18,8 @@
 //! array), `prior` (JSON `{"distribution": "normal", "mean": 0, "std": s}`),
 //! `noise_std`, `input_standardisation` (JSON `{"mean": [..], "std": [..]}`,
 //! equal to the tensors), `sensor_config` (JSON, opaque), `train_config`
-//! (JSON), `seed`, `epochs_run`, `best_val_loss`, `program_version`.
+//! (JSON), `seed`, `epochs_run`, `best_val_loss`, `program_version`, `train_tracks`
+//! (JSON array of track names; optional on reading).
 //!
 //! Writing goes to a temporary file in the target folder, then a rename;
 //! an existing file is only replaced when asked.
@@ -61,6 +62,10 @@ pub struct ModelMetadata {
     pub best_val_loss: f64,
     /// Version of the program that wrote the file.
     pub program_version: String,
+    /// Names of the tracks the training data was recorded on (empty when
+    /// the file predates this key or the caller did not say); a study
+    /// refuses to test a model on them.
+    pub train_tracks: Vec<String>,
 }
 
 impl ModelMetadata {
@@ -74,6 +79,7 @@ impl ModelMetadata {
             epochs_run: history.epochs_run(),
             best_val_loss: history.best_val_loss,
             program_version: env!("CARGO_PKG_VERSION").to_string(),
+            train_tracks: Vec::new(),
         }
     }
 }
@@ -166,6 +172,7 @@ impl Model {
             ("epochs_run", meta.epochs_run.to_string()),
             ("best_val_loss", meta.best_val_loss.to_string()),
             ("program_version", meta.program_version.clone()),
+            ("train_tracks", j(&json!(meta.train_tracks))),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
@@ -245,6 +252,10 @@ impl Model {
             epochs_run: r.num("epochs_run")?,
             best_val_loss: r.num("best_val_loss")?,
             program_version: r.str("program_version")?.to_string(),
+            train_tracks: match md.get("train_tracks") {
+                Some(_) => r.json("train_tracks")?,
+                None => Vec::new(),
+            },
         };
         let layout = ParamLayout::new(kind, &sizes, false)
             .map_err(|e| r.bad("layer_sizes", e.to_string()))?;

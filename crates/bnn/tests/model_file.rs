@@ -16,6 +16,7 @@ fn meta() -> ModelMetadata {
         epochs_run: 4,
         best_val_loss: 0.125,
         program_version: "0.1.0-test".into(),
+        train_tracks: vec!["Forza".into()],
     }
 }
 
@@ -72,6 +73,7 @@ fn tensors_and_metadata_are_named_as_documented() {
         "epochs_run",
         "best_val_loss",
         "program_version",
+        "train_tracks",
     ] {
         assert!(md.contains_key(k), "{k}");
     }

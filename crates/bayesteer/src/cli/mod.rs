@@ -8,6 +8,7 @@ mod collect;
 mod drive;
 mod progress;
 mod reproduce;
+mod study;
 mod tracks;
 mod train;
 
@@ -54,6 +55,10 @@ enum Command {
     /// DNN, drive the test tracks with and without the supervisor, and write
     /// the table and figures.
     Reproduce(reproduce::ReproduceArgs),
+    /// Run a study: scenarios x tracks x controllers x repeats from one
+    /// TOML file; crash rates with intervals, recall and lead time of the
+    /// handovers, failure prediction, trade-off figures.
+    Study(study::StudyArgs),
 }
 
 /// What every command may want to know about the invocation.
@@ -72,6 +77,7 @@ impl Command {
             Command::Drive(args) => args.run(ctx),
             Command::Eval(args) => args.run(ctx),
             Command::Reproduce(args) => args.run(ctx),
+            Command::Study(args) => args.run(ctx),
         }
     }
 }

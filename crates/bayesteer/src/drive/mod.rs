@@ -57,6 +57,32 @@ pub struct DriveJob {
     pub log_every: u32,
     /// Replace existing outputs.
     pub force: bool,
+    /// Where the car starts (default: on the start line, centred, aligned,
+    /// at 10 m/s or the cruise speed if lower).
+    #[serde(default)]
+    pub start: Option<StartPose>,
+    /// When set, the drive's LIDAR adds multiplicative noise N(1, this)
+    /// whatever the model was trained with (a sensor shift, not another
+    /// sensor: the rest of the configuration must still be the model's).
+    #[serde(default)]
+    pub lidar_noise_std: Option<f64>,
+    /// The safety driver drives the whole way and the network is never
+    /// consulted (the `expert` row of a study: the ceiling).
+    #[serde(default)]
+    pub safety_only: bool,
+}
+
+/// The car's state at the start of a drive, relative to the centreline at
+/// s = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartPose {
+    /// Lateral offset from the centreline, m (+ left).
+    pub lateral_m: f64,
+    /// Car heading minus track heading, rad.
+    pub heading_error_rad: f64,
+    /// Forward speed, m/s.
+    pub speed_mps: f64,
 }
 
 impl Default for DriveJob {
@@ -76,6 +102,9 @@ impl Default for DriveJob {
             out: None,
             log_every: 1,
             force: false,
+            start: None,
+            lidar_noise_std: None,
+            safety_only: false,
         }
     }
 }

@@ -85,6 +85,11 @@ pub struct DriveReport {
     pub odd_total: u64,
     /// Ticks on which the safety driver's MPC fell back to PID.
     pub safety_fallbacks: u64,
+    /// Ticks whose CoV was clamped at the supervisor's `COV_CAP`, i.e.
+    /// `100 * std > COV_CAP * |mean|`: the MC mean is so close to zero that
+    /// the CoV is beyond any `cov` threshold (which must be below the cap).
+    #[serde(default)]
+    pub cov_saturated_ticks: u64,
 }
 
 impl DriveReport {

@@ -142,6 +142,13 @@ impl DriveSession {
         let mut params = job.world.clone();
         params.lidar = lidar.clone();
         params.seed = job.seed;
+        if let Some(sd) = job.lidar_noise_std {
+            if !(sd.is_finite() && sd >= 0.0) {
+                bail!("lidar_noise_std must be a finite number >= 0, got {sd}");
+            }
+            params.lidar.noise = sd > 0.0;
+            params.lidar.noise_std = sd;
+        }
         let mut world = World::new(track, params.clone()).context("building the world")?;
         let track = world.track().clone();
         let cruise = mph(job.cruise_mph);
@@ -172,8 +179,13 @@ impl DriveSession {
             }
             None => None,
         };
+        let start = job.start.unwrap_or(super::StartPose {
+            lateral_m: 0.0,
+            heading_error_rad: 0.0,
+            speed_mps: cruise.min(10.0),
+        });
         world
-            .reset(0.0, 0.0, 0.0, cruise.min(10.0))
+            .reset(0.0, start.lateral_m, start.heading_error_rad, start.speed_mps)
             .context("placing the car on the start line")?;
         let n = if bnn { job.samples } else { 1 };
         let mut predictor = model.predictor(job.seed);
@@ -254,11 +266,24 @@ impl DriveSession {
         self.scan.clear();
         self.scan.extend_from_slice(obs.scan);
         let (s, tp, t, v) = (obs.s, obs.track_pos, obs.time, obs.speed);
-        self.predictor
-            .predict_into(&self.scan, self.n, &mut self.pred)?;
-        let out = if self.model_kind == Kind::Bnn {
+        let out = if self.job.safety_only {
+            // The network is not consulted: a zero tick keeps the
+            // supervisor's (never triggered) count of ticks.
+            let m = TickMetrics {
+                mean: 0.0,
+                std: 0.0,
+                cov: 0.0,
+                cov_saturated: false,
+                odd_count: 0,
+            };
+            self.sup.tick_metrics(tick, s, m)?
+        } else if self.model_kind == Kind::Bnn {
+            self.predictor
+                .predict_into(&self.scan, self.n, &mut self.pred)?;
             self.sup.tick(tick, s, &self.pred.samples)?
         } else {
+            self.predictor
+                .predict_into(&self.scan, self.n, &mut self.pred)?;
             let m = TickMetrics {
                 mean: self.pred.mean as f64,
                 std: 0.0,
@@ -268,10 +293,14 @@ impl DriveSession {
             };
             self.sup.tick_metrics(tick, s, m)?
         };
-        if out.mode == Mode::Manual && self.mode == Mode::Autonomous {
+        if out.mode == Mode::Manual && self.mode == Mode::Autonomous && !self.job.safety_only {
             self.safety.reset();
         }
-        self.mode = out.mode;
+        self.mode = if self.job.safety_only {
+            Mode::Manual
+        } else {
+            out.mode
+        };
         let manual = self.mode == Mode::Manual;
         let (throttle, brake) = self.speed.longitudinal(&obs);
         let steer = if manual {
@@ -387,8 +416,17 @@ impl DriveSession {
         let report = DriveReport {
             track: w.track().name().to_string(),
             track_length_m: w.track().length(),
-            model: job.model.display().to_string(),
-            model_kind: kind_name(self.model_kind).to_string(),
+            model: if job.safety_only {
+                "-".to_string()
+            } else {
+                job.model.display().to_string()
+            },
+            model_kind: if job.safety_only {
+                "none"
+            } else {
+                kind_name(self.model_kind)
+            }
+            .to_string(),
             trigger: job.supervisor.trigger.to_string(),
             on_ticks: job.supervisor.on_ticks,
             off_ticks: job.supervisor.off_ticks,
@@ -414,7 +452,9 @@ impl DriveSession {
             } else {
                 1.0
             },
-            autonomy_share_time: if summary.ticks > 0 {
+            autonomy_share_time: if job.safety_only {
+                0.0
+            } else if summary.ticks > 0 {
                 summary.autonomous_ticks as f64 / summary.ticks as f64
             } else {
                 1.0
@@ -429,6 +469,7 @@ impl DriveSession {
             max_std: summary.max_std.unwrap_or(0.0),
             odd_total: summary.odd_total,
             safety_fallbacks: 0,
+            cov_saturated_ticks: summary.cov_saturated_ticks,
         };
         if let (Some(log), Some(f)) = (self.log.take(), &self.files) {
             log.finish()?;

@@ -1,0 +1,291 @@
+//! The study's TOML configuration (`configs/study-*.toml`), field by field;
+//! unknown fields are refused. [`StudyConfig::validate`] checks what can be
+//! checked without files; the runner's plan checks the rest (tracks,
+//! models, sensors) before any cell runs.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+use bayesteer_bnn::Kind;
+use bayesteer_sim::lidar::LidarParams;
+use bayesteer_supervisor::COV_CAP;
+use serde::{Deserialize, Serialize};
+
+use super::controller::ControllerDef;
+use super::scenario::Shift;
+
+/// The built-in default study (`configs/study-default.toml`).
+pub const DEFAULT_TOML: &str = include_str!("../../../../configs/study-default.toml");
+/// The built-in quick study (`configs/study-quick.toml`), run by `--quick`.
+pub const QUICK_TOML: &str = include_str!("../../../../configs/study-quick.toml");
+
+/// A study: scenarios x tracks x controllers x repeats.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StudyConfig {
+    /// Test tracks: project names (`longmere`), `torcs:NAME`, or paths.
+    pub tracks: Vec<String>,
+    /// Scenario names: built-in, `[scenario_defs]`, or joined by `+`.
+    pub scenarios: Vec<String>,
+    /// Controller names: built-in or `[controller_defs]`.
+    pub controllers: Vec<String>,
+    /// Drives per (scenario, track, controller), each with its own seed
+    /// (MC draws and LIDAR noise); at least 1.
+    pub repeats: u32,
+    /// The seed every cell's seed derives from.
+    pub seed: u64,
+    /// Laps per drive.
+    pub laps: u32,
+    /// Simulated time limit per drive, s (none: long enough for the laps
+    /// at a third of the cruise speed, plus a minute).
+    pub time_limit_s: Option<f64>,
+    /// MC samples per tick of a BNN.
+    pub samples: usize,
+    /// Consecutive ticks of the hand-over and hand-back hysteresis.
+    pub hysteresis: u32,
+    /// Log every this many ticks to each drive.mcap.
+    pub log_every: u32,
+    /// The sensor every model must have been trained with (none: the
+    /// models must agree with each other).
+    pub sensor: Option<LidarParams>,
+    /// The models, by name (`bnn`, `dnn` for the built-in controllers).
+    pub models: BTreeMap<String, ModelSource>,
+    /// Scenarios of this study beyond the built-ins: name = [shifts].
+    pub scenario_defs: BTreeMap<String, Vec<Shift>>,
+    /// Controllers of this study beyond the built-ins.
+    pub controller_defs: BTreeMap<String, ControllerDef>,
+    /// Thresholds of the offline trigger sweep (trade-off curves).
+    pub sweep: SweepConfig,
+    /// Horizons of the failure prediction, s.
+    pub horizons_s: Vec<f64>,
+}
+
+impl Default for StudyConfig {
+    fn default() -> Self {
+        StudyConfig {
+            tracks: vec![],
+            scenarios: vec!["nominal".into()],
+            controllers: vec![],
+            repeats: 5,
+            seed: 0,
+            laps: 1,
+            time_limit_s: None,
+            samples: 30,
+            hysteresis: 50,
+            log_every: 10,
+            sensor: None,
+            models: BTreeMap::new(),
+            scenario_defs: BTreeMap::new(),
+            controller_defs: BTreeMap::new(),
+            sweep: SweepConfig::default(),
+            horizons_s: vec![1.0, 2.0, 3.0],
+        }
+    }
+}
+
+/// Where a model comes from: a file, or trained by the study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSource {
+    /// An existing model file (relative to the working folder).
+    pub file: Option<PathBuf>,
+    /// Train it before the cells run (into `<out>/models/NAME.safetensors`).
+    pub train: Option<TrainSource>,
+    /// The std threshold of `calibrated` triggers on this model (when
+    /// trained by the study: the `calibration_quantile` of its std on its
+    /// training data).
+    pub std_threshold: Option<f64>,
+}
+
+/// A model the study trains: an expert's laps on one track, then training.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainSource {
+    /// `bnn` or `dnn`.
+    pub kind: Kind,
+    /// Training track (never one of the study's test tracks).
+    pub track: String,
+    /// Expert cruise speeds, mph, one run each.
+    pub speeds_mph: Vec<f64>,
+    /// Record every this many ticks.
+    pub every: u32,
+    /// Hidden layer sizes.
+    pub hidden: Vec<usize>,
+    /// Epochs at most.
+    pub epochs: usize,
+    /// Early-stopping patience, epochs (0: none).
+    pub patience: usize,
+    /// Quantile of the training data's std that calibrates `calibrated`.
+    pub calibration_quantile: f64,
+}
+
+impl Default for TrainSource {
+    fn default() -> Self {
+        TrainSource {
+            kind: Kind::Bnn,
+            track: "torcs:forza".into(),
+            speeds_mph: vec![40.0, 50.0, 60.0, 70.0],
+            every: 5,
+            hidden: bayesteer_bnn::PAPER_HIDDEN.to_vec(),
+            epochs: 150,
+            patience: 15,
+            calibration_quantile: 0.99,
+        }
+    }
+}
+
+/// The offline sweep of each trigger family over its threshold.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SweepConfig {
+    /// `cov:T` thresholds, percent.
+    pub cov: Vec<f64>,
+    /// `std:T` thresholds, steering units.
+    pub std: Vec<f64>,
+}
+
+impl Default for SweepConfig {
+    fn default() -> Self {
+        SweepConfig {
+            cov: vec![1.0, 2.0, 3.0, 5.0, 8.0, 13.0, 20.0, 40.0, 100.0],
+            std: vec![0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.13, 0.2],
+        }
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<()> {
+    if !v.is_finite() {
+        bail!("{field}: {v} is not a finite number");
+    }
+    Ok(())
+}
+
+impl StudyConfig {
+    /// Reads a config from TOML text; `origin` names it in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<StudyConfig> {
+        let c: StudyConfig = toml::from_str(text)
+            .map_err(|e| anyhow::anyhow!("{origin} is not a valid study configuration: {e}"))?;
+        Ok(c)
+    }
+
+    /// Checks everything that needs no file, naming the field.
+    pub fn validate(&self) -> Result<()> {
+        if self.tracks.is_empty() {
+            bail!("tracks: the study names no track");
+        }
+        if self.scenarios.is_empty() {
+            bail!("scenarios: the study names no scenario");
+        }
+        if self.controllers.is_empty() {
+            bail!("controllers: the study names no controller");
+        }
+        for (field, list) in [
+            ("tracks", &self.tracks),
+            ("scenarios", &self.scenarios),
+            ("controllers", &self.controllers),
+        ] {
+            for (i, x) in list.iter().enumerate() {
+                if list[..i].contains(x) {
+                    bail!("{field}: `{x}` is named twice");
+                }
+            }
+        }
+        if self.repeats == 0 {
+            bail!("repeats: must be at least 1");
+        }
+        if self.laps == 0 {
+            bail!("laps: must be at least 1");
+        }
+        if let Some(t) = self.time_limit_s
+            && !(t.is_finite() && t > 0.0)
+        {
+            bail!("time_limit_s: must be a positive number of seconds, got {t}");
+        }
+        bayesteer_supervisor::check_sample_count(self.samples)
+            .map_err(|e| anyhow::anyhow!("samples: {e}"))?;
+        if self.hysteresis == 0 {
+            bail!("hysteresis: must be at least 1 tick");
+        }
+        if self.log_every == 0 {
+            bail!("log_every: must be at least 1");
+        }
+        for (name, m) in &self.models {
+            match (&m.file, &m.train) {
+                (Some(_), Some(_)) => bail!("models.{name}: give `file` or `train`, not both"),
+                (None, None) => bail!("models.{name}: give `file` or `train`"),
+                _ => {}
+            }
+            if let Some(t) = m.std_threshold
+                && !(t.is_finite() && t >= 0.0)
+            {
+                bail!("models.{name}.std_threshold: {t} is not a finite number >= 0");
+            }
+            if let Some(t) = &m.train {
+                if t.speeds_mph.is_empty() {
+                    bail!("models.{name}.train.speeds_mph: no speed");
+                }
+                for &v in &t.speeds_mph {
+                    finite(&format!("models.{name}.train.speeds_mph"), v)?;
+                }
+                if t.every == 0 || t.epochs == 0 {
+                    bail!("models.{name}.train: every and epochs must be at least 1");
+                }
+                if !(t.calibration_quantile > 0.0 && t.calibration_quantile <= 1.0) {
+                    bail!("models.{name}.train.calibration_quantile: must be in (0, 1]");
+                }
+            }
+        }
+        for &t in &self.sweep.cov {
+            finite("sweep.cov", t)?;
+            if !(0.0..COV_CAP).contains(&t) {
+                bail!("sweep.cov: {t} is outside [0, {COV_CAP})");
+            }
+        }
+        for &t in &self.sweep.std {
+            finite("sweep.std", t)?;
+            if t < 0.0 {
+                bail!("sweep.std: {t} is negative");
+            }
+        }
+        if self.horizons_s.is_empty() {
+            bail!("horizons_s: at least one horizon");
+        }
+        for &h in &self.horizons_s {
+            finite("horizons_s", h)?;
+            if h <= 0.0 {
+                bail!("horizons_s: {h} is not positive");
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_configs_are_valid() {
+        for (t, o) in [(DEFAULT_TOML, "default"), (QUICK_TOML, "quick")] {
+            StudyConfig::from_toml(t, o).unwrap().validate().unwrap();
+        }
+    }
+
+    #[test]
+    fn unknown_fields_and_bad_values_name_the_field() {
+        let e = StudyConfig::from_toml("trakcs = []", "x").unwrap_err();
+        assert!(e.to_string().contains("trakcs"), "{e}");
+        let base = "tracks = ['longmere']\ncontrollers = ['expert']\n";
+        for (extra, field) in [
+            ("repeats = 0", "repeats"),
+            ("[sweep]\ncov = [nan]", "sweep.cov"),
+            ("[models.bnn]\nfile = 'a'\nstd_threshold = inf", "std_threshold"),
+            ("horizons_s = [-1.0]", "horizons_s"),
+        ] {
+            let c = StudyConfig::from_toml(&format!("{base}{extra}"), "x").unwrap();
+            let e = c.validate().unwrap_err().to_string();
+            assert!(e.contains(field), "{extra}: {e}");
+        }
+    }
+}

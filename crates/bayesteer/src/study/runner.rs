@@ -1,0 +1,491 @@
+//! The local runner: checks the whole study before any cell runs, trains
+//! the models it must train, expands the grid into [`CellSpec`]s, runs
+//! them on `jobs` threads (results do not depend on the count), skips
+//! finished cells with `resume`, merges and writes the report.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::{Context, Result, bail};
+use bayesteer_bnn::{EpochStats, Kind, ModelMetadata, TrainConfig};
+use bayesteer_sim::lidar::LidarParams;
+use bayesteer_sim::track::catalog::load_track;
+use bayesteer_supervisor::Trigger;
+use serde::{Deserialize, Serialize};
+
+use super::cell::{CellResult, CellSpec, digest, result_path, run_cell};
+use super::config::{ModelSource, StudyConfig};
+use super::controller::{self, Controller};
+use super::report::write_report;
+use super::scenario::{self, Scenario};
+use super::table::{StudyTable, merge};
+use crate::collect::{CollectJob, collect};
+use crate::outputs::write_atomic;
+use crate::train::{TrainJob, load_model, train};
+
+/// The alone trace keeps every this many ticks (20 ms).
+const TRACE_EVERY: u32 = 10;
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct StudyJob {
+    /// The study.
+    pub config: StudyConfig,
+    /// The study folder.
+    pub out: PathBuf,
+    /// Worker threads (0: one per core).
+    pub jobs: usize,
+    /// Replace the results of a folder that holds some.
+    pub force: bool,
+    /// Keep finished cells of a folder that holds some, run the rest.
+    pub resume: bool,
+}
+
+/// A model of the study, ready for the cells.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelInfo {
+    /// Its name in `[models]`.
+    pub name: String,
+    /// The file.
+    pub file: PathBuf,
+    /// FNV-1a 64 of the file, hex.
+    pub digest: String,
+    /// `bnn` or `dnn`.
+    pub kind: String,
+    /// Tracks of its training data.
+    pub train_tracks: Vec<String>,
+    /// Its calibrated std threshold, if any.
+    pub std_threshold: Option<f64>,
+}
+
+/// The study, resolved and checked: what results.json records.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyPlan {
+    /// The configuration as run.
+    pub config: StudyConfig,
+    /// The scenarios.
+    pub scenarios: Vec<Scenario>,
+    /// The controllers, triggers resolved.
+    pub controllers: Vec<Controller>,
+    /// The models.
+    pub models: Vec<ModelInfo>,
+    /// The sensor of every model.
+    pub sensor: LidarParams,
+    /// The cells, in grid order.
+    pub cells: Vec<CellSpec>,
+}
+
+/// A finished study.
+#[derive(Debug, Clone)]
+pub struct StudyOutcome {
+    /// The plan.
+    pub plan: StudyPlan,
+    /// Every cell, in grid order.
+    pub cells: Vec<CellResult>,
+    /// The merged tables.
+    pub table: StudyTable,
+    /// Cells run now (the others were finished before).
+    pub ran: usize,
+}
+
+/// The seed of repeat `k`: the same for every track and controller, so a
+/// supervised drive and its network-alone twin see the same draws at
+/// first (splitmix64 of the study seed and k).
+pub fn repeat_seed(seed: u64, k: u32) -> u64 {
+    let mut z = seed ^ (u64::from(k) + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn prepare_folder(job: &StudyJob) -> Result<()> {
+    let out = &job.out;
+    if out.is_file() {
+        bail!("{} is a file, not a study folder", out.display());
+    }
+    let busy = out.is_dir() && std::fs::read_dir(out)?.next().is_some();
+    if busy && !job.force && !job.resume {
+        bail!(
+            "{} already holds a study; refusing to overwrite it (pass --resume to finish it, \
+             --force to replace it, or choose another --out)",
+            out.display()
+        );
+    }
+    if busy && job.force && !job.resume {
+        let cells = out.join("cells");
+        if cells.is_dir() {
+            std::fs::remove_dir_all(&cells)
+                .with_context(|| format!("cannot clear {}", cells.display()))?;
+        }
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))
+}
+
+/// Trains a model of the study into `<out>/models/` (reused when resuming
+/// and already there); returns its file and calibrated std threshold.
+fn train_model(
+    job: &StudyJob,
+    name: &str,
+    src: &ModelSource,
+    say: &mut dyn FnMut(&str),
+) -> Result<(PathBuf, Option<f64>)> {
+    let Some(t) = &src.train else {
+        let file = src.file.clone().unwrap_or_default();
+        return Ok((file, src.std_threshold));
+    };
+    let dir = job.out.join("models");
+    let file = dir.join(format!("{name}.safetensors"));
+    let data = dir.join(format!("{name}.data.mcap"));
+    let calib = dir.join(format!("{name}.calibration.json"));
+    if job.resume && file.is_file() && (t.kind == Kind::Dnn || calib.is_file()) {
+        let thr = if calib.is_file() {
+            serde_json::from_str(&std::fs::read_to_string(&calib)?)?
+        } else {
+            None
+        };
+        return Ok((file, src.std_threshold.or(thr)));
+    }
+    std::fs::create_dir_all(&dir)?;
+    let seed = job.config.seed;
+    say(&format!(
+        "models.{name}: PID on {} at {:?} mph",
+        t.track, t.speeds_mph
+    ));
+    let mut world = bayesteer_sim::world::WorldParams::default();
+    if let Some(s) = &job.config.sensor {
+        world.lidar = s.clone();
+    }
+    let collected = collect(
+        &CollectJob {
+            track: t.track.clone(),
+            speeds_mph: t.speeds_mph.clone(),
+            every: t.every,
+            seed,
+            world,
+            out: data.clone(),
+            force: true,
+            ..CollectJob::default()
+        },
+        &mut |_| {},
+    )
+    .with_context(|| format!("models.{name}: collecting"))?;
+    if let Some(r) = collected.runs.iter().find(|r| r.crash_s.is_some()) {
+        bail!(
+            "models.{name}: the expert crashed on {} at {} mph; the data would be unusable",
+            t.track,
+            r.speed_mph
+        );
+    }
+    say(&format!(
+        "models.{name}: training a {} on {} rows",
+        t.kind.as_str(),
+        collected.samples
+    ));
+    train(
+        &TrainJob {
+            datasets: vec![data.clone()],
+            kind: t.kind,
+            hidden: t.hidden.clone(),
+            config: TrainConfig {
+                epochs: t.epochs,
+                patience: t.patience,
+                prior_std: 0.1,
+                seed,
+                ..TrainConfig::default()
+            },
+            out: file.clone(),
+            force: true,
+        },
+        &mut |_: &EpochStats| true,
+    )
+    .with_context(|| format!("models.{name}: training"))?;
+    let thr = if t.kind == Kind::Bnn {
+        let (model, _) = load_model(&file)?;
+        let samples = job.config.samples;
+        let q = t.calibration_quantile;
+        Some(crate::reproduce::calibrate(&model, &data, samples, q, seed)?)
+    } else {
+        None
+    };
+    write_atomic(&calib, serde_json::to_string(&thr)?.as_bytes())?;
+    Ok((file, src.std_threshold.or(thr)))
+}
+
+fn sensor_of(meta: &ModelMetadata, name: &str) -> Result<LidarParams> {
+    serde_json::from_value(meta.sensor_config.clone())
+        .with_context(|| format!("models.{name}: its sensor configuration is not a LIDAR's"))
+}
+
+/// Resolves and checks the study: every bad input is refused here, naming
+/// the field, before any cell runs. Trains the models it must train.
+pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
+    let c = &job.config;
+    c.validate()?;
+    let scenario_defs: Vec<_> = c
+        .scenario_defs
+        .iter()
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
+    let scenarios = c
+        .scenarios
+        .iter()
+        .map(|s| scenario::resolve(s, &scenario_defs).context("scenarios"))
+        .collect::<Result<Vec<_>>>()?;
+    let mut tracks = Vec::new();
+    for t in &c.tracks {
+        let track = load_track(t).with_context(|| format!("tracks: `{t}`"))?;
+        tracks.push((t.clone(), track.name().to_string()));
+    }
+    let controller_defs: Vec<_> = c
+        .controller_defs
+        .iter()
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
+    // Which models the controllers use, before training any.
+    let mut used: Vec<String> = Vec::new();
+    for name in &c.controllers {
+        let def = controller_defs
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, d)| d.clone())
+            .or_else(|| {
+                controller::builtin()
+                    .into_iter()
+                    .find(|(n, _)| n == name)
+                    .map(|(_, d)| d)
+            });
+        let Some(def) = def else {
+            // resolve() gives the error naming the known ones.
+            controller::resolve(name, &controller_defs, c.hysteresis, &|_| Ok(0.0))
+                .context("controllers")?;
+            continue;
+        };
+        if let Some(m) = def.model {
+            if !c.models.contains_key(&m) {
+                bail!("controllers: `{name}` uses the model `{m}`, which [models] does not define");
+            }
+            if !used.contains(&m) {
+                used.push(m);
+            }
+        }
+    }
+    if used.is_empty() {
+        let Some(first) = c.models.keys().next() else {
+            bail!("models: the study needs at least one model (its sensor configuration)");
+        };
+        used.push(first.clone());
+    }
+    for (name, src) in &c.models {
+        if let Some(t) = &src.train
+            && let Some((test, _)) = tracks.iter().find(|(spec, _)| spec == &t.track)
+        {
+            bail!("models.{name}.train.track: `{test}` is also a test track of this study");
+        }
+    }
+    let mut models = Vec::new();
+    let mut sensor: Option<LidarParams> = c.sensor.clone();
+    for name in &used {
+        let src = &c.models[name];
+        let (file, thr) = train_model(job, name, src, say)?;
+        let bytes = std::fs::read(&file)
+            .with_context(|| format!("models.{name}: cannot read {}", file.display()))?;
+        let (model, meta) = bayesteer_bnn::Model::from_bytes(&bytes, &file)
+            .with_context(|| format!("models.{name}: loading {}", file.display()))?;
+        let s = sensor_of(&meta, name)?;
+        match &sensor {
+            Some(want) if want != &s => bail!(
+                "models.{name}: its sensor configuration differs from the study's{}: model {}, \
+                 study {}",
+                if c.sensor.is_some() { "" } else { " (the first model's)" },
+                serde_json::to_string(&s)?,
+                serde_json::to_string(want)?
+            ),
+            Some(_) => {}
+            None => sensor = Some(s),
+        }
+        if meta.train_tracks.is_empty() {
+            bail!(
+                "models.{name}: {} records no training tracks, so the study cannot check that it \
+                 is not tested on them; retrain it with this version of bayesteer",
+                file.display()
+            );
+        }
+        for (spec, display) in &tracks {
+            if meta.train_tracks.contains(display) {
+                bail!(
+                    "tracks: `{spec}` is in the training data of models.{name} ({}); a study must \
+                     not test on its training tracks",
+                    file.display()
+                );
+            }
+        }
+        models.push(ModelInfo {
+            name: name.clone(),
+            file,
+            digest: digest(&bytes),
+            kind: crate::train::kind_name(model.kind()).to_string(),
+            train_tracks: meta.train_tracks.clone(),
+            std_threshold: thr,
+        });
+    }
+    let thresholds: BTreeMap<String, Option<f64>> = models
+        .iter()
+        .map(|m| (m.name.clone(), m.std_threshold))
+        .collect();
+    let calibrated = |m: &str| -> Result<f64> {
+        thresholds.get(m).copied().flatten().ok_or_else(|| {
+            anyhow::anyhow!(
+                "a `calibrated` trigger needs models.{m}.std_threshold (or a model the study trains)"
+            )
+        })
+    };
+    let controllers = c
+        .controllers
+        .iter()
+        .map(|n| {
+            controller::resolve(n, &controller_defs, c.hysteresis, &calibrated)
+                .context("controllers")
+        })
+        .collect::<Result<Vec<_>>>()?;
+    for k in &controllers {
+        if let Some(m) = &k.model
+            && models.iter().any(|i| &i.name == m && i.kind == "dnn")
+            && k.trigger != Trigger::Never
+        {
+            bail!(
+                "controllers: `{}` watches the uncertainty of models.{m}, a DNN, which has none",
+                k.name
+            );
+        }
+    }
+    let sensor = sensor.unwrap_or_default();
+    let mut cells = Vec::new();
+    for sc in &scenarios {
+        for (track, _) in &tracks {
+            for k in &controllers {
+                let m = match &k.model {
+                    Some(m) => models.iter().find(|i| &i.name == m),
+                    None => models.first(),
+                };
+                let Some(m) = m else {
+                    bail!("controllers: `{}` has no model", k.name);
+                };
+                for r in 0..c.repeats {
+                    cells.push(CellSpec {
+                        track: track.clone(),
+                        scenario: sc.clone(),
+                        controller: k.clone(),
+                        model_file: m.file.clone(),
+                        model_digest: m.digest.clone(),
+                        repeat: r,
+                        seed: repeat_seed(c.seed, r),
+                        laps: c.laps,
+                        time_limit_s: c.time_limit_s,
+                        samples: c.samples,
+                        log_every: c.log_every,
+                        sensor: sensor.clone(),
+                        sweep: c.sweep.clone(),
+                        hysteresis: c.hysteresis,
+                        trace_every: TRACE_EVERY,
+                    });
+                }
+            }
+        }
+    }
+    Ok(StudyPlan {
+        config: c.clone(),
+        scenarios,
+        controllers,
+        models,
+        sensor,
+        cells,
+    })
+}
+
+/// A finished cell's result, if `result.json` is there and is for `spec`.
+fn finished(out: &Path, spec: &CellSpec) -> Option<CellResult> {
+    let text = std::fs::read_to_string(result_path(out, &spec.id())).ok()?;
+    let r: CellResult = serde_json::from_str(&text).ok()?;
+    (r.spec == *spec).then_some(r)
+}
+
+/// Runs the study; `say` gets a line per stage and per finished cell.
+pub fn study(job: &StudyJob, say: &mut (dyn FnMut(&str) + Send)) -> Result<StudyOutcome> {
+    job.config.validate()?;
+    prepare_folder(job)?;
+    let plan = plan(job, say)?;
+    write_atomic(
+        &job.out.join("study.toml"),
+        toml::to_string(&plan.config)?.as_bytes(),
+    )?;
+    let mut slots: Vec<Option<CellResult>> = plan
+        .cells
+        .iter()
+        .map(|s| if job.resume { finished(&job.out, s) } else { None })
+        .collect();
+    let todo: Vec<usize> = (0..slots.len()).filter(|&i| slots[i].is_none()).collect();
+    say(&format!(
+        "cells: {} in the grid, {} to run",
+        plan.cells.len(),
+        todo.len()
+    ));
+    let workers = match job.jobs {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        n => n,
+    };
+    let next = AtomicUsize::new(0);
+    let done: Mutex<Vec<(usize, Result<CellResult>)>> = Mutex::new(Vec::new());
+    let said = Mutex::new(0usize);
+    let say_lock = Mutex::new(say);
+    std::thread::scope(|scope| {
+        for _ in 0..workers.min(todo.len()).max(1) {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::SeqCst);
+                    let Some(&i) = todo.get(k) else { break };
+                    let r = run_cell(&plan.cells[i], &job.out);
+                    if let (Ok(mut n), Ok(mut say)) = (said.lock(), say_lock.lock()) {
+                        *n += 1;
+                        let what = match &r {
+                            Ok(c) if c.report.crashed => "crashed".to_string(),
+                            Ok(c) if c.report.completed => "completed".to_string(),
+                            Ok(_) => "time limit".to_string(),
+                            Err(e) => format!("failed: {e:#}"),
+                        };
+                        say(&format!(
+                            "[{}/{}] {}: {what}",
+                            *n,
+                            todo.len(),
+                            plan.cells[i].id()
+                        ));
+                    }
+                    if let Ok(mut d) = done.lock() {
+                        d.push((i, r));
+                    }
+                }
+            });
+        }
+    });
+    let ran = todo.len();
+    for (i, r) in done
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a cell worker panicked"))?
+    {
+        slots[i] = Some(r.with_context(|| format!("cell {}", plan.cells[i].id()))?);
+    }
+    let cells = slots
+        .into_iter()
+        .map(|s| s.ok_or_else(|| anyhow::anyhow!("a cell did not run")))
+        .collect::<Result<Vec<_>>>()?;
+    let names: Vec<String> = plan.scenarios.iter().map(|s| s.name.clone()).collect();
+    let table = merge(&names, &plan.controllers, &plan.config.horizons_s, &cells);
+    write_report(&job.out, &plan, &cells, &table)?;
+    Ok(StudyOutcome {
+        plan,
+        cells,
+        table,
+        ran,
+    })
+}

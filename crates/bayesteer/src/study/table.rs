@@ -1,0 +1,319 @@
+//! Merging cell results into the study's tables: one function,
+//! [`merge`], shared by every runner. Pure: the same cells (in any order)
+//! give the same tables.
+//!
+//! - per (scenario, controller), over tracks and repeats: crash and
+//!   off-track rates with Wilson intervals, laps, autonomy share by
+//!   distance, handovers per km; against the network alone of the same
+//!   model on the same (scenario, track, repeat): recall (a handover before
+//!   the time the alone drive crashed), lead time from the first handover
+//!   to that time, and handovers per km where the alone drive completed;
+//! - failure prediction on the alone drives, per horizon and signal: AUROC
+//!   of "crashes or leaves the track within H s", and the lead time of the
+//!   alarm at 90 % precision;
+//! - the offline sweep of each trigger family (trade-off curves);
+//! - every crash: where, who drove, how long since the last transition.
+
+use serde::{Deserialize, Serialize};
+
+use super::cell::CellResult;
+use super::controller::Controller;
+use super::metrics::{Rate, ScoredDrive, auroc, lead_times, quantile, threshold_at_precision, wilson};
+
+/// Control step of every drive, s.
+const DT: f64 = 0.002;
+/// Precision of the alarm whose lead time is reported.
+pub const ALARM_PRECISION: f64 = 0.9;
+
+/// One row of the main table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Scenario.
+    pub scenario: String,
+    /// Controller.
+    pub controller: String,
+    /// Drives.
+    pub drives: u64,
+    /// Drives that hit a wall.
+    pub crash: Option<Rate>,
+    /// Drives that left the track (|trackPos| > 1 at some tick).
+    pub off_track: Option<Rate>,
+    /// Mean laps completed per drive.
+    pub laps_mean: f64,
+    /// Share of the distance the network drove.
+    pub autonomy_share: f64,
+    /// Handovers per km driven.
+    pub handovers_per_km: f64,
+    /// Of the drives whose network-alone twin crashed: handed over before
+    /// that time.
+    pub recall: Option<Rate>,
+    /// Lead time from the first handover to the alone crash, s: median.
+    pub lead_median_s: Option<f64>,
+    /// Lead time, 10th percentile, s.
+    pub lead_p10_s: Option<f64>,
+    /// Handovers per km on the drives whose alone twin completed.
+    pub unneeded_handovers_per_km: Option<f64>,
+}
+
+/// Failure prediction by one signal at one horizon.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PredictionRow {
+    /// Scenario.
+    pub scenario: String,
+    /// The alone controller whose drives were scored.
+    pub controller: String,
+    /// Horizon, s.
+    pub horizon_s: f64,
+    /// `std` or `abs_cov`.
+    pub signal: String,
+    /// Ticks scored.
+    pub ticks: u64,
+    /// Ticks within the horizon of a failure.
+    pub positives: u64,
+    /// AUROC.
+    pub auroc: Option<f64>,
+    /// Threshold of the alarm at 90 % precision.
+    pub threshold: Option<f64>,
+    /// Failing drives.
+    pub failures: u64,
+    /// Failing drives the alarm warned.
+    pub warned: u64,
+    /// Median lead time of the alarm, s.
+    pub lead_median_s: Option<f64>,
+}
+
+/// One point of a trade-off curve (offline sweep).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepRow {
+    /// Scenario.
+    pub scenario: String,
+    /// The alone controller replayed.
+    pub controller: String,
+    /// `cov` or `std`.
+    pub family: String,
+    /// Threshold.
+    pub threshold: f64,
+    /// Crash rate of the replays.
+    pub crash_rate: f64,
+    /// Mean autonomy share of the replays.
+    pub autonomy_share: f64,
+}
+
+/// One crash.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CrashRow {
+    /// Cell id.
+    pub cell: String,
+    /// Drive folder.
+    pub folder: String,
+    /// Arc length, m.
+    pub s: f64,
+    /// Simulated time, s.
+    pub time: f64,
+    /// `autonomous` or `manual`.
+    pub mode: String,
+    /// Seconds since the last handover or hand-back; none if none.
+    pub since_transition_s: Option<f64>,
+}
+
+/// Everything the study reports.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyTable {
+    /// Per scenario and controller.
+    pub rows: Vec<Row>,
+    /// Failure prediction.
+    pub prediction: Vec<PredictionRow>,
+    /// Trade-off curves.
+    pub sweeps: Vec<SweepRow>,
+    /// Every crash.
+    pub crashes: Vec<CrashRow>,
+}
+
+fn per_km(count: f64, metres: f64) -> f64 {
+    if metres > 0.0 {
+        1000.0 * count / metres
+    } else {
+        0.0
+    }
+}
+
+/// The mode at the crash of `c` and seconds since the last transition.
+fn crash_mode(c: &CellResult) -> (String, Option<f64>) {
+    let r = &c.report;
+    if c.spec.controller.is_expert() {
+        return ("manual".into(), None);
+    }
+    let ct = r.ticks.saturating_sub(1);
+    let manual = r
+        .handovers
+        .iter()
+        .any(|h| h.start_tick <= ct && h.end_tick.is_none_or(|e| e > ct));
+    let last = r
+        .handovers
+        .iter()
+        .flat_map(|h| [Some(h.start_tick), h.end_tick])
+        .flatten()
+        .filter(|&t| t <= ct)
+        .max();
+    let mode = if manual { "manual" } else { "autonomous" };
+    (mode.into(), last.map(|t| (ct - t) as f64 * DT))
+}
+
+/// Merges cell results (any order) into the tables, rows in the order of
+/// `scenarios` and `controllers`.
+pub fn merge(
+    scenarios: &[String],
+    controllers: &[Controller],
+    horizons_s: &[f64],
+    cells: &[CellResult],
+) -> StudyTable {
+    let mut cells: Vec<&CellResult> = cells.iter().collect();
+    cells.sort_by(|a, b| a.id.cmp(&b.id));
+    let twin = |c: &CellResult| -> Option<&CellResult> {
+        let model = c.spec.controller.model.as_ref()?;
+        let alone = controllers
+            .iter()
+            .find(|k| k.is_alone() && k.model.as_ref() == Some(model))?;
+        cells.iter().copied().find(|a| {
+            a.spec.controller.name == alone.name
+                && a.spec.scenario.name == c.spec.scenario.name
+                && a.spec.track == c.spec.track
+                && a.spec.repeat == c.spec.repeat
+        })
+    };
+    let mut table = StudyTable {
+        rows: vec![],
+        prediction: vec![],
+        sweeps: vec![],
+        crashes: vec![],
+    };
+    for sc in scenarios {
+        for ctl in controllers {
+            let mine: Vec<&CellResult> = cells
+                .iter()
+                .copied()
+                .filter(|c| &c.spec.scenario.name == sc && c.spec.controller.name == ctl.name)
+                .collect();
+            let n = mine.len() as u64;
+            let crashed = mine.iter().filter(|c| c.report.crashed).count() as u64;
+            let off = mine.iter().filter(|c| c.report.off_track_time > 0.0).count() as u64;
+            let dist: f64 = mine.iter().map(|c| c.report.distance).sum();
+            let auto: f64 = mine
+                .iter()
+                .map(|c| c.report.distance * c.report.autonomy_share_distance)
+                .sum();
+            let hand: usize = mine.iter().map(|c| c.report.handover_count).sum();
+            let supervised = !ctl.is_alone() && !ctl.is_expert();
+            let (mut hits, mut needed, mut leads) = (0u64, 0u64, Vec::new());
+            let (mut idle_hand, mut idle_dist, mut idle_cells) = (0usize, 0.0, 0);
+            for c in mine.iter().filter(|_| supervised) {
+                let Some(a) = twin(c) else { continue };
+                if let Some(crash) = a.report.crash {
+                    needed += 1;
+                    if let Some(h) = c.report.handovers.first() {
+                        let t = h.start_tick as f64 * DT;
+                        if t < crash.time {
+                            hits += 1;
+                            leads.push(crash.time - t);
+                        }
+                    }
+                } else if a.report.completed {
+                    idle_cells += 1;
+                    idle_hand += c.report.handover_count;
+                    idle_dist += c.report.distance;
+                }
+            }
+            table.rows.push(Row {
+                scenario: sc.clone(),
+                controller: ctl.name.clone(),
+                drives: n,
+                crash: wilson(crashed, n),
+                off_track: wilson(off, n),
+                laps_mean: if n > 0 {
+                    mine.iter().map(|c| c.report.laps_completed as f64).sum::<f64>() / n as f64
+                } else {
+                    0.0
+                },
+                autonomy_share: if dist > 0.0 { auto / dist } else { 0.0 },
+                handovers_per_km: per_km(hand as f64, dist),
+                recall: wilson(hits, needed),
+                lead_median_s: quantile(&leads, 0.5),
+                lead_p10_s: quantile(&leads, 0.1),
+                unneeded_handovers_per_km: (idle_cells > 0)
+                    .then(|| per_km(idle_hand as f64, idle_dist)),
+            });
+            if ctl.is_alone() {
+                predict(&mut table, sc, ctl, &mine, horizons_s);
+                sweep(&mut table, sc, ctl, &mine);
+            }
+        }
+    }
+    for c in cells.iter().filter(|c| c.report.crashed) {
+        let (mode, since) = crash_mode(c);
+        let crash = c.report.crash;
+        table.crashes.push(CrashRow {
+            cell: c.id.clone(),
+            folder: c.folder.clone(),
+            s: crash.map_or(f64::NAN, |k| k.s),
+            time: crash.map_or(c.report.time, |k| k.time),
+            mode,
+            since_transition_s: since,
+        });
+    }
+    table
+}
+
+fn predict(t: &mut StudyTable, sc: &str, ctl: &Controller, cells: &[&CellResult], hs: &[f64]) {
+    let traces: Vec<_> = cells.iter().filter_map(|c| c.trace.as_ref()).collect();
+    for &h in hs {
+        for signal in ["std", "abs_cov"] {
+            let (mut scores, mut labels) = (Vec::new(), Vec::new());
+            let mut drives = Vec::new();
+            for tr in &traces {
+                let s = if signal == "std" { &tr.std } else { &tr.abs_cov };
+                for (time, score) in tr.time.iter().zip(s) {
+                    scores.push(*score);
+                    labels.push(tr.failure_time.is_some_and(|f| f - time <= h));
+                }
+                drives.push(ScoredDrive {
+                    time: &tr.time,
+                    score: s,
+                    failure: tr.failure_time,
+                });
+            }
+            let threshold = threshold_at_precision(&scores, &labels, ALARM_PRECISION);
+            let leads = threshold.map(|thr| lead_times(&drives, thr));
+            let warned: Vec<f64> = leads.iter().flatten().flatten().copied().collect();
+            t.prediction.push(PredictionRow {
+                scenario: sc.into(),
+                controller: ctl.name.clone(),
+                horizon_s: h,
+                signal: signal.into(),
+                ticks: scores.len() as u64,
+                positives: labels.iter().filter(|l| **l).count() as u64,
+                auroc: auroc(&scores, &labels),
+                threshold,
+                failures: drives.iter().filter(|d| d.failure.is_some()).count() as u64,
+                warned: warned.len() as u64,
+                lead_median_s: quantile(&warned, 0.5),
+            });
+        }
+    }
+}
+
+fn sweep(t: &mut StudyTable, sc: &str, ctl: &Controller, cells: &[&CellResult]) {
+    let traces: Vec<_> = cells.iter().filter_map(|c| c.trace.as_ref()).collect();
+    let Some(first) = traces.first() else { return };
+    for (i, p) in first.sweep.iter().enumerate() {
+        let pts: Vec<_> = traces.iter().filter_map(|tr| tr.sweep.get(i)).collect();
+        let n = pts.len() as f64;
+        t.sweeps.push(SweepRow {
+            scenario: sc.into(),
+            controller: ctl.name.clone(),
+            family: p.family.clone(),
+            threshold: p.threshold,
+            crash_rate: pts.iter().filter(|q| q.crashed).count() as f64 / n,
+            autonomy_share: pts.iter().map(|q| q.autonomy_share).sum::<f64>() / n,
+        });
+    }
+}
