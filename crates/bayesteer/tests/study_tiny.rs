@@ -1,0 +1,153 @@
+//! A tiny study end to end (two project tracks, two controllers, two
+//! repeats, short drives, a tiny model the study trains): its table agrees
+//! with its cells' report.json, the thread count and a rerun change no
+//! byte, a resumed study gives the same table as an uninterrupted one, and
+//! bad inputs are refused before any cell runs, naming the field.
+
+use std::path::{Path, PathBuf};
+
+use bayesteer::study::{StudyConfig, StudyJob, study};
+
+const TINY: &str = r#"
+tracks = ["longmere", "adder-pass"]
+scenarios = ["nominal"]
+controllers = ["bnn-cov", "bnn-alone"]
+repeats = 2
+time_limit_s = 6.0
+samples = 10
+log_every = 50
+
+[models.bnn.train]
+kind = "bnn"
+track = "oakfield"
+speeds_mph = [50.0]
+every = 40
+hidden = [16, 8]
+epochs = 3
+patience = 0
+"#;
+
+fn run(config: &StudyConfig, out: &Path, jobs: usize, resume: bool) -> anyhow::Result<usize> {
+    let job = StudyJob {
+        config: config.clone(),
+        out: out.to_path_buf(),
+        jobs,
+        force: false,
+        resume,
+    };
+    Ok(study(&job, &mut |_| {})?.ran)
+}
+
+fn read(p: PathBuf) -> String {
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn json(p: PathBuf) -> serde_json::Value {
+    serde_json::from_str(&read(p)).unwrap()
+}
+
+#[test]
+fn a_tiny_study_is_consistent_repeatable_and_resumable() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let config = StudyConfig::from_toml(TINY, "tiny").unwrap();
+    assert_eq!(run(&config, &a, 2, false).unwrap(), 8);
+
+    // The table against the cells' own report.json.
+    let results = json(a.join("results.json"));
+    let rows = results["table"]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for row in rows {
+        let ctl = row["controller"].as_str().unwrap();
+        let mut reports = Vec::new();
+        for track in ["longmere", "adder-pass"] {
+            for r in 0..2 {
+                reports.push(json(
+                    a.join(format!("cells/nominal/{track}/{ctl}/r{r}/report.json")),
+                ));
+            }
+        }
+        let crashed = reports.iter().filter(|r| r["crashed"] == true).count();
+        assert_eq!(row["drives"], 4);
+        assert_eq!(row["crash"]["k"].as_u64().unwrap() as usize, crashed, "{ctl}");
+        let dist: f64 = reports.iter().map(|r| r["distance"].as_f64().unwrap()).sum();
+        let auto: f64 = reports
+            .iter()
+            .map(|r| r["distance"].as_f64().unwrap() * r["autonomy_share_distance"].as_f64().unwrap())
+            .sum();
+        let share = row["autonomy_share"].as_f64().unwrap();
+        assert!((share - auto / dist).abs() < 1e-12, "{ctl}: {share}");
+        let handovers: u64 = reports
+            .iter()
+            .map(|r| r["handover_count"].as_u64().unwrap())
+            .sum();
+        let per_km = row["handovers_per_km"].as_f64().unwrap();
+        assert!((per_km - 1000.0 * handovers as f64 / dist).abs() < 1e-9);
+        if ctl == "bnn-alone" {
+            assert_eq!(share, 1.0);
+            assert!(reports.iter().all(|r| r["cov_saturated_ticks"].is_u64()));
+        }
+    }
+    let controllers = results["controllers"].as_array().unwrap();
+    assert_eq!(controllers[0]["trigger"], "cov:3");
+    assert!(controllers[0]["model_file"].as_str().unwrap().ends_with("bnn.safetensors"));
+    let readme = read(a.join("README.md"));
+    assert!(readme.contains("cells/nominal/adder-pass/bnn-cov/r1/report.json"));
+    assert!(a.join("figures/tradeoff_nominal.png").is_file());
+    let prediction = results["table"]["prediction"].as_array().unwrap();
+    assert_eq!(prediction.len(), 3 * 2, "three horizons, two signals");
+
+    // One thread instead of two, another folder: the same bytes.
+    assert_eq!(run(&config, &b, 1, false).unwrap(), 8);
+    for f in ["results.csv", "cells/nominal/longmere/bnn-cov/r0/ticks.csv"] {
+        assert_eq!(read(a.join(f)), read(b.join(f)), "{f}");
+    }
+
+    // Interrupted: some cells lost their result; resuming reruns only those.
+    let before: Vec<String> = ["README.md", "results.csv", "results.json"]
+        .iter()
+        .map(|f| read(a.join(f)))
+        .collect();
+    for id in ["nominal/longmere/bnn-alone/r1", "nominal/adder-pass/bnn-cov/r0"] {
+        std::fs::remove_file(a.join(format!("cells/{id}/result.json"))).unwrap();
+    }
+    assert_eq!(run(&config, &a, 2, true).unwrap(), 2);
+    for (f, old) in ["README.md", "results.csv", "results.json"].iter().zip(&before) {
+        assert_eq!(&read(a.join(f)), old, "{f} after resuming");
+    }
+
+    // Never overwritten without --force or --resume.
+    let e = run(&config, &a, 2, false).unwrap_err().to_string();
+    assert!(e.contains("--force"), "{e}");
+
+    // Bad inputs, each refused before any cell runs, naming the field.
+    let model = a.join("models/bnn.safetensors");
+    let with_file = format!(
+        "tracks = [\"longmere\"]\ncontrollers = [\"bnn-alone\"]\n[models.bnn]\nfile = {:?}\n",
+        model.display().to_string()
+    );
+    let cases = [
+        (with_file.replace("controllers =", "scenarios = [\"icy\"]\ncontrollers ="), "icy"),
+        (with_file.replace("bnn-alone", "bnn-magic"), "bnn-magic"),
+        (with_file.replace("\"longmere\"", "\"nowhere\""), "tracks"),
+        (with_file.replace("\"longmere\"", "\"oakfield\""), "training data"),
+        (format!("repeats = 0\n{with_file}"), "repeats"),
+        (
+            format!("{with_file}[controller_defs.mine]\nmodel = \"bnn\"\ntrigger = \"std:inf\"\n")
+                .replace("[\"bnn-alone\"]", "[\"mine\"]"),
+            "trigger",
+        ),
+        (
+            format!("{with_file}[sensor]\nrange = 150.0\n"),
+            "sensor configuration",
+        ),
+    ];
+    for (i, (text, field)) in cases.iter().enumerate() {
+        let out = dir.path().join(format!("bad{i}"));
+        let e = StudyConfig::from_toml(text, "bad")
+            .and_then(|c| run(&c, &out, 1, false).map(|_| ()));
+        let e = format!("{:#}", e.expect_err(field));
+        assert!(e.contains(field), "{field}: {e}");
+        assert!(!out.join("cells").exists(), "{field}: a cell ran");
+    }
+}
