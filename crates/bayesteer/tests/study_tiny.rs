@@ -69,11 +69,20 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
         }
         let crashed = reports.iter().filter(|r| r["crashed"] == true).count();
         assert_eq!(row["drives"], 4);
-        assert_eq!(row["crash"]["k"].as_u64().unwrap() as usize, crashed, "{ctl}");
-        let dist: f64 = reports.iter().map(|r| r["distance"].as_f64().unwrap()).sum();
+        assert_eq!(
+            row["crash"]["k"].as_u64().unwrap() as usize,
+            crashed,
+            "{ctl}"
+        );
+        let dist: f64 = reports
+            .iter()
+            .map(|r| r["distance"].as_f64().unwrap())
+            .sum();
         let auto: f64 = reports
             .iter()
-            .map(|r| r["distance"].as_f64().unwrap() * r["autonomy_share_distance"].as_f64().unwrap())
+            .map(|r| {
+                r["distance"].as_f64().unwrap() * r["autonomy_share_distance"].as_f64().unwrap()
+            })
             .sum();
         let share = row["autonomy_share"].as_f64().unwrap();
         assert!((share - auto / dist).abs() < 1e-12, "{ctl}: {share}");
@@ -90,7 +99,12 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
     }
     let controllers = results["controllers"].as_array().unwrap();
     assert_eq!(controllers[0]["trigger"], "cov:3");
-    assert!(controllers[0]["model_file"].as_str().unwrap().ends_with("bnn.safetensors"));
+    assert!(
+        controllers[0]["model_file"]
+            .as_str()
+            .unwrap()
+            .ends_with("bnn.safetensors")
+    );
     let readme = read(a.join("README.md"));
     assert!(readme.contains("cells/nominal/adder-pass/bnn-cov/r1/report.json"));
     assert!(a.join("figures/tradeoff_nominal.png").is_file());
@@ -108,11 +122,17 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
         .iter()
         .map(|f| read(a.join(f)))
         .collect();
-    for id in ["nominal/longmere/bnn-alone/r1", "nominal/adder-pass/bnn-cov/r0"] {
+    for id in [
+        "nominal/longmere/bnn-alone/r1",
+        "nominal/adder-pass/bnn-cov/r0",
+    ] {
         std::fs::remove_file(a.join(format!("cells/{id}/result.json"))).unwrap();
     }
     assert_eq!(run(&config, &a, 2, true).unwrap(), 2);
-    for (f, old) in ["README.md", "results.csv", "results.json"].iter().zip(&before) {
+    for (f, old) in ["README.md", "results.csv", "results.json"]
+        .iter()
+        .zip(&before)
+    {
         assert_eq!(&read(a.join(f)), old, "{f} after resuming");
     }
 
@@ -127,10 +147,16 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
         model.display().to_string()
     );
     let cases = [
-        (with_file.replace("controllers =", "scenarios = [\"icy\"]\ncontrollers ="), "icy"),
+        (
+            with_file.replace("controllers =", "scenarios = [\"icy\"]\ncontrollers ="),
+            "icy",
+        ),
         (with_file.replace("bnn-alone", "bnn-magic"), "bnn-magic"),
         (with_file.replace("\"longmere\"", "\"nowhere\""), "tracks"),
-        (with_file.replace("\"longmere\"", "\"oakfield\""), "training data"),
+        (
+            with_file.replace("\"longmere\"", "\"oakfield\""),
+            "training data",
+        ),
         (format!("repeats = 0\n{with_file}"), "repeats"),
         (
             format!("{with_file}[controller_defs.mine]\nmodel = \"bnn\"\ntrigger = \"std:inf\"\n")
@@ -144,8 +170,8 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
     ];
     for (i, (text, field)) in cases.iter().enumerate() {
         let out = dir.path().join(format!("bad{i}"));
-        let e = StudyConfig::from_toml(text, "bad")
-            .and_then(|c| run(&c, &out, 1, false).map(|_| ()));
+        let e =
+            StudyConfig::from_toml(text, "bad").and_then(|c| run(&c, &out, 1, false).map(|_| ()));
         let e = format!("{:#}", e.expect_err(field));
         assert!(e.contains(field), "{field}: {e}");
         assert!(!out.join("cells").exists(), "{field}: a cell ran");

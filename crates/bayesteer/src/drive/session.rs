@@ -185,7 +185,12 @@ impl DriveSession {
             speed_mps: cruise.min(10.0),
         });
         world
-            .reset(0.0, start.lateral_m, start.heading_error_rad, start.speed_mps)
+            .reset(
+                0.0,
+                start.lateral_m,
+                start.heading_error_rad,
+                start.speed_mps,
+            )
             .context("placing the car on the start line")?;
         let n = if bnn { job.samples } else { 1 };
         let mut predictor = model.predictor(job.seed);

@@ -242,7 +242,13 @@ fn prepare_folder(out: &Path, force: bool) -> Result<()> {
 }
 
 /// The `quantile` of the BNN's MC std over (at most 2000) training inputs.
-pub(crate) fn calibrate(model: &Model, data: &Path, samples: usize, quantile: f64, seed: u64) -> Result<f64> {
+pub(crate) fn calibrate(
+    model: &Model,
+    data: &Path,
+    samples: usize,
+    quantile: f64,
+    seed: u64,
+) -> Result<f64> {
     let d = bayesteer_sim::log::read_dataset(&[data.to_path_buf()])?;
     let rows = d.rows();
     let step = (rows / 2000).max(1);

@@ -178,8 +178,8 @@ pub fn run_cell(spec: &CellSpec, study_dir: &Path) -> Result<CellResult> {
         ..DriveJob::default()
     };
     spec.scenario.apply(&mut job);
-    let outcome = drive_model(&job, &model, &meta, &mut |_| {})
-        .with_context(|| format!("cell {id}"))?;
+    let outcome =
+        drive_model(&job, &model, &meta, &mut |_| {}).with_context(|| format!("cell {id}"))?;
     let trace = if c.is_alone() {
         Some(alone_trace(
             &outcome.ticks,
@@ -239,7 +239,9 @@ pub fn alone_trace(
             } else {
                 Trigger::Std { threshold }
             };
-            points.push(replay(ticks, report, trigger, hysteresis, family, threshold)?);
+            points.push(replay(
+                ticks, report, trigger, hysteresis, family, threshold,
+            )?);
         }
     }
     Ok(AloneTrace {

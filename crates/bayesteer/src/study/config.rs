@@ -280,7 +280,10 @@ mod tests {
         for (extra, field) in [
             ("repeats = 0", "repeats"),
             ("[sweep]\ncov = [nan]", "sweep.cov"),
-            ("[models.bnn]\nfile = 'a'\nstd_threshold = inf", "std_threshold"),
+            (
+                "[models.bnn]\nfile = 'a'\nstd_threshold = inf",
+                "std_threshold",
+            ),
             ("horizons_s = [-1.0]", "horizons_s"),
         ] {
             let c = StudyConfig::from_toml(&format!("{base}{extra}"), "x").unwrap();

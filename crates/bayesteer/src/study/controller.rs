@@ -131,7 +131,10 @@ pub fn resolve(
             None => {
                 let mut names: Vec<String> = known.iter().map(|(n, _)| n.to_string()).collect();
                 names.extend(defined.iter().map(|(n, _)| n.clone()));
-                bail!("unknown controller `{name}`: known are {}", names.join(", "));
+                bail!(
+                    "unknown controller `{name}`: known are {}",
+                    names.join(", ")
+                );
             }
         },
     };
@@ -187,7 +190,9 @@ mod tests {
         assert!(resolve("dnn-alone", &[], 50, &none).unwrap().is_alone());
         let s = resolve("bnn-std", &[], 50, &|_| Ok(0.02)).unwrap();
         assert_eq!(s.trigger.to_string(), "std:0.02");
-        let e = resolve("bnn-magic", &[], 50, &none).unwrap_err().to_string();
+        let e = resolve("bnn-magic", &[], 50, &none)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("bnn-magic"), "{e}");
     }
 

@@ -18,10 +18,7 @@ use crate::outputs::write_atomic;
 
 fn rate(r: &Option<Rate>) -> String {
     r.map_or("-".into(), |r| {
-        format!(
-            "{:.2} [{:.2}, {:.2}] ({}/{})",
-            r.rate, r.lo, r.hi, r.k, r.n
-        )
+        format!("{:.2} [{:.2}, {:.2}] ({}/{})", r.rate, r.lo, r.hi, r.k, r.n)
     })
 }
 
@@ -117,7 +114,10 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
         c.hysteresis
     );
     let _ = writeln!(s, "Tracks: {}.\n", c.tracks.join(", "));
-    let _ = writeln!(s, "## Models\n\n| name | kind | file | trained on | std threshold |\n|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "## Models\n\n| name | kind | file | trained on | std threshold |\n|---|---|---|---|---|"
+    );
     for m in &plan.models {
         let _ = writeln!(
             s,
@@ -129,7 +129,10 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
             opt(m.std_threshold, 5)
         );
     }
-    let _ = writeln!(s, "\n## Controllers\n\n| name | model | trigger | on / off ticks | safety driver |\n|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "\n## Controllers\n\n| name | model | trigger | on / off ticks | safety driver |\n|---|---|---|---|---|"
+    );
     for k in &plan.controllers {
         let _ = writeln!(
             s,
@@ -190,11 +193,7 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
                 opt(r.unneeded_handovers_per_km, 3)
             );
         }
-        let _ = writeln!(
-            s,
-            "\n![trade-off {0}](figures/tradeoff_{0}.png)\n",
-            sc.name
-        );
+        let _ = writeln!(s, "\n![trade-off {0}](figures/tradeoff_{0}.png)\n", sc.name);
     }
     let _ = writeln!(
         s,
@@ -265,7 +264,12 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
         let _ = writeln!(
             s,
             "| [{}]({}/report.json) | {} | {} | {} | {:.3} | {} |",
-            c.id, c.folder, c.spec.seed, outcome, r.laps_completed, r.autonomy_share_distance,
+            c.id,
+            c.folder,
+            c.spec.seed,
+            outcome,
+            r.laps_completed,
+            r.autonomy_share_distance,
             r.handover_count
         );
     }
@@ -322,7 +326,10 @@ pub fn write_report(
         serde_json::to_string_pretty(&json)?.as_bytes(),
     )?;
     write_atomic(&out.join("results.csv"), results_csv(table).as_bytes())?;
-    write_atomic(&out.join("README.md"), readme(plan, cells, table).as_bytes())?;
+    write_atomic(
+        &out.join("README.md"),
+        readme(plan, cells, table).as_bytes(),
+    )?;
     std::fs::create_dir_all(out.join("figures"))?;
     for sc in &plan.scenarios {
         tradeoff(&sc.name, &plan.controllers, table)

@@ -205,7 +205,9 @@ fn train_model(
         let (model, _) = load_model(&file)?;
         let samples = job.config.samples;
         let q = t.calibration_quantile;
-        Some(crate::reproduce::calibrate(&model, &data, samples, q, seed)?)
+        Some(crate::reproduce::calibrate(
+            &model, &data, samples, q, seed,
+        )?)
     } else {
         None
     };
@@ -298,7 +300,11 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
             Some(want) if want != &s => bail!(
                 "models.{name}: its sensor configuration differs from the study's{}: model {}, \
                  study {}",
-                if c.sensor.is_some() { "" } else { " (the first model's)" },
+                if c.sensor.is_some() {
+                    ""
+                } else {
+                    " (the first model's)"
+                },
                 serde_json::to_string(&s)?,
                 serde_json::to_string(want)?
             ),
@@ -423,7 +429,13 @@ pub fn study(job: &StudyJob, say: &mut (dyn FnMut(&str) + Send)) -> Result<Study
     let mut slots: Vec<Option<CellResult>> = plan
         .cells
         .iter()
-        .map(|s| if job.resume { finished(&job.out, s) } else { None })
+        .map(|s| {
+            if job.resume {
+                finished(&job.out, s)
+            } else {
+                None
+            }
+        })
         .collect();
     let todo: Vec<usize> = (0..slots.len()).filter(|&i| slots[i].is_none()).collect();
     say(&format!(

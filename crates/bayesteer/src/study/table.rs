@@ -18,7 +18,9 @@ use serde::{Deserialize, Serialize};
 
 use super::cell::CellResult;
 use super::controller::Controller;
-use super::metrics::{Rate, ScoredDrive, auroc, lead_times, quantile, threshold_at_precision, wilson};
+use super::metrics::{
+    Rate, ScoredDrive, auroc, lead_times, quantile, threshold_at_precision, wilson,
+};
 
 /// Control step of every drive, s.
 const DT: f64 = 0.002;
@@ -196,7 +198,10 @@ pub fn merge(
                 .collect();
             let n = mine.len() as u64;
             let crashed = mine.iter().filter(|c| c.report.crashed).count() as u64;
-            let off = mine.iter().filter(|c| c.report.off_track_time > 0.0).count() as u64;
+            let off = mine
+                .iter()
+                .filter(|c| c.report.off_track_time > 0.0)
+                .count() as u64;
             let dist: f64 = mine.iter().map(|c| c.report.distance).sum();
             let auto: f64 = mine
                 .iter()
@@ -230,7 +235,10 @@ pub fn merge(
                 crash: wilson(crashed, n),
                 off_track: wilson(off, n),
                 laps_mean: if n > 0 {
-                    mine.iter().map(|c| c.report.laps_completed as f64).sum::<f64>() / n as f64
+                    mine.iter()
+                        .map(|c| c.report.laps_completed as f64)
+                        .sum::<f64>()
+                        / n as f64
                 } else {
                     0.0
                 },
@@ -270,7 +278,11 @@ fn predict(t: &mut StudyTable, sc: &str, ctl: &Controller, cells: &[&CellResult]
             let (mut scores, mut labels) = (Vec::new(), Vec::new());
             let mut drives = Vec::new();
             for tr in &traces {
-                let s = if signal == "std" { &tr.std } else { &tr.abs_cov };
+                let s = if signal == "std" {
+                    &tr.std
+                } else {
+                    &tr.abs_cov
+                };
                 for (time, score) in tr.time.iter().zip(s) {
                     scores.push(*score);
                     labels.push(tr.failure_time.is_some_and(|f| f - time <= h));
