@@ -34,6 +34,7 @@ from bayesteer._core import (
     eval,
     list_tracks,
     read_dataset,
+    study,
     train,
 )
 from bayesteer._register import register as _register
@@ -62,5 +63,6 @@ __all__ = [
     "eval",
     "list_tracks",
     "read_dataset",
+    "study",
     "train",
 ]

@@ -30,6 +30,7 @@ __all__ = [
     "list_tracks",
     "read_dataset",
     "reproduce",
+    "study",
     "train",
 ]
 
@@ -356,8 +357,19 @@ def reproduce(
     jobs: int = 0,
     force: bool = False,
     verbose: bool = False,
+    repeats: int = 1,
 ) -> list[dict[str, Any]]: ...
-def eval(
+def study(
+    config: str | os.PathLike[str] | dict[str, Any],
+    *,
+    out: str | os.PathLike[str],
+    jobs: int = 0,
+    force: bool = False,
+    resume: bool = False,
+    verbose: bool = False,
+) -> list[dict[str, Any]]:
+    """Run a study (the fields of configs/study-*.toml) into ``out``; one dict per scenario and controller, ``curves`` as numpy arrays."""
+
     model: str | os.PathLike[str],
     tracks: Sequence[str],
     *,

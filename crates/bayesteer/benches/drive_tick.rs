@@ -2,6 +2,11 @@
 //! samples of the paper-shaped BNN, supervisor, speed control, step) on
 //! E-Track 4 (from BAYESTEER_TORCS_DIR or ../shared/torcs; a project track
 //! when neither has it). Real time at 500 Hz is 2 ms per tick.
+//!
+//! `drive_tick_n30_manual`: the same tick with the MPC safety driver at the
+//! wheel (a `std:0` trigger hands over on the first tick and never back:
+//! the BNN still predicts for the supervisor, the MPC solves its QP) and
+//! every tick written to drive.mcap, as a supervised drive in manual does.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -69,21 +74,37 @@ fn bench(c: &mut Criterion) {
         samples: 30,
         ..DriveJob::default()
     };
-    let new = || DriveSession::new(&job, &model, &meta).expect("a drive session");
-    c.bench_function("drive_tick_n30", |b| {
-        b.iter_custom(|iters| {
-            let mut session = new();
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                let t = Instant::now();
-                let status = session.tick().expect("a tick");
-                total += t.elapsed();
-                if status == TickStatus::Done {
-                    session = new();
-                }
+    let new = |job: &DriveJob| DriveSession::new(job, &model, &meta).expect("a drive session");
+    let run = |job: &DriveJob, iters: u64| {
+        let mut session = new(job);
+        let mut total = Duration::ZERO;
+        for _ in 0..iters {
+            let t = Instant::now();
+            let status = session.tick().expect("a tick");
+            total += t.elapsed();
+            if status == TickStatus::Done {
+                session = new(job);
             }
-            total
-        })
+        }
+        total
+    };
+    c.bench_function("drive_tick_n30", |b| {
+        b.iter_custom(|iters| run(&job, iters))
+    });
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let manual = DriveJob {
+        supervisor: SupervisorConfig {
+            trigger: Trigger::Std { threshold: 0.0 },
+            on_ticks: 1,
+            off_ticks: u32::MAX,
+        },
+        out: Some(dir.path().join("drive")),
+        log_every: 1,
+        force: true,
+        ..job.clone()
+    };
+    c.bench_function("drive_tick_n30_manual", |b| {
+        b.iter_custom(|iters| run(&manual, iters))
     });
 }
 

@@ -13,7 +13,7 @@
 //! [`model`] (`Model`: train, predict, files), [`pipelines`] (`collect`,
 //! `read_dataset`, `train`), [`supervisor`] (`Supervisor`), [`drive`]
 //! (`drive`, `eval`: reports and per-tick logs), [`session`] (`DriveSession`,
-//! a drive tick by tick).
+//! a drive tick by tick), [`study`] (`study`: a grid of drives and its table).
 
 pub mod arrays;
 pub mod batch;
@@ -26,6 +26,7 @@ pub mod model;
 pub mod pipelines;
 pub mod reproduce;
 pub mod session;
+pub mod study;
 pub mod supervisor;
 pub mod track;
 pub mod world;
@@ -51,6 +52,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(drive::drive, m)?)?;
     m.add_function(wrap_pyfunction!(drive::eval, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::reproduce, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study, m)?)?;
     m.add_class::<session::PyDriveSession>()?;
     Ok(())
 }

@@ -11,9 +11,10 @@ use crate::json;
 
 /// Runs the experiment into `out` and returns its result rows (as in
 /// `results.json`). `tracks` is `"auto"`, `"torcs"` or `"project"`; `jobs`
-/// 0 means one drive per core; `verbose` prints each stage to stderr.
+/// 0 means one drive per core; `repeats` drives per track and controller;
+/// `verbose` prints each stage to stderr.
 #[pyfunction]
-#[pyo3(signature = (out, *, tracks="auto", quick=false, seed=0, jobs=0, force=false, verbose=false))]
+#[pyo3(signature = (out, *, tracks="auto", quick=false, seed=0, jobs=0, force=false, verbose=false, repeats=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn reproduce<'py>(
     py: Python<'py>,
@@ -24,6 +25,7 @@ pub fn reproduce<'py>(
     jobs: usize,
     force: bool,
     verbose: bool,
+    repeats: u32,
 ) -> PyResult<Bound<'py, PyAny>> {
     let tracks: TrackSet = tracks
         .parse()
@@ -35,6 +37,7 @@ pub fn reproduce<'py>(
         seed,
         jobs,
         force,
+        repeats,
     };
     py.detach(|| {
         bayesteer::reproduce::reproduce(&job, &mut |line| {

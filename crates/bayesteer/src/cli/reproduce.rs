@@ -32,6 +32,10 @@ pub struct ReproduceArgs {
     /// Replace the results in a folder that already holds some.
     #[arg(long)]
     force: bool,
+    /// Drive each (track, controller) this many times with different
+    /// seeds (training once); more than one adds rates with 95 % intervals.
+    #[arg(long, default_value_t = 1)]
+    repeats: u32,
 }
 
 impl ReproduceArgs {
@@ -44,6 +48,7 @@ impl ReproduceArgs {
             seed: self.seed,
             jobs: self.jobs,
             force: self.force,
+            repeats: self.repeats,
         };
         let start = std::time::Instant::now();
         reproduce(&job, &mut |line| {

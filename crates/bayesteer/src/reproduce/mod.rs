@@ -54,6 +54,10 @@ pub struct ReproduceJob {
     pub jobs: usize,
     /// Reuse a non-empty results folder, replacing its files.
     pub force: bool,
+    /// Drives per (track, controller), each with its own seed (the first
+    /// with the plan's seed, the others with the study's repeat seeds);
+    /// with more than one the README adds rates with intervals.
+    pub repeats: u32,
 }
 
 /// One finished drive of the comparison.
@@ -65,6 +69,8 @@ pub struct DriveResult {
     pub controller: ControllerPlan,
     /// The trigger actually used (the calibrated one resolved).
     pub trigger: String,
+    /// Repeat index (0: the plan's seed).
+    pub repeat: u32,
     /// The drive's report.
     pub report: DriveReport,
     /// Where it was written, relative to the results folder.
@@ -73,6 +79,9 @@ pub struct DriveResult {
 
 /// Runs the experiment; `say` gets one line per stage.
 pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<DriveResult>> {
+    if job.repeats == 0 {
+        bail!("--repeats must be at least 1");
+    }
     let plan = plan(job.tracks, job.quick, job.seed)?;
     prepare_folder(&job.out, job.force)?;
     if let Some(note) = &plan.note {
@@ -152,15 +161,18 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
     ));
 
     let mut tasks = Vec::new();
-    for track in &plan.test_tracks {
-        for c in &plan.controllers {
-            tasks.push((track.clone(), c.clone()));
+    for k in 0..job.repeats {
+        for track in &plan.test_tracks {
+            for c in &plan.controllers {
+                tasks.push((track.clone(), c.clone(), k));
+            }
         }
     }
     say(&format!(
-        "drive: {} tracks x {} controllers",
+        "drive: {} tracks x {} controllers x {} repeats",
         plan.test_tracks.len(),
-        plan.controllers.len()
+        plan.controllers.len(),
+        job.repeats
     ));
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<DriveResult>>>> =
@@ -176,7 +188,7 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
             scope.spawn(|| {
                 loop {
                     let i = next.fetch_add(1, Ordering::SeqCst);
-                    let Some((track, c)) = tasks.get(i) else {
+                    let Some((track, c, k)) = tasks.get(i) else {
                         break;
                     };
                     let (_, path, model, meta, _) = if c.model == "dnn" {
@@ -184,12 +196,12 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
                     } else {
                         &models[0]
                     };
-                    let r = run_one(&plan, out, track, c, path, model, meta, threshold);
+                    let r = run_one(&plan, out, track, c, *k, path, model, meta, threshold);
                     if let Ok(r) = &r
                         && let Ok(mut s) = said.lock()
                     {
                         s.push(format!(
-                            "drive: {track} {}: {}, {} handovers",
+                            "drive: {track} {} (repeat {k}): {}, {} handovers",
                             c.name,
                             if r.report.completed {
                                 "completed".to_string()
@@ -272,6 +284,7 @@ fn run_one(
     out: &Path,
     track: &str,
     c: &ControllerPlan,
+    repeat: u32,
     model_path: &Path,
     model: &Model,
     meta: &ModelMetadata,
@@ -282,7 +295,17 @@ fn run_one(
     } else {
         c.trigger.parse()?
     };
-    let folder = format!("runs/{}/{}", track_folder(track), c.name);
+    let (seed, folder) = if repeat == 0 {
+        (
+            plan.seed,
+            format!("runs/{}/{}", track_folder(track), c.name),
+        )
+    } else {
+        (
+            crate::study::runner::repeat_seed(plan.seed, repeat),
+            format!("runs/{}/{}-r{repeat}", track_folder(track), c.name),
+        )
+    };
     let dj = DriveJob {
         model: model_path.to_path_buf(),
         track: track.to_string(),
@@ -294,7 +317,7 @@ fn run_one(
         samples: plan.samples,
         cruise_mph: plan.cruise_mph,
         time_limit_s: plan.time_limit_s,
-        seed: plan.seed,
+        seed,
         out: Some(out.join(&folder)),
         log_every: if plan.quick { 10 } else { 5 },
         force: true,
@@ -302,6 +325,16 @@ fn run_one(
     };
     let outcome = drive_model(&dj, model, meta, &mut |_| {})?;
     let t = load_track(track)?;
+    if repeat > 0 {
+        return Ok(DriveResult {
+            track: track.to_string(),
+            controller: c.clone(),
+            trigger: trigger.to_string(),
+            repeat,
+            report: outcome.report,
+            folder,
+        });
+    }
     let name = track_folder(track);
     let title = format!("{} - {}", t.name(), c.label);
     if trigger != Trigger::Never {
@@ -327,6 +360,7 @@ fn run_one(
         track: track.to_string(),
         controller: c.clone(),
         trigger: trigger.to_string(),
+        repeat,
         report: outcome.report,
         folder,
     })

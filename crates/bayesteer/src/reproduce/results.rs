@@ -234,6 +234,7 @@ pub fn write_results(
          `bnn-alone` and `dnn-alone` drive without a supervisor. A handover is \"at a hairpin\" when it \
          starts inside, or at most 150 m before, a stretch of radius 30 m or less.\n"
     );
+    rates(&mut md, plan, results);
     let _ = writeln!(md, "## Figures\n\n![loss curves](figures/loss.png)\n");
     for t in &plan.test_tracks {
         let f = crate::eval::track_folder(t);
@@ -245,4 +246,53 @@ pub fn write_results(
         );
     }
     write_atomic(&out.join("README.md"), md.as_bytes())
+}
+
+/// With more than one repeat: per track and controller, the crash and
+/// completion rates over the repeats with 95 % Wilson intervals.
+fn rates(md: &mut String, plan: &Plan, results: &[DriveResult]) {
+    use crate::study::metrics::{Rate, wilson};
+    let repeats = results.iter().map(|r| r.repeat + 1).max().unwrap_or(1);
+    if repeats < 2 {
+        return;
+    }
+    let show = |r: Option<Rate>| {
+        r.map_or("-".into(), |r| {
+            format!("{:.2} [{:.2}, {:.2}] ({}/{})", r.rate, r.lo, r.hi, r.k, r.n)
+        })
+    };
+    let _ = writeln!(
+        md,
+        "## Rates over {repeats} repeats\n\nEach (track, controller) driven {repeats} times with \
+         different seeds (MC draws); rates with 95 % Wilson intervals. The table above holds \
+         every drive.\n\n| track | controller | crashed | completed | mean handovers | mean autonomy share |\n|---|---|---|---|---|---|"
+    );
+    for t in &plan.test_tracks {
+        for c in &plan.controllers {
+            let mine: Vec<_> = results
+                .iter()
+                .filter(|r| &r.track == t && r.controller.name == c.name)
+                .collect();
+            let n = mine.len() as u64;
+            let crashed = mine.iter().filter(|r| r.report.crashed).count() as u64;
+            let done = mine.iter().filter(|r| r.report.completed).count() as u64;
+            let nf = n.max(1) as f64;
+            let _ = writeln!(
+                md,
+                "| {t} | {} | {} | {} | {:.2} | {:.3} |",
+                c.name,
+                show(wilson(crashed, n)),
+                show(wilson(done, n)),
+                mine.iter()
+                    .map(|r| r.report.handover_count as f64)
+                    .sum::<f64>()
+                    / nf,
+                mine.iter()
+                    .map(|r| r.report.autonomy_share_distance)
+                    .sum::<f64>()
+                    / nf
+            );
+        }
+    }
+    let _ = writeln!(md);
 }
