@@ -73,7 +73,10 @@ pub fn study<'py>(
             };
             c.set_item("threshold", col(&|p| p.threshold).into_pyarray(py))?;
             c.set_item("crash_rate", col(&|p| p.crash_rate).into_pyarray(py))?;
-            c.set_item("autonomy_share", col(&|p| p.autonomy_share).into_pyarray(py))?;
+            c.set_item(
+                "autonomy_share",
+                col(&|p| p.autonomy_share).into_pyarray(py),
+            )?;
             curves.set_item(family, c)?;
         }
         if !curves.is_empty() {
