@@ -45,6 +45,7 @@ from bayesteer._core import (
     eval,
     list_tracks,
     read_dataset,
+    study,
     train,
 )
 from bayesteer._lateral import LateralArgs
@@ -79,5 +80,6 @@ __all__ = [
     "eval",
     "list_tracks",
     "read_dataset",
+    "study",
     "train",
 ]

@@ -25,3 +25,4 @@ pub mod lateral;
 pub mod overrides;
 pub mod reproduce;
 pub mod scene;
+pub mod study;

@@ -27,7 +27,8 @@
 //! the tensors), `novelty` (JSON `{"k", "fit_rows", "subsample_rows",
 //! "ridge"}`, present with the novelty tensors), `sensor_config` (JSON,
 //! opaque), `train_config` (JSON), `seed`, `epochs_run`, `best_val_loss`,
-//! `program_version`. Files written before `members`, `dropout_rate` and
+//! `program_version`, `train_tracks` (JSON array of track names; optional
+//! on reading). Files written before `members`, `dropout_rate` and
 //! `novelty` existed hold a `bnn` or `dnn` and load with 1, 0 and no
 //! novelty statistics.
 //!
@@ -73,6 +74,10 @@ pub struct ModelMetadata {
     pub best_val_loss: f64,
     /// Version of the program that wrote the file.
     pub program_version: String,
+    /// Names of the tracks the training data was recorded on (empty when
+    /// the file predates this key or the caller did not say); a study
+    /// refuses to test a model on them.
+    pub train_tracks: Vec<String>,
 }
 
 impl ModelMetadata {
@@ -86,6 +91,7 @@ impl ModelMetadata {
             epochs_run: history.epochs_run(),
             best_val_loss: history.best_val_loss,
             program_version: env!("CARGO_PKG_VERSION").to_string(),
+            train_tracks: Vec::new(),
         }
     }
 }
@@ -197,6 +203,7 @@ impl Model {
             ("epochs_run", meta.epochs_run.to_string()),
             ("best_val_loss", meta.best_val_loss.to_string()),
             ("program_version", meta.program_version.clone()),
+            ("train_tracks", j(&json!(meta.train_tracks))),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
@@ -328,6 +335,10 @@ impl Model {
             epochs_run: r.num("epochs_run")?,
             best_val_loss: r.num("best_val_loss")?,
             program_version: r.str("program_version")?.to_string(),
+            train_tracks: match md.get("train_tracks") {
+                Some(_) => r.json("train_tracks")?,
+                None => Vec::new(),
+            },
         };
         let layout = ParamLayout::new(kind, &sizes, false)
             .map_err(|e| r.bad("layer_sizes", e.to_string()))?;

@@ -89,6 +89,11 @@ pub struct DriveReport {
     /// Ticks on which the safety driver's fallback steered (the MPC's PID
     /// after a failed solve), as counted by the driver.
     pub safety_fallbacks: u64,
+    /// Ticks whose CoV was clamped at the supervisor's `COV_CAP`, i.e.
+    /// `100 * std > COV_CAP * |mean|`: the MC mean is so close to zero that
+    /// the CoV is beyond any `cov` threshold (which must be below the cap).
+    #[serde(default)]
+    pub cov_saturated_ticks: u64,
 }
 
 impl DriveReport {

@@ -195,6 +195,13 @@ impl DriveSession {
         let mut params = job.world.clone();
         params.lidar = lidar.clone();
         params.seed = job.seed;
+        if let Some(sd) = job.lidar_noise_std {
+            if !(sd.is_finite() && sd >= 0.0) {
+                bail!("lidar_noise_std must be a finite number >= 0, got {sd}");
+            }
+            params.lidar.noise = sd > 0.0;
+            params.lidar.noise_std = sd;
+        }
         let mut world = World::new(track, params.clone()).context("building the world")?;
         let track = world.track().clone();
         let cruise = mph(job.cruise_mph);
@@ -225,8 +232,18 @@ impl DriveSession {
             }
             None => None,
         };
+        let start = job.start.unwrap_or(super::StartPose {
+            lateral_m: 0.0,
+            heading_error_rad: 0.0,
+            speed_mps: cruise.min(10.0),
+        });
         world
-            .reset(0.0, 0.0, 0.0, cruise.min(10.0))
+            .reset(
+                0.0,
+                start.lateral_m,
+                start.heading_error_rad,
+                start.speed_mps,
+            )
             .context("placing the car on the start line")?;
         let mut predictor = model
             .predictor_with(job.seed, job.estimator)
@@ -318,16 +335,32 @@ impl DriveSession {
             self.clean_scan.extend_from_slice(obs.scan);
             self.faults.apply(t, &mut self.scan);
         }
-        let bad_scan = self.health.and_then(|h| h.check(&self.scan));
+        let bad_scan = if self.job.safety_only {
+            None
+        } else {
+            self.health.and_then(|h| h.check(&self.scan))
+        };
         let out = if let Some(fault) = bad_scan {
             self.sup.sensor_fault(tick, s, fault)?
         } else {
-            self.predictor
-                .predict_into(&self.scan, self.n, &mut self.pred)
-                .with_context(|| {
-                    format!("tick {tick} (t = {t:.3} s): the network cannot read the scan")
-                })?;
-            let m = tick_metrics(self.model_kind, &self.pred)?;
+            let m = if self.job.safety_only {
+                // The network is not consulted: a zero tick keeps the
+                // supervisor's (never triggered) count of ticks.
+                TickMetrics {
+                    mean: 0.0,
+                    std: 0.0,
+                    cov: 0.0,
+                    cov_saturated: false,
+                    odd_count: 0,
+                }
+            } else {
+                self.predictor
+                    .predict_into(&self.scan, self.n, &mut self.pred)
+                    .with_context(|| {
+                        format!("tick {tick} (t = {t:.3} s): the network cannot read the scan")
+                    })?;
+                tick_metrics(self.model_kind, &self.pred)?
+            };
             let ctx = TickContext {
                 safety_steer: self.last_safety_steer,
                 curvature_ahead: match self.sup.config().hand_back {
@@ -342,7 +375,7 @@ impl DriveSession {
             };
             self.sup.tick_with(tick, s, m, &ctx)?
         };
-        if out.mode == Mode::Manual && self.mode == Mode::Autonomous {
+        if out.mode == Mode::Manual && self.mode == Mode::Autonomous && !self.job.safety_only {
             // Takeover mode: the safety driver owns the speed until it has
             // recovered the line; off, it steers only.
             self.safety_owns_speed = if self.job.takeover {
@@ -352,7 +385,11 @@ impl DriveSession {
                 false
             };
         }
-        self.mode = out.mode;
+        self.mode = if self.job.safety_only {
+            Mode::Manual
+        } else {
+            out.mode
+        };
         let manual = self.mode == Mode::Manual;
         let (mut throttle, mut brake) = self.speed.longitudinal(&obs);
         let mut fell_back = false;
@@ -484,8 +521,17 @@ impl DriveSession {
         let report = DriveReport {
             track: w.track().name().to_string(),
             track_length_m: w.track().length(),
-            model: job.model.display().to_string(),
-            model_kind: self.model_kind.as_str().to_string(),
+            model: if job.safety_only {
+                "-".to_string()
+            } else {
+                job.model.display().to_string()
+            },
+            model_kind: if job.safety_only {
+                "none"
+            } else {
+                self.model_kind.as_str()
+            }
+            .to_string(),
             trigger: job.supervisor.trigger.to_string(),
             on_ticks: job.supervisor.on_ticks,
             off_ticks: job.supervisor.off_ticks,
@@ -516,7 +562,9 @@ impl DriveSession {
             } else {
                 1.0
             },
-            autonomy_share_time: if summary.ticks > 0 {
+            autonomy_share_time: if job.safety_only {
+                0.0
+            } else if summary.ticks > 0 {
                 summary.autonomous_ticks as f64 / summary.ticks as f64
             } else {
                 1.0
@@ -531,6 +579,7 @@ impl DriveSession {
             max_std: summary.max_std.unwrap_or(0.0),
             odd_total: summary.odd_total,
             safety_fallbacks: self.safety.fallbacks(),
+            cov_saturated_ticks: summary.cov_saturated_ticks,
         };
         if let (Some(log), Some(f)) = (self.log.take(), &self.files) {
             log.finish()?;
