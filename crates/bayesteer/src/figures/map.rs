@@ -1,9 +1,11 @@
 //! Maps of a drive seen from above: the track's edges, and the driven path
 //! coloured either by who drove (network or safety driver, handovers
-//! marked) or by the network's MC std on a colour scale.
+//! marked) or by the network's MC std on a colour scale, and the track's
+//! hairpins ([`bayesteer_sim::track::hairpin`]) underlaid in orange.
 
 use bayesteer_sim::Track;
 use bayesteer_sim::track::Boundary;
+use bayesteer_sim::track::hairpin::{HAIRPIN_TURN_DEG, HAIRPIN_WINDOW_M, hairpins};
 
 use crate::drive::TickLog;
 use crate::plot::{Anchor, Canvas, Rgb, TextSize};
@@ -16,6 +18,9 @@ pub enum MapColouring {
     /// The network's MC std, on a viridis-like scale.
     Std,
 }
+
+/// The colour hairpins are underlaid in.
+const HAIRPIN: Rgb = Rgb(255, 170, 60);
 
 /// A point of the viridis colour map at `t` in 0..1.
 fn viridis(t: f64) -> Rgb {
@@ -53,7 +58,7 @@ pub fn drive_map(
             y1 = y1.max(y);
         }
     }
-    let (top, margin, legend) = (30.0, 20.0, 40.0);
+    let (top, margin, legend) = (30.0, 20.0, 60.0);
     let span = (x1 - x0).max(y1 - y0).max(1.0);
     let scale = (size as f64 - 2.0 * margin) / span;
     let w = ((x1 - x0) * scale + 2.0 * margin).ceil() as u32;
@@ -79,6 +84,17 @@ pub fn drive_map(
             (Rgb(90, 90, 90), 1.0)
         };
         c.polyline(&pts, color, width);
+    }
+    for pin in hairpins(track) {
+        let n = ((pin.end_s - pin.start_s).ceil() as usize).max(1);
+        let pts: Vec<(f32, f32)> = (0..=n)
+            .map(|k| {
+                let p =
+                    track.pose_at(pin.start_s + (pin.end_s - pin.start_s) * k as f64 / n as f64);
+                px(p.x, p.y)
+            })
+            .collect();
+        c.polyline(&pts, HAIRPIN, 9.0);
     }
     let max_std = ticks.std.iter().cloned().fold(0.0f64, f64::max).max(1e-12);
     let step = (ticks.len() / 4000).max(1);
@@ -125,7 +141,17 @@ pub fn drive_map(
         Anchor::Centre,
         Rgb::BLACK,
     );
-    let ly = c.height() - (legend / 2.0) as f32;
+    let ly = c.height() - (0.65 * legend) as f32;
+    let ly2 = ly + 20.0;
+    c.line((20.0, ly2), (45.0, ly2), HAIRPIN, 7.0);
+    c.text(
+        50.0,
+        ly2,
+        &format!("hairpin: turns {HAIRPIN_TURN_DEG:.0} deg or more within {HAIRPIN_WINDOW_M:.0} m"),
+        TextSize::Small,
+        Anchor::Left,
+        Rgb::BLACK,
+    );
     match colouring {
         MapColouring::Driver => {
             c.line((20.0, ly), (45.0, ly), Rgb::NETWORK, 3.0);
@@ -182,11 +208,35 @@ pub fn drive_map(
     }
     c.text(
         c.width() - 10.0,
-        ly,
+        ly2,
         "black arrow: start, driving direction",
         TextSize::Small,
         Anchor::Right,
         Rgb::GREY,
     );
     c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bayesteer_sim::track::catalog::load_track;
+
+    #[test]
+    fn hairpins_are_underlaid_where_the_track_has_them() {
+        let ticks = TickLog::default();
+        let wheel = load_track("torcs:road/wheel-2").unwrap();
+        let map = drive_map(&wheel, &ticks, MapColouring::Driver, "wheel 2", 600);
+        // Its one hairpin, and the legend's swatch.
+        let legend = {
+            let e4 = load_track("torcs:road/e-track-4").unwrap();
+            drive_map(&e4, &ticks, MapColouring::Driver, "e-track 4", 600).count_pixels(HAIRPIN)
+        };
+        assert!(legend > 0);
+        assert!(
+            map.count_pixels(HAIRPIN) > legend + 100,
+            "{} vs {legend}",
+            map.count_pixels(HAIRPIN)
+        );
+    }
 }

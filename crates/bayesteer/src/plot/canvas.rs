@@ -102,6 +102,17 @@ impl Canvas {
         self.pixmap.height() as f32
     }
 
+    /// How many pixels are exactly `color` (opaque).
+    pub fn count_pixels(&self, color: Rgb) -> usize {
+        self.pixmap
+            .pixels()
+            .iter()
+            .filter(|p| {
+                p.alpha() == 255 && (p.red(), p.green(), p.blue()) == (color.0, color.1, color.2)
+            })
+            .count()
+    }
+
     fn paint(color: Rgb, alpha: u8) -> Paint<'static> {
         let mut p = Paint::default();
         p.set_color_rgba8(color.0, color.1, color.2, alpha);

@@ -13,13 +13,17 @@
 //!
 //! Every number in the folder comes from this run.
 
-mod paper;
+mod claims;
+mod odd;
 mod plan;
 mod results;
 
-pub use paper::{Claim, claim_for, hairpins, matches};
+pub use claims::{
+    Claim, HAIRPIN_LEAD_M, Verdict, claim_for, drive_matches, hairpin_at, judge, summary,
+};
+pub use odd::{gaussian_odd_fraction, odd_fraction};
 pub use plan::{ControllerPlan, PAPER_TESTS, PAPER_TRAIN, Plan, TrackSet, plan};
-pub use results::{ResultRow, write_results};
+pub use results::{ResultRow, verdicts, write_results};
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;

@@ -1,6 +1,8 @@
 //! The results folder's tables: results.csv and results.json (one row per
-//! track and controller, every number from a drive's report.json) and the
-//! generated README.md that sets them beside what the paper reports.
+//! drive, every number from its report.json), claims.json (the paper's
+//! claims judged, [`super::claims`]), reports.json (every drive's report,
+//! small enough to keep where `runs/` is not kept) and the generated
+//! README.md that sets them beside what the paper reports.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -8,9 +10,11 @@ use std::path::Path;
 use anyhow::Result;
 use bayesteer_bnn::History;
 use bayesteer_sim::track::catalog::load_track;
+use bayesteer_sim::track::hairpin::hairpins;
 use serde::Serialize;
 
-use super::paper::{claim_for, matches};
+use super::claims::{Claim, Verdict, claim_for, drive_matches, judge, summary};
+use super::odd::{gaussian_odd_fraction, odd_fraction};
 use super::{DriveResult, Plan};
 use crate::outputs::write_atomic;
 
@@ -29,6 +33,8 @@ pub struct ResultRow {
     pub crashed_at_s: Option<f64>,
     /// Handovers.
     pub handovers: usize,
+    /// Time off the main track (|trackPos| > 1), s.
+    pub off_track_time_s: f64,
     /// Share of the distance the network drove.
     pub autonomy_share: f64,
     /// Mean |trackPos|.
@@ -37,45 +43,44 @@ pub struct ResultRow {
     pub mean_std: f64,
     /// Total odd counts.
     pub odd_total: u64,
+    /// Odd counts per tick over the samples per tick (none: no MC samples).
+    pub odd_fraction: Option<f64>,
+    /// The same fraction for Gaussian samples of the drive's N (none: no
+    /// MC samples).
+    pub odd_fraction_gaussian: Option<f64>,
     /// Lap time, s.
     pub lap_time_s: Option<f64>,
-    /// The paper's claim for this track (on the paper's supervised BNN row).
+    /// The paper's claim this drive is judged by (empty: none).
     pub paper: String,
-    /// Whether this row matches it (none: no claim to check).
+    /// Whether this drive matches it (none: not judged).
     pub matched: Option<bool>,
     /// The drive's folder.
     pub folder: String,
 }
 
+/// The paper's claim for `track` in `plan`.
+fn plan_claim(plan: &Plan, track: &str) -> Claim {
+    let role = if plan.track_set == super::TrackSet::Project {
+        plan.test_tracks.iter().position(|t| t == track)
+    } else {
+        None
+    };
+    claim_for(track, role)
+}
+
 fn rows(plan: &Plan, results: &[DriveResult]) -> Result<Vec<ResultRow>> {
     let mut out = Vec::new();
     for r in results {
-        let role = if plan.track_set == super::TrackSet::Project {
-            plan.test_tracks.iter().position(|t| t == &r.track)
+        let claim = plan_claim(plan, &r.track);
+        let judged = claim.judges(&r.controller.name);
+        let matched = if judged {
+            let t = load_track(&r.track)?;
+            drive_matches(claim, &r.report, &t, &hairpins(&t))
         } else {
             None
-        };
-        let claim = claim_for(&r.track, role);
-        let checked = r.controller.name == "bnn-cov"
-            || (claim == super::Claim::NoIntervention && r.controller.trigger == "never");
-        let matched = if checked {
-            let track = load_track(&r.track)?;
-            if r.controller.trigger == "never" {
-                Some(r.report.completed)
-            } else {
-                matches(claim, &r.report, &track)
-            }
-        } else {
-            None
-        };
-        let paper = if !checked {
-            String::new()
-        } else if r.controller.trigger == "never" {
-            "completed".to_string()
-        } else {
-            claim.text().to_string()
         };
         let rep = &r.report;
+        let odd = odd_fraction(rep.odd_total, rep.ticks, rep.samples);
         out.push(ResultRow {
             track: rep.track.clone(),
             controller: r.controller.name.clone(),
@@ -83,15 +88,50 @@ fn rows(plan: &Plan, results: &[DriveResult]) -> Result<Vec<ResultRow>> {
             completed: rep.completed,
             crashed_at_s: rep.crash.map(|c| c.s),
             handovers: rep.handover_count,
+            off_track_time_s: rep.off_track_time,
             autonomy_share: rep.autonomy_share_distance,
             mean_abs_track_pos: rep.mean_abs_track_pos,
             mean_std: rep.mean_std,
             odd_total: rep.odd_total,
+            odd_fraction: odd,
+            odd_fraction_gaussian: odd.map(|_| gaussian_odd_fraction(rep.samples)),
             lap_time_s: rep.lap_time,
-            paper,
+            paper: if judged {
+                claim.text().to_string()
+            } else {
+                String::new()
+            },
             matched,
             folder: r.folder.clone(),
         });
+    }
+    Ok(out)
+}
+
+/// The paper's claims judged over `results`: one verdict per judged
+/// (track, controller), over all its drives, in the order of first
+/// appearance.
+pub fn verdicts(plan: &Plan, results: &[DriveResult]) -> Result<Vec<Verdict>> {
+    let mut keys: Vec<(&str, &str)> = Vec::new();
+    for r in results {
+        let k = (r.track.as_str(), r.controller.name.as_str());
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    let mut out = Vec::new();
+    for (track, controller) in keys {
+        let claim = plan_claim(plan, track);
+        if !claim.judges(controller) {
+            continue;
+        }
+        let reports: Vec<&crate::drive::DriveReport> = results
+            .iter()
+            .filter(|r| r.track == track && r.controller.name == controller)
+            .map(|r| &r.report)
+            .collect();
+        let t = load_track(track)?;
+        out.extend(judge(claim, controller, &reports, &t));
     }
     Ok(out)
 }
@@ -100,25 +140,33 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".into(), |x| format!("{x:.digits$}"))
 }
 
+fn opt_pct(v: Option<f64>) -> String {
+    v.map_or("-".into(), |x| format!("{:.2} %", 100.0 * x))
+}
+
 /// The CSV of the rows.
 pub fn results_csv(rows: &[ResultRow]) -> String {
     let mut s = String::from(
-        "track,controller,trigger,completed,crashed_at_s,handovers,autonomy_share,mean_abs_track_pos,mean_std,odd_total,lap_time_s,paper,matched,folder\n",
+        "track,controller,trigger,completed,crashed_at_s,handovers,off_track_time_s,autonomy_share,mean_abs_track_pos,mean_std,odd_total,odd_fraction,odd_fraction_gaussian,lap_time_s,paper,matched,folder\n",
     );
+    let f = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.5}"));
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{:.4},{:.4},{:.5},{},{},\"{}\",{},{}",
+            "{},{},{},{},{},{},{:.3},{:.4},{:.4},{:.5},{},{},{},{},\"{}\",{},{}",
             r.track,
             r.controller,
             r.trigger,
             r.completed,
             r.crashed_at_s.map_or(String::new(), |x| format!("{x:.1}")),
             r.handovers,
+            r.off_track_time_s,
             r.autonomy_share,
             r.mean_abs_track_pos,
             r.mean_std,
             r.odd_total,
+            f(r.odd_fraction),
+            f(r.odd_fraction_gaussian),
             r.lap_time_s.map_or(String::new(), |x| format!("{x:.2}")),
             r.paper,
             r.matched.map_or(String::new(), |m| m.to_string()),
@@ -128,7 +176,28 @@ pub fn results_csv(rows: &[ResultRow]) -> String {
     s
 }
 
-/// Writes README.md, results.csv and results.json into `out`.
+/// The markdown table of the claims judged.
+pub fn claims_table(verdicts: &[Verdict]) -> String {
+    let mut md = String::from(
+        "| track | the paper claims | drives judged | drives matching | holds |\n|---|---|---|---|---|\n",
+    );
+    for v in verdicts {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} ({}) | {} | {} |",
+            v.track,
+            v.claim.text(),
+            v.controller,
+            v.drives,
+            v.matched,
+            v.text()
+        );
+    }
+    md
+}
+
+/// Writes README.md, results.csv, results.json, claims.json and
+/// reports.json into `out`.
 pub fn write_results(
     out: &Path,
     plan: &Plan,
@@ -138,21 +207,40 @@ pub fn write_results(
     samples: u64,
 ) -> Result<()> {
     let rows = rows(plan, results)?;
+    let verdicts = verdicts(plan, results)?;
     write_atomic(&out.join("results.csv"), results_csv(&rows).as_bytes())?;
     write_atomic(
         &out.join("results.json"),
         serde_json::to_string_pretty(&rows)?.as_bytes(),
     )?;
+    write_atomic(
+        &out.join("claims.json"),
+        serde_json::to_string_pretty(&verdicts)?.as_bytes(),
+    )?;
+    write_atomic(
+        &out.join("reports.json"),
+        serde_json::to_string_pretty(results)?.as_bytes(),
+    )?;
     let mut md = String::new();
     let _ = writeln!(md, "# bayesteer: the paper's experiment, reproduced\n");
+    let command = format!(
+        "bayesteer reproduce --tracks {}{} --seed {}",
+        match plan.track_set {
+            super::TrackSet::Project => "project",
+            _ => "torcs",
+        },
+        if plan.quick { " --quick" } else { "" },
+        plan.seed
+    );
     let _ = writeln!(
         md,
-        "Generated by `bayesteer reproduce{}` (bayesteer {}, seed {}). Every number here comes \
-         from this run; the drives' own reports are in `runs/`, the resolved configuration in \
-         `plan.json`.\n",
-        if plan.quick { " --quick" } else { "" },
+        "Generated by `{command}` (bayesteer {}). Every number here comes from this run: every \
+         drive's report is in `reports.json` (the rows of the tables in `results.json` and \
+         `results.csv`, the claims judged in `claims.json`), the resolved configuration in \
+         `plan.json`. The drives' logs (MCAP, ticks, `report.json` each) are in `runs/` of the \
+         folder the command writes; a copy of this folder without them is regenerated by \
+         `{command} --out DIR`.\n",
         crate::VERSION,
-        plan.seed
     );
     if let Some(note) = &plan.note {
         let _ = writeln!(md, "**{note}**\n");
@@ -199,22 +287,34 @@ pub fn write_results(
     let _ = writeln!(md, "\n## Results\n");
     let _ = writeln!(
         md,
-        "| track | controller | lap completed | crashed at s (m) | handovers | autonomy share | mean abs trackPos | mean std | odd counts | lap time (s) | paper reports | matched |"
+        "| track | controller | lap completed | crashed at s (m) | handovers | off track (s) | autonomy share | mean abs trackPos | mean std | odd counts | odd fraction (Gaussian) | lap time (s) | paper claims | matched |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     for r in &rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.4} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {} | {} | {} | {} | {} |",
             r.track,
             r.controller,
             if r.completed { "yes" } else { "no" },
             opt(r.crashed_at_s, 1),
             r.handovers,
+            r.off_track_time_s,
             r.autonomy_share,
             r.mean_abs_track_pos,
             r.mean_std,
             r.odd_total,
+            match r.odd_fraction {
+                Some(_) => format!(
+                    "{} ({})",
+                    opt_pct(r.odd_fraction),
+                    opt_pct(r.odd_fraction_gaussian)
+                ),
+                None => "-".into(),
+            },
             opt(r.lap_time_s, 2),
             if r.paper.is_empty() { "-" } else { &r.paper },
             match r.matched {
@@ -224,15 +324,66 @@ pub fn write_results(
             }
         );
     }
-    let n_checked = rows.iter().filter(|r| r.matched.is_some()).count();
-    let n_matched = rows.iter().filter(|r| r.matched == Some(true)).count();
     let _ = writeln!(
         md,
-        "\n{n_matched} of the {n_checked} checkable claims match. Controllers: `bnn-cov` is the paper's \
-         supervisor (|CoV| = |100 std / mean| > 3 for 50 ticks); `bnn-std` is ours (std above the \
-         calibrated threshold, sound where the mean steer is near zero, where CoV explodes); \
-         `bnn-alone` and `dnn-alone` drive without a supervisor. A handover is \"at a hairpin\" when it \
-         starts inside, or at most 150 m before, a stretch of radius 30 m or less.\n"
+        "\nControllers: `bnn-cov` is the paper's supervisor (|CoV| = |100 std / mean| > 3 for 50 \
+         ticks); `bnn-std` is ours (std above the calibrated threshold, sound where the mean steer \
+         is near zero, where CoV explodes); `bnn-alone` and `dnn-alone` drive without a \
+         supervisor. Off track: simulated time with |trackPos| > 1.\n"
+    );
+    let _ = writeln!(md, "## The paper's claims\n");
+    md.push_str(&claims_table(&verdicts));
+    let _ = writeln!(
+        md,
+        "\n**{}.** Each claim is judged on the drives it is about: on E-Track 4 (and its project \
+         stand-in) the networks alone, since the paper drove both \"without any manual \
+         interventions ... without any crash or off-the-track navigation\" (the supervised rows \
+         there are shown, not judged); on Wheel 2 and Spring (and Spring's stand-in) the paper's \
+         supervised BNN. A handover is at a hairpin when it starts inside one or at most {:.0} m \
+         before it; a hairpin is a bend turning at least {:.0} degrees within {:.1} m (a {:.0} \
+         degree arc of radius {:.0} m), marked on the maps. With several drives per track and \
+         controller a claim holds when more than half of them match.\n",
+        summary(&verdicts),
+        super::claims::HAIRPIN_LEAD_M,
+        bayesteer_sim::track::hairpin::HAIRPIN_TURN_DEG,
+        bayesteer_sim::track::hairpin::HAIRPIN_WINDOW_M,
+        bayesteer_sim::track::hairpin::HAIRPIN_TURN_DEG,
+        bayesteer_sim::track::hairpin::HAIRPIN_RADIUS_M,
+    );
+    let _ = writeln!(md, "Hairpins of the test tracks:\n");
+    for t in &plan.test_tracks {
+        let track = load_track(t)?;
+        let pins = hairpins(&track);
+        let at: Vec<String> = pins
+            .iter()
+            .map(|p| format!("{:.0}-{:.0} m ({:+.0} deg)", p.start_s, p.end_s, p.turn_deg))
+            .collect();
+        let _ = writeln!(
+            md,
+            "- {}: {} ({})",
+            track.name(),
+            pins.len(),
+            if at.is_empty() {
+                "none".to_string()
+            } else {
+                at.join(", ")
+            }
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n## Odd counts\n\n\
+         The paper counts, per tick, the MC samples farther than 2 std from their mean, and sums \
+         them over a drive. For N Gaussian samples a fixed fraction of them is that far whatever \
+         the network does: {} for the N = {} used here (computed, see \
+         `reproduce::odd`; 4.55 % for large N). So the total mostly counts ticks: it grows with \
+         the lap time and N, not with how unsure the network is. The table sets the odd fraction \
+         per tick beside that expectation. A fraction near it says the samples' tails look \
+         Gaussian; above it, heavier tails (a few samples far out), below it lighter ones. \
+         Neither says whether the network is right, nor how wide its spread is: the statistic \
+         is scale-free, so a BNN a hundred times surer gives the same odd counts.\n",
+        opt_pct(Some(gaussian_odd_fraction(plan.samples))),
+        plan.samples
     );
     let _ = writeln!(md, "## Figures\n\n![loss curves](figures/loss.png)\n");
     for t in &plan.test_tracks {

@@ -7,6 +7,7 @@ pub mod builtin;
 pub mod catalog;
 mod chunks;
 pub mod crossing;
+pub mod hairpin;
 pub mod info;
 mod query;
 pub mod render;
