@@ -1,9 +1,11 @@
 //! The TORCS importer against the values TORCS 1.3.7 itself computes
 //! (../shared/torcs/REFERENCE.md), for all fourteen reference tracks.
 //!
-//! The data folder comes from BAYESTEER_TORCS_DIR, else the default folders;
-//! without it the tests print a skip message and pass, unless
-//! BAYESTEER_REQUIRE_TORCS=1, when they fail.
+//! The data folder comes from BAYESTEER_TORCS_DIR, else the system folders,
+//! else the repository's tracks/torcs/, which holds the paper's five tracks:
+//! those are checked everywhere, the others (the ovals) where the data
+//! folder has them. A BAYESTEER_TORCS_DIR without TORCS data skips the tests
+//! (with a message), unless BAYESTEER_REQUIRE_TORCS=1, when they fail.
 
 use std::path::PathBuf;
 
@@ -73,6 +75,21 @@ fn data() -> Option<PathBuf> {
     dir
 }
 
+/// The tracks the repository ships (tracks/torcs/): found everywhere.
+const SHIPPED: [&str; 5] = [
+    "road/forza",
+    "road/e-track-4",
+    "road/e-track-6",
+    "road/wheel-2",
+    "road/spring",
+];
+
+/// Whether the reference track is to be checked: shipped, or in the data
+/// folder.
+fn available(track: &str) -> bool {
+    SHIPPED.contains(&track) || torcs::resolve(track).is_ok()
+}
+
 fn build(name: &str) -> Track {
     let path = torcs::resolve(name).unwrap_or_else(|e| panic!("{name}: {e}"));
     let spec = torcs::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -87,7 +104,7 @@ fn every_reference_track_matches_torcs() {
         return;
     }
     let mut failures = Vec::new();
-    for rf in &REFERENCE {
+    for rf in REFERENCE.iter().filter(|rf| available(rf.track)) {
         let t = build(rf.track);
         let mut check = |ok: bool, what: String| {
             if !ok {
@@ -154,7 +171,7 @@ fn names_resolve_with_and_without_category() {
     assert_eq!(bare, torcs::resolve("road/forza").unwrap());
     assert_eq!(bare, dir.join("tracks/road/forza/forza.xml"));
     let all = torcs::installed();
-    for rf in &REFERENCE {
+    for rf in REFERENCE.iter().filter(|rf| available(rf.track)) {
         let (cat, name) = rf.track.split_once('/').unwrap();
         assert!(
             all.iter().any(|e| e.category == cat && e.name == name),

@@ -3,7 +3,8 @@
 //!
 //! A name is tried in this order:
 //! 1. `torcs:NAME` or `torcs:CATEGORY/NAME`: a TORCS track in the data folder
-//!    ([`torcs::data_dir`]);
+//!    ([`torcs::data_dir`]: `BAYESTEER_TORCS_DIR`, else the system folders,
+//!    else the repository's `tracks/torcs/` with the paper's five tracks);
 //! 2. a project track (`oakfield`, ...; see [`builtin::names`]);
 //! 3. a path to a `.toml` (bayesteer) or `.xml` (TORCS) file.
 //!
@@ -122,7 +123,12 @@ fn not_found_hint(name: &str) -> String {
         None => hint.push_str(&format!(
             " (no TORCS data found: set {} or install torcs-data; looked in {})",
             torcs::TORCS_DIR_ENV,
-            torcs::DEFAULT_TORCS_DIRS.join(", ")
+            torcs::DEFAULT_TORCS_DIRS
+                .iter()
+                .chain(std::iter::once(&torcs::BUNDLED_TORCS_DIR))
+                .copied()
+                .collect::<Vec<_>>()
+                .join(", ")
         )),
     }
     hint.push_str("; or give the path of a .toml or .xml track file");

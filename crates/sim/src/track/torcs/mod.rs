@@ -4,7 +4,9 @@
 //! A TORCS track is named `torcs:forza` (searched in every category),
 //! `torcs:road/forza`, or by a path to its XML file. The data folder is
 //! `BAYESTEER_TORCS_DIR`, else `/usr/share/games/torcs` (Debian's
-//! `torcs-data`), else `/usr/local/share/games/torcs`; tracks live in
+//! `torcs-data`), else `/usr/local/share/games/torcs`, else the repository's
+//! `tracks/torcs/` ([`BUNDLED_TORCS_DIR`]: the five tracks of the paper,
+//! found by a binary built from the source tree); tracks live in
 //! `<dir>/tracks/<category>/<name>/<name>.xml`.
 //!
 //! Loading goes: [`entities`] (external entities spliced in, undeclared or
@@ -36,6 +38,12 @@ pub const TORCS_DIR_ENV: &str = "BAYESTEER_TORCS_DIR";
 pub const DEFAULT_TORCS_DIRS: [&str; 2] =
     ["/usr/share/games/torcs", "/usr/local/share/games/torcs"];
 
+/// The repository's copy of the paper's five TORCS tracks (`tracks/torcs/`,
+/// laid out as a TORCS data folder), searched after [`DEFAULT_TORCS_DIRS`].
+/// The path is the source tree's, fixed at build time: a binary moved away
+/// from its source tree does not find it.
+pub const BUNDLED_TORCS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tracks/torcs");
+
 /// One installed TORCS track.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TorcsEntry {
@@ -56,7 +64,8 @@ impl TorcsEntry {
 
 /// The TORCS data folder: `BAYESTEER_TORCS_DIR` if set and non-empty (even
 /// when it does not exist, so that a wrong setting is reported rather than
-/// silently replaced), else the first existing default folder.
+/// silently replaced), else the first existing default folder, else the
+/// repository's [`BUNDLED_TORCS_DIR`] when it exists.
 pub fn data_dir() -> Option<PathBuf> {
     if let Some(v) = std::env::var_os(TORCS_DIR_ENV)
         && !v.is_empty()
@@ -65,6 +74,7 @@ pub fn data_dir() -> Option<PathBuf> {
     }
     DEFAULT_TORCS_DIRS
         .iter()
+        .chain(std::iter::once(&BUNDLED_TORCS_DIR))
         .map(PathBuf::from)
         .find(|p| p.join("tracks").is_dir())
 }
