@@ -40,6 +40,8 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         "README.md",
         "results.csv",
         "results.json",
+        "claims.json",
+        "reports.json",
         "plan.json",
         "data/train.mcap",
         "models/bnn.safetensors",
@@ -84,6 +86,10 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         assert_eq!(row["completed"], report["completed"]);
         assert_eq!(row["handovers"], report["handover_count"]);
         assert_eq!(row["odd_total"], report["odd_total"]);
+        assert_eq!(
+            num(&row["off_track_time_s"]),
+            num(&report["off_track_time"])
+        );
         assert_eq!(num(&row["mean_std"]), num(&report["mean_std"]));
         assert_eq!(
             num(&row["autonomy_share"]),
@@ -107,8 +113,49 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         assert!(readme.contains(&line), "README lacks the row {line}");
         assert!(readme.contains(&format!("{:.4}", num(&row["mean_std"]))));
     }
+    // The claims: the easy test track judges the networks alone, the hard
+    // one the paper's supervisor, the medium one nothing; one drive each,
+    // so each verdict is that drive's row.
+    let claims: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(a.join("claims.json")).unwrap()).unwrap();
+    let judged: Vec<(String, String)> = claims
+        .iter()
+        .map(|c| {
+            (
+                c["track"].as_str().unwrap().to_string(),
+                c["controller"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let want = |t: &str, c: &str| (t.to_string(), c.to_string());
+    assert_eq!(
+        judged,
+        [
+            want(&tests[0], "bnn-alone"),
+            want(&tests[0], "dnn-alone"),
+            want(&tests[2], "bnn-cov")
+        ]
+    );
+    for c in &claims {
+        assert_eq!(c["drives"], 1);
+        let row = rows
+            .iter()
+            .find(|r| r["track"] == c["track"] && r["controller"] == c["controller"])
+            .unwrap();
+        assert_eq!(row["matched"], c["holds"], "{c}");
+        assert_eq!(
+            c["matched"].as_u64().unwrap(),
+            u64::from(c["holds"].as_bool().unwrap())
+        );
+    }
+    let held = claims.iter().filter(|c| c["holds"] == true).count();
+    assert!(
+        readme.contains(&format!("{held} of the 3 checkable claims hold")),
+        "{readme}"
+    );
+    assert!(rows.iter().filter(|r| !r["matched"].is_null()).count() == 3);
     reproduce(&b);
-    for f in ["results.csv", "README.md"] {
+    for f in ["results.csv", "claims.json", "reports.json", "README.md"] {
         assert_eq!(
             std::fs::read_to_string(a.join(f)).unwrap(),
             std::fs::read_to_string(b.join(f)).unwrap(),

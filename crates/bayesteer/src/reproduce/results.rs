@@ -217,9 +217,21 @@ pub fn write_results(
         &out.join("claims.json"),
         serde_json::to_string_pretty(&verdicts)?.as_bytes(),
     )?;
+    // Model paths relative to the results folder, so that the file does not
+    // depend on where the folder was written.
+    let relative: Vec<DriveResult> = results
+        .iter()
+        .cloned()
+        .map(|mut r| {
+            if let Ok(p) = Path::new(&r.report.model).strip_prefix(out) {
+                r.report.model = p.display().to_string();
+            }
+            r
+        })
+        .collect();
     write_atomic(
         &out.join("reports.json"),
-        serde_json::to_string_pretty(results)?.as_bytes(),
+        serde_json::to_string_pretty(&relative)?.as_bytes(),
     )?;
     let mut md = String::new();
     let _ = writeln!(md, "# bayesteer: the paper's experiment, reproduced\n");
