@@ -4,9 +4,11 @@
 //! torcs-data, road, oval and dirt), for every TORCS track installed in the
 //! data folder.
 //!
-//! The data folder comes from BAYESTEER_TORCS_DIR, else the default folders;
-//! without it the tests print a skip message and pass, unless
-//! BAYESTEER_REQUIRE_TORCS=1, when they fail.
+//! The data folder comes from BAYESTEER_TORCS_DIR, else the system folders,
+//! else the repository's tracks/torcs/, which holds the paper's five tracks:
+//! those are checked everywhere, the others (the ovals) where the data
+//! folder has them. A BAYESTEER_TORCS_DIR without TORCS data skips the tests
+//! (with a message), unless BAYESTEER_REQUIRE_TORCS=1, when they fail.
 
 use std::path::PathBuf;
 
@@ -81,6 +83,21 @@ fn data() -> Option<PathBuf> {
         eprintln!("skipping: no TORCS data (set BAYESTEER_TORCS_DIR)");
     }
     dir
+}
+
+/// The tracks the repository ships (tracks/torcs/): found everywhere.
+const SHIPPED: [&str; 5] = [
+    "road/forza",
+    "road/e-track-4",
+    "road/e-track-6",
+    "road/wheel-2",
+    "road/spring",
+];
+
+/// Whether the reference track is to be checked: shipped, or in the data
+/// folder.
+fn available(track: &str) -> bool {
+    SHIPPED.contains(&track) || torcs::resolve(track).is_ok()
 }
 
 fn build(name: &str) -> Track {
