@@ -97,6 +97,7 @@ fn bench(c: &mut Criterion) {
             trigger: Trigger::Std { threshold: 0.0 },
             on_ticks: 1,
             off_ticks: u32::MAX,
+            ..SupervisorConfig::default()
         },
         out: Some(dir.path().join("drive")),
         log_every: 1,

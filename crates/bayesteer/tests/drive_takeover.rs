@@ -37,6 +37,7 @@ fn job(takeover: bool) -> DriveJob {
             trigger: Trigger::Std { threshold: 0.0 },
             on_ticks: 5,
             off_ticks: 1_000_000,
+            ..SupervisorConfig::default()
         },
         samples: 5,
         time_limit_s: Some(1.0),

@@ -26,6 +26,7 @@ fn seeds() -> &'static [Vec<u8>; 2] {
             epochs_run: 1,
             best_val_loss: 0.5,
             program_version: "fuzz".into(),
+            train_tracks: Vec::new(),
         };
         [Kind::Bnn, Kind::Dnn].map(|kind| {
             let p = dir.path().join(format!("{}.safetensors", kind.as_str()));

@@ -18,6 +18,7 @@ fn meta() -> ModelMetadata {
         epochs_run: 2,
         best_val_loss: 0.5,
         program_version: "test".into(),
+        train_tracks: Vec::new(),
     }
 }
 

@@ -35,6 +35,7 @@ fn every_impossible_scan_hands_over_on_its_first_tick() {
             trigger: "std:0.1".parse().unwrap(),
             on_ticks: 50,
             off_ticks: 3,
+            ..SupervisorConfig::default()
         };
         let mut sup = Supervisor::new(config).unwrap();
         for t in 0..10 {

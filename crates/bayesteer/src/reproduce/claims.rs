@@ -253,6 +253,7 @@ mod tests {
                 end_tick: Some(1000 * i as u64 + 100),
                 end_s: Some(s + 5.0),
                 ticks: 100,
+                reason: bayesteer_supervisor::Reason::TriggerHeld { ticks: 50 },
             })
             .collect();
         DriveReport {
@@ -288,6 +289,8 @@ mod tests {
             max_std: 0.02,
             odd_total: 0,
             safety_fallbacks: 0,
+            cov_saturated_ticks: 0,
+            takeover: true,
         }
     }
 

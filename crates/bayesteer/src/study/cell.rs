@@ -161,9 +161,10 @@ pub fn run_cell(spec: &CellSpec, study_dir: &Path) -> Result<CellResult> {
         model: spec.model_file.clone(),
         track: spec.track.clone(),
         supervisor: SupervisorConfig {
-            trigger: c.trigger,
+            trigger: c.trigger.clone(),
             on_ticks: c.on_ticks,
             off_ticks: c.off_ticks,
+            ..SupervisorConfig::default()
         },
         samples: spec.samples,
         laps: spec.laps,
@@ -269,6 +270,7 @@ fn replay(
         trigger,
         on_ticks: hysteresis,
         off_ticks: hysteresis,
+        ..SupervisorConfig::default()
     })?;
     let (mut auto, mut total) = (0.0, 0.0);
     let mut handed_over = false;

@@ -110,6 +110,7 @@ impl Controller {
             Trigger::Cov { .. } => Some("cov"),
             Trigger::Std { .. } => Some("std"),
             Trigger::RelStd { .. } => Some("relstd"),
+            Trigger::Any(_) => Some("any"),
             Trigger::Never => None,
         }
     }

@@ -331,7 +331,7 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
             name: name.clone(),
             file,
             digest: digest(&bytes),
-            kind: crate::train::kind_name(model.kind()).to_string(),
+            kind: model.kind().as_str().to_string(),
             train_tracks: meta.train_tracks.clone(),
             std_threshold: thr,
         });

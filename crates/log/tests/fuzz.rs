@@ -1,15 +1,15 @@
 //! Fuzzing the MCAP readers through their public API: datasets and drive
 //! logs, damaged or random, read by `read_dataset` (strict) and
 //! `read_dataset_recover` (keeps what is whole) give data or an error,
-//! never a panic. Kept apart from the other log tests so the log code can
-//! move to its own crate with them. `PROPTEST_CASES` sets the count.
+//! never a panic. `PROPTEST_CASES` sets the count.
 
+#[path = "../../sim/tests/fuzz_common/mod.rs"]
 mod fuzz_common;
-mod log_common;
+mod common;
 
 use std::sync::OnceLock;
 
-use bayesteer_sim::log::{LogKind, LogParams, read_dataset, read_dataset_recover};
+use bayesteer_log::{LogKind, LogParams, read_dataset, read_dataset_recover};
 use proptest::prelude::*;
 
 use fuzz_common::{mutated, noise};
@@ -20,7 +20,7 @@ fn seeds() -> &'static (Vec<u8>, Vec<u8>) {
     S.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
         let read = |kind: LogKind, name: &str| {
-            let p = log_common::write_log(&dir.path().join(name), kind, 40, &LogParams::default());
+            let p = common::write_log(&dir.path().join(name), kind, 40, &LogParams::default());
             std::fs::read(p).unwrap()
         };
         (
