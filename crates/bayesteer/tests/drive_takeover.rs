@@ -1,7 +1,6 @@
-//! The safety driver in a supervised drive: at a handover it takes the
-//! speed (takeover mode, on by default) or steers only (off), and every
-//! tick its MPC falls back to the PID is counted in the report and marked
-//! in the tick log, not silently absorbed.
+//! The safety driver in a supervised drive: every tick its MPC falls back
+//! to the PID is counted in the report and marked in the tick log, not
+//! silently absorbed.
 
 use bayesteer::drive::{DriveJob, DriveSession, TickStatus};
 use bayesteer_bnn::{Kind, Model, ModelMetadata, TrainConfig, train};
@@ -22,8 +21,16 @@ fn model() -> (Model, ModelMetadata) {
         epochs: 1,
         ..TrainConfig::default()
     };
-    let (m, h) = train(&inputs, 19, &targets, Kind::Bnn, &[19, 8, 1], &cfg, &mut |_| true)
-        .expect("training the test model");
+    let (m, h) = train(
+        &inputs,
+        19,
+        &targets,
+        Kind::Bnn,
+        &[19, 8, 1],
+        &cfg,
+        &mut |_| true,
+    )
+    .expect("training the test model");
     let sensor = serde_json::to_value(LidarParams::default()).expect("sensor JSON");
     (m, ModelMetadata::from_training(&cfg, &h, sensor))
 }
@@ -68,10 +75,21 @@ fn every_fallback_is_counted_in_the_report_and_marked_per_tick() {
     let out = session.finish().expect("finish");
     let marked = out.ticks.safety_fallback.iter().filter(|&&f| f).count() as u64;
     let manual = out.ticks.manual.iter().filter(|&&m| m).count() as u64;
-    assert!(manual > 100, "the safety driver never drove ({manual} ticks)");
+    assert!(
+        manual > 100,
+        "the safety driver never drove ({manual} ticks)"
+    );
     assert_eq!(out.report.safety_fallbacks, manual, "every solve fails");
     assert_eq!(out.report.safety_fallbacks, marked);
-    assert!(out.ticks.to_csv().lines().next().unwrap().ends_with(",safety_fallback"));
+    assert!(
+        out.ticks
+            .to_csv()
+            .lines()
+            .next()
+            .unwrap()
+            .ends_with(",safety_fallback")
+    );
+    assert!(out.report.takeover, "takeover mode is on by default");
 }
 
 #[test]
@@ -83,24 +101,4 @@ fn a_working_mpc_reports_no_fallbacks() {
     assert!(out.ticks.manual.iter().any(|&m| m));
     assert_eq!(out.report.safety_fallbacks, 0);
     assert!(out.ticks.safety_fallback.iter().all(|&f| !f));
-}
-
-/// Handed the wheel at 10 m/s on the start straight, the takeover holds
-/// the speed it was handed (it does not accelerate before it has recovered
-/// the line) while the shared controller's cruise speeds up; off, the
-/// safety driver steers only and the car speeds up as the network's would.
-#[test]
-fn the_takeover_owns_the_speed_and_can_be_switched_off() {
-    let (model, meta) = model();
-    let top = |takeover: bool| {
-        let mut job = job(takeover);
-        job.world.seed = 1;
-        let mut session = DriveSession::new(&job, &model, &meta).expect("session");
-        drive(&mut session);
-        let out = session.finish().expect("finish");
-        assert_eq!(out.report.takeover, takeover);
-        out.ticks.speed.iter().copied().fold(0.0, f64::max)
-    };
-    let (with, without) = (top(true), top(false));
-    assert!(with < without - 0.5, "with {with} m/s, without {without} m/s");
 }

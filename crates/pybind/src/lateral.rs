@@ -6,9 +6,7 @@
 
 use std::sync::Arc;
 
-use bayesteer_sim::driver::{
-    Action, CarDrivers, LongitudinalParams, Observation, SpeedController,
-};
+use bayesteer_sim::driver::{Action, CarDrivers, LongitudinalParams, Observation, SpeedController};
 use bayesteer_sim::world::{World, WorldParams};
 use bayesteer_sim::{Result, SimError, Track};
 use numpy::PyArray1;

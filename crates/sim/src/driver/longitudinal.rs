@@ -293,7 +293,12 @@ impl SpeedController {
 
     /// Throttle and brake, each in [0, 1], that track `target` (m/s) this
     /// tick with the brake at most `max_brake`.
-    pub fn track_speed(&mut self, obs: &Observation<'_>, target: f64, max_brake: f64) -> (f64, f64) {
+    pub fn track_speed(
+        &mut self,
+        obs: &Observation<'_>,
+        target: f64,
+        max_brake: f64,
+    ) -> (f64, f64) {
         self.last_target = target;
         let dt = match self.last_time {
             Some(t) if obs.time > t && obs.time - t < 1.0 => obs.time - t,

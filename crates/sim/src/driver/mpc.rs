@@ -382,8 +382,7 @@ impl MpcDriver {
                 let models: Vec<Discrete> = (0..n)
                     .map(|k| mpc_model::discretise(car, speed_at(k), p.step))
                     .collect();
-                let (free, gamma) =
-                    mpc_model::predict_varying(&models, &x0, &self.kappa, p.block);
+                let (free, gamma) = mpc_model::predict_varying(&models, &x0, &self.kappa, p.block);
                 let mu_g = self.speed.grip(track) * GRAVITY;
                 let bounds = (0..nb)
                     .map(|b| {

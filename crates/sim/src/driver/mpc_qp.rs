@@ -85,7 +85,11 @@ pub(crate) enum QpFailure {
 
 /// Builds and solves the QP for the free response `c` with the blocked map
 /// `gamma` (`[N][B]`, see `mpc_model::blocked_gamma`).
-pub(crate) fn solve(c: &[State], gamma: &[Vec<State>], spec: &QpSpec) -> Result<QpSolution, QpFailure> {
+pub(crate) fn solve(
+    c: &[State],
+    gamma: &[Vec<State>],
+    spec: &QpSpec,
+) -> Result<QpSolution, QpFailure> {
     let n = c.len();
     let nb = gamma.first().map_or(0, Vec::len);
     let block = spec.block.max(1);

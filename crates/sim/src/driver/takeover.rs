@@ -200,8 +200,8 @@ impl Takeover {
     pub fn plan(&mut self, speed: &SpeedController, obs: &Observation<'_>) -> SpeedPlan {
         if self.active {
             let p = self.params;
-            let recovered =
-                obs.track_pos.abs() <= p.recovered_track_pos && obs.angle.abs() <= p.recovered_angle;
+            let recovered = obs.track_pos.abs() <= p.recovered_track_pos
+                && obs.angle.abs() <= p.recovered_angle;
             match (recovered, self.recovered_since) {
                 (true, None) => self.recovered_since = Some(obs.time),
                 (true, Some(t0)) if obs.time - t0 >= p.recovered_time => self.disengage(),
@@ -240,7 +240,11 @@ impl Takeover {
     }
 
     /// Throttle and brake for this tick through `speed` (its PI loop).
-    pub fn longitudinal(&mut self, speed: &mut SpeedController, obs: &Observation<'_>) -> (f64, f64) {
+    pub fn longitudinal(
+        &mut self,
+        speed: &mut SpeedController,
+        obs: &Observation<'_>,
+    ) -> (f64, f64) {
         let plan = self.plan(speed, obs);
         speed.track_speed(obs, plan.target, plan.max_brake)
     }
