@@ -159,7 +159,9 @@ mod tests {
         let s = v.sqrt();
         let (lo, hi, n) = (m - 12.0 * s, m + 12.0 * s, 20_000);
         let h = (hi - lo) / n as f64;
-        let g = |z: f64| f(z) * (-(z - m).powi(2) / (2.0 * v)).exp() / (s * (2.0 * std::f64::consts::PI).sqrt());
+        let g = |z: f64| {
+            f(z) * (-(z - m).powi(2) / (2.0 * v)).exp() / (s * (2.0 * std::f64::consts::PI).sqrt())
+        };
         let mut sum = g(lo) + g(hi);
         for i in 1..n {
             sum += g(lo + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
@@ -169,12 +171,22 @@ mod tests {
 
     #[test]
     fn relu_moments_match_numerical_integration() {
-        for (m, v) in [(0.0, 1.0), (1.3, 0.2), (-0.7, 0.5), (-4.0, 0.3), (6.0, 0.01), (0.2, 9.0)] {
+        for (m, v) in [
+            (0.0, 1.0),
+            (1.3, 0.2),
+            (-0.7, 0.5),
+            (-4.0, 0.3),
+            (6.0, 0.01),
+            (0.2, 9.0),
+        ] {
             let (e, var) = relu_moments(m, v);
             let e_ref = expect(m, v, |z| z.max(0.0));
             let e2_ref = expect(m, v, |z| z.max(0.0).powi(2));
             let var_ref = e2_ref - e_ref * e_ref;
-            assert!((e - e_ref).abs() < 5e-7 * (1.0 + e_ref), "mean at ({m}, {v}): {e} vs {e_ref}");
+            assert!(
+                (e - e_ref).abs() < 5e-7 * (1.0 + e_ref),
+                "mean at ({m}, {v}): {e} vs {e_ref}"
+            );
             assert!(
                 (var - var_ref).abs() < 5e-7 * (1.0 + var_ref),
                 "variance at ({m}, {v}): {var} vs {var_ref}"
@@ -220,31 +232,47 @@ mod tests {
         for j in 0..5 {
             let mut eh = p[s0.b + j] as f64;
             let mut vh = sp(p[d + s0.b + j]).powi(2);
-            for i in 0..3 {
+            for (i, &xi) in x.iter().enumerate() {
                 let k = s0.w + i * 5 + j;
-                eh += x[i] as f64 * p[k] as f64;
-                vh += (x[i] as f64).powi(2) * sp(p[d + k]).powi(2);
+                eh += xi as f64 * p[k] as f64;
+                vh += (xi as f64).powi(2) * sp(p[d + k]).powi(2);
             }
             let (uw, vw) = (p[s1.w + j] as f64, sp(p[d + s1.w + j]).powi(2));
             em += eh * uw;
             ev += (vh + eh * eh) * (vw + uw * uw) - eh * eh * uw * uw;
         }
-        assert!((m as f64 - em).abs() < 1e-5 * (1.0 + em.abs()), "{m} vs {em}");
+        assert!(
+            (m as f64 - em).abs() < 1e-5 * (1.0 + em.abs()),
+            "{m} vs {em}"
+        );
         assert!((v as f64 - ev).abs() < 1e-5 * ev, "{v} vs {ev}");
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
         let n = 400_000;
         let mc = model.predict_weight_sampling(&x, n, &mut rng).unwrap();
         let sd = ev.sqrt();
         let se_mean = sd / (n as f64).sqrt();
-        assert!((mc.mean as f64 - em).abs() < 5.0 * se_mean, "MC mean {}", mc.mean);
+        assert!(
+            (mc.mean as f64 - em).abs() < 5.0 * se_mean,
+            "MC mean {}",
+            mc.mean
+        );
         // the std's standard error is about sd / sqrt(2 n) (plus a kurtosis term)
-        assert!((mc.std as f64 / sd - 1.0).abs() < 5.0 * (2.0 / n as f64).sqrt() + 2e-3, "MC std {}", mc.std);
+        assert!(
+            (mc.std as f64 / sd - 1.0).abs() < 5.0 * (2.0 / n as f64).sqrt() + 2e-3,
+            "MC std {}",
+            mc.std
+        );
     }
 
     #[test]
     fn erfc_matches_known_values() {
         // erfc(0) = 1, erfc(1) = 0.157299207050285, erfc(3) = 2.20904969985854e-5
-        for (x, want) in [(0.0, 1.0), (1.0, 0.157_299_207_050_285), (3.0, 2.209_049_699_858_54e-5), (-1.0, 1.842_700_792_949_715)] {
+        for (x, want) in [
+            (0.0, 1.0),
+            (1.0, 0.157_299_207_050_285),
+            (3.0, 2.209_049_699_858_54e-5),
+            (-1.0, 1.842_700_792_949_715),
+        ] {
             assert!(((erfc(x) - want) / want).abs() < 1.2e-7, "erfc({x})");
         }
     }

@@ -117,7 +117,8 @@ impl Prediction {
     pub(crate) fn population_std(&self) -> f32 {
         let n = self.samples.len().max(1) as f64;
         let m = self.mean as f64;
-        (self.samples
+        (self
+            .samples
             .iter()
             .map(|&v| (v as f64 - m).powi(2))
             .sum::<f64>()

@@ -158,7 +158,9 @@ mod tests {
         let m: Vec<f32> = (0..n_in).map(|i| (i as f32 * 0.7).sin()).collect();
         let v: Vec<f32> = (0..n_in).map(|i| 0.1 + i as f32 * 0.05).collect();
         let mu: Vec<f32> = (0..n_in * n_out).map(|i| (i as f32 * 0.13).cos()).collect();
-        let s2: Vec<f32> = (0..n_in * n_out).map(|i| 0.01 + (i % 7) as f32 * 0.003).collect();
+        let s2: Vec<f32> = (0..n_in * n_out)
+            .map(|i| 0.01 + (i % 7) as f32 * 0.003)
+            .collect();
         let mu_b: Vec<f32> = (0..n_out).map(|j| j as f32 * 0.02).collect();
         let s2_b: Vec<f32> = (0..n_out).map(|j| 0.001 * j as f32).collect();
         for isa in available() {

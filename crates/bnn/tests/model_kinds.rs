@@ -78,7 +78,10 @@ fn ensemble_and_dropout_tensors_are_named_as_documented() {
     assert_eq!(st.tensor("novelty.scans").unwrap().shape(), &[50, 4]);
     let (_, md) = safetensors::SafeTensors::read_metadata(&bytes).unwrap();
     let md = md.metadata().clone().unwrap();
-    assert_eq!((md["kind"].as_str(), md["members"].as_str()), ("ensemble", "3"));
+    assert_eq!(
+        (md["kind"].as_str(), md["members"].as_str()),
+        ("ensemble", "3")
+    );
     let (_, path) = saved(Kind::Dropout, dir.path());
     let bytes = std::fs::read(&path).unwrap();
     let (_, md) = safetensors::SafeTensors::read_metadata(&bytes).unwrap();
@@ -116,7 +119,10 @@ fn truncated_or_corrupted_files_of_each_kind_are_refused_without_a_panic() {
         let cuts = (0..8 + n).chain((8 + n..good.len()).step_by(97));
         for cut in cuts {
             let e = Model::from_bytes(&good[..cut], p).unwrap_err();
-            assert!(e.to_string().contains("bad.safetensors"), "{kind} cut {cut}: {e}");
+            assert!(
+                e.to_string().contains("bad.safetensors"),
+                "{kind} cut {cut}: {e}"
+            );
         }
         // bytes flipped in the header: an error or (inside a number's
         // digits or padding) a model, never a panic
@@ -139,13 +145,22 @@ fn truncated_or_corrupted_files_of_each_kind_are_refused_without_a_panic() {
             Model::from_bytes(&out, p).unwrap_err()
         };
         let e = edit("members", "1000000000000");
-        assert!(matches!(&e, BnnError::Metadata { key, .. } if key == "members"), "{kind}: {e}");
+        assert!(
+            matches!(&e, BnnError::Metadata { key, .. } if key == "members"),
+            "{kind}: {e}"
+        );
         let e = edit("dropout_rate", "1.5");
         assert!(
             matches!(&e, BnnError::Metadata { key, .. } if key == "dropout_rate"),
             "{kind}: {e}"
         );
-        let e = edit("novelty", r#"{"k": 5, "fit_rows": 10, "subsample_rows": 2}"#);
-        assert!(matches!(&e, BnnError::Metadata { key, .. } if key == "novelty"), "{kind}: {e}");
+        let e = edit(
+            "novelty",
+            r#"{"k": 5, "fit_rows": 10, "subsample_rows": 2}"#,
+        );
+        assert!(
+            matches!(&e, BnnError::Metadata { key, .. } if key == "novelty"),
+            "{kind}: {e}"
+        );
     }
 }

@@ -221,7 +221,8 @@ impl PyModel {
                 d.set_item("novelty", novelty_dict(py, s)?)?;
             }
         } else {
-            let col = |f: &dyn Fn(&Prediction) -> f32| -> Vec<f32> { preds.iter().map(f).collect() };
+            let col =
+                |f: &dyn Fn(&Prediction) -> f32| -> Vec<f32> { preds.iter().map(f).collect() };
             let k = preds.first().map_or(0, |p| p.samples.len());
             let flat: Vec<f32> = preds
                 .iter()
@@ -243,7 +244,10 @@ impl PyModel {
             if novelty {
                 let nv = PyDict::new(py);
                 let score = |p: &Prediction| p.signals.novelty.unwrap_or_default();
-                nv.set_item("mahalanobis", col(&|p| score(p).mahalanobis).into_pyarray(py))?;
+                nv.set_item(
+                    "mahalanobis",
+                    col(&|p| score(p).mahalanobis).into_pyarray(py),
+                )?;
                 nv.set_item("knn", col(&|p| score(p).knn).into_pyarray(py))?;
                 d.set_item("novelty", nv)?;
             }
