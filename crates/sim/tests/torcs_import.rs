@@ -94,12 +94,6 @@ const SHIPPED: [&str; 5] = [
     "road/spring",
 ];
 
-/// Whether the reference track is to be checked: shipped, or in the data
-/// folder.
-fn available(track: &str) -> bool {
-    SHIPPED.contains(&track) || torcs::resolve(track).is_ok()
-}
-
 fn build(name: &str) -> Track {
     let path = torcs::resolve(name).unwrap_or_else(|e| panic!("{name}: {e}"));
     let spec = torcs::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -199,9 +193,11 @@ fn names_resolve_with_and_without_category() {
         let by_name = torcs::resolve(&format!("{}/{}", e.category, e.name)).unwrap();
         assert_eq!(by_name, e.path);
     }
-    assert!(
-        all.iter()
-            .any(|e| e.category == "road" && e.name == "forza"),
-        "road/forza not listed"
-    );
+    for shipped in SHIPPED {
+        assert!(
+            all.iter()
+                .any(|e| format!("{}/{}", e.category, e.name) == shipped),
+            "{shipped} not listed"
+        );
+    }
 }

@@ -24,13 +24,13 @@
 use serde::{Deserialize, Serialize};
 
 use super::longitudinal::{LongitudinalParams, SpeedController};
-use crate::car::GRAVITY;
 use super::mpc_model::{self, Discrete, NX, State};
 use super::mpc_qp::{self, QpFailure, QpSpec};
 use super::pid::{PidDriver, PidParams};
 use super::takeover::{SpeedPlan, Takeover, TakeoverParams};
 use super::vehicle::BicycleParams;
 use super::{Action, Driver, Observation};
+use crate::car::GRAVITY;
 use crate::error::{Result, SimError};
 
 /// Settings of the [`MpcDriver`].

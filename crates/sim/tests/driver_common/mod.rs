@@ -1,5 +1,7 @@
 //! Helpers shared by the `driver_*` integration tests: the PID and the MPC
 //! built as `bayesteer drive` builds them ([`CarDrivers::for_car`]).
+// Each test binary uses a part of these helpers.
+#![allow(dead_code)]
 
 use bayesteer_sim::driver::{CarDrivers, LongitudinalParams, MpcDriver, PidDriver, mph};
 use bayesteer_sim::world::WorldParams;
