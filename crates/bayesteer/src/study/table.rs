@@ -347,13 +347,14 @@ mod tests {
             .iter()
             .map(|(a, b)| {
                 serde_json::json!({"start_tick": a, "start_s": 0.0, "end_tick": b,
-                    "end_s": b.map(|_| 0.0), "ticks": b.unwrap_or(ticks) - a})
+                    "end_s": b.map(|_| 0.0), "ticks": b.unwrap_or(ticks) - a,
+                    "reason": {"kind": "trigger_held", "ticks": 50}})
             })
             .collect();
         serde_json::from_value(serde_json::json!({
             "track": "t", "track_length_m": 1000.0, "model": "m", "model_kind": "bnn",
             "trigger": "cov:3", "on_ticks": 50, "off_ticks": 50, "samples": 10,
-            "safety_driver": "mpc", "cruise_speed": 26.8, "seed": 0, "laps_requested": 1,
+            "safety_driver": "mpc", "takeover": true, "cruise_speed": 26.8, "seed": 0, "laps_requested": 1,
             "laps_completed": u32::from(!crashed), "completed": !crashed, "lap_time": null,
             "crashed": crashed,
             "crash": if crashed { serde_json::json!({"s": 100.0, "speed": 20.0, "time": t}) }
