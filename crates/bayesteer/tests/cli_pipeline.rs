@@ -526,13 +526,16 @@ fn a_drive_log_carries_the_drive_channels_with_their_schemas() {
     assert_eq!(counts["/log"], handovers, "{counts:?}");
 }
 
-/// The rows of a ticks.csv as (time, manual).
+/// The rows of a ticks.csv as (time, manual), its columns found by name.
 fn time_and_manual(csv: &str) -> Vec<(f64, bool)> {
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (time, manual) = (col("time"), col("manual"));
     csv.lines()
         .skip(1)
         .map(|l| {
             let c: Vec<&str> = l.split(',').collect();
-            (c[1].parse().unwrap(), c[c.len() - 1] == "1")
+            (c[time].parse().unwrap(), c[manual] == "1")
         })
         .collect()
 }

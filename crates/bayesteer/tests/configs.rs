@@ -45,5 +45,21 @@ fn every_config_file_is_covered() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names, ["collect-forza.toml", "train-paper.toml"]);
+    assert_eq!(
+        names,
+        [
+            "collect-forza.toml",
+            "study-default.toml",
+            "study-quick.toml",
+            "train-paper.toml"
+        ]
+    );
+}
+
+#[test]
+fn study_configs_parse_and_validate() {
+    for name in ["study-default.toml", "study-quick.toml"] {
+        let c = bayesteer::study::config::StudyConfig::from_toml(&read(name), name).unwrap();
+        c.validate().unwrap_or_else(|e| panic!("{name}: {e:#}"));
+    }
 }

@@ -116,10 +116,11 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         };
         assert_eq!(cells[3], completed, "{}", rows_md[0]);
         assert_eq!(cells[5], row["handovers"].to_string(), "{}", rows_md[0]);
-        assert_eq!(cells[6], format!("{:.3}", num(&row["autonomy_share"])));
-        assert_eq!(cells[7], format!("{:.3}", num(&row["mean_abs_track_pos"])));
-        assert_eq!(cells[8], format!("{:.4}", num(&row["mean_std"])));
-        assert_eq!(cells[9], row["odd_total"].to_string(), "{}", rows_md[0]);
+        // cells[6] is the off-track time.
+        assert_eq!(cells[7], format!("{:.3}", num(&row["autonomy_share"])));
+        assert_eq!(cells[8], format!("{:.3}", num(&row["mean_abs_track_pos"])));
+        assert_eq!(cells[9], format!("{:.4}", num(&row["mean_std"])));
+        assert_eq!(cells[10], row["odd_total"].to_string(), "{}", rows_md[0]);
     }
     // The claims: the easy test track judges the networks alone, the hard
     // one the paper's supervisor, the medium one nothing; one drive each,

@@ -27,23 +27,11 @@ pub struct SupervisorConfig {
     /// Consecutive ready ticks (see `hand_back`) before the network drives
     /// again, ticks, >= 1 (default 50).
     pub off_ticks: u32,
-    /// What makes a manual tick ready (default the paper's `clear`; not
-    /// written when it is the default, so older reports read the same).
-    #[serde(skip_serializing_if = "is_clear")]
+    /// What makes a manual tick ready (default the paper's `clear`).
     pub hand_back: HandBack,
     /// The least number of ticks the safety driver drives before it may
-    /// give the wheel back, ticks (default 0: only `off_ticks` counts; not
-    /// written when 0).
-    #[serde(skip_serializing_if = "is_zero")]
+    /// give the wheel back, ticks (default 0: only `off_ticks` counts).
     pub min_manual_ticks: u32,
-}
-
-fn is_clear(h: &HandBack) -> bool {
-    *h == HandBack::Clear
-}
-
-fn is_zero(n: &u32) -> bool {
-    *n == 0
 }
 
 impl Default for SupervisorConfig {

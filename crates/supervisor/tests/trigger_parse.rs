@@ -104,7 +104,7 @@ fn config_reads_from_json_with_defaults_and_rejects_unknown_fields() {
     assert_eq!(c.off_ticks, 50);
     assert_eq!(
         serde_json::to_string(&c).unwrap(),
-        r#"{"trigger":"relstd:0.03:0.02","on_ticks":20,"off_ticks":50}"#
+        r#"{"trigger":"relstd:0.03:0.02","on_ticks":20,"off_ticks":50,"hand_back":"clear","min_manual_ticks":0}"#
     );
     let e = serde_json::from_str::<SupervisorConfig>(r#"{"on_tick":20}"#).unwrap_err();
     assert!(e.to_string().contains("unknown field `on_tick`"), "{e}");
