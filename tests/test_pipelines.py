@@ -133,3 +133,29 @@ def test_eval_drives_every_track(dataset: str, tmp_path) -> None:
                              supervisor={"trigger": "never"},
                              samples=4)
     assert [r["track"] for r in reports] == ["oakfield", "longmere"]
+
+
+def test_dagger_from_python_aggregates_and_refuses_bad_options(tmp_path) -> None:
+    small = {
+        "collect": {
+            "track": "oakfield",
+            "speeds_mph": [50.0],
+            "every": 40,
+            "time_per_lap_s": 30.0,
+        },
+        "iterations": 2,
+        "kind": "dnn",
+        "hidden": [16],
+        "train": {"epochs": 5, "patience": 0},
+        "samples": 1,
+        "eval_speed_mph": 50.0,
+    }
+    rows = bayesteer.dagger(tmp_path / "d", **small)
+    assert [r["iteration"] for r in rows] == [0, 1]
+    assert rows[0]["beta"] == 1.0 and rows[1]["beta"] == 0.5
+    assert rows[1]["rows"] == rows[0]["new_rows"] + rows[1]["new_rows"]
+    assert (tmp_path / "d" / "dagger.csv").is_file()
+    with pytest.raises(bayesteer.BayesteerError, match="iterations"):
+        bayesteer.dagger(tmp_path / "e", **{**small, "iterations": 0})
+    with pytest.raises(bayesteer.ConfigError, match="unknown field"):
+        bayesteer.dagger(tmp_path / "f", wobble=1)

@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from bayesteer.types import (
+    DaggerIteration,
     DriveReport,
     LateralInfo,
     Prediction,
@@ -41,6 +42,7 @@ __all__ = [
     "WorldBatch",
     "__version__",
     "collect",
+    "dagger",
     "drive",
     "eval",
     "list_tracks",
@@ -338,6 +340,9 @@ class Model:
 def collect(
     out: str | os.PathLike[str], *, force: bool = False, **kwargs: Any
 ) -> dict[str, Any]: ...
+def dagger(
+    out: str | os.PathLike[str], *, force: bool = False, **kwargs: Any
+) -> list[DaggerIteration]: ...
 def read_dataset(
     paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
 ) -> dict[str, Any]: ...

@@ -284,3 +284,19 @@ class ResultRow(TypedDict):
     paper: str
     matched: bool | None
     folder: str
+
+
+class DaggerIteration(TypedDict):
+    """One row of :func:`bayesteer.dagger`'s result (``dagger.csv``)."""
+
+    iteration: int
+    beta: float
+    new_rows: int
+    rows: int
+    val_loss: float
+    laps_completed: int
+    laps_requested: int
+    mean_abs_track_pos: float
+    mean_std: float
+    model: str
+    dataset: str

@@ -1,10 +1,12 @@
 //! The pipelines from Python, each with the GIL released: `collect`
-//! (expert laps to a dataset file), `read_dataset` (dataset files to numpy)
-//! and `train` (dataset files to a model file).
+//! (expert laps to a dataset file), `read_dataset` (dataset files to numpy),
+//! `train` (dataset files to a model file) and `dagger` (imitation on the
+//! states the network visits).
 
 use std::path::PathBuf;
 
 use bayesteer::collect::CollectJob;
+use bayesteer::dagger::DaggerJob;
 use bayesteer::train::TrainJob;
 use bayesteer_bnn::{PAPER_HIDDEN, TrainConfig};
 use numpy::IntoPyArray;
@@ -66,6 +68,29 @@ pub fn collect<'py>(
         .detach(|| bayesteer::collect::collect(&job, &mut |_| {}))
         .py()?;
     json::to_py(py, &summary)
+}
+
+/// Runs DAgger into the folder `out` (as `bayesteer dagger`). The keyword
+/// arguments are `DaggerJob` fields: `collect` (a dict of `CollectJob`
+/// fields: `track`, `speeds_mph`, `width_scales`, `mirror`, `every`, ...),
+/// `iterations`, `beta_decay`, `beta`, `kind`, `hidden`, `train` (a dict of
+/// `TrainConfig` fields), `samples`, `eval_speed_mph`. Returns one dict per
+/// iteration (the rows of `dagger.csv`).
+#[pyfunction]
+#[pyo3(signature = (out, *, force=false, **kwargs))]
+pub fn dagger<'py>(
+    py: Python<'py>,
+    out: PathBuf,
+    force: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut job: DaggerJob = json::with_overrides(kwargs.map(|k| k.as_any()), "DaggerJob")?;
+    job.out = out;
+    job.force = force;
+    let outcome = py
+        .detach(|| bayesteer::dagger::dagger(&job, &mut |_| {}))
+        .py()?;
+    json::to_py(py, &outcome.rows)
 }
 
 /// Reads dataset files into `inputs` `(rows, n_inputs)` and `targets`
