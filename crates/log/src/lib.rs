@@ -47,6 +47,7 @@
 //! [`read_dataset_recover`] keeps those samples.
 
 mod channels;
+mod chunk_check;
 mod dataset;
 pub mod error;
 pub mod foxglove;

@@ -178,6 +178,11 @@ fn take_record(
                     header.compression
                 )));
             }
+            // The mcap crate trusts a record's length before it checks it
+            // (chunk_check.rs): look first.
+            if let Err(detail) = crate::chunk_check::check_chunk(&header, &data) {
+                return Ok(Err(format!("bad chunk: {detail}")));
+            }
             let inner = match mcap::read::ChunkReader::new(header, &data) {
                 Ok(r) => r,
                 Err(e) => return Ok(Err(e.to_string())),
