@@ -51,7 +51,7 @@ pub struct StudyConfig {
     pub sensor: Option<LidarParams>,
     /// The models, by name (`bnn`, `dnn` for the built-in controllers).
     pub models: BTreeMap<String, ModelSource>,
-    /// Scenarios of this study beyond the built-ins: name = [shifts].
+    /// Scenarios of this study beyond the built-ins: name = `[shifts]`.
     pub scenario_defs: BTreeMap<String, Vec<Shift>>,
     /// Controllers of this study beyond the built-ins.
     pub controller_defs: BTreeMap<String, ControllerDef>,
