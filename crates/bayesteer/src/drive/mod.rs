@@ -7,6 +7,7 @@
 mod records;
 mod report;
 mod session;
+mod tick_inputs;
 mod ticks;
 
 pub use records::{

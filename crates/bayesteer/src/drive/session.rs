@@ -18,13 +18,12 @@ use bayesteer_sim::driver::{Action, CarDrivers, Driver, SpeedController, mph};
 use bayesteer_sim::lidar::FaultInjector;
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::World;
-use bayesteer_supervisor::metrics::coefficient_of_variation;
 use bayesteer_supervisor::{
-    HandBack, MIN_SAMPLES, Mode, SensorHealth, Supervisor, TickContext, TickMetrics, Trigger,
-    check_sample_count,
+    HandBack, Mode, SensorHealth, Supervisor, TickContext, TickMetrics, Trigger, check_sample_count,
 };
 
 use super::records::{HandoverRecord, UncertaintyRecord, write_handover, write_uncertainty};
+use super::tick_inputs::{HAND_BACK_LOOKAHEAD_M, max_curvature_ahead, tick_metrics};
 use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
 use super::{model_lidar, output_files};
 use crate::collect::MAX_SPEED_MPH;
@@ -43,21 +42,6 @@ fn check_cruise(job: &DriveJob) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// How far ahead of the car the `agree` hand-back rule looks for a curve,
-/// m (about 2 s at the paper's 60 mph).
-pub const HAND_BACK_LOOKAHEAD_M: f64 = 50.0;
-
-/// Spacing of the curvature samples over the look-ahead, m.
-const LOOKAHEAD_STEP_M: f64 = 2.0;
-
-/// The largest |curvature| of the track over `[s, s + ahead]`, 1/m.
-fn max_curvature_ahead(track: &bayesteer_sim::Track, s: f64, ahead: f64) -> f64 {
-    let steps = (ahead / LOOKAHEAD_STEP_M).ceil() as usize;
-    (0..=steps)
-        .map(|i| track.curvature_at(s + i as f64 * LOOKAHEAD_STEP_M).abs())
-        .fold(0.0, f64::max)
 }
 
 /// Whether the drive goes on.
@@ -592,22 +576,4 @@ impl DriveSession {
             ticks: self.ticks,
         })
     }
-}
-
-/// The metrics the supervisor sees for one prediction: from the MC samples
-/// where there are enough, else (the DNN: std 0; moment propagation: no
-/// samples) from the mean and the std.
-fn tick_metrics(kind: Kind, pred: &Prediction) -> Result<TickMetrics> {
-    if kind != Kind::Dnn && pred.samples.len() >= MIN_SAMPLES {
-        return Ok(TickMetrics::from_samples(&pred.samples)?);
-    }
-    let (mean, std) = (f64::from(pred.mean), f64::from(pred.std));
-    let (cov, cov_saturated) = coefficient_of_variation(mean, std);
-    Ok(TickMetrics {
-        mean,
-        std,
-        cov,
-        cov_saturated,
-        odd_count: 0,
-    })
 }
