@@ -16,6 +16,7 @@ from bayesteer.types import (
     RunLog,
     StepEvents,
     StepLog,
+    StudyRow,
     SupervisorSummary,
     TickLog,
     TickMetrics,
@@ -413,8 +414,8 @@ def study(
     force: bool = False,
     resume: bool = False,
     verbose: bool = False,
-) -> list[dict[str, Any]]:
-    """Run a study (the fields of configs/study-*.toml) into ``out``; one dict per scenario and controller, ``curves`` as numpy arrays."""
+) -> list[StudyRow]:
+    """Run a study (the fields of configs/study-*.toml) into ``out``; one row per grid, scenario and controller, ``curves`` as numpy arrays."""
 
 def eval(
     model: str | os.PathLike[str],

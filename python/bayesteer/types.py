@@ -20,11 +20,14 @@ __all__ = [
     "LateralInfo",
     "Prediction",
     "ResetInfo",
+    "Rate",
     "ResultRow",
     "RunLog",
     "StepEvents",
     "StepLog",
+    "StudyRow",
     "SupervisorSummary",
+    "SweepCurve",
     "TickLog",
     "TickMetrics",
     "TickOutcome",
@@ -300,3 +303,42 @@ class DaggerIteration(TypedDict):
     mean_std: float
     model: str
     dataset: str
+
+
+class Rate(TypedDict):
+    """A rate with its 95 % Wilson interval: ``k`` of ``n``."""
+
+    rate: float
+    lo: float
+    hi: float
+    k: int
+    n: int
+
+
+class SweepCurve(TypedDict):
+    """A trigger family swept offline over its threshold (one point each)."""
+
+    threshold: _F64
+    crash_rate: _F64
+    autonomy_share: _F64
+
+
+class StudyRow(TypedDict):
+    """One row of :func:`bayesteer.study` (``results.json``'s table): a
+    controller under a scenario, over the tracks of one grid and the
+    repeats."""
+
+    grid: Literal["validation", "test"]
+    scenario: str
+    controller: str
+    drives: int
+    crash: Rate | None
+    off_track: Rate | None
+    laps_mean: float
+    autonomy_share: float
+    handovers_per_km: float
+    recall: Rate | None
+    lead_median_s: float | None
+    lead_p10_s: float | None
+    unneeded_handovers_per_km: float | None
+    curves: NotRequired[dict[str, SweepCurve]]

@@ -107,7 +107,10 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
     );
     let readme = read(a.join("README.md"));
     assert!(readme.contains("cells/nominal/adder-pass/bnn-cov/r1/report.json"));
-    assert!(a.join("figures/tradeoff_nominal.png").is_file());
+    assert!(a.join("figures/tradeoff_validation_nominal.png").is_file());
+    // Project tracks are the validation grid: tables name it, no test rows.
+    assert!(rows.iter().all(|r| r["grid"] == "validation"));
+    assert!(readme.contains("Validation grid, nominal"));
     let prediction = results["table"]["prediction"].as_array().unwrap();
     assert_eq!(prediction.len(), 3 * 2, "three horizons, two signals");
 
@@ -167,6 +170,16 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
             format!("{with_file}[sensor]\nrange = 150.0\n"),
             "sensor configuration",
         ),
+        (
+            format!("{with_file}[controller_defs.mine]\nmodel = \"bnn\"\ntrigger = \"calibrated\"\nestimator = \"moments\"\n")
+                .replace("[\"bnn-alone\"]", "[\"mine\"]"),
+            "`moments` estimator needs a model the study trains",
+        ),
+        (
+            format!("{with_file}[scenario_defs]\nbroken = [\"fault:nan:99@1\"]\n")
+                .replace("controllers =", "scenarios = [\"broken\"]\ncontrollers ="),
+            "sensor fault",
+        ),
     ];
     for (i, (text, field)) in cases.iter().enumerate() {
         let out = dir.path().join(format!("bad{i}"));
@@ -176,4 +189,43 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
         assert!(e.contains(field), "{field}: {e}");
         assert!(!out.join("cells").exists(), "{field}: a cell ran");
     }
+}
+
+/// A fault scenario, the moments estimator and the agree hand-back rule in
+/// one study: the impossible scan hands over on the fault's first tick
+/// (reason `sensor`), and the controllers' estimator and rule reach the
+/// drives (results.json and each drive's report say so).
+#[test]
+fn a_fault_scenario_hands_over_at_once_under_every_estimator_and_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let text = TINY
+        .replace("[\"longmere\", \"adder-pass\"]", "[\"longmere\"]")
+        .replace("[\"nominal\"]", "[\"nan-at-2\"]")
+        .replace(
+            "[\"bnn-cov\", \"bnn-alone\"]",
+            "[\"bnn-moments-std\", \"bnn-std-agree\"]",
+        )
+        .replace("repeats = 2", "repeats = 1")
+        + "[scenario_defs]\nnan-at-2 = [\"fault:nan:9@2\"]\n";
+    let config = StudyConfig::from_toml(&text, "fault").unwrap();
+    assert_eq!(run(&config, &out, 2, false).unwrap(), 2);
+    let results = json(out.join("results.json"));
+    let ctl = results["controllers"].as_array().unwrap();
+    assert_eq!(ctl[0]["estimator"], "moments");
+    assert_eq!(ctl[1]["hand_back"], "agree:0.05:0.01");
+    for name in ["bnn-moments-std", "bnn-std-agree"] {
+        let r = json(out.join(format!("cells/nan-at-2/longmere/{name}/r0/report.json")));
+        let first = r["handovers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|h| h["reason"]["kind"] == "sensor")
+            .unwrap_or_else(|| panic!("{name}: no sensor handover: {r}"));
+        // 2 s = tick 1000: handed over on the fault's first tick.
+        assert_eq!(first["start_tick"], 1000, "{name}");
+        assert_eq!(r["crashed"], false, "{name}");
+    }
+    let job = json(out.join("cells/nan-at-2/longmere/bnn-moments-std/r0/job.json"));
+    assert_eq!(job["estimator"], "moments");
 }

@@ -13,7 +13,7 @@ use crate::json;
 
 /// Runs the study described by `config` (a TOML file's path or a dict of
 /// the same fields) into `out` and returns its table: one dict per
-/// scenario and controller (as in results.json); the rows of network-alone
+/// grid, scenario and controller (as in results.json); the rows of network-alone
 /// controllers carry `curves`, per trigger family, numpy arrays
 /// `threshold`, `crash_rate` and `autonomy_share` of the offline sweep.
 #[pyfunction]
@@ -61,7 +61,10 @@ pub fn study<'py>(
                 .sweeps
                 .iter()
                 .filter(|p| {
-                    p.scenario == r.scenario && p.controller == r.controller && p.family == family
+                    p.grid == r.grid
+                        && p.scenario == r.scenario
+                        && p.controller == r.controller
+                        && p.family == family
                 })
                 .collect();
             if pts.is_empty() {

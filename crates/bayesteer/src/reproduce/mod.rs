@@ -158,6 +158,7 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
         plan.samples,
         plan.calibration_quantile,
         plan.seed,
+        bayesteer_bnn::Estimator::Mc,
     )?;
     say(&format!(
         "calibrate: the BNN's std on its training data has its {:.0} % quantile at {threshold:.5}",
@@ -257,18 +258,20 @@ fn prepare_folder(out: &Path, force: bool) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))
 }
 
-/// The `quantile` of the BNN's MC std over (at most 2000) training inputs.
+/// The `quantile` of a model's std under `estimator` over (at most 2000)
+/// training inputs.
 pub(crate) fn calibrate(
     model: &Model,
     data: &Path,
     samples: usize,
     quantile: f64,
     seed: u64,
+    estimator: bayesteer_bnn::Estimator,
 ) -> Result<f64> {
     let d = bayesteer_log::read_dataset(&[data.to_path_buf()])?;
     let rows = d.rows();
     let step = (rows / 2000).max(1);
-    let mut p = model.predictor(seed ^ 0xCA11_B8A7E);
+    let mut p = model.predictor_with(seed ^ 0xCA11_B8A7E, estimator)?;
     let mut stds = Vec::new();
     for r in (0..rows).step_by(step) {
         let x = &d.inputs[r * d.n_inputs..(r + 1) * d.n_inputs];

@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use super::config::SweepConfig;
 use super::controller::Controller;
+use super::grid::Grid;
 use super::scenario::Scenario;
 use crate::drive::{DriveJob, DriveReport, TickLog, drive_model};
 use crate::eval::track_folder;
@@ -32,6 +33,8 @@ use crate::outputs::write_atomic;
 pub struct CellSpec {
     /// Track name or path.
     pub track: String,
+    /// The track's grid: validation (to choose on) or test (to measure on).
+    pub grid: Grid,
     /// The scenario, resolved.
     pub scenario: Scenario,
     /// The controller, resolved.
@@ -164,9 +167,11 @@ pub fn run_cell(spec: &CellSpec, study_dir: &Path) -> Result<CellResult> {
             trigger: c.trigger.clone(),
             on_ticks: c.on_ticks,
             off_ticks: c.off_ticks,
-            ..SupervisorConfig::default()
+            hand_back: c.hand_back,
+            min_manual_ticks: c.min_manual_ticks,
         },
         samples: spec.samples,
+        estimator: c.estimator,
         laps: spec.laps,
         time_limit_s: spec.time_limit_s,
         safety: c.safety,

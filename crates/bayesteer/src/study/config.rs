@@ -92,9 +92,10 @@ pub struct ModelSource {
     pub file: Option<PathBuf>,
     /// Train it before the cells run (into `<out>/models/NAME.safetensors`).
     pub train: Option<TrainSource>,
-    /// The std threshold of `calibrated` triggers on this model (when
-    /// trained by the study: the `calibration_quantile` of its std on its
-    /// training data).
+    /// The std threshold of `calibrated` triggers with the `mc` estimator
+    /// on this model (when trained by the study: the
+    /// `calibration_quantile` of its std on its training data, under each
+    /// controller's own estimator).
     pub std_threshold: Option<f64>,
 }
 
@@ -102,8 +103,12 @@ pub struct ModelSource {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrainSource {
-    /// `bnn` or `dnn`.
+    /// `bnn`, `dnn`, `dropout` or `ensemble`.
     pub kind: Kind,
+    /// Networks of an ensemble (default: the library's, 5).
+    pub members: Option<usize>,
+    /// Dropout rate of a `dropout` model (default: the library's, 0.1).
+    pub dropout_rate: Option<f64>,
     /// Training track (never one of the study's test tracks).
     pub track: String,
     /// Expert cruise speeds, mph, one run each.
@@ -124,6 +129,8 @@ impl Default for TrainSource {
     fn default() -> Self {
         TrainSource {
             kind: Kind::Bnn,
+            members: None,
+            dropout_rate: None,
             track: "torcs:forza".into(),
             speeds_mph: vec![40.0, 50.0, 60.0, 70.0],
             every: 5,
@@ -230,6 +237,14 @@ impl StudyConfig {
                 }
                 if t.every == 0 || t.epochs == 0 {
                     bail!("models.{name}.train: every and epochs must be at least 1");
+                }
+                if t.members == Some(0) {
+                    bail!("models.{name}.train.members: must be at least 1");
+                }
+                if let Some(r) = t.dropout_rate
+                    && !(0.0..1.0).contains(&r)
+                {
+                    bail!("models.{name}.train.dropout_rate: {r} is outside [0, 1)");
                 }
                 if !(t.calibration_quantile > 0.0 && t.calibration_quantile <= 1.0) {
                     bail!("models.{name}.train.calibration_quantile: must be in (0, 1]");

@@ -1,23 +1,34 @@
-//! Controllers of a study: a model (by its name in the config's `[models]`)
-//! + a trigger + the hand-back rule (hysteresis) + a safety driver, named.
+//! Controllers of a study: a model (by its name in the config's `[models]`),
+//! an estimator, a trigger, a hand-back rule (hysteresis, rule, least
+//! manual time) and a safety driver, named.
 //!
 //! Built-in controllers ([`builtin`]):
 //!
-//! | name | model | trigger |
-//! |---|---|---|
-//! | `bnn-cov` | `bnn` | `cov:3` (the paper's) |
-//! | `bnn-std` | `bnn` | `std:T`, T calibrated on the training data (`calibrated`) |
-//! | `bnn-relstd` | `bnn` | `relstd:0.03:0.02` |
-//! | `bnn-alone` | `bnn` | `never` (the network alone) |
-//! | `dnn-alone` | `dnn` | `never` |
-//! | `expert` | none | the safety driver drives everything (the ceiling) |
+//! | name | model | estimator | trigger | hand-back |
+//! |---|---|---|---|---|
+//! | `bnn-cov` | `bnn` | mc | `cov:3` (the paper's) | clear |
+//! | `bnn-std` | `bnn` | mc | `std:T`, T calibrated on the training data (`calibrated`) | clear |
+//! | `bnn-std-agree` | `bnn` | mc | calibrated | `agree:0.05`, at least 1 s manual |
+//! | `bnn-moments-std` | `bnn` | moments | calibrated | clear |
+//! | `bnn-relstd` | `bnn` | mc | `relstd:0.03:0.02` | clear |
+//! | `bnn-alone` | `bnn` | mc | `never` (the network alone) | - |
+//! | `bnn-moments-alone` | `bnn` | moments | `never` | - |
+//! | `dnn-alone` | `dnn` | - | `never` | - |
+//! | `ensemble-std` | `ensemble` | members | calibrated | clear |
+//! | `ensemble-alone` | `ensemble` | members | `never` | - |
+//! | `dropout-std` | `dropout` | masks | calibrated | clear |
+//! | `dropout-alone` | `dropout` | masks | `never` | - |
+//! | `expert` | none | - | the safety driver drives everything (the ceiling) | - |
 //!
 //! All hand over after `hysteresis` consecutive triggered ticks and hand
-//! back after as many clear ones (the paper's 50) to the MPC safety driver,
-//! unless a `[controller_defs.NAME]` says otherwise.
+//! back after as many ready ones (the paper's 50) to the MPC safety driver,
+//! unless a `[controller_defs.NAME]` says otherwise. A `calibrated` trigger
+//! is the std quantile of the model's training data under the controller's
+//! own estimator.
 
 use anyhow::{Result, bail};
-use bayesteer_supervisor::Trigger;
+use bayesteer_bnn::Estimator;
+use bayesteer_supervisor::{HandBack, Trigger};
 use serde::{Deserialize, Serialize};
 
 use crate::expert::ExpertKind;
@@ -38,9 +49,19 @@ pub struct ControllerDef {
     /// Consecutive triggered ticks before a handover (default: the study's
     /// `hysteresis`).
     pub on_ticks: Option<u32>,
-    /// Consecutive clear ticks before the wheel goes back (default: the
+    /// Consecutive ready ticks before the wheel goes back (default: the
     /// study's `hysteresis`).
     pub off_ticks: Option<u32>,
+    /// How the spread is estimated, `mc` or `moments` (BNN only).
+    #[serde(default)]
+    pub estimator: Estimator,
+    /// What makes a manual tick ready to give the wheel back: `clear` (the
+    /// paper's) or `agree:TOL[:CURV]`.
+    #[serde(default)]
+    pub hand_back: HandBack,
+    /// Least ticks the safety driver keeps the wheel after a handover.
+    #[serde(default)]
+    pub min_manual_ticks: u32,
     /// The safety driver, `mpc` or `pid`.
     #[serde(default = "default_safety")]
     pub safety: ExpertKind,
@@ -61,17 +82,55 @@ pub fn builtin() -> Vec<(&'static str, ControllerDef)> {
         trigger: trigger.into(),
         on_ticks: None,
         off_ticks: None,
+        estimator: Estimator::Mc,
+        hand_back: HandBack::Clear,
+        min_manual_ticks: 0,
         safety: ExpertKind::Mpc,
     };
     vec![
         ("bnn-cov", c(Some("bnn"), "cov:3")),
         ("bnn-std", c(Some("bnn"), CALIBRATED)),
+        (
+            "bnn-std-agree",
+            ControllerDef {
+                hand_back: HandBack::Agree {
+                    tolerance: AGREE_TOLERANCE,
+                    max_curvature: bayesteer_supervisor::DEFAULT_MAX_CURVATURE,
+                },
+                min_manual_ticks: AGREE_MIN_MANUAL_TICKS,
+                ..c(Some("bnn"), CALIBRATED)
+            },
+        ),
+        (
+            "bnn-moments-std",
+            ControllerDef {
+                estimator: Estimator::Moments,
+                ..c(Some("bnn"), CALIBRATED)
+            },
+        ),
         ("bnn-relstd", c(Some("bnn"), "relstd:0.03:0.02")),
         ("bnn-alone", c(Some("bnn"), "never")),
+        (
+            "bnn-moments-alone",
+            ControllerDef {
+                estimator: Estimator::Moments,
+                ..c(Some("bnn"), "never")
+            },
+        ),
         ("dnn-alone", c(Some("dnn"), "never")),
+        ("ensemble-std", c(Some("ensemble"), CALIBRATED)),
+        ("ensemble-alone", c(Some("ensemble"), "never")),
+        ("dropout-std", c(Some("dropout"), CALIBRATED)),
+        ("dropout-alone", c(Some("dropout"), "never")),
         ("expert", c(None, "never")),
     ]
 }
+
+/// `bnn-std-agree`'s tolerance: the network's mean within 0.05 of the
+/// safety driver's steering (5 % of full lock).
+pub const AGREE_TOLERANCE: f64 = 0.05;
+/// `bnn-std-agree`'s least manual time: 500 ticks (1 s).
+pub const AGREE_MIN_MANUAL_TICKS: u32 = 500;
 
 /// A controller resolved for the cells: the trigger parsed (a calibrated
 /// one replaced by its threshold).
@@ -86,8 +145,17 @@ pub struct Controller {
     pub trigger: Trigger,
     /// Consecutive triggered ticks before a handover.
     pub on_ticks: u32,
-    /// Consecutive clear ticks before the wheel goes back.
+    /// Consecutive ready ticks before the wheel goes back.
     pub off_ticks: u32,
+    /// How the spread is estimated.
+    #[serde(default)]
+    pub estimator: Estimator,
+    /// What makes a manual tick ready to give the wheel back.
+    #[serde(default)]
+    pub hand_back: HandBack,
+    /// Least ticks the safety driver keeps the wheel.
+    #[serde(default)]
+    pub min_manual_ticks: u32,
     /// The safety driver.
     pub safety: ExpertKind,
 }
@@ -116,19 +184,13 @@ impl Controller {
     }
 }
 
-/// Resolves `name` against the config's definitions (first) and the
-/// built-ins; `calibrated(model)` gives a model's calibrated std threshold.
-pub fn resolve(
-    name: &str,
-    defined: &[(String, ControllerDef)],
-    hysteresis: u32,
-    calibrated: &dyn Fn(&str) -> Result<f64>,
-) -> Result<Controller> {
+/// The definition of `name`: the config's (first) or the built-in one.
+pub fn definition(name: &str, defined: &[(String, ControllerDef)]) -> Result<ControllerDef> {
     let known = builtin();
-    let def = match defined.iter().find(|(n, _)| n == name) {
-        Some((_, d)) => d.clone(),
+    match defined.iter().find(|(n, _)| n == name) {
+        Some((_, d)) => Ok(d.clone()),
         None => match known.iter().find(|(n, _)| *n == name) {
-            Some((_, d)) => d.clone(),
+            Some((_, d)) => Ok(d.clone()),
             None => {
                 let mut names: Vec<String> = known.iter().map(|(n, _)| n.to_string()).collect();
                 names.extend(defined.iter().map(|(n, _)| n.clone()));
@@ -138,7 +200,19 @@ pub fn resolve(
                 );
             }
         },
-    };
+    }
+}
+
+/// Resolves `name` against the config's definitions (first) and the
+/// built-ins; `calibrated(model, estimator)` gives a model's calibrated std
+/// threshold under that estimator.
+pub fn resolve(
+    name: &str,
+    defined: &[(String, ControllerDef)],
+    hysteresis: u32,
+    calibrated: &dyn Fn(&str, Estimator) -> Result<f64>,
+) -> Result<Controller> {
+    let def = definition(name, defined)?;
     if name.is_empty()
         || !name
             .chars()
@@ -149,7 +223,8 @@ pub fn resolve(
     let trigger = match &def.model {
         None => Trigger::Never,
         Some(m) if def.trigger == CALIBRATED => Trigger::Std {
-            threshold: calibrated(m)?,
+            threshold: calibrated(m, def.estimator)
+                .map_err(|e| anyhow::anyhow!("controller `{name}`: {e}"))?,
         },
         Some(_) => def
             .trigger
@@ -170,6 +245,9 @@ pub fn resolve(
         trigger,
         on_ticks,
         off_ticks,
+        estimator: def.estimator,
+        hand_back: def.hand_back,
+        min_manual_ticks: def.min_manual_ticks,
         safety: def.safety,
     })
 }
@@ -178,7 +256,7 @@ pub fn resolve(
 mod tests {
     use super::*;
 
-    fn none(_: &str) -> Result<f64> {
+    fn none(_: &str, _: Estimator) -> Result<f64> {
         bail!("no calibration")
     }
 
@@ -189,8 +267,17 @@ mod tests {
         assert!(!c.is_alone() && !c.is_expert());
         assert!(resolve("expert", &[], 50, &none).unwrap().is_expert());
         assert!(resolve("dnn-alone", &[], 50, &none).unwrap().is_alone());
-        let s = resolve("bnn-std", &[], 50, &|_| Ok(0.02)).unwrap();
+        let s = resolve("bnn-std", &[], 50, &|_, _| Ok(0.02)).unwrap();
         assert_eq!(s.trigger.to_string(), "std:0.02");
+        // A calibrated trigger asks for the controller's own estimator.
+        let m = resolve("bnn-moments-std", &[], 50, &|_, e| {
+            Ok(if e == Estimator::Moments { 0.03 } else { 0.02 })
+        })
+        .unwrap();
+        assert_eq!(m.trigger.to_string(), "std:0.03");
+        let a = resolve("bnn-std-agree", &[], 50, &|_, _| Ok(0.02)).unwrap();
+        assert_eq!(a.hand_back.to_string(), "agree:0.05:0.01");
+        assert_eq!(a.min_manual_ticks, AGREE_MIN_MANUAL_TICKS);
         let e = resolve("bnn-magic", &[], 50, &none)
             .unwrap_err()
             .to_string();
@@ -200,11 +287,8 @@ mod tests {
     #[test]
     fn a_bad_trigger_is_named_with_its_controller() {
         let d = ControllerDef {
-            model: Some("bnn".into()),
             trigger: "std:inf".into(),
-            on_ticks: None,
-            off_ticks: None,
-            safety: ExpertKind::Mpc,
+            ..definition("bnn-alone", &[]).unwrap()
         };
         let e = resolve("mine", &[("mine".into(), d)], 50, &none)
             .unwrap_err()

@@ -1,14 +1,20 @@
-//! The study's figures: per scenario, crash rate against autonomy share,
+//! The study's figures: per grid and scenario, crash rate against autonomy share,
 //! one point per controller as driven (the expert and the network alone
 //! among them, marked by name) and one curve per trigger family swept
 //! offline over its threshold on each network-alone controller's drives.
 
 use super::controller::Controller;
+use super::grid::Grid;
 use super::table::StudyTable;
 use crate::plot::{Canvas, Chart, Rgb, Series, Style, column};
 
-/// The trade-off figure of `scenario`.
-pub fn tradeoff(scenario: &str, controllers: &[Controller], table: &StudyTable) -> Canvas {
+/// The trade-off figure of `scenario` on the tracks of `grid`.
+pub fn tradeoff(
+    grid: Grid,
+    scenario: &str,
+    controllers: &[Controller],
+    table: &StudyTable,
+) -> Canvas {
     let mut series = Vec::new();
     let mut colour = 0;
     let mut next = || {
@@ -21,7 +27,12 @@ pub fn tradeoff(scenario: &str, controllers: &[Controller], table: &StudyTable) 
             let mut pts: Vec<(f64, f64)> = table
                 .sweeps
                 .iter()
-                .filter(|p| p.scenario == scenario && p.controller == k.name && p.family == family)
+                .filter(|p| {
+                    p.grid == grid
+                        && p.scenario == scenario
+                        && p.controller == k.name
+                        && p.family == family
+                })
                 .map(|p| (p.autonomy_share, p.crash_rate))
                 .collect();
             if pts.is_empty() {
@@ -36,7 +47,11 @@ pub fn tradeoff(scenario: &str, controllers: &[Controller], table: &StudyTable) 
             ));
         }
     }
-    for r in table.rows.iter().filter(|r| r.scenario == scenario) {
+    for r in table
+        .rows
+        .iter()
+        .filter(|r| r.grid == grid && r.scenario == scenario)
+    {
         let Some(crash) = r.crash else { continue };
         let k = controllers.iter().find(|k| k.name == r.controller);
         let role = match k {
@@ -59,7 +74,7 @@ pub fn tradeoff(scenario: &str, controllers: &[Controller], table: &StudyTable) 
         });
     }
     let chart = Chart {
-        title: format!("{scenario}: crash rate against autonomy share"),
+        title: format!("{grid} grid, {scenario}: crash rate against autonomy share"),
         x_label: "autonomy share (distance)".into(),
         y_label: "crash rate".into(),
         series,

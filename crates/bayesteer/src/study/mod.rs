@@ -4,7 +4,10 @@
 //!
 //! - [`config`]: the TOML configuration, field by field;
 //! - [`scenario`]: named, composable shifts of a drive;
-//! - [`controller`]: model + trigger + hand-back + safety driver, named;
+//! - [`controller`]: model + estimator + trigger + hand-back + safety
+//!   driver, named;
+//! - [`grid`]: validation tracks (to choose on) and test tracks (to measure
+//!   on);
 //! - [`cell`]: one drive as a pure function of a JSON-serialisable spec;
 //! - [`runner`]: the checks before anything runs, the models, the local
 //!   threads, resume;
@@ -17,6 +20,7 @@ pub mod cell;
 pub mod config;
 pub mod controller;
 pub mod figures;
+pub mod grid;
 pub mod metrics;
 pub mod report;
 pub mod runner;
@@ -25,5 +29,6 @@ pub mod table;
 
 pub use cell::{CellResult, CellSpec, run_cell};
 pub use config::StudyConfig;
+pub use grid::Grid;
 pub use runner::{StudyJob, StudyOutcome, StudyPlan, study};
 pub use table::{StudyTable, merge};

@@ -11,6 +11,7 @@ use serde::Serialize;
 
 use super::cell::CellResult;
 use super::figures::tradeoff;
+use super::grid::Grid;
 use super::metrics::Rate;
 use super::runner::{ModelInfo, StudyPlan};
 use super::table::{ALARM_PRECISION, StudyTable};
@@ -20,6 +21,22 @@ fn rate(r: &Option<Rate>) -> String {
     r.map_or("-".into(), |r| {
         format!("{:.2} [{:.2}, {:.2}] ({}/{})", r.rate, r.lo, r.hi, r.k, r.n)
     })
+}
+
+fn capital(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
+}
+
+fn thresholds(t: &std::collections::BTreeMap<String, f64>) -> String {
+    if t.is_empty() {
+        return "-".into();
+    }
+    t.iter()
+        .map(|(e, v)| format!("{e} {v:.5}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {
@@ -33,9 +50,12 @@ struct ControllerEntry<'a> {
     name: &'a str,
     model: Option<&'a str>,
     model_file: Option<String>,
+    estimator: String,
     trigger: String,
     on_ticks: u32,
     off_ticks: u32,
+    hand_back: String,
+    min_manual_ticks: u32,
     safety: String,
 }
 
@@ -44,6 +64,7 @@ struct CellEntry<'a> {
     id: &'a str,
     folder: &'a str,
     track: &'a str,
+    grid: &'a str,
     scenario: &'a str,
     controller: &'a str,
     repeat: u32,
@@ -62,10 +83,10 @@ struct ResultsJson<'a> {
     cells: Vec<CellEntry<'a>>,
 }
 
-/// results.csv: one row per scenario and controller.
+/// results.csv: one row per grid, scenario and controller.
 pub fn results_csv(table: &StudyTable) -> String {
     let mut s = String::from(
-        "scenario,controller,drives,crash_rate,crash_lo,crash_hi,off_track_rate,off_track_lo,\
+        "grid,scenario,controller,drives,crash_rate,crash_lo,crash_hi,off_track_rate,off_track_lo,\
          off_track_hi,laps_mean,autonomy_share,handovers_per_km,recall,recall_lo,recall_hi,\
          lead_median_s,lead_p10_s,unneeded_handovers_per_km\n",
     );
@@ -76,7 +97,8 @@ pub fn results_csv(table: &StudyTable) -> String {
     for r in &table.rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{:.3},{:.4},{:.4},{},{},{},{}",
+            "{},{},{},{},{},{},{:.3},{:.4},{:.4},{},{},{},{}",
+            r.grid,
             r.scenario,
             r.controller,
             r.drives,
@@ -113,10 +135,31 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
         c.samples,
         c.hysteresis
     );
-    let _ = writeln!(s, "Tracks: {}.\n", c.tracks.join(", "));
+    for grid in Grid::ALL {
+        let names: Vec<&str> = c
+            .tracks
+            .iter()
+            .filter(|t| Grid::of(t) == grid)
+            .map(String::as_str)
+            .collect();
+        if !names.is_empty() {
+            let _ = writeln!(
+                s,
+                "{} tracks: {}.\n",
+                capital(grid.as_str()),
+                names.join(", ")
+            );
+        }
+    }
     let _ = writeln!(
         s,
-        "## Models\n\n| name | kind | file | trained on | std threshold |\n|---|---|---|---|---|"
+        "The validation tracks (the project's own and TORCS's ovals) are the ones parameters \
+         may be chosen on; the test tracks (the paper's and every other TORCS road track) are \
+         for measuring only. Every table keeps the two grids apart.\n"
+    );
+    let _ = writeln!(
+        s,
+        "## Models\n\n| name | kind | file | trained on | calibrated std threshold |\n|---|---|---|---|---|"
     );
     for m in &plan.models {
         let _ = writeln!(
@@ -126,19 +169,24 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
             m.kind,
             m.file.display(),
             m.train_tracks.join(", "),
-            opt(m.std_threshold, 5)
+            thresholds(&m.std_thresholds)
         );
     }
     let _ = writeln!(
         s,
-        "\n## Controllers\n\n| name | model | trigger | on / off ticks | safety driver |\n|---|---|---|---|---|"
+        "\n## Controllers\n\n| name | model | estimator | trigger | on / off ticks | hand-back | least manual ticks | safety driver |\n|---|---|---|---|---|---|---|---|"
     );
     for k in &plan.controllers {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} / {} | {} |",
+            "| {} | {} | {} | {} | {} / {} | {} | {} | {} |",
             k.name,
             k.model.as_deref().unwrap_or("- (drives alone)"),
+            if k.is_expert() {
+                "-".to_string()
+            } else {
+                k.estimator.to_string()
+            },
             if k.is_expert() {
                 "-".to_string()
             } else {
@@ -146,6 +194,8 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
             },
             k.on_ticks,
             k.off_ticks,
+            k.hand_back,
+            k.min_manual_ticks,
             k.safety
         );
     }
@@ -171,13 +221,22 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
          crashed, those that handed over before the time of that crash; lead time: from the \
          first handover to it. Unneeded handovers: per km on the drives whose twin completed.\n"
     );
-    for sc in &plan.scenarios {
+    for (grid, sc) in Grid::ALL
+        .iter()
+        .flat_map(|g| plan.scenarios.iter().map(move |sc| (*g, sc)))
+        .filter(|(g, _)| table.rows.iter().any(|r| r.grid == *g))
+    {
         let _ = writeln!(
             s,
-            "### {}\n\n| controller | crash | off track | laps | autonomy | handovers/km | recall | lead median / p10 s | unneeded/km |\n|---|---|---|---|---|---|---|---|---|",
+            "### {} grid, {}\n\n| controller | crash | off track | laps | autonomy | handovers/km | recall | lead median / p10 s | unneeded/km |\n|---|---|---|---|---|---|---|---|---|",
+            capital(grid.as_str()),
             sc.name
         );
-        for r in table.rows.iter().filter(|r| r.scenario == sc.name) {
+        for r in table
+            .rows
+            .iter()
+            .filter(|r| r.grid == grid && r.scenario == sc.name)
+        {
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {} | {} / {} | {} |",
@@ -193,7 +252,11 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
                 opt(r.unneeded_handovers_per_km, 3)
             );
         }
-        let _ = writeln!(s, "\n![trade-off {0}](figures/tradeoff_{0}.png)\n", sc.name);
+        let _ = writeln!(
+            s,
+            "\n![trade-off {0}, {1}](figures/tradeoff_{1}_{0}.png)\n",
+            sc.name, grid
+        );
     }
     let _ = writeln!(
         s,
@@ -210,14 +273,15 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
          {} ms) up to the failure is labelled \"crashes or leaves the track within H s\" and \
          scored by each signal. AUROC; the alarm at {:.0} % precision (the lowest threshold \
          reaching it) and the median time it gives before the failure, over the failing drives \
-         it warned.\n\n| scenario | controller | H s | signal | ticks | positives | AUROC | threshold | warned / failures | lead median s |\n|---|---|---|---|---|---|---|---|---|---|",
+         it warned.\n\n| grid | scenario | controller | H s | signal | ticks | positives | AUROC | threshold | warned / failures | lead median s |\n|---|---|---|---|---|---|---|---|---|---|---|",
         2 * plan.cells.first().map_or(10, |c| c.trace_every),
         100.0 * ALARM_PRECISION
     );
     for p in &table.prediction {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} / {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} | {} |",
+            p.grid,
             p.scenario,
             p.controller,
             p.horizon_s,
@@ -297,9 +361,12 @@ pub fn write_report(
                         .find(|i| &i.name == m)
                         .map(|i| i.file.display().to_string())
                 }),
+                estimator: k.estimator.to_string(),
                 trigger: k.trigger.to_string(),
                 on_ticks: k.on_ticks,
                 off_ticks: k.off_ticks,
+                hand_back: k.hand_back.to_string(),
+                min_manual_ticks: k.min_manual_ticks,
                 safety: k.safety.to_string(),
             })
             .collect(),
@@ -313,6 +380,7 @@ pub fn write_report(
                 id: &c.id,
                 folder: &c.folder,
                 track: &c.spec.track,
+                grid: c.spec.grid.as_str(),
                 scenario: &c.spec.scenario.name,
                 controller: &c.spec.controller.name,
                 repeat: c.spec.repeat,
@@ -331,9 +399,14 @@ pub fn write_report(
         readme(plan, cells, table).as_bytes(),
     )?;
     std::fs::create_dir_all(out.join("figures"))?;
-    for sc in &plan.scenarios {
-        tradeoff(&sc.name, &plan.controllers, table)
-            .save_png(&out.join(format!("figures/tradeoff_{}.png", sc.name)))?;
+    for grid in Grid::ALL {
+        if !table.rows.iter().any(|r| r.grid == grid) {
+            continue;
+        }
+        for sc in &plan.scenarios {
+            tradeoff(grid, &sc.name, &plan.controllers, table)
+                .save_png(&out.join(format!("figures/tradeoff_{grid}_{}.png", sc.name)))?;
+        }
     }
     Ok(())
 }

@@ -9,7 +9,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{EpochStats, Kind, ModelMetadata, TrainConfig};
+use bayesteer_bnn::{EpochStats, Estimator, Kind, ModelMetadata, TrainConfig};
 use bayesteer_sim::lidar::LidarParams;
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_supervisor::Trigger;
@@ -18,12 +18,13 @@ use serde::{Deserialize, Serialize};
 use super::cell::{CellResult, CellSpec, digest, result_path, run_cell};
 use super::config::{ModelSource, StudyConfig};
 use super::controller::{self, Controller};
+use super::grid::Grid;
 use super::report::write_report;
 use super::scenario::{self, Scenario};
 use super::table::{StudyTable, merge};
 use crate::collect::{CollectJob, collect};
 use crate::outputs::write_atomic;
-use crate::train::{TrainJob, load_model, train};
+use crate::train::{TrainJob, train};
 
 /// The alone trace keeps every this many ticks (20 ms).
 const TRACE_EVERY: u32 = 10;
@@ -56,8 +57,8 @@ pub struct ModelInfo {
     pub kind: String,
     /// Tracks of its training data.
     pub train_tracks: Vec<String>,
-    /// Its calibrated std threshold, if any.
-    pub std_threshold: Option<f64>,
+    /// Its calibrated std threshold per estimator the controllers use.
+    pub std_thresholds: BTreeMap<String, f64>,
 }
 
 /// The study, resolved and checked: what results.json records.
@@ -123,29 +124,33 @@ fn prepare_folder(job: &StudyJob) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))
 }
 
+/// A model of the study on disk: its file and, when the study trained
+/// it, the dataset it was trained on (what `calibrated` triggers read).
+struct ModelFiles {
+    file: PathBuf,
+    data: Option<PathBuf>,
+}
+
 /// Trains a model of the study into `<out>/models/` (reused when resuming
-/// and already there); returns its file and calibrated std threshold.
+/// and already there).
 fn train_model(
     job: &StudyJob,
     name: &str,
     src: &ModelSource,
     say: &mut dyn FnMut(&str),
-) -> Result<(PathBuf, Option<f64>)> {
+) -> Result<ModelFiles> {
     let Some(t) = &src.train else {
         let file = src.file.clone().unwrap_or_default();
-        return Ok((file, src.std_threshold));
+        return Ok(ModelFiles { file, data: None });
     };
     let dir = job.out.join("models");
     let file = dir.join(format!("{name}.safetensors"));
     let data = dir.join(format!("{name}.data.mcap"));
-    let calib = dir.join(format!("{name}.calibration.json"));
-    if job.resume && file.is_file() && (t.kind == Kind::Dnn || calib.is_file()) {
-        let thr = if calib.is_file() {
-            serde_json::from_str(&std::fs::read_to_string(&calib)?)?
-        } else {
-            None
-        };
-        return Ok((file, src.std_threshold.or(thr)));
+    if job.resume && file.is_file() && data.is_file() {
+        return Ok(ModelFiles {
+            file,
+            data: Some(data),
+        });
     }
     std::fs::create_dir_all(&dir)?;
     let seed = job.config.seed;
@@ -183,6 +188,7 @@ fn train_model(
         t.kind.as_str(),
         collected.samples
     ));
+    let defaults = TrainConfig::default();
     train(
         &TrainJob {
             datasets: vec![data.clone()],
@@ -193,7 +199,10 @@ fn train_model(
                 patience: t.patience,
                 prior_std: 0.1,
                 seed,
-                ..TrainConfig::default()
+                members: t.members.unwrap_or(defaults.members),
+                dropout_rate: t.dropout_rate.unwrap_or(defaults.dropout_rate),
+                threads: 2,
+                ..defaults
             },
             out: file.clone(),
             force: true,
@@ -201,18 +210,53 @@ fn train_model(
         &mut |_: &EpochStats| true,
     )
     .with_context(|| format!("models.{name}: training"))?;
-    let thr = if t.kind == Kind::Bnn {
-        let (model, _) = load_model(&file)?;
-        let samples = job.config.samples;
-        let q = t.calibration_quantile;
-        Some(crate::reproduce::calibrate(
-            &model, &data, samples, q, seed,
-        )?)
-    } else {
-        None
-    };
-    write_atomic(&calib, serde_json::to_string(&thr)?.as_bytes())?;
-    Ok((file, src.std_threshold.or(thr)))
+    Ok(ModelFiles {
+        file,
+        data: Some(data),
+    })
+}
+
+/// The `calibrated` std threshold of a model under `estimator`: the
+/// config's `std_threshold` (Monte Carlo only) or the
+/// `calibration_quantile` of the std on the data the study trained it on.
+fn calibration(
+    job: &StudyJob,
+    name: &str,
+    model: &bayesteer_bnn::Model,
+    files: &ModelFiles,
+    estimator: Estimator,
+) -> Result<f64> {
+    let src = &job.config.models[name];
+    if estimator == Estimator::Mc
+        && let Some(t) = src.std_threshold
+    {
+        return Ok(t);
+    }
+    match (&src.train, &files.data) {
+        (Some(t), Some(data)) if model.kind() != Kind::Dnn => crate::reproduce::calibrate(
+            model,
+            data,
+            job.config.samples,
+            t.calibration_quantile,
+            job.config.seed,
+            estimator,
+        )
+        .with_context(|| format!("models.{name}: calibrating the `{estimator}` std")),
+        _ if model.kind() == Kind::Dnn => {
+            bail!("models.{name} is a DNN: it has no spread to calibrate a `calibrated` trigger on")
+        }
+        _ => {
+            let or = if estimator == Estimator::Mc {
+                format!(" or models.{name}.std_threshold")
+            } else {
+                String::new()
+            };
+            bail!(
+                "a `calibrated` trigger with the `{estimator}` estimator needs a model the study \
+                 trains{or} (models.{name} is a file)"
+            )
+        }
+    }
 }
 
 fn sensor_of(meta: &ModelMetadata, name: &str) -> Result<LidarParams> {
@@ -260,7 +304,7 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
             });
         let Some(def) = def else {
             // resolve() gives the error naming the known ones.
-            controller::resolve(name, &controller_defs, c.hysteresis, &|_| Ok(0.0))
+            controller::resolve(name, &controller_defs, c.hysteresis, &|_, _| Ok(0.0))
                 .context("controllers")?;
             continue;
         };
@@ -288,9 +332,11 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
     }
     let mut models = Vec::new();
     let mut sensor: Option<LidarParams> = c.sensor.clone();
+    let mut loaded = Vec::new();
     for name in &used {
         let src = &c.models[name];
-        let (file, thr) = train_model(job, name, src, say)?;
+        let files = train_model(job, name, src, say)?;
+        let file = files.file.clone();
         let bytes = std::fs::read(&file)
             .with_context(|| format!("models.{name}: cannot read {}", file.display()))?;
         let (model, meta) = bayesteer_bnn::Model::from_bytes(&bytes, &file)
@@ -327,25 +373,36 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
                 );
             }
         }
+        // The calibrations the controllers ask for, one per estimator.
+        let mut std_thresholds = BTreeMap::new();
+        for n in &c.controllers {
+            let def = controller::definition(n, &controller_defs).context("controllers")?;
+            if def.model.as_deref() == Some(name.as_str())
+                && def.trigger == controller::CALIBRATED
+                && let std::collections::btree_map::Entry::Vacant(slot) =
+                    std_thresholds.entry(def.estimator.to_string())
+            {
+                let t = calibration(job, name, &model, &files, def.estimator)
+                    .with_context(|| format!("controllers: `{n}`"))?;
+                slot.insert(t);
+            }
+        }
         models.push(ModelInfo {
             name: name.clone(),
             file,
             digest: digest(&bytes),
             kind: model.kind().as_str().to_string(),
             train_tracks: meta.train_tracks.clone(),
-            std_threshold: thr,
+            std_thresholds,
         });
+        loaded.push(model);
     }
-    let thresholds: BTreeMap<String, Option<f64>> = models
-        .iter()
-        .map(|m| (m.name.clone(), m.std_threshold))
-        .collect();
-    let calibrated = |m: &str| -> Result<f64> {
-        thresholds.get(m).copied().flatten().ok_or_else(|| {
-            anyhow::anyhow!(
-                "a `calibrated` trigger needs models.{m}.std_threshold (or a model the study trains)"
-            )
-        })
+    let calibrated = |m: &str, e: Estimator| -> Result<f64> {
+        models
+            .iter()
+            .find(|i| i.name == m)
+            .and_then(|i| i.std_thresholds.get(e.as_str()).copied())
+            .ok_or_else(|| anyhow::anyhow!("models.{m} has no `{e}` calibration"))
     };
     let controllers = c
         .controllers
@@ -356,17 +413,27 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
         })
         .collect::<Result<Vec<_>>>()?;
     for k in &controllers {
-        if let Some(m) = &k.model
-            && models.iter().any(|i| &i.name == m && i.kind == "dnn")
-            && k.trigger != Trigger::Never
-        {
+        let Some(m) = &k.model else { continue };
+        let Some(i) = models.iter().position(|i| &i.name == m) else {
+            continue;
+        };
+        if models[i].kind == "dnn" && k.trigger != Trigger::Never {
             bail!(
                 "controllers: `{}` watches the uncertainty of models.{m}, a DNN, which has none",
                 k.name
             );
         }
+        loaded[i].predictor_with(0, k.estimator).with_context(|| {
+            format!(
+                "controllers: `{}` asks for the `{}` estimator on models.{m}",
+                k.name, k.estimator
+            )
+        })?;
     }
     let sensor = sensor.unwrap_or_default();
+    for sc in &scenarios {
+        sc.check_beams(sensor.beams()).context("scenarios")?;
+    }
     let mut cells = Vec::new();
     for sc in &scenarios {
         for (track, _) in &tracks {
@@ -381,6 +448,7 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
                 for r in 0..c.repeats {
                     cells.push(CellSpec {
                         track: track.clone(),
+                        grid: Grid::of(track),
                         scenario: sc.clone(),
                         controller: k.clone(),
                         model_file: m.file.clone(),

@@ -1,20 +1,27 @@
 //! Scenarios: named shifts applied to a drive. Each [`Shift`] is one small
-//! validated change (cruise speed, start state, friction, LIDAR noise),
-//! written as a string (`cruise:70`, `start:0.5:5:20`, `friction:0.7`,
-//! `noise:1`); a [`Scenario`] is a name and a list of shifts applied in
-//! order. `nominal` (no shift) is the paper's drive: 60 mph from the start
+//! validated change (cruise speed, start state, friction, LIDAR noise, a
+//! sensor fault), written as a string (`cruise:70`, `start:0.5:5:20`,
+//! `friction:0.7`, `noise:1`, `fault:nan:9@10`); a [`Scenario`] is a name
+//! and a list of shifts applied in order. `nominal` (no shift) is the paper's drive: 60 mph from the start
 //! line, dry, the model's own sensor.
 //!
 //! Built-in scenarios ([`builtin`]): `nominal`, `fast` (70 mph), `faster`
 //! (80 mph), `wet` (friction x 0.7), `offset-start` (1 m left, 5 degrees,
-//! 20 m/s), `noisy` (SCR's LIDAR noise, std 0.1). A config may define more
-//! and may compose any of them with `+` (`wet+fast`).
+//! 20 m/s), `noisy` (SCR's LIDAR noise, std 0.1), and one per sensor fault
+//! of the faults issue, each from 10 s on: `beam-nan` (beam 9 reads NaN),
+//! `beams-dead` (beams 0, 9 and 18 read the maximum range), `scan-dropout`
+//! (the whole scan missing for 200 ms), `beam-stuck` (beam 9 frozen),
+//! `beams-biased` (+2 m on beams 8 to 10), `beams-noisy` (5 x the noise on
+//! every beam). A config may define more and may compose any of them with
+//! `+` (`wet+fast`).
 
 use std::fmt;
 use std::str::FromStr;
 
 use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
+
+use bayesteer_sim::lidar::SensorFault;
 
 use crate::collect::MAX_SPEED_MPH;
 use crate::drive::{DriveJob, StartPose};
@@ -23,7 +30,7 @@ use crate::drive::{DriveJob, StartPose};
 pub const SCR_NOISE_STD: f64 = 0.1;
 
 /// One change to a drive.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "String", into = "String")]
 pub enum Shift {
     /// `cruise:MPH`: the cruise speed, mph, in (0, `MAX_SPEED_MPH`].
@@ -43,6 +50,9 @@ pub enum Shift {
     Friction(f64),
     /// `noise:K`: LIDAR noise N(1, K x 0.1) on every beam, K in [0, 10].
     Noise(f64),
+    /// `fault:SPEC`: a sensor fault on the network's scan,
+    /// `KIND[:VALUE]:BEAMS@T` (see [`SensorFault`]).
+    Fault(SensorFault),
 }
 
 fn num(field: &str, s: &str) -> Result<f64> {
@@ -55,6 +65,12 @@ fn num(field: &str, s: &str) -> Result<f64> {
 impl FromStr for Shift {
     type Err = anyhow::Error;
     fn from_str(text: &str) -> Result<Self> {
+        if let Some(spec) = text.strip_prefix("fault:") {
+            let fault = spec
+                .parse::<SensorFault>()
+                .map_err(|e| anyhow::anyhow!("sensor fault `{spec}`: {e}"))?;
+            return Ok(Shift::Fault(fault));
+        }
         let parts: Vec<&str> = text.split(':').collect();
         let shift = match parts.as_slice() {
             ["cruise", v] => Shift::Cruise(num("cruise speed", v)?),
@@ -67,7 +83,7 @@ impl FromStr for Shift {
             ["noise", k] => Shift::Noise(num("noise scale", k)?),
             _ => bail!(
                 "unknown shift `{text}`: expected cruise:MPH, start:OFFSET_M:HEADING_DEG:SPEED_MPS, \
-                 friction:K or noise:K"
+                 friction:K, noise:K or fault:KIND[:VALUE]:BEAMS@T"
             ),
         };
         shift.validate()?;
@@ -99,6 +115,7 @@ impl fmt::Display for Shift {
             } => write!(f, "start:{offset_m}:{heading_deg}:{speed_mps}"),
             Shift::Friction(k) => write!(f, "friction:{k}"),
             Shift::Noise(k) => write!(f, "noise:{k}"),
+            Shift::Fault(fault) => write!(f, "fault:{fault}"),
         }
     }
 }
@@ -139,21 +156,22 @@ impl Shift {
 
     /// Applies the shift to a drive job.
     pub fn apply(&self, job: &mut DriveJob) {
-        match *self {
-            Shift::Cruise(v) => job.cruise_mph = v,
+        match self {
+            Shift::Cruise(v) => job.cruise_mph = *v,
             Shift::Start {
                 offset_m,
                 heading_deg,
                 speed_mps,
             } => {
                 job.start = Some(StartPose {
-                    lateral_m: offset_m,
+                    lateral_m: *offset_m,
                     heading_error_rad: heading_deg.to_radians(),
-                    speed_mps,
+                    speed_mps: *speed_mps,
                 })
             }
             Shift::Friction(k) => job.world.car.tire_friction *= k,
             Shift::Noise(k) => job.lidar_noise_std = Some(k * SCR_NOISE_STD),
+            Shift::Fault(fault) => job.faults.push(fault.clone()),
         }
     }
 }
@@ -177,6 +195,21 @@ impl Scenario {
     }
 }
 
+impl Scenario {
+    /// Checks the scenario's sensor faults against a sensor of `beams`
+    /// beams (a fault on a beam the sensor lacks is refused by name).
+    pub fn check_beams(&self, beams: usize) -> Result<()> {
+        for s in &self.shifts {
+            if let Shift::Fault(f) = s {
+                f.check_beams(beams).map_err(|e| {
+                    anyhow::anyhow!("scenario `{}`: sensor fault `{f}`: {e}", self.name)
+                })?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The built-in scenarios, by name.
 pub fn builtin() -> Vec<(&'static str, Vec<Shift>)> {
     vec![
@@ -193,7 +226,21 @@ pub fn builtin() -> Vec<(&'static str, Vec<Shift>)> {
             }],
         ),
         ("noisy", vec![Shift::Noise(1.0)]),
+        ("beam-nan", fault("nan:9@10")),
+        ("beams-dead", fault("dead:0,9,18@10")),
+        ("scan-dropout", fault("dropout:200ms:all@10")),
+        ("beam-stuck", fault("stuck:9@10")),
+        ("beams-biased", fault("bias:2.0:8,9,10@10")),
+        ("beams-noisy", fault("noise:5:all@10")),
     ]
+}
+
+/// The built-in fault scenarios' one shift; the specs are constants of
+/// this file, so a parse failure is a bug caught by the tests.
+fn fault(spec: &str) -> Vec<Shift> {
+    spec.parse::<SensorFault>()
+        .map(|f| vec![Shift::Fault(f)])
+        .unwrap_or_default()
 }
 
 /// Resolves a scenario name (`wet`, `wet+fast`) against the built-ins and
@@ -204,9 +251,9 @@ pub fn resolve(name: &str, defined: &[(String, Vec<Shift>)]) -> Result<Scenario>
     let mut shifts = Vec::new();
     for part in name.split('+') {
         if let Some((_, s)) = defined.iter().find(|(n, _)| n == part) {
-            shifts.extend(s.iter().copied());
+            shifts.extend(s.iter().cloned());
         } else if let Some((_, s)) = known.iter().find(|(n, _)| *n == part) {
-            shifts.extend(s.iter().copied());
+            shifts.extend(s.iter().cloned());
         } else {
             let mut names: Vec<String> = known.iter().map(|(n, _)| n.to_string()).collect();
             names.extend(defined.iter().map(|(n, _)| n.clone()));
@@ -235,7 +282,14 @@ mod tests {
 
     #[test]
     fn shifts_read_back_what_they_write() {
-        for t in ["cruise:70", "start:0.5:5:20", "friction:0.7", "noise:1"] {
+        for t in [
+            "cruise:70",
+            "start:0.5:5:20",
+            "friction:0.7",
+            "noise:1",
+            "fault:nan:9@10",
+            "fault:dropout:0.2s:all@10",
+        ] {
             assert_eq!(t.parse::<Shift>().unwrap().to_string(), t);
         }
     }
@@ -248,9 +302,24 @@ mod tests {
             ("noise:-1", "noise scale"),
             ("start:0:120:10", "start heading"),
             ("gravity:2", "unknown shift"),
+            ("fault:melt:9@1", "sensor fault"),
         ] {
             let e = t.parse::<Shift>().unwrap_err().to_string();
             assert!(e.contains(what), "{t}: {e}");
+        }
+    }
+
+    #[test]
+    fn every_builtin_fault_scenario_holds_its_fault() {
+        for (name, shifts) in builtin() {
+            if ["beam-", "beams-", "scan-"]
+                .iter()
+                .any(|p| name.starts_with(p))
+            {
+                let mut job = DriveJob::default();
+                resolve(name, &[]).unwrap().apply(&mut job);
+                assert_eq!(job.faults.len(), 1, "{name}: {shifts:?}");
+            }
         }
     }
 

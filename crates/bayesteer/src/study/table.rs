@@ -2,6 +2,9 @@
 //! [`merge`], shared by every runner. Pure: the same cells (in any order)
 //! give the same tables.
 //!
+//! Every table is per grid ([`Grid`]: validation tracks to choose on, test
+//! tracks to measure on), never pooled across the two.
+//!
 //! - per (scenario, controller), over tracks and repeats: crash and
 //!   off-track rates with Wilson intervals, laps, autonomy share by
 //!   distance, handovers per km; against the network alone of the same
@@ -18,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use super::cell::CellResult;
 use super::controller::Controller;
+use super::grid::Grid;
 use super::metrics::{
     Rate, ScoredDrive, auroc, lead_times, quantile, threshold_at_precision, wilson,
 };
@@ -30,6 +34,8 @@ pub const ALARM_PRECISION: f64 = 0.9;
 /// One row of the main table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
+    /// The tracks' grid.
+    pub grid: Grid,
     /// Scenario.
     pub scenario: String,
     /// Controller.
@@ -60,6 +66,8 @@ pub struct Row {
 /// Failure prediction by one signal at one horizon.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PredictionRow {
+    /// The tracks' grid.
+    pub grid: Grid,
     /// Scenario.
     pub scenario: String,
     /// The alone controller whose drives were scored.
@@ -87,6 +95,8 @@ pub struct PredictionRow {
 /// One point of a trade-off curve (offline sweep).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepRow {
+    /// The tracks' grid.
+    pub grid: Grid,
     /// Scenario.
     pub scenario: String,
     /// The alone controller replayed.
@@ -173,9 +183,16 @@ pub fn merge(
     cells.sort_by(|a, b| a.id.cmp(&b.id));
     let twin = |c: &CellResult| -> Option<&CellResult> {
         let model = c.spec.controller.model.as_ref()?;
-        let alone = controllers
-            .iter()
-            .find(|k| k.is_alone() && k.model.as_ref() == Some(model))?;
+        // The network alone: the same model, with the same estimator if
+        // the study drives one (its mean steers), else any.
+        let alone_of = |same_estimator: bool| {
+            controllers.iter().find(|k| {
+                k.is_alone()
+                    && k.model.as_ref() == Some(model)
+                    && (!same_estimator || k.estimator == c.spec.controller.estimator)
+            })
+        };
+        let alone = alone_of(true).or_else(|| alone_of(false))?;
         cells.iter().copied().find(|a| {
             a.spec.controller.name == alone.name
                 && a.spec.scenario.name == c.spec.scenario.name
@@ -189,70 +206,22 @@ pub fn merge(
         sweeps: vec![],
         crashes: vec![],
     };
-    for sc in scenarios {
-        for ctl in controllers {
-            let mine: Vec<&CellResult> = cells
-                .iter()
-                .copied()
-                .filter(|c| &c.spec.scenario.name == sc && c.spec.controller.name == ctl.name)
-                .collect();
-            let n = mine.len() as u64;
-            let crashed = mine.iter().filter(|c| c.report.crashed).count() as u64;
-            let off = mine
-                .iter()
-                .filter(|c| c.report.off_track_time > 0.0)
-                .count() as u64;
-            let dist: f64 = mine.iter().map(|c| c.report.distance).sum();
-            let auto: f64 = mine
-                .iter()
-                .map(|c| c.report.distance * c.report.autonomy_share_distance)
-                .sum();
-            let hand: usize = mine.iter().map(|c| c.report.handover_count).sum();
-            let supervised = !ctl.is_alone() && !ctl.is_expert();
-            let (mut hits, mut needed, mut leads) = (0u64, 0u64, Vec::new());
-            let (mut idle_hand, mut idle_dist, mut idle_cells) = (0usize, 0.0, 0);
-            for c in mine.iter().filter(|_| supervised) {
-                let Some(a) = twin(c) else { continue };
-                if let Some(crash) = a.report.crash {
-                    needed += 1;
-                    if let Some(h) = c.report.handovers.first() {
-                        let t = h.start_tick as f64 * DT;
-                        if t < crash.time {
-                            hits += 1;
-                            leads.push(crash.time - t);
-                        }
-                    }
-                } else if a.report.completed {
-                    idle_cells += 1;
-                    idle_hand += c.report.handover_count;
-                    idle_dist += c.report.distance;
-                }
-            }
-            table.rows.push(Row {
-                scenario: sc.clone(),
-                controller: ctl.name.clone(),
-                drives: n,
-                crash: wilson(crashed, n),
-                off_track: wilson(off, n),
-                laps_mean: if n > 0 {
-                    mine.iter()
-                        .map(|c| c.report.laps_completed as f64)
-                        .sum::<f64>()
-                        / n as f64
-                } else {
-                    0.0
-                },
-                autonomy_share: if dist > 0.0 { auto / dist } else { 0.0 },
-                handovers_per_km: per_km(hand as f64, dist),
-                recall: wilson(hits, needed),
-                lead_median_s: quantile(&leads, 0.5),
-                lead_p10_s: quantile(&leads, 0.1),
-                unneeded_handovers_per_km: (idle_cells > 0)
-                    .then(|| per_km(idle_hand as f64, idle_dist)),
-            });
-            if ctl.is_alone() {
-                predict(&mut table, sc, ctl, &mine, horizons_s);
-                sweep(&mut table, sc, ctl, &mine);
+    for grid in Grid::ALL {
+        if !cells.iter().any(|c| c.spec.grid == grid) {
+            continue;
+        }
+        for sc in scenarios {
+            for ctl in controllers {
+                let mine: Vec<&CellResult> = cells
+                    .iter()
+                    .copied()
+                    .filter(|c| {
+                        c.spec.grid == grid
+                            && &c.spec.scenario.name == sc
+                            && c.spec.controller.name == ctl.name
+                    })
+                    .collect();
+                merge_row(&mut table, grid, sc, ctl, &mine, &twin, horizons_s);
             }
         }
     }
@@ -271,7 +240,85 @@ pub fn merge(
     table
 }
 
-fn predict(t: &mut StudyTable, sc: &str, ctl: &Controller, cells: &[&CellResult], hs: &[f64]) {
+/// The row of one (grid, scenario, controller) and, for a network-alone
+/// controller, its failure prediction and sweep.
+fn merge_row<'a>(
+    table: &mut StudyTable,
+    grid: Grid,
+    sc: &str,
+    ctl: &Controller,
+    mine: &[&'a CellResult],
+    twin: &dyn Fn(&CellResult) -> Option<&'a CellResult>,
+    horizons_s: &[f64],
+) {
+    let n = mine.len() as u64;
+    let crashed = mine.iter().filter(|c| c.report.crashed).count() as u64;
+    let off = mine
+        .iter()
+        .filter(|c| c.report.off_track_time > 0.0)
+        .count() as u64;
+    let dist: f64 = mine.iter().map(|c| c.report.distance).sum();
+    let auto: f64 = mine
+        .iter()
+        .map(|c| c.report.distance * c.report.autonomy_share_distance)
+        .sum();
+    let hand: usize = mine.iter().map(|c| c.report.handover_count).sum();
+    let supervised = !ctl.is_alone() && !ctl.is_expert();
+    let (mut hits, mut needed, mut leads) = (0u64, 0u64, Vec::new());
+    let (mut idle_hand, mut idle_dist, mut idle_cells) = (0usize, 0.0, 0);
+    for c in mine.iter().filter(|_| supervised) {
+        let Some(a) = twin(c) else { continue };
+        if let Some(crash) = a.report.crash {
+            needed += 1;
+            if let Some(h) = c.report.handovers.first() {
+                let t = h.start_tick as f64 * DT;
+                if t < crash.time {
+                    hits += 1;
+                    leads.push(crash.time - t);
+                }
+            }
+        } else if a.report.completed {
+            idle_cells += 1;
+            idle_hand += c.report.handover_count;
+            idle_dist += c.report.distance;
+        }
+    }
+    table.rows.push(Row {
+        grid,
+        scenario: sc.to_string(),
+        controller: ctl.name.clone(),
+        drives: n,
+        crash: wilson(crashed, n),
+        off_track: wilson(off, n),
+        laps_mean: if n > 0 {
+            mine.iter()
+                .map(|c| c.report.laps_completed as f64)
+                .sum::<f64>()
+                / n as f64
+        } else {
+            0.0
+        },
+        autonomy_share: if dist > 0.0 { auto / dist } else { 0.0 },
+        handovers_per_km: per_km(hand as f64, dist),
+        recall: wilson(hits, needed),
+        lead_median_s: quantile(&leads, 0.5),
+        lead_p10_s: quantile(&leads, 0.1),
+        unneeded_handovers_per_km: (idle_cells > 0).then(|| per_km(idle_hand as f64, idle_dist)),
+    });
+    if ctl.is_alone() {
+        predict(table, grid, sc, ctl, mine, horizons_s);
+        sweep(table, grid, sc, ctl, mine);
+    }
+}
+
+fn predict(
+    t: &mut StudyTable,
+    grid: Grid,
+    sc: &str,
+    ctl: &Controller,
+    cells: &[&CellResult],
+    hs: &[f64],
+) {
     let traces: Vec<_> = cells.iter().filter_map(|c| c.trace.as_ref()).collect();
     for &h in hs {
         for signal in ["std", "abs_cov"] {
@@ -297,6 +344,7 @@ fn predict(t: &mut StudyTable, sc: &str, ctl: &Controller, cells: &[&CellResult]
             let leads = threshold.map(|thr| lead_times(&drives, thr));
             let warned: Vec<f64> = leads.iter().flatten().flatten().copied().collect();
             t.prediction.push(PredictionRow {
+                grid,
                 scenario: sc.into(),
                 controller: ctl.name.clone(),
                 horizon_s: h,
@@ -313,13 +361,14 @@ fn predict(t: &mut StudyTable, sc: &str, ctl: &Controller, cells: &[&CellResult]
     }
 }
 
-fn sweep(t: &mut StudyTable, sc: &str, ctl: &Controller, cells: &[&CellResult]) {
+fn sweep(t: &mut StudyTable, grid: Grid, sc: &str, ctl: &Controller, cells: &[&CellResult]) {
     let traces: Vec<_> = cells.iter().filter_map(|c| c.trace.as_ref()).collect();
     let Some(first) = traces.first() else { return };
     for (i, p) in first.sweep.iter().enumerate() {
         let pts: Vec<_> = traces.iter().filter_map(|tr| tr.sweep.get(i)).collect();
         let n = pts.len() as f64;
         t.sweeps.push(SweepRow {
+            grid,
             scenario: sc.into(),
             controller: ctl.name.clone(),
             family: p.family.clone(),
@@ -371,6 +420,7 @@ mod tests {
     fn cell(ctl: &Controller, repeat: u32, report: DriveReport) -> CellResult {
         let spec = CellSpec {
             track: "t".into(),
+            grid: Grid::Test,
             scenario: Scenario {
                 name: "nominal".into(),
                 shifts: vec![],
@@ -400,7 +450,8 @@ mod tests {
 
     #[test]
     fn recall_lead_time_and_unneeded_handovers_against_the_alone_twin() {
-        let none = |_: &str| -> anyhow::Result<f64> { anyhow::bail!("none") };
+        let none =
+            |_: &str, _: bayesteer_bnn::Estimator| -> anyhow::Result<f64> { anyhow::bail!("none") };
         let sup = resolve("bnn-cov", &[], 50, &none).unwrap();
         let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
         // Repeat 0: alone crashes at tick 5000 (10 s); supervised handed
@@ -477,7 +528,8 @@ mod tests {
         // 1549 / 2000 of the distance; std:0.5 never.
         assert!((trace.sweep[1].autonomy_share - 1549.0 / 2000.0).abs() < 1e-12);
         assert_eq!(trace.sweep[2].autonomy_share, 1.0);
-        let none = |_: &str| -> anyhow::Result<f64> { anyhow::bail!("none") };
+        let none =
+            |_: &str, _: bayesteer_bnn::Estimator| -> anyhow::Result<f64> { anyhow::bail!("none") };
         let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
         let mut c = cell(&alone, 0, rep);
         c.trace = Some(trace);

@@ -1,0 +1,85 @@
+"""A study from Python: a tiny grid from a dict, its rows against the
+files the study wrote, the offline sweep as numpy arrays, and bad input
+refused as the errors the package documents."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+import bayesteer
+
+TINY = {
+    "tracks": ["longmere"],
+    "scenarios": ["nominal"],
+    "controllers": ["bnn-std", "bnn-alone", "expert"],
+    "repeats": 2,
+    "time_limit_s": 5.0,
+    "samples": 10,
+    "log_every": 50,
+    "models": {
+        "bnn": {
+            "train": {
+                "kind": "bnn",
+                "track": "oakfield",
+                "speeds_mph": [50.0],
+                "every": 40,
+                "hidden": [16, 8],
+                "epochs": 3,
+                "patience": 0,
+            }
+        }
+    },
+}
+
+
+def test_a_study_from_a_dict_returns_the_rows_it_wrote(tmp_path) -> None:
+    out = tmp_path / "s"
+    rows = bayesteer.study(TINY, out=out, jobs=2)
+    assert [r["controller"] for r in rows] == ["bnn-std", "bnn-alone", "expert"]
+    assert all(r["grid"] == "validation" and r["drives"] == 2 for r in rows)
+    with open(out / "results.csv", newline="") as f:
+        written = list(csv.DictReader(f))
+    for row, line in zip(rows, written, strict=True):
+        assert line["controller"] == row["controller"]
+        assert float(line["autonomy_share"]) == pytest.approx(row["autonomy_share"], abs=1e-4)
+    # The network alone drives everything; the expert nothing.
+    alone = rows[1]
+    assert alone["autonomy_share"] == 1.0 and rows[2]["autonomy_share"] == 0.0
+    # The offline sweep of the alone rows, as arrays of one length.
+    curves = alone["curves"]
+    assert set(curves) == {"cov", "std"}
+    for c in curves.values():
+        assert isinstance(c["threshold"], np.ndarray)
+        assert c["threshold"].shape == c["crash_rate"].shape == c["autonomy_share"].shape
+    assert "curves" not in rows[0]
+    results = json.loads((out / "results.json").read_text())
+    assert results["controllers"][0]["trigger"].startswith("std:")
+    # Not overwritten without force; resumed with nothing left to run.
+    with pytest.raises(bayesteer.BayesteerError, match="--force"):
+        bayesteer.study(TINY, out=out)
+    again = bayesteer.study(TINY, out=out, resume=True)
+    assert [r["autonomy_share"] for r in again] == [r["autonomy_share"] for r in rows]
+
+
+@pytest.mark.parametrize(
+    ("change", "named"),
+    [
+        ({"controllers": ["bnn-magic"]}, "bnn-magic"),
+        ({"scenarios": ["icy"]}, "icy"),
+        ({"repeats": 0}, "repeats"),
+        ({"tracks": ["nowhere"]}, "nowhere"),
+        ({"trakcs": []}, "trakcs"),
+    ],
+)
+def test_bad_studies_are_refused_naming_the_field(tmp_path, change, named) -> None:
+    config = {**TINY, **change}
+    with pytest.raises(bayesteer.BayesteerError, match=named) as e:
+        bayesteer.study(config, out=tmp_path / "bad")
+    assert not (tmp_path / "bad" / "cells").exists()
+
+
+def test_a_study_config_that_is_not_a_path_or_dict_is_a_type_error(tmp_path) -> None:
+    with pytest.raises(TypeError):
+        bayesteer.study(42, out=tmp_path / "x")  # type: ignore[arg-type]
