@@ -26,3 +26,4 @@ pub mod overrides;
 pub mod reproduce;
 pub mod scene;
 pub mod study;
+pub mod takeover_check;

@@ -298,3 +298,50 @@ fn steering_is_rate_limited_and_observation_is_consistent() {
     assert!((o.angle + 0.1).abs() < 0.01, "{}", o.angle);
     assert!(o.scan[0] > 5.0 && o.scan[18] > 3.0);
 }
+
+/// A state handed over mid-drive: the car moves as it was left (sideslip,
+/// yaw rate, wheel angle), and a state that is not one is refused by name.
+#[test]
+fn a_moving_state_is_restored_and_bad_ones_are_named() {
+    use bayesteer_sim::car::BodyVelocity;
+    let mut w = World::new(stadium(), WorldParams::default()).unwrap();
+    let v = BodyVelocity {
+        u: 20.0,
+        v: -0.8,
+        r: 0.25,
+    };
+    w.reset_moving(30.0, 1.5, 0.1, v, -0.4).unwrap();
+    let got = w.velocity();
+    assert!((got.u - 20.0).abs() < 1e-4, "{got:?}");
+    assert!((got.v + 0.8).abs() < 1e-4, "{got:?}");
+    assert!((got.r - 0.25).abs() < 1e-5, "{got:?}");
+    assert!((w.steer() + 0.4).abs() < 1e-12);
+    assert!((w.lateral() - 1.5).abs() < 1e-6 && (w.angle() + 0.1).abs() < 1e-6);
+    // The yaw rate acts: the heading turns left at about r.
+    let before = w.pose().yaw;
+    for _ in 0..10 {
+        w.step(Action {
+            steer: -0.4,
+            throttle: 0.0,
+            brake: 0.0,
+        })
+        .unwrap();
+    }
+    assert!(
+        w.pose().yaw - before > 0.2 * 0.25 * 0.02,
+        "the yaw rate did not act"
+    );
+    for (state, named) in [
+        ((30.0, 9.0, 0.0, 0.0, 0.0), "lateral"),
+        ((30.0, 0.0, 0.0, f64::NAN, 0.0), "yaw rate"),
+        ((30.0, 0.0, 0.0, 0.0, 1.5), "steer"),
+        ((f64::NAN, 0.0, 0.0, 0.0, 0.0), "s"),
+    ] {
+        let (s, lat, head, r, steer) = state;
+        let e = w
+            .reset_moving(s, lat, head, BodyVelocity { u: 20.0, v: 0.0, r }, steer)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(named), "{named}: {e}");
+    }
+}

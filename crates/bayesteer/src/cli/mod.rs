@@ -10,6 +10,7 @@ mod drive;
 mod progress;
 mod reproduce;
 mod study;
+mod takeover_check;
 mod tracks;
 mod train;
 
@@ -63,6 +64,10 @@ enum Command {
     /// TOML file; crash rates with intervals, recall and lead time of the
     /// handovers, failure prediction, trade-off figures.
     Study(study::StudyArgs),
+    /// Check that the safety driver recovers wherever the network may hand
+    /// it the wheel: the network's states along its drive and states around
+    /// them, each handed over; summary.json, states.csv, a map.
+    TakeoverCheck(takeover_check::TakeoverCheckArgs),
 }
 
 /// What every command may want to know about the invocation.
@@ -83,6 +88,7 @@ impl Command {
             Command::Eval(args) => args.run(ctx),
             Command::Reproduce(args) => args.run(ctx),
             Command::Study(args) => args.run(ctx),
+            Command::TakeoverCheck(args) => args.run(ctx),
         }
     }
 }

@@ -39,6 +39,148 @@ fn viridis(t: f64) -> Rgb {
     Rgb(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
+/// A map's frame: the canvas with the track's edges and walls, its
+/// hairpins underlaid, the start line, the title and the hairpin legend,
+/// and the projection from track to pixel coordinates. Every map of the
+/// project draws its data on one.
+pub(crate) struct MapFrame {
+    /// The canvas.
+    pub canvas: Canvas,
+    /// Track to pixel coordinates.
+    pub proj: MapProjection,
+    /// y of the first legend row, px.
+    pub legend_y: f32,
+}
+
+/// Track to pixel coordinates of a [`MapFrame`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct MapProjection {
+    x0: f64,
+    y1: f64,
+    scale: f64,
+    margin: f64,
+    top: f64,
+}
+
+impl MapProjection {
+    /// The pixel of track point (x, y).
+    pub fn px(&self, x: f64, y: f64) -> (f32, f32) {
+        (
+            (self.margin + (x - self.x0) * self.scale) as f32,
+            (self.top + self.margin + (self.y1 - y) * self.scale) as f32,
+        )
+    }
+}
+
+impl MapFrame {
+    /// The frame of `track`, `size` px on its longer side.
+    pub fn new(track: &Track, size: u32) -> MapFrame {
+        let st = track.stations();
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for s in st {
+            for b in [Boundary::LeftWall, Boundary::RightWall] {
+                let (x, y) = s.offset_point(b.offset(s));
+                x0 = x0.min(x);
+                y0 = y0.min(y);
+                x1 = x1.max(x);
+                y1 = y1.max(y);
+            }
+        }
+        let (top, margin, legend) = (30.0, 20.0, 60.0);
+        let span = (x1 - x0).max(y1 - y0).max(1.0);
+        let scale = (size as f64 - 2.0 * margin) / span;
+        let w = ((x1 - x0) * scale + 2.0 * margin).ceil() as u32;
+        let h = ((y1 - y0) * scale + 2.0 * margin + top + legend).ceil() as u32;
+        let proj = MapProjection {
+            x0,
+            y1,
+            scale,
+            margin,
+            top,
+        };
+        let mut f = MapFrame {
+            canvas: Canvas::new(w.max(300), h),
+            proj,
+            legend_y: 0.0,
+        };
+        for b in Boundary::ALL {
+            let pts: Vec<(f32, f32)> = st
+                .iter()
+                .map(|s| {
+                    let (x, y) = s.offset_point(b.offset(s));
+                    proj.px(x, y)
+                })
+                .collect();
+            let (color, width) = if b.is_wall() {
+                (Rgb(200, 200, 200), 0.8)
+            } else {
+                (Rgb(90, 90, 90), 1.0)
+            };
+            f.canvas.polyline(&pts, color, width);
+        }
+        for pin in hairpins(track) {
+            let n = ((pin.end_s - pin.start_s).ceil() as usize).max(1);
+            let pts: Vec<(f32, f32)> = (0..=n)
+                .map(|k| {
+                    let p = track
+                        .pose_at(pin.start_s + (pin.end_s - pin.start_s) * k as f64 / n as f64);
+                    proj.px(p.x, p.y)
+                })
+                .collect();
+            f.canvas.polyline(&pts, HAIRPIN, 9.0);
+        }
+        f.legend_y = f.canvas.height() - (0.65 * legend) as f32;
+        f
+    }
+
+    /// Draws what goes over the data: the start line, the title, the
+    /// hairpin legend and the note on the arrow.
+    pub fn finish(&mut self, track: &Track, title: &str) {
+        let proj = self.proj;
+        // Start line and direction.
+        let s0 = track.pose_at(0.0);
+        let (a, b) = (
+            proj.px(s0.x, s0.y),
+            proj.px(
+                s0.x + 30.0 * s0.heading.cos(),
+                s0.y + 30.0 * s0.heading.sin(),
+            ),
+        );
+        let c = &mut self.canvas;
+        c.line(a, b, Rgb::BLACK, 2.0);
+        c.dot(a.0, a.1, 3.5, Rgb::BLACK);
+        c.text(
+            c.width() / 2.0,
+            14.0,
+            title,
+            TextSize::Large,
+            Anchor::Centre,
+            Rgb::BLACK,
+        );
+        let ly = self.legend_y;
+        let ly2 = ly + 20.0;
+        c.line((20.0, ly2), (45.0, ly2), HAIRPIN, 7.0);
+        c.text(
+            50.0,
+            ly2,
+            &format!(
+                "hairpin: turns {HAIRPIN_TURN_DEG:.0} deg or more within {HAIRPIN_WINDOW_M:.0} m"
+            ),
+            TextSize::Small,
+            Anchor::Left,
+            Rgb::BLACK,
+        );
+        c.text(
+            c.width() - 10.0,
+            ly2,
+            "black arrow: start, driving direction",
+            TextSize::Small,
+            Anchor::Right,
+            Rgb::GREY,
+        );
+    }
+}
+
 /// The map of `ticks` driven on `track`, `size` px on its longer side.
 pub fn drive_map(
     track: &Track,
@@ -47,55 +189,11 @@ pub fn drive_map(
     title: &str,
     size: u32,
 ) -> Canvas {
-    let st = track.stations();
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-    for s in st {
-        for b in [Boundary::LeftWall, Boundary::RightWall] {
-            let (x, y) = s.offset_point(b.offset(s));
-            x0 = x0.min(x);
-            y0 = y0.min(y);
-            x1 = x1.max(x);
-            y1 = y1.max(y);
-        }
-    }
-    let (top, margin, legend) = (30.0, 20.0, 60.0);
-    let span = (x1 - x0).max(y1 - y0).max(1.0);
-    let scale = (size as f64 - 2.0 * margin) / span;
-    let w = ((x1 - x0) * scale + 2.0 * margin).ceil() as u32;
-    let h = ((y1 - y0) * scale + 2.0 * margin + top + legend).ceil() as u32;
-    let mut c = Canvas::new(w.max(300), h);
-    let px = |x: f64, y: f64| {
-        (
-            (margin + (x - x0) * scale) as f32,
-            (top + margin + (y1 - y) * scale) as f32,
-        )
-    };
-    for b in Boundary::ALL {
-        let pts: Vec<(f32, f32)> = st
-            .iter()
-            .map(|s| {
-                let (x, y) = s.offset_point(b.offset(s));
-                px(x, y)
-            })
-            .collect();
-        let (color, width) = if b.is_wall() {
-            (Rgb(200, 200, 200), 0.8)
-        } else {
-            (Rgb(90, 90, 90), 1.0)
-        };
-        c.polyline(&pts, color, width);
-    }
-    for pin in hairpins(track) {
-        let n = ((pin.end_s - pin.start_s).ceil() as usize).max(1);
-        let pts: Vec<(f32, f32)> = (0..=n)
-            .map(|k| {
-                let p =
-                    track.pose_at(pin.start_s + (pin.end_s - pin.start_s) * k as f64 / n as f64);
-                px(p.x, p.y)
-            })
-            .collect();
-        c.polyline(&pts, HAIRPIN, 9.0);
-    }
+    let mut frame = MapFrame::new(track, size);
+    let proj = frame.proj;
+    let ly = frame.legend_y;
+    let px = |x: f64, y: f64| proj.px(x, y);
+    let c = &mut frame.canvas;
     let max_std = ticks.std.iter().cloned().fold(0.0f64, f64::max).max(1e-12);
     let step = (ticks.len() / 4000).max(1);
     let idx: Vec<usize> = (0..ticks.len()).step_by(step).collect();
@@ -122,36 +220,8 @@ pub fn drive_map(
             }
         }
     }
-    // Start line and direction.
-    let s0 = track.pose_at(0.0);
-    let (a, b) = (
-        px(s0.x, s0.y),
-        px(
-            s0.x + 30.0 * s0.heading.cos(),
-            s0.y + 30.0 * s0.heading.sin(),
-        ),
-    );
-    c.line(a, b, Rgb::BLACK, 2.0);
-    c.dot(a.0, a.1, 3.5, Rgb::BLACK);
-    c.text(
-        c.width() / 2.0,
-        14.0,
-        title,
-        TextSize::Large,
-        Anchor::Centre,
-        Rgb::BLACK,
-    );
-    let ly = c.height() - (0.65 * legend) as f32;
-    let ly2 = ly + 20.0;
-    c.line((20.0, ly2), (45.0, ly2), HAIRPIN, 7.0);
-    c.text(
-        50.0,
-        ly2,
-        &format!("hairpin: turns {HAIRPIN_TURN_DEG:.0} deg or more within {HAIRPIN_WINDOW_M:.0} m"),
-        TextSize::Small,
-        Anchor::Left,
-        Rgb::BLACK,
-    );
+    frame.finish(track, title);
+    let c = &mut frame.canvas;
     match colouring {
         MapColouring::Driver => {
             c.line((20.0, ly), (45.0, ly), Rgb::NETWORK, 3.0);
@@ -206,15 +276,7 @@ pub fn drive_map(
             );
         }
     }
-    c.text(
-        c.width() - 10.0,
-        ly2,
-        "black arrow: start, driving direction",
-        TextSize::Small,
-        Anchor::Right,
-        Rgb::GREY,
-    );
-    c
+    frame.canvas
 }
 
 #[cfg(test)]
