@@ -28,6 +28,10 @@ use crate::scene::track_lines;
 /// Highest cruise speed accepted, mph.
 pub const MAX_SPEED_MPH: f64 = 120.0;
 
+/// The speed a run starts at when no start is asked for, m/s (or the
+/// cruise speed if lower): the car is rolling, the first ticks are driving.
+pub const START_SPEED_MPS: f64 = 10.0;
+
 /// Ticks between progress reports of a run (4 s of simulated driving).
 const PROGRESS_EVERY_TICKS: u64 = 2000;
 
@@ -354,7 +358,7 @@ pub fn collect_with(
         let speed_ctl = CarDrivers::for_car(&job.world.car, cruise).speed_controller()?;
         world.reseed(job.seed.wrapping_add(run as u64));
         world
-            .reset(0.0, offset, 0.0, cruise.min(10.0))
+            .reset(0.0, offset, 0.0, cruise.min(START_SPEED_MPS))
             .with_context(|| format!("starting run {} at offset {offset} m", run + 1))?;
         let limit = job.time_per_lap_s * job.laps as f64;
         let goal = job.laps as f64 * track.length();

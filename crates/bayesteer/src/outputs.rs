@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 
 /// Fails if any of `paths` exists and `force` is false, naming the first.
-pub fn check_free(paths: &[PathBuf], force: bool) -> Result<()> {
+pub fn check_free<P: AsRef<Path>>(paths: &[P], force: bool) -> Result<()> {
     if force {
         return Ok(());
     }
-    for p in paths {
+    for p in paths.iter().map(AsRef::as_ref) {
         if p.exists() {
             bail!(
                 "{} already exists; refusing to overwrite it (pass --force to replace it)",

@@ -21,12 +21,15 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use bayesteer_bnn::{Estimator, Model, ModelMetadata};
+use bayesteer_sim::driver::mph;
 use bayesteer_sim::lidar::{LidarParams, SensorFault};
 use bayesteer_sim::world::WorldParams;
 use bayesteer_supervisor::SupervisorConfig;
 use serde::{Deserialize, Serialize};
 
+use crate::collect::START_SPEED_MPS;
 use crate::expert::ExpertKind;
+
 /// What to drive.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -47,7 +50,8 @@ pub struct DriveJob {
     /// Laps to drive.
     pub laps: u32,
     /// Simulated time limit, s (default: long enough for the laps at a
-    /// third of the cruise speed, plus a minute).
+    /// third of the cruise speed, plus a minute; see
+    /// [`DriveJob::effective_time_limit_s`]).
     pub time_limit_s: Option<f64>,
     /// The safety driver.
     pub safety: ExpertKind,
@@ -78,7 +82,7 @@ pub struct DriveJob {
     /// Replace existing outputs.
     pub force: bool,
     /// Where the car starts (default: on the start line, centred, aligned,
-    /// at 10 m/s or the cruise speed if lower).
+    /// at [`START_SPEED_MPS`] or the cruise speed if lower).
     #[serde(default)]
     pub start: Option<StartPose>,
     /// When set, the drive's LIDAR adds multiplicative noise N(1, this)
@@ -103,6 +107,38 @@ pub struct StartPose {
     pub heading_error_rad: f64,
     /// Forward speed, m/s.
     pub speed_mps: f64,
+}
+
+/// The default time limit allows the laps at this fraction of the cruise
+/// speed.
+const TIME_LIMIT_SPEED_FRACTION: f64 = 1.0 / 3.0;
+
+/// The default time limit's margin over the laps, s.
+const TIME_LIMIT_MARGIN_S: f64 = 60.0;
+
+/// Ticks between progress reports of a drive (10 s of simulated driving at
+/// the default 2 ms tick).
+const PROGRESS_EVERY_TICKS: u64 = 5000;
+
+impl DriveJob {
+    /// The simulated time limit of the drive on a track of `track_length_m`:
+    /// the job's, or the laps at a third of the cruise speed plus a minute.
+    pub fn effective_time_limit_s(&self, track_length_m: f64) -> f64 {
+        self.time_limit_s.unwrap_or_else(|| {
+            let slow_mps = mph(self.cruise_mph) * TIME_LIMIT_SPEED_FRACTION;
+            f64::from(self.laps) * track_length_m / slow_mps + TIME_LIMIT_MARGIN_S
+        })
+    }
+
+    /// Where the car starts: the job's pose, or centred and aligned on the
+    /// start line at [`START_SPEED_MPS`] (the cruise speed if lower).
+    pub fn start_pose(&self) -> StartPose {
+        self.start.unwrap_or(StartPose {
+            lateral_m: 0.0,
+            heading_error_rad: 0.0,
+            speed_mps: mph(self.cruise_mph).min(START_SPEED_MPS),
+        })
+    }
 }
 
 fn is_mc(e: &Estimator) -> bool {
@@ -160,9 +196,35 @@ pub struct DriveProgress {
     pub manual: bool,
 }
 
-/// The output files of a drive into `dir`.
-pub fn output_files(dir: &Path) -> [PathBuf; 4] {
-    ["drive.mcap", "report.json", "ticks.csv", "job.json"].map(|f| dir.join(f))
+/// The output files of a drive into a folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DriveFiles {
+    /// `drive.mcap`: the log (scans, commands, uncertainty, handovers).
+    pub mcap: PathBuf,
+    /// `report.json`: the [`DriveReport`].
+    pub report: PathBuf,
+    /// `ticks.csv`: the [`TickLog`].
+    pub ticks: PathBuf,
+    /// `job.json`: the [`DriveJob`] as run.
+    pub job: PathBuf,
+}
+
+impl DriveFiles {
+    /// The files of a drive into `dir`.
+    pub fn in_dir(dir: &Path) -> DriveFiles {
+        DriveFiles {
+            mcap: dir.join("drive.mcap"),
+            report: dir.join("report.json"),
+            ticks: dir.join("ticks.csv"),
+            job: dir.join("job.json"),
+        }
+    }
+
+    /// The files written at the end of the drive (the log is opened at its
+    /// start and checked then).
+    pub fn written_at_finish(&self) -> [&Path; 3] {
+        [&self.report, &self.ticks, &self.job]
+    }
 }
 
 /// Loads the job's model and drives it.
@@ -196,7 +258,7 @@ pub fn drive_model(
             TickStatus::Running => {}
             TickStatus::Done => break,
         }
-        if session.ticks().is_multiple_of(5000) {
+        if session.ticks().is_multiple_of(PROGRESS_EVERY_TICKS) {
             on_progress(&session.progress());
         }
     }

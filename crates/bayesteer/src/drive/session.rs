@@ -9,7 +9,6 @@
 //! shared controller, log, step.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{Kind, Model, ModelMetadata, Prediction, Predictor};
@@ -25,7 +24,7 @@ use bayesteer_supervisor::{
 use super::records::{HandoverRecord, UncertaintyRecord, write_handover, write_uncertainty};
 use super::tick_inputs::{HAND_BACK_LOOKAHEAD_M, max_curvature_ahead, tick_metrics};
 use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
-use super::{model_lidar, output_files};
+use super::{DriveFiles, model_lidar};
 use crate::collect::MAX_SPEED_MPH;
 use crate::expert::make_driver;
 use crate::outputs::{check_free, write_atomic};
@@ -62,15 +61,17 @@ pub struct DriveSession {
     safety: Box<dyn Driver + Send>,
     /// The safety driver took the speed at the last handover (takeover mode).
     safety_owns_speed: bool,
-    sup: Supervisor,
+    supervisor: Supervisor,
     /// The steering the safety driver applied on the last tick it drove.
     last_safety_steer: Option<f64>,
     predictor: Predictor,
-    pred: Prediction,
-    n: usize,
+    prediction: Prediction,
+    /// Samples asked of the predictor per tick (the ensemble's members, 1
+    /// for the DNN).
+    samples_per_tick: usize,
     log: Option<LogWriter>,
-    files: Option<[PathBuf; 4]>,
-    angles: Vec<f32>,
+    files: Option<DriveFiles>,
+    beam_angles_rad: Vec<f32>,
     scan: Vec<f32>,
     faults: FaultInjector,
     /// The scan before the faults (kept only when there are faults).
@@ -78,16 +79,22 @@ pub struct DriveSession {
     /// The scan check, `None` for the network alone (trigger `never`).
     health: Option<SensorHealth>,
     dt_ns: u64,
-    limit: f64,
-    goal: f64,
-    ticks: TickLog,
-    dist_auto: f64,
-    dist_total: f64,
-    sum_tp: f64,
-    max_tp: f64,
+    time_limit_s: f64,
+    /// The distance of the laps asked for, m.
+    goal_distance_m: f64,
+    tick_log: TickLog,
+    /// Distance driven with the network at the wheel, m.
+    autonomous_distance_m: f64,
+    /// Distance driven, m.
+    distance_m: f64,
+    /// Sum over the ticks of |trackPos|.
+    abs_track_pos_sum: f64,
+    /// Largest |trackPos| so far.
+    max_abs_track_pos: f64,
     crash: Option<CrashInfo>,
-    lap_time: Option<f64>,
-    tick: u64,
+    lap_time_s: Option<f64>,
+    /// Ticks driven so far (the index of the next tick).
+    ticks_driven: u64,
     mode: Mode,
     done: bool,
 }
@@ -127,15 +134,15 @@ impl DriveSession {
             bail!("time limit must be a positive number of seconds, got {t}");
         }
         // samples per prediction: the ensemble's are its members, moments
-        // draw none (n only sizes the predictor)
-        let n = match model.kind() {
+        // draw none (the count only sizes the predictor)
+        let samples_per_tick = match model.kind() {
             Kind::Dnn => 1,
             Kind::Ensemble => model.members(),
             Kind::Bnn | Kind::Dropout => job.samples,
         };
         let moments = job.estimator == bayesteer_bnn::Estimator::Moments;
         if model.kind() != Kind::Dnn && !moments {
-            check_sample_count(n)?;
+            check_sample_count(samples_per_tick)?;
         } else if model.kind() == Kind::Dnn && job.supervisor.trigger != Trigger::Never {
             bail!(
                 "a DNN has no uncertainty to watch: drive it with --trigger never (got {})",
@@ -189,10 +196,10 @@ impl DriveSession {
         let mut world = World::new(track, params.clone()).context("building the world")?;
         let track = world.track().clone();
         let cruise = mph(job.cruise_mph);
-        let files = job.out.as_ref().map(|d| output_files(d));
+        let files = job.out.as_deref().map(DriveFiles::in_dir);
         let log = match &files {
             Some(f) => {
-                check_free(&f[1..], job.force)?;
+                check_free(&f.written_at_finish(), job.force)?;
                 if let Some(dir) = &job.out {
                     std::fs::create_dir_all(dir)
                         .with_context(|| format!("cannot create the folder {}", dir.display()))?;
@@ -210,17 +217,13 @@ impl DriveSession {
                         ("job".to_string(), serde_json::to_string(job)?),
                     ]),
                 };
-                let mut w = LogWriter::create(&f[0], &record, job.force, &LogParams::default())?;
+                let mut w = LogWriter::create(&f.mcap, &record, job.force, &LogParams::default())?;
                 w.write_track(&track_lines(&track))?;
                 Some(w)
             }
             None => None,
         };
-        let start = job.start.unwrap_or(super::StartPose {
-            lateral_m: 0.0,
-            heading_error_rad: 0.0,
-            speed_mps: cruise.min(10.0),
-        });
+        let start = job.start_pose();
         world
             .reset(
                 0.0,
@@ -232,20 +235,20 @@ impl DriveSession {
         let mut predictor = model
             .predictor_with(job.seed, job.estimator)
             .with_context(|| format!("{}", job.model.display()))?;
-        predictor.reserve(1, n);
+        predictor.reserve(1, samples_per_tick);
         Ok(DriveSession {
             model_kind: model.kind(),
             speed: CarDrivers::for_car(&params.car, cruise).speed_controller()?,
             safety,
             safety_owns_speed: false,
-            sup: bayesteer_supervisor::Supervisor::new(job.supervisor.clone())?,
+            supervisor: Supervisor::new(job.supervisor.clone())?,
             last_safety_steer: None,
             predictor,
-            pred: Prediction::default(),
-            n,
+            prediction: Prediction::default(),
+            samples_per_tick,
             log,
             files,
-            angles: lidar
+            beam_angles_rad: lidar
                 .angles_deg
                 .iter()
                 .map(|a| a.to_radians() as f32)
@@ -255,18 +258,16 @@ impl DriveSession {
             clean_scan: Vec::new(),
             health,
             dt_ns: (params.dt * 1e9).round() as u64,
-            limit: job
-                .time_limit_s
-                .unwrap_or(job.laps as f64 * track.length() / (cruise / 3.0) + 60.0),
-            goal: job.laps as f64 * track.length(),
-            ticks: TickLog::default(),
-            dist_auto: 0.0,
-            dist_total: 0.0,
-            sum_tp: 0.0,
-            max_tp: 0.0,
+            time_limit_s: job.effective_time_limit_s(track.length()),
+            goal_distance_m: f64::from(job.laps) * track.length(),
+            tick_log: TickLog::default(),
+            autonomous_distance_m: 0.0,
+            distance_m: 0.0,
+            abs_track_pos_sum: 0.0,
+            max_abs_track_pos: 0.0,
             crash: None,
-            lap_time: None,
-            tick: 0,
+            lap_time_s: None,
+            ticks_driven: 0,
             mode: Mode::Autonomous,
             done: false,
             world,
@@ -276,7 +277,7 @@ impl DriveSession {
 
     /// Ticks driven so far.
     pub fn ticks(&self) -> u64 {
-        self.tick
+        self.ticks_driven
     }
 
     /// The world (pose, speed, events so far).
@@ -291,25 +292,25 @@ impl DriveSession {
 
     /// The per-tick record so far.
     pub fn tick_log(&self) -> &TickLog {
-        &self.ticks
+        &self.tick_log
     }
 
     /// Where the drive is.
     pub fn progress(&self) -> DriveProgress {
         DriveProgress {
-            fraction: (self.world.progress() / self.goal).clamp(0.0, 1.0),
-            handovers: self.sup.summary().handover_count,
+            fraction: (self.world.progress() / self.goal_distance_m).clamp(0.0, 1.0),
+            handovers: self.supervisor.summary().handover_count,
             manual: self.mode == Mode::Manual,
         }
     }
 
     /// Drives one control tick.
     pub fn tick(&mut self) -> Result<TickStatus> {
-        if self.done || self.world.laps() >= self.job.laps || self.world.time() >= self.limit {
+        if self.done || self.world.laps() >= self.job.laps || self.world.time() >= self.time_limit_s {
             self.done = true;
             return Ok(TickStatus::Done);
         }
-        let tick = self.tick;
+        let tick = self.ticks_driven;
         let obs = self.world.observation();
         let (s, tp, t, v) = (obs.s, obs.track_pos, obs.time, obs.speed);
         self.scan.clear();
@@ -325,7 +326,7 @@ impl DriveSession {
             self.health.and_then(|h| h.check(&self.scan))
         };
         let out = if let Some(fault) = bad_scan {
-            self.sup.sensor_fault(tick, s, fault)?
+            self.supervisor.sensor_fault(tick, s, fault)?
         } else {
             let m = if self.job.safety_only {
                 // The network is not consulted: a zero tick keeps the
@@ -339,15 +340,15 @@ impl DriveSession {
                 }
             } else {
                 self.predictor
-                    .predict_into(&self.scan, self.n, &mut self.pred)
+                    .predict_into(&self.scan, self.samples_per_tick, &mut self.prediction)
                     .with_context(|| {
                         format!("tick {tick} (t = {t:.3} s): the network cannot read the scan")
                     })?;
-                tick_metrics(self.model_kind, &self.pred)?
+                tick_metrics(self.model_kind, &self.prediction)?
             };
             let ctx = TickContext {
                 safety_steer: self.last_safety_steer,
-                curvature_ahead: match self.sup.config().hand_back {
+                curvature_ahead: match self.supervisor.config().hand_back {
                     HandBack::Clear => None,
                     HandBack::Agree { .. } => {
                         Some(max_curvature_ahead(obs.track, s, HAND_BACK_LOOKAHEAD_M))
@@ -357,7 +358,7 @@ impl DriveSession {
                 // recovers the line after its takeover.
                 safety_busy: self.mode == Mode::Manual && self.safety.recovering(),
             };
-            self.sup.tick_with(tick, s, m, &ctx)?
+            self.supervisor.tick_with(tick, s, m, &ctx)?
         };
         if out.mode == Mode::Manual && self.mode == Mode::Autonomous && !self.job.safety_only {
             // Takeover mode: the safety driver owns the speed until it has
@@ -386,7 +387,7 @@ impl DriveSession {
             self.last_safety_steer = Some(a.steer);
             a.steer
         } else {
-            (self.pred.mean as f64).clamp(-1.0, 1.0)
+            (self.prediction.mean as f64).clamp(-1.0, 1.0)
         };
         let action = Action {
             steer,
@@ -394,7 +395,7 @@ impl DriveSession {
             brake,
         };
         let pose = self.world.pose();
-        let tl = &mut self.ticks;
+        let tl = &mut self.tick_log;
         tl.tick.push(tick);
         tl.time.push(t);
         tl.s.push(s);
@@ -413,8 +414,8 @@ impl DriveSession {
         tl.triggered.push(out.triggered);
         tl.manual.push(manual);
         tl.safety_fallback.push(fell_back);
-        self.sum_tp += tp.abs();
-        self.max_tp = self.max_tp.max(tp.abs());
+        self.abs_track_pos_sum += tp.abs();
+        self.max_abs_track_pos = self.max_abs_track_pos.max(tp.abs());
         let time_ns = tick * self.dt_ns;
         if let Some(w) = self.log.as_mut() {
             if let Some(e) = &out.event {
@@ -450,7 +451,7 @@ impl DriveSession {
                     x: pose.x,
                     y: pose.y,
                     yaw: pose.yaw,
-                    beam_angles: &self.angles,
+                    beam_angles: &self.beam_angles_rad,
                     // An impossible scan cannot go into a LaserScan: the
                     // undamaged one is logged, the handover names the fault.
                     ranges: if bad_scan.is_some() {
@@ -477,14 +478,14 @@ impl DriveSession {
         let before = self.world.progress();
         let ev = self.world.step(action)?;
         let ds = (self.world.progress() - before).max(0.0);
-        self.dist_total += ds;
+        self.distance_m += ds;
         if !manual {
-            self.dist_auto += ds;
+            self.autonomous_distance_m += ds;
         }
         if let Some(l) = ev.lap {
-            self.lap_time.get_or_insert(l.time);
+            self.lap_time_s.get_or_insert(l.time);
         }
-        self.tick += 1;
+        self.ticks_driven += 1;
         if let Some(c) = ev.crash {
             self.crash = Some(CrashInfo {
                 s: c.s,
@@ -500,8 +501,8 @@ impl DriveSession {
     /// Ends the drive: the report, and the output files when the job has a
     /// folder.
     pub fn finish(mut self) -> Result<DriveOutcome> {
-        let summary = self.sup.finish(self.tick, self.world.s())?;
-        let (w, job, tick) = (&self.world, &self.job, self.tick);
+        let summary = self.supervisor.finish(self.ticks_driven, self.world.s())?;
+        let (w, job, tick) = (&self.world, &self.job, self.ticks_driven);
         let report = DriveReport {
             track: w.track().name().to_string(),
             track_length_m: w.track().length(),
@@ -522,7 +523,7 @@ impl DriveSession {
             samples: if self.job.estimator == bayesteer_bnn::Estimator::Moments {
                 0
             } else {
-                self.n
+                self.samples_per_tick
             },
             safety_driver: self.safety.name().to_string(),
             takeover: job.takeover,
@@ -531,18 +532,18 @@ impl DriveSession {
             laps_requested: job.laps,
             laps_completed: w.laps(),
             completed: w.laps() >= job.laps,
-            lap_time: self.lap_time,
+            lap_time: self.lap_time_s,
             crashed: self.crash.is_some(),
             crash: self.crash,
             timed_out: self.crash.is_none() && w.laps() < job.laps,
             off_track_time: w.time_off_track(),
-            distance: self.dist_total,
+            distance: self.distance_m,
             time: w.time(),
             ticks: tick,
             handover_count: summary.handover_count,
             handovers: summary.handovers.clone(),
-            autonomy_share_distance: if self.dist_total > 0.0 {
-                self.dist_auto / self.dist_total
+            autonomy_share_distance: if self.distance_m > 0.0 {
+                self.autonomous_distance_m / self.distance_m
             } else {
                 1.0
             },
@@ -554,11 +555,11 @@ impl DriveSession {
                 1.0
             },
             mean_abs_track_pos: if tick > 0 {
-                self.sum_tp / tick as f64
+                self.abs_track_pos_sum / tick as f64
             } else {
                 0.0
             },
-            max_abs_track_pos: self.max_tp,
+            max_abs_track_pos: self.max_abs_track_pos,
             mean_std: summary.mean_std.unwrap_or(0.0),
             max_std: summary.max_std.unwrap_or(0.0),
             odd_total: summary.odd_total,
@@ -567,13 +568,13 @@ impl DriveSession {
         };
         if let (Some(log), Some(f)) = (self.log.take(), &self.files) {
             log.finish()?;
-            write_atomic(&f[1], serde_json::to_string_pretty(&report)?.as_bytes())?;
-            write_atomic(&f[2], self.ticks.to_csv().as_bytes())?;
-            write_atomic(&f[3], serde_json::to_string_pretty(&self.job)?.as_bytes())?;
+            write_atomic(&f.report, serde_json::to_string_pretty(&report)?.as_bytes())?;
+            write_atomic(&f.ticks, self.tick_log.to_csv().as_bytes())?;
+            write_atomic(&f.job, serde_json::to_string_pretty(&self.job)?.as_bytes())?;
         }
         Ok(DriveOutcome {
             report,
-            ticks: self.ticks,
+            ticks: self.tick_log,
         })
     }
 }

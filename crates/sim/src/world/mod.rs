@@ -44,7 +44,7 @@ use crate::error::{Result, SimError};
 use crate::lidar::{Lidar, LidarPose};
 use crate::track::{Boundary, Projection, Track};
 use progress::Progress;
-use walls::{Walls, chunk_of};
+use walls::{COLLIDER_FRICTION, Walls, chunk_of};
 
 /// A contact closer than this counts as touching the wall, m.
 pub const CONTACT_DISTANCE: f64 = 0.01;
@@ -194,7 +194,7 @@ impl World {
         let body = phys.insert_body(rb);
         let col = ColliderBuilder::cuboid((0.5 * c.length) as f32, (0.5 * c.width) as f32)
             .density(0.0)
-            .friction(0.3)
+            .friction(COLLIDER_FRICTION)
             .restitution(0.0)
             .build();
         self.car_collider = phys.insert_collider(col, Some(body));

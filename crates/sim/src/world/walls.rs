@@ -17,6 +17,10 @@ use rapier2d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, Vector};
 
 use crate::track::{Boundary, CHUNK_LENGTH, Track};
 
+/// Coulomb friction coefficient of the car's and the walls' colliders
+/// (dimensionless; rapier combines the two by their average).
+pub const COLLIDER_FRICTION: f32 = 0.3;
+
 /// Largest inner wall offset as a fraction of the local centreline radius.
 pub const FOLD_LIMIT: f64 = 0.95;
 
@@ -159,7 +163,7 @@ impl Walls {
                 continue;
             }
             let collider = ColliderBuilder::polyline(pts, None)
-                .friction(0.3)
+                .friction(COLLIDER_FRICTION)
                 .restitution(0.0)
                 .build();
             self.handles
