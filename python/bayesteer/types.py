@@ -15,9 +15,9 @@ __all__ = [
     "CrashInfo",
     "DriveReport",
     "HandoverEvent",
-    "HandoverSpan",
     "LapEvent",
     "LateralInfo",
+    "ManualSpell",
     "Prediction",
     "ResetInfo",
     "ResultRow",
@@ -173,14 +173,17 @@ class TickOutcome(TypedDict):
     odd_total: int
 
 
-class HandoverSpan(TypedDict):
-    """A spell of manual driving."""
+class ManualSpell(TypedDict):
+    """A spell of manual driving: the safety driver at the wheel from a
+    handover to the network's return (``end_*`` ``None`` when the run ended
+    in it), for a ``reason`` as in :class:`HandoverEvent`."""
 
     start_tick: int
     start_s: float
     end_tick: int | None
     end_s: float | None
     ticks: int
+    reason: dict[str, Any]
 
 
 class SupervisorSummary(TypedDict):
@@ -195,7 +198,7 @@ class SupervisorSummary(TypedDict):
     triggered_ticks: int
     cov_saturated_ticks: int
     handover_count: int
-    handovers: list[HandoverSpan]
+    handovers: list[ManualSpell]
     events: list[HandoverEvent]
     final_mode: Mode
     ended_in_manual: bool
@@ -236,7 +239,7 @@ class DriveReport(TypedDict):
     time: float
     ticks: int
     handover_count: int
-    handovers: list[HandoverSpan]
+    handovers: list[ManualSpell]
     autonomy_share_distance: float
     autonomy_share_time: float
     mean_abs_track_pos: float

@@ -38,6 +38,6 @@ pub use hand_back::{DEFAULT_MAX_CURVATURE, HandBack, TickContext};
 pub use metrics::{COV_CAP, MIN_SAMPLES, Sample, TickMetrics, check_sample_count};
 pub use sensor_health::{ScanFault, SensorHealth};
 pub use state::{HandoverEvent, HandoverMachine, Input, Mode, Reason, State};
-pub use summary::{Handover, Summary};
+pub use summary::{ManualSpell, Summary};
 pub use supervisor::{Supervisor, TickOutcome};
 pub use trigger::{PAPER_COV_THRESHOLD, Trigger};

@@ -12,9 +12,10 @@ use crate::metrics::TickMetrics;
 use crate::state::{HandoverEvent, Mode, Reason};
 use crate::trigger::Trigger;
 
-/// One spell of the safety driver at the wheel.
+/// One spell of manual driving: the safety driver at the wheel from a
+/// handover to the network's return (or the end of the run).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Handover {
+pub struct ManualSpell {
     /// The tick the safety driver took over.
     pub start_tick: u64,
     /// The car's arc length at that tick, m.
@@ -54,7 +55,7 @@ pub struct Summary {
     /// Number of handovers to the safety driver.
     pub handover_count: usize,
     /// Every handover, in order.
-    pub handovers: Vec<Handover>,
+    pub handovers: Vec<ManualSpell>,
     /// Every transition, in order (a handover and its return are two).
     pub events: Vec<HandoverEvent>,
     /// The mode in force at the end.
@@ -93,7 +94,7 @@ pub(crate) struct Totals {
     pub std_sum: f64,
     pub max_std: f64,
     pub first_tick: Option<u64>,
-    pub handovers: Vec<Handover>,
+    pub handovers: Vec<ManualSpell>,
 }
 
 impl Totals {
@@ -126,7 +127,7 @@ impl Totals {
         self.ticks += 1;
         if let Some(e) = event {
             match e.to {
-                Mode::Manual => self.handovers.push(Handover {
+                Mode::Manual => self.handovers.push(ManualSpell {
                     start_tick: e.tick,
                     start_s: e.s,
                     end_tick: None,

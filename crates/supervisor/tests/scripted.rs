@@ -2,7 +2,7 @@
 //! sequences of wide (trigger holds) and narrow (clear) sample sets.
 
 use bayesteer_supervisor::{
-    Handover, Mode, Reason, Summary, Supervisor, SupervisorConfig, SupervisorError, TickOutcome,
+    ManualSpell, Mode, Reason, Summary, Supervisor, SupervisorConfig, SupervisorError, TickOutcome,
     Trigger,
 };
 
@@ -100,7 +100,7 @@ fn the_network_drives_again_after_fifty_clear_ticks() {
     assert_eq!(s.handover_count, 1);
     assert_eq!(
         s.handovers,
-        vec![Handover {
+        vec![ManualSpell {
             start_tick: 49,
             start_s: 4.9,
             end_tick: Some(149),

@@ -13,7 +13,7 @@ mod ticks;
 pub use records::{
     HANDOVER, HandoverRecord, UNCERTAINTY, UncertaintyRecord, write_handover, write_uncertainty,
 };
-pub use report::{CrashInfo, DriveReport, HandoverSpan};
+pub use report::{CrashInfo, DriveReport};
 pub use session::{DriveSession, TickStatus};
 pub use ticks::TickLog;
 

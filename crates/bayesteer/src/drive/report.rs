@@ -1,6 +1,7 @@
 //! `report.json` of a drive: how far the car got, who drove, how unsure the
 //! network was.
 
+use bayesteer_supervisor::ManualSpell;
 use serde::{Deserialize, Serialize};
 
 /// Where and how the car crashed.
@@ -14,9 +15,6 @@ pub struct CrashInfo {
     pub time: f64,
 }
 
-/// One handover: the safety driver drove from `start_s` to `end_s`
-/// (`end_*` none when the run ended with it at the wheel).
-pub use bayesteer_supervisor::Handover as HandoverSpan;
 
 /// Everything a drive reports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,8 +68,8 @@ pub struct DriveReport {
     pub ticks: u64,
     /// Number of handovers to the safety driver.
     pub handover_count: usize,
-    /// The handovers.
-    pub handovers: Vec<HandoverSpan>,
+    /// The spells of manual driving, one per handover.
+    pub handovers: Vec<ManualSpell>,
     /// Share of the distance the network drove, 0..1.
     pub autonomy_share_distance: f64,
     /// Share of the time the network drove, 0..1.

@@ -247,7 +247,7 @@ mod tests {
         let handovers = handovers_at
             .iter()
             .enumerate()
-            .map(|(i, &s)| crate::drive::HandoverSpan {
+            .map(|(i, &s)| bayesteer_supervisor::ManualSpell {
                 start_tick: 1000 * i as u64,
                 start_s: s,
                 end_tick: Some(1000 * i as u64 + 100),
