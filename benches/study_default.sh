@@ -37,7 +37,7 @@ per = {}
 for c in cells:
     k = c["controller"]
     t, sim = per.get(k, (0, 0.0))
-    per[k] = (t + c["report"]["ticks"], sim + c["report"]["time"])
+    per[k] = (t + c["report"]["ticks"], sim + c["report"]["time_s"])
 ticks = sum(t for t, _ in per.values())
 sim = sum(s for _, s in per.values())
 cell_wall = wall - (train_s or 0.0)

@@ -60,7 +60,7 @@ def test_drive_gives_a_report_and_per_tick_arrays(dataset: str, tmp_path) -> Non
     assert report["track"] == "oakfield" and report["samples"] == 10
     n = report["ticks"]
     assert n > 0 and len(ticks["tick"]) == n
-    for key in ["time", "s", "steer", "mean", "std", "cov"]:
+    for key in ["time_s", "s", "steer", "mean", "std", "cov"]:
         assert ticks[key].shape == (n,) and ticks[key].dtype == np.float64
     assert ticks["manual"].dtype == np.bool_
     # Every handover in the report is a rise of the per-tick manual flag.

@@ -206,11 +206,11 @@ class SupervisorSummary(TypedDict):
 
 
 class CrashInfo(TypedDict):
-    """Where a drive crashed."""
+    """Where a drive crashed: arc length ``s`` (m), speed (m/s), time (s)."""
 
     s: float
-    speed: float
-    time: float
+    speed_mps: float
+    time_s: float
 
 
 class DriveReport(TypedDict):
@@ -225,18 +225,19 @@ class DriveReport(TypedDict):
     off_ticks: int
     samples: int
     safety_driver: str
-    cruise_speed: float
+    takeover: bool
+    cruise_speed_mps: float
     seed: int
     laps_requested: int
     laps_completed: int
     completed: bool
-    lap_time: float | None
+    lap_time_s: float | None
     crashed: bool
     crash: CrashInfo | None
     timed_out: bool
-    off_track_time: float
-    distance: float
-    time: float
+    off_track_time_s: float
+    distance_m: float
+    time_s: float
     ticks: int
     handover_count: int
     handovers: list[ManualSpell]
@@ -248,18 +249,19 @@ class DriveReport(TypedDict):
     max_std: float
     odd_total: int
     safety_fallbacks: int
+    cov_saturated_ticks: int
 
 
 class TickLog(TypedDict):
     """Per-tick arrays of a drive (:func:`bayesteer.drive`)."""
 
     tick: npt.NDArray[np.uint64]
-    time: _F64
+    time_s: _F64
     s: _F64
     x: _F64
     y: _F64
     track_pos: _F64
-    speed: _F64
+    speed_mps: _F64
     steer: _F64
     mean: _F64
     std: _F64

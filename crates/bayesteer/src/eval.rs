@@ -220,7 +220,7 @@ const COLUMNS: [Column; 12] = [
         r.crash.map_or(String::new(), |c| format!("{:.1}", c.s))
     }),
     ("lap_time_s", |r| {
-        r.lap_time.map_or(String::new(), |t| format!("{t:.2}"))
+        r.lap_time_s.map_or(String::new(), |t| format!("{t:.2}"))
     }),
     ("handovers", |r| r.handover_count.to_string()),
     ("autonomy_distance", |r| {
@@ -235,7 +235,7 @@ const COLUMNS: [Column; 12] = [
     }),
     ("mean_std", |r| format!("{:.5}", r.mean_std)),
     ("odd_total", |r| r.odd_total.to_string()),
-    ("off_track_s", |r| format!("{:.2}", r.off_track_time)),
+    ("off_track_s", |r| format!("{:.2}", r.off_track_time_s)),
 ];
 
 /// A row's cells: the track, its status (`ok` or `failed`), the report's

@@ -10,7 +10,7 @@ use cli_common::{fails, fixture, ok, path};
 fn time_and_manual(csv: &str) -> Vec<(f64, bool)> {
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (time, manual) = (col("time"), col("manual"));
+    let (time, manual) = (col("time_s"), col("manual"));
     csv.lines()
         .skip(1)
         .map(|l| {

@@ -88,7 +88,7 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         assert_eq!(row["odd_total"], report["odd_total"]);
         assert_eq!(
             num(&row["off_track_time_s"]),
-            num(&report["off_track_time"])
+            num(&report["off_track_time_s"])
         );
         assert_eq!(num(&row["mean_std"]), num(&report["mean_std"]));
         assert_eq!(

@@ -76,12 +76,12 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
         );
         let dist: f64 = reports
             .iter()
-            .map(|r| r["distance"].as_f64().unwrap())
+            .map(|r| r["distance_m"].as_f64().unwrap())
             .sum();
         let auto: f64 = reports
             .iter()
             .map(|r| {
-                r["distance"].as_f64().unwrap() * r["autonomy_share_distance"].as_f64().unwrap()
+                r["distance_m"].as_f64().unwrap() * r["autonomy_share_distance"].as_f64().unwrap()
             })
             .sum();
         let share = row["autonomy_share"].as_f64().unwrap();

@@ -21,12 +21,12 @@ pub(crate) fn ticks_dict(py: Python<'_>, t: TickLog) -> PyResult<Bound<'_, PyDic
     let d = PyDict::new(py);
     d.set_item("tick", t.tick.into_pyarray(py))?;
     for (k, v) in [
-        ("time", t.time),
+        ("time_s", t.time),
         ("s", t.s),
         ("x", t.x),
         ("y", t.y),
         ("track_pos", t.track_pos),
-        ("speed", t.speed),
+        ("speed_mps", t.speed),
         ("steer", t.steer),
         ("mean", t.mean),
         ("std", t.std),
@@ -74,7 +74,7 @@ pub(crate) fn job_and_model(
 /// `"pid"`), `cruise_mph`, `seed`, `lidar`, `world`, `out` (a folder for
 /// drive.mcap, report.json, ticks.csv, job.json), `log_every`, `force`.
 /// Returns `(report, ticks)`: the report dict and the per-tick arrays
-/// (`tick`, `time`, `s`, `x`, `y`, `track_pos`, `speed`, `steer`, `mean`,
+/// (`tick`, `time_s`, `s`, `x`, `y`, `track_pos`, `speed_mps`, `steer`, `mean`,
 /// `std`, `cov`, `odd_count`, `odd_total`, `triggered`, `manual`).
 #[pyfunction]
 #[pyo3(signature = (model, **kwargs))]

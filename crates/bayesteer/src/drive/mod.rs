@@ -13,6 +13,8 @@ mod ticks;
 pub use records::{
     HANDOVER, HandoverRecord, UNCERTAINTY, UncertaintyRecord, write_handover, write_uncertainty,
 };
+#[cfg(test)]
+pub(crate) use report::clean_lap_report;
 pub use report::{CrashInfo, DriveReport};
 pub use session::{DriveSession, TickStatus};
 pub use ticks::TickLog;

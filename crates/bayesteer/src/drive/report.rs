@@ -1,5 +1,9 @@
 //! `report.json` of a drive: how far the car got, who drove, how unsure the
 //! network was.
+//!
+//! Every key with a unit names it (`_m`, `_s`, `_mps`); the names before
+//! the units were added are read as aliases, so reports and study cells
+//! written earlier still load.
 
 use bayesteer_supervisor::ManualSpell;
 use serde::{Deserialize, Serialize};
@@ -10,11 +14,12 @@ pub struct CrashInfo {
     /// Arc length of the crash, m.
     pub s: f64,
     /// Speed at the crash, m/s.
+    #[serde(rename = "speed_mps", alias = "speed")]
     pub speed: f64,
     /// Simulated time of the crash, s.
+    #[serde(rename = "time_s", alias = "time")]
     pub time: f64,
 }
-
 
 /// Everything a drive reports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,7 +46,8 @@ pub struct DriveReport {
     /// mode).
     pub takeover: bool,
     /// Cruise speed, m/s.
-    pub cruise_speed: f64,
+    #[serde(alias = "cruise_speed")]
+    pub cruise_speed_mps: f64,
     /// Seed of the run.
     pub seed: u64,
     /// Laps asked for.
@@ -51,7 +57,8 @@ pub struct DriveReport {
     /// Whether every lap asked for was completed.
     pub completed: bool,
     /// Time of the first completed lap, s.
-    pub lap_time: Option<f64>,
+    #[serde(alias = "lap_time")]
+    pub lap_time_s: Option<f64>,
     /// Whether the car hit a wall.
     pub crashed: bool,
     /// Where, if it did.
@@ -59,10 +66,13 @@ pub struct DriveReport {
     /// Whether the time limit ended the run.
     pub timed_out: bool,
     /// Time off the main track (|trackPos| > 1), s.
-    pub off_track_time: f64,
+    #[serde(alias = "off_track_time")]
+    pub off_track_time_s: f64,
     /// Distance driven along the track, m.
-    pub distance: f64,
+    #[serde(alias = "distance")]
+    pub distance_m: f64,
     /// Simulated time, s.
+    #[serde(rename = "time_s", alias = "time")]
     pub time: f64,
     /// Control ticks.
     pub ticks: u64,
@@ -116,7 +126,7 @@ impl DriveReport {
             ),
             (
                 "lap time".into(),
-                self.lap_time.map_or("-".into(), |t| format!("{t:.2} s")),
+                self.lap_time_s.map_or("-".into(), |t| format!("{t:.2} s")),
             ),
             (
                 "crashed".into(),
@@ -124,10 +134,13 @@ impl DriveReport {
                     format!("yes, at s = {:.1} m, {:.1} m/s", c.s, c.speed)
                 }),
             ),
-            ("off track".into(), format!("{:.2} s", self.off_track_time)),
+            (
+                "off track".into(),
+                format!("{:.2} s", self.off_track_time_s),
+            ),
             (
                 "distance".into(),
-                format!("{:.1} m in {:.1} s", self.distance, self.time),
+                format!("{:.1} m in {:.1} s", self.distance_m, self.time),
             ),
             ("handovers".into(), self.handover_count.to_string()),
         ];
@@ -168,5 +181,115 @@ impl DriveReport {
         rows.iter()
             .map(|(k, v)| format!("{k:<w$}  {v}\n"))
             .collect()
+    }
+}
+
+/// A clean one-lap report of a 1500 m track in 60 s (30 000 ticks, no
+/// handover), for the tests of what reads reports to start from.
+#[cfg(test)]
+pub(crate) fn clean_lap_report() -> DriveReport {
+    DriveReport {
+        track: "two-hairpins".into(),
+        track_length_m: 1500.0,
+        model: "m".into(),
+        model_kind: "bnn".into(),
+        trigger: "cov:3".into(),
+        on_ticks: 50,
+        off_ticks: 50,
+        samples: 30,
+        safety_driver: "mpc".into(),
+        takeover: true,
+        cruise_speed_mps: 26.8,
+        seed: 0,
+        laps_requested: 1,
+        laps_completed: 1,
+        completed: true,
+        lap_time_s: Some(60.0),
+        crashed: false,
+        crash: None,
+        timed_out: false,
+        off_track_time_s: 0.0,
+        distance_m: 1500.0,
+        time: 60.0,
+        ticks: 30_000,
+        handover_count: 0,
+        handovers: Vec::new(),
+        autonomy_share_distance: 1.0,
+        autonomy_share_time: 1.0,
+        mean_abs_track_pos: 0.1,
+        max_abs_track_pos: 0.3,
+        mean_std: 0.01,
+        max_std: 0.02,
+        odd_total: 0,
+        safety_fallbacks: 0,
+        cov_saturated_ticks: 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn crashed_report() -> DriveReport {
+        DriveReport {
+            crashed: true,
+            crash: Some(CrashInfo {
+                s: 100.0,
+                speed: 20.0,
+                time: 5.0,
+            }),
+            ..clean_lap_report()
+        }
+    }
+
+    #[test]
+    fn every_key_with_a_unit_names_it() {
+        let v = serde_json::to_value(crashed_report()).unwrap();
+        for key in [
+            "track_length_m",
+            "cruise_speed_mps",
+            "lap_time_s",
+            "off_track_time_s",
+            "distance_m",
+            "time_s",
+        ] {
+            assert!(v.get(key).is_some(), "{key} missing from {v}");
+        }
+        for old in [
+            "cruise_speed",
+            "lap_time",
+            "off_track_time",
+            "distance",
+            "time",
+        ] {
+            assert!(v.get(old).is_none(), "{old} still in {v}");
+        }
+        assert_eq!(
+            v["crash"],
+            serde_json::json!({"s": 100.0, "speed_mps": 20.0, "time_s": 5.0})
+        );
+    }
+
+    #[test]
+    fn a_report_written_before_the_units_still_loads() {
+        let mut v = serde_json::to_value(crashed_report()).unwrap();
+        let o = v.as_object_mut().unwrap();
+        for (new, old) in [
+            ("cruise_speed_mps", "cruise_speed"),
+            ("lap_time_s", "lap_time"),
+            ("off_track_time_s", "off_track_time"),
+            ("distance_m", "distance"),
+            ("time_s", "time"),
+        ] {
+            let x = o.remove(new).unwrap();
+            o.insert(old.into(), x);
+        }
+        let crash = o["crash"].as_object_mut().unwrap();
+        let speed = crash.remove("speed_mps").unwrap();
+        crash.insert("speed".into(), speed);
+        let time = crash.remove("time_s").unwrap();
+        crash.insert("time".into(), time);
+        let back: DriveReport = serde_json::from_value(v).unwrap();
+        assert_eq!(back, crashed_report());
     }
 }

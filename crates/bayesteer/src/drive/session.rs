@@ -306,7 +306,8 @@ impl DriveSession {
 
     /// Drives one control tick.
     pub fn tick(&mut self) -> Result<TickStatus> {
-        if self.done || self.world.laps() >= self.job.laps || self.world.time() >= self.time_limit_s {
+        if self.done || self.world.laps() >= self.job.laps || self.world.time() >= self.time_limit_s
+        {
             self.done = true;
             return Ok(TickStatus::Done);
         }
@@ -527,17 +528,17 @@ impl DriveSession {
             },
             safety_driver: self.safety.name().to_string(),
             takeover: job.takeover,
-            cruise_speed: mph(job.cruise_mph),
+            cruise_speed_mps: mph(job.cruise_mph),
             seed: job.seed,
             laps_requested: job.laps,
             laps_completed: w.laps(),
             completed: w.laps() >= job.laps,
-            lap_time: self.lap_time_s,
+            lap_time_s: self.lap_time_s,
             crashed: self.crash.is_some(),
             crash: self.crash,
             timed_out: self.crash.is_none() && w.laps() < job.laps,
-            off_track_time: w.time_off_track(),
-            distance: self.distance_m,
+            off_track_time_s: w.time_off_track(),
+            distance_m: self.distance_m,
             time: w.time(),
             ticks: tick,
             handover_count: summary.handover_count,

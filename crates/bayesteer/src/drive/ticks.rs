@@ -1,5 +1,6 @@
 //! The per-tick record of a drive, column by column, for figures and for
-//! Python (numpy arrays).
+//! Python (numpy arrays). The columns with a unit name it (`time_s`,
+//! `speed_mps`) in ticks.csv, in Python and in JSON.
 
 use serde::Serialize;
 
@@ -8,7 +9,8 @@ use serde::Serialize;
 pub struct TickLog {
     /// Control tick index.
     pub tick: Vec<u64>,
-    /// Simulated time, s.
+    /// Simulated time, s (`time_s`).
+    #[serde(rename = "time_s")]
     pub time: Vec<f64>,
     /// Arc length, m.
     pub s: Vec<f64>,
@@ -18,7 +20,8 @@ pub struct TickLog {
     pub y: Vec<f64>,
     /// SCR trackPos.
     pub track_pos: Vec<f64>,
-    /// Forward speed, m/s.
+    /// Forward speed, m/s (`speed_mps`).
+    #[serde(rename = "speed_mps")]
     pub speed: Vec<f64>,
     /// The steering command applied.
     pub steer: Vec<f64>,
@@ -55,7 +58,7 @@ impl TickLog {
     /// Writes the columns as CSV.
     pub fn to_csv(&self) -> String {
         let mut out = String::from(
-            "tick,time,s,x,y,track_pos,speed,steer,mean,std,cov,odd_count,odd_total,triggered,manual,safety_fallback\n",
+            "tick,time_s,s,x,y,track_pos,speed_mps,steer,mean,std,cov,odd_count,odd_total,triggered,manual,safety_fallback\n",
         );
         for i in 0..self.len() {
             out.push_str(&format!(

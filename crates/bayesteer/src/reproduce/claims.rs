@@ -122,7 +122,9 @@ pub fn drive_matches(
     distinct.dedup();
     Some(match claim {
         Claim::None => return None,
-        Claim::CleanLapAlone => report.completed && !report.crashed && report.off_track_time == 0.0,
+        Claim::CleanLapAlone => {
+            report.completed && !report.crashed && report.off_track_time_s == 0.0
+        }
         Claim::OneHandoverAtHairpin => {
             report.completed && report.handover_count == 1 && all_at_pins
         }
@@ -257,40 +259,9 @@ mod tests {
             })
             .collect();
         DriveReport {
-            track: "two-hairpins".into(),
-            track_length_m: 1500.0,
-            model: "m".into(),
-            model_kind: "bnn".into(),
-            trigger: "cov:3".into(),
-            on_ticks: 50,
-            off_ticks: 50,
-            samples: 30,
-            safety_driver: "mpc".into(),
-            cruise_speed: 26.8,
-            seed: 0,
-            laps_requested: 1,
-            laps_completed: 1,
-            completed: true,
-            lap_time: Some(60.0),
-            crashed: false,
-            crash: None,
-            timed_out: false,
-            off_track_time: 0.0,
-            distance: 1500.0,
-            time: 60.0,
-            ticks: 30_000,
             handover_count: handovers_at.len(),
             handovers,
-            autonomy_share_distance: 1.0,
-            autonomy_share_time: 1.0,
-            mean_abs_track_pos: 0.1,
-            max_abs_track_pos: 0.3,
-            mean_std: 0.01,
-            max_std: 0.02,
-            odd_total: 0,
-            safety_fallbacks: 0,
-            cov_saturated_ticks: 0,
-            takeover: true,
+            ..crate::drive::clean_lap_report()
         }
     }
 
@@ -368,9 +339,9 @@ mod tests {
         let mut r = report(&[]);
         r.trigger = "never".into();
         assert_eq!(matches(c, &r), Some(true));
-        r.off_track_time = 0.25;
+        r.off_track_time_s = 0.25;
         assert_eq!(matches(c, &r), Some(false));
-        r.off_track_time = 0.0;
+        r.off_track_time_s = 0.0;
         r.completed = false;
         r.crashed = true;
         assert_eq!(matches(c, &r), Some(false));

@@ -88,14 +88,14 @@ fn rows(plan: &Plan, results: &[DriveResult]) -> Result<Vec<ResultRow>> {
             completed: rep.completed,
             crashed_at_s: rep.crash.map(|c| c.s),
             handovers: rep.handover_count,
-            off_track_time_s: rep.off_track_time,
+            off_track_time_s: rep.off_track_time_s,
             autonomy_share: rep.autonomy_share_distance,
             mean_abs_track_pos: rep.mean_abs_track_pos,
             mean_std: rep.mean_std,
             odd_total: rep.odd_total,
             odd_fraction: odd,
             odd_fraction_gaussian: odd.map(|_| gaussian_odd_fraction(rep.samples)),
-            lap_time_s: rep.lap_time,
+            lap_time_s: rep.lap_time_s,
             paper: if judged {
                 claim.text().to_string()
             } else {

@@ -200,12 +200,12 @@ pub fn merge(
             let crashed = mine.iter().filter(|c| c.report.crashed).count() as u64;
             let off = mine
                 .iter()
-                .filter(|c| c.report.off_track_time > 0.0)
+                .filter(|c| c.report.off_track_time_s > 0.0)
                 .count() as u64;
-            let dist: f64 = mine.iter().map(|c| c.report.distance).sum();
+            let dist: f64 = mine.iter().map(|c| c.report.distance_m).sum();
             let auto: f64 = mine
                 .iter()
-                .map(|c| c.report.distance * c.report.autonomy_share_distance)
+                .map(|c| c.report.distance_m * c.report.autonomy_share_distance)
                 .sum();
             let hand: usize = mine.iter().map(|c| c.report.handover_count).sum();
             let supervised = !ctl.is_alone() && !ctl.is_expert();
@@ -225,7 +225,7 @@ pub fn merge(
                 } else if a.report.completed {
                     idle_cells += 1;
                     idle_hand += c.report.handover_count;
-                    idle_dist += c.report.distance;
+                    idle_dist += c.report.distance_m;
                 }
             }
             table.rows.push(Row {
@@ -333,39 +333,52 @@ fn sweep(t: &mut StudyTable, sc: &str, ctl: &Controller, cells: &[&CellResult]) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::drive::{DriveReport, TickLog};
+    use crate::drive::{CrashInfo, DriveReport, TickLog};
     use crate::study::cell::{CellSpec, alone_trace};
     use crate::study::config::SweepConfig;
     use crate::study::controller::resolve;
     use crate::study::scenario::Scenario;
+    use bayesteer_supervisor::{ManualSpell, Reason};
 
     /// A report of `ticks` ticks, crashed or not, with handovers
     /// (start_tick, end_tick).
     fn report(ticks: u64, crashed: bool, handovers: &[(u64, Option<u64>)]) -> DriveReport {
         let t = ticks as f64 * DT;
-        let hs: Vec<_> = handovers
+        let handovers: Vec<_> = handovers
             .iter()
-            .map(|(a, b)| {
-                serde_json::json!({"start_tick": a, "start_s": 0.0, "end_tick": b,
-                    "end_s": b.map(|_| 0.0), "ticks": b.unwrap_or(ticks) - a,
-                    "reason": {"kind": "trigger_held", "ticks": 50}})
+            .map(|&(start_tick, end_tick)| ManualSpell {
+                start_tick,
+                start_s: 0.0,
+                end_tick,
+                end_s: end_tick.map(|_| 0.0),
+                ticks: end_tick.unwrap_or(ticks) - start_tick,
+                reason: Reason::TriggerHeld { ticks: 50 },
             })
             .collect();
-        serde_json::from_value(serde_json::json!({
-            "track": "t", "track_length_m": 1000.0, "model": "m", "model_kind": "bnn",
-            "trigger": "cov:3", "on_ticks": 50, "off_ticks": 50, "samples": 10,
-            "safety_driver": "mpc", "takeover": true, "cruise_speed": 26.8, "seed": 0, "laps_requested": 1,
-            "laps_completed": u32::from(!crashed), "completed": !crashed, "lap_time": null,
-            "crashed": crashed,
-            "crash": if crashed { serde_json::json!({"s": 100.0, "speed": 20.0, "time": t}) }
-                     else { serde_json::Value::Null },
-            "timed_out": false, "off_track_time": 0.0, "distance": 1000.0, "time": t,
-            "ticks": ticks, "handover_count": handovers.len(), "handovers": hs,
-            "autonomy_share_distance": 1.0, "autonomy_share_time": 1.0,
-            "mean_abs_track_pos": 0.0, "max_abs_track_pos": 0.0, "mean_std": 0.0,
-            "max_std": 0.0, "odd_total": 0, "safety_fallbacks": 0, "cov_saturated_ticks": 0
-        }))
-        .unwrap()
+        DriveReport {
+            track: "t".into(),
+            track_length_m: 1000.0,
+            samples: 10,
+            laps_completed: u32::from(!crashed),
+            completed: !crashed,
+            lap_time_s: None,
+            crashed,
+            crash: crashed.then_some(CrashInfo {
+                s: 100.0,
+                speed: 20.0,
+                time: t,
+            }),
+            mean_abs_track_pos: 0.0,
+            max_abs_track_pos: 0.0,
+            mean_std: 0.0,
+            max_std: 0.0,
+            distance_m: 1000.0,
+            time: t,
+            ticks,
+            handover_count: handovers.len(),
+            handovers,
+            ..crate::drive::clean_lap_report()
+        }
     }
 
     fn cell(ctl: &Controller, repeat: u32, report: DriveReport) -> CellResult {
