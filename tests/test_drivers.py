@@ -20,8 +20,8 @@ def test_native_drivers_drive_without_crashing(world: World, kind: str) -> None:
     assert d.name == kind
     log = d.run(world, 2500)  # 5 s
     assert len(log["s"]) == 2500 and not log["crash"].any()
-    assert np.all(np.abs(log["lateral"]) < 0.5 * world.track.width)
-    assert log["speed"][-1] == pytest.approx(20.0, abs=3.0)
+    assert np.all(np.abs(log["lateral_m"]) < 0.5 * world.track.width)
+    assert log["speed_mps"][-1] == pytest.approx(20.0, abs=3.0)
     assert world.progress > 80.0
 
 
@@ -46,7 +46,7 @@ def test_a_python_callable_steers_and_the_speed_controller_drives(world: World) 
 
     def policy(obs: dict) -> float:
         seen.append(obs["scan"].shape)
-        return float(np.clip(-0.5 * obs["track_pos"] + 0.5 * obs["angle"], -1, 1))
+        return float(np.clip(-0.5 * obs["track_pos"] + 0.5 * obs["angle_rad"], -1, 1))
 
     d = Driver.from_callable(policy, name="me", target_speed=25.0)
     assert d.name == "me"
@@ -59,7 +59,7 @@ def test_a_python_callable_steers_and_the_speed_controller_drives(world: World) 
 def test_a_callable_may_return_a_full_action(world: World) -> None:
     d = Driver.from_callable(lambda obs: [0.0, 0.0, 1.0])
     log = d.run(world, 200)
-    assert np.all(log["brake"] == 1.0) and log["speed"][-1] < 20.0
+    assert np.all(log["brake"] == 1.0) and log["speed_mps"][-1] < 20.0
 
 
 def test_exceptions_in_the_callable_reach_python(world: World) -> None:

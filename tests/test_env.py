@@ -78,7 +78,7 @@ def test_speed_is_held_by_the_controller_and_progress_is_rewarded() -> None:
         _, r, term, trunc, info = env.step(np.zeros(1, np.float32))
         total += r
         assert not term
-    assert 10.0 < info["speed"] < 17.0
+    assert 10.0 < info["speed_mps"] < 17.0
     assert total == pytest.approx(info["s"], rel=0.05)
 
 
@@ -103,7 +103,7 @@ def test_time_limit_truncates() -> None:
         if trunc:
             break
     assert trunc and not term and i == 9  # 10 steps of 10 ms
-    assert info["time"] == pytest.approx(0.1)
+    assert info["time_s"] == pytest.approx(0.1)
 
 
 def test_bad_arguments() -> None:

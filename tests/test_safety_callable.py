@@ -39,7 +39,7 @@ def test_a_python_callable_takes_the_wheel(model: bayesteer.Model) -> None:
 
     def person(obs: dict[str, Any]) -> float:
         seen.append(obs["track_pos"])
-        return -0.5 * obs["track_pos"] - 1.0 * obs["angle"]
+        return -0.5 * obs["track_pos"] - 1.0 * obs["angle_rad"]
 
     s = _session(model, person)
     while s.tick(100):

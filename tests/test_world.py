@@ -172,5 +172,5 @@ def test_observation_dict(track: bayesteer.Track) -> None:
     w.reset(s=10.0, speed=5.0)
     o = w.observation()
     assert o["s"] == pytest.approx(10.0, abs=1e-6)
-    assert o["speed"] == pytest.approx(5.0, rel=1e-4)
+    assert o["speed_mps"] == pytest.approx(5.0, rel=1e-4)
     assert np.array_equal(o["scan"], w.scan())

@@ -84,8 +84,8 @@ class LateralEnv(gym.Env[ObsType, ActType]):
       ``speed``: dicts of ``LidarParams``, ``CarParams``, ``WorldParams`` and
       ``LongitudinalParams`` fields.
 
-    ``info`` holds ``s``, ``speed``, ``lateral``, ``time``, ``laps``,
-    ``off_track`` and ``crash``.
+    ``info`` holds ``s`` (m), ``speed_mps``, ``lateral_m``, ``time_s``,
+    ``laps``, ``off_track`` and ``crash``.
     """
 
     metadata: dict[str, Any] = {"render_modes": []}
@@ -142,7 +142,7 @@ class LateralEnv(gym.Env[ObsType, ActType]):
         obs = self._sim.reset(
             s, offset, heading_error, None if speed is None else float(speed), noise_seed
         )
-        info: ResetInfo = {"s": self._sim.s, "start_s": s, "offset": offset}
+        info: ResetInfo = {"s": self._sim.s, "start_s": s, "offset_m": offset}
         return obs, info
 
     def step(self, action: ActType) -> tuple[ObsType, SupportsFloat, bool, bool, LateralInfo]:

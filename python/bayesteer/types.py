@@ -42,11 +42,11 @@ class LateralInfo(TypedDict):
 
     s: float
     """Arc length of the car, m."""
-    speed: float
+    speed_mps: float
     """Speed over ground, m/s."""
-    lateral: float
+    lateral_m: float
     """Offset from the centreline, m (+ left)."""
-    time: float
+    time_s: float
     """Simulated time since the reset, s."""
     laps: int
     """Completed laps."""
@@ -63,25 +63,26 @@ class ResetInfo(TypedDict):
     """Arc length of the car's projection, m."""
     start_s: float
     """The start arc length asked for, m."""
-    offset: float
+    offset_m: float
     """The start offset, m (+ left)."""
 
 
 class WallCrash(TypedDict):
-    """A wall contact of :class:`bayesteer.World`."""
+    """A wall contact of :class:`bayesteer.World`: arc length ``s`` (m),
+    speed just before (m/s), simulated time (s), which wall."""
 
     s: float
-    speed: float
-    time: float
+    speed_mps: float
+    time_s: float
     left: bool
 
 
 class LapEvent(TypedDict):
-    """A completed lap."""
+    """A completed lap: its number, lap time (s) and path length (m)."""
 
     number: int
-    time: float
-    distance: float
+    time_s: float
+    distance_m: float
 
 
 class StepEvents(TypedDict):
@@ -100,8 +101,8 @@ class StepLog(TypedDict):
     """Per-step arrays of :meth:`bayesteer.World.step_many`."""
 
     s: _F64
-    lateral: _F64
-    speed: _F64
+    lateral_m: _F64
+    speed_mps: _F64
     crash: _Bool
     off_track: _Bool
     lap: _Bool
@@ -110,10 +111,10 @@ class StepLog(TypedDict):
 class RunLog(TypedDict):
     """Per-tick arrays of :meth:`bayesteer.Driver.run`."""
 
-    time: _F64
+    time_s: _F64
     s: _F64
-    lateral: _F64
-    speed: _F64
+    lateral_m: _F64
+    speed_mps: _F64
     steer: _F64
     throttle: _F64
     brake: _F64

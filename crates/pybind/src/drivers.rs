@@ -32,22 +32,22 @@ struct CallableDriver {
     error: ErrorSlot,
 }
 
-/// An observation as the dict Python sees (`time`, `s`, `lateral`,
-/// `track_pos`, `angle`, `speed`, `lateral_speed`, `yaw_rate`, `steer`,
-/// `scan` as float32).
+/// An observation as the dict Python sees (`time_s`, `s` in m,
+/// `lateral_m`, `track_pos`, `angle_rad`, `speed_mps`, `lateral_speed_mps`,
+/// `yaw_rate_rad_s`, `steer`, `scan` as float32, m).
 pub(crate) fn observation_dict<'py>(
     py: Python<'py>,
     obs: &Observation<'_>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("time", obs.time)?;
+    d.set_item("time_s", obs.time)?;
     d.set_item("s", obs.s)?;
-    d.set_item("lateral", obs.lateral)?;
+    d.set_item("lateral_m", obs.lateral)?;
     d.set_item("track_pos", obs.track_pos)?;
-    d.set_item("angle", obs.angle)?;
-    d.set_item("speed", obs.speed)?;
-    d.set_item("lateral_speed", obs.lateral_speed)?;
-    d.set_item("yaw_rate", obs.yaw_rate)?;
+    d.set_item("angle_rad", obs.angle)?;
+    d.set_item("speed_mps", obs.speed)?;
+    d.set_item("lateral_speed_mps", obs.lateral_speed)?;
+    d.set_item("yaw_rate_rad_s", obs.yaw_rate)?;
     d.set_item("steer", obs.steer)?;
     d.set_item("scan", PyArray1::from_slice(py, obs.scan))?;
     Ok(d)
@@ -172,8 +172,8 @@ impl PyDriver {
     }
 
     /// A Python callable as a driver. `func(obs)` gets the observation dict
-    /// (`time`, `s`, `lateral`, `track_pos`, `angle`, `speed`,
-    /// `lateral_speed`, `yaw_rate`, `steer`, `scan`) and returns a steering
+    /// (`time_s`, `s`, `lateral_m`, `track_pos`, `angle_rad`, `speed_mps`,
+    /// `lateral_speed_mps`, `yaw_rate_rad_s`, `steer`, `scan`) and returns a steering
     /// command in [-1, 1] (the shared speed controller, at `target_speed`
     /// m/s, adds throttle and brake) or `[steer, throttle, brake]` / a dict.
     #[staticmethod]
@@ -223,7 +223,7 @@ impl PyDriver {
 
     /// Drives `world` for `steps` ticks (GIL released between the ticks of
     /// a native driver); stops after a crash when `stop_on_crash`. Returns
-    /// per-tick arrays `time`, `s`, `lateral`, `speed`, `steer`,
+    /// per-tick arrays `time_s`, `s`, `lateral_m`, `speed_mps`, `steer`,
     /// `throttle`, `brake` (float64) and `crash`, `off_track` (bool).
     #[pyo3(signature = (world, steps, *, stop_on_crash=true))]
     fn run<'py>(
@@ -254,10 +254,10 @@ impl PyDriver {
 fn run_log_dict(py: Python<'_>, log: RunLog) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     for (k, v) in [
-        ("time", log.time),
+        ("time_s", log.time),
         ("s", log.s),
-        ("lateral", log.lateral),
-        ("speed", log.speed),
+        ("lateral_m", log.lateral),
+        ("speed_mps", log.speed),
         ("steer", log.steer),
         ("throttle", log.throttle),
         ("brake", log.brake),

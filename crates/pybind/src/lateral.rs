@@ -102,7 +102,7 @@ impl LateralSim {
     }
 
     /// One env step: `(scan, reward, terminated, truncated, info)` with
-    /// info `s`, `speed`, `lateral`, `time`, `laps`, `off_track`, `crash`.
+    /// info `s`, `speed_mps`, `lateral_m`, `time_s`, `laps`, `off_track`, `crash`.
     fn step<'py>(&mut self, py: Python<'py>, steer: f64) -> PyResult<GymStep<'py>> {
         let out = self.core.step(steer).py()?;
         let info = json::to_py(py, &self.core.info(&out))?;

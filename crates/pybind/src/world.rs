@@ -122,7 +122,7 @@ impl PyWorld {
     /// Many steps in one call with the GIL released: `actions` is `(n, 3)`
     /// (one row per step) or one `(3,)` action repeated `n` times. Stops
     /// after the first crash when `stop_on_crash`. Returns per-step arrays
-    /// `s`, `lateral`, `speed` (float64) and `crash`, `off_track`, `lap`
+    /// `s`, `lateral_m`, `speed_mps` (float64) and `crash`, `off_track`, `lap`
     /// (bool), as long as the steps taken.
     #[pyo3(signature = (actions, n=None, *, stop_on_crash=false))]
     fn step_many<'py>(
@@ -138,7 +138,11 @@ impl PyWorld {
             .detach(|| step_actions(world, &rows, n, stop_on_crash))
             .py()?;
         let d = PyDict::new(py);
-        for (k, v) in [("s", log.s), ("lateral", log.lateral), ("speed", log.speed)] {
+        for (k, v) in [
+            ("s", log.s),
+            ("lateral_m", log.lateral),
+            ("speed_mps", log.speed),
+        ] {
             d.set_item(k, v.into_pyarray(py))?;
         }
         for (k, v) in [
@@ -156,9 +160,9 @@ impl PyWorld {
         PyArray1::from_slice(py, self.inner.scan())
     }
 
-    /// What a driver sees now, as a dict (`time`, `s`, `lateral`,
-    /// `track_pos`, `angle`, `speed`, `lateral_speed`, `yaw_rate`, `steer`,
-    /// `scan`).
+    /// What a driver sees now, as a dict (`time_s`, `s`, `lateral_m`,
+    /// `track_pos`, `angle_rad`, `speed_mps`, `lateral_speed_mps`,
+    /// `yaw_rate_rad_s`, `steer`, `scan`).
     fn observation<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         crate::drivers::observation_dict(py, &self.inner.observation())
     }

@@ -38,11 +38,11 @@ pub struct LateralInfo {
     /// Arc length of the car, m.
     pub s: f64,
     /// Speed over ground, m/s.
-    pub speed: f64,
+    pub speed_mps: f64,
     /// Offset from the centreline, m (+ left).
-    pub lateral: f64,
+    pub lateral_m: f64,
     /// Simulated time since the reset, s.
-    pub time: f64,
+    pub time_s: f64,
     /// Completed laps.
     pub laps: u32,
     /// The car is off the main track.
@@ -177,9 +177,9 @@ impl LateralCore {
         let w = &self.world;
         LateralInfo {
             s: w.s(),
-            speed: w.speed(),
-            lateral: w.lateral(),
-            time: w.time(),
+            speed_mps: w.speed(),
+            lateral_m: w.lateral(),
+            time_s: w.time(),
             laps: w.laps(),
             off_track: step.off_track,
             crash: step.crash,

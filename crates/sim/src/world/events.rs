@@ -8,9 +8,12 @@ use serde::{Deserialize, Serialize};
 pub struct Crash {
     /// Arc length of the car when it touched the wall, m.
     pub s: f64,
-    /// Car speed just before the step in which it touched, m/s.
+    /// Car speed just before the step in which it touched, m/s
+    /// (`speed_mps` in JSON and Python).
+    #[serde(rename = "speed_mps", alias = "speed")]
     pub speed: f64,
-    /// Simulated time of the contact, s.
+    /// Simulated time of the contact, s (`time_s`).
+    #[serde(rename = "time_s", alias = "time")]
     pub time: f64,
     /// Whether it was the left wall (else the right).
     pub left: bool,
@@ -21,9 +24,11 @@ pub struct Crash {
 pub struct Lap {
     /// Number of the lap (1 for the first completed lap).
     pub number: u32,
-    /// Lap time, s.
+    /// Lap time, s (`time_s` in JSON and Python).
+    #[serde(rename = "time_s", alias = "time")]
     pub time: f64,
-    /// Path length driven in the lap, m.
+    /// Path length driven in the lap, m (`distance_m`).
+    #[serde(rename = "distance_m", alias = "distance")]
     pub distance: f64,
 }
 
