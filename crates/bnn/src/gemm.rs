@@ -1,7 +1,8 @@
 //! Matrix products for training and the DNN: a bounds-checked, safe front
 //! to `matrixmultiply`'s `sgemm` / `dgemm` and the row-major `matmul` the
-//! layers call. (The only other `unsafe` of the crate is the SIMD kernel
-//! of BNN prediction, `packed_kernels.rs`.)
+//! layers call. (The only other `unsafe` of the crate is the SIMD of
+//! prediction, on the instruction set `simd.rs` finds: `packed_kernels.rs`
+//! and `packed_moments.rs`, `normal_stream.rs` and `rowvec.rs`.)
 
 #![allow(unsafe_code)]
 
