@@ -12,10 +12,13 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use bayesteer::drive::{DriveJob, DriveSession, TickStatus};
-use bayesteer_bnn::{Kind, Model, ModelMetadata, TrainConfig, paper_layer_sizes, train};
-use bayesteer_sim::lidar::LidarParams;
+use bayesteer_bnn::{Model, ModelMetadata, paper_layer_sizes};
 use bayesteer_supervisor::{SupervisorConfig, Trigger};
 use criterion::{Criterion, criterion_group, criterion_main};
+use synthetic_model::synthetic_bnn;
+
+#[path = "../tests/synthetic_model/mod.rs"]
+mod synthetic_model;
 
 fn etrack4() -> String {
     let rel = "tracks/road/e-track-4/e-track-4.xml";
@@ -36,31 +39,9 @@ fn etrack4() -> String {
     "longmere".into()
 }
 
-/// A paper-shaped BNN trained for one epoch on synthetic scans: its speed
-/// is what counts here, not its driving.
+/// A paper-shaped BNN: its speed is what counts here, not its driving.
 fn model() -> (Model, ModelMetadata) {
-    let rows = 512;
-    let inputs: Vec<f32> = (0..rows * 19)
-        .map(|i| ((i * 37 % 200) as f32) * 0.5)
-        .collect();
-    let targets: Vec<f32> = (0..rows).map(|i| ((i % 21) as f32 - 10.0) * 0.01).collect();
-    let cfg = TrainConfig {
-        epochs: 1,
-        ..TrainConfig::default()
-    };
-    let (m, h) = train(
-        &inputs,
-        19,
-        &targets,
-        Kind::Bnn,
-        &paper_layer_sizes(19),
-        &cfg,
-        &mut |_| true,
-    )
-    .expect("training the bench model");
-    let sensor = serde_json::to_value(LidarParams::default()).expect("sensor JSON");
-    let meta = ModelMetadata::from_training(&cfg, &h, sensor);
-    (m, meta)
+    synthetic_bnn(512, &paper_layer_sizes(19))
 }
 
 fn bench(c: &mut Criterion) {

@@ -3,36 +3,17 @@
 //! silently absorbed.
 
 use bayesteer::drive::{DriveJob, DriveSession, TickStatus};
-use bayesteer_bnn::{Kind, Model, ModelMetadata, TrainConfig, train};
+use bayesteer_bnn::{Model, ModelMetadata};
 use bayesteer_sim::driver::{CarDrivers, MpcParams, mph};
-use bayesteer_sim::lidar::LidarParams;
 use bayesteer_sim::world::WorldParams;
 use bayesteer_supervisor::{SupervisorConfig, Trigger};
+use synthetic_model::synthetic_bnn;
 
-/// A small BNN trained for one epoch on synthetic scans: it only has to
-/// produce a spread for the trigger.
+mod synthetic_model;
+
+/// A small BNN: it only has to produce a spread for the trigger.
 fn model() -> (Model, ModelMetadata) {
-    let rows = 128;
-    let inputs: Vec<f32> = (0..rows * 19)
-        .map(|i| ((i * 37 % 200) as f32) * 0.5)
-        .collect();
-    let targets: Vec<f32> = (0..rows).map(|i| ((i % 21) as f32 - 10.0) * 0.01).collect();
-    let cfg = TrainConfig {
-        epochs: 1,
-        ..TrainConfig::default()
-    };
-    let (m, h) = train(
-        &inputs,
-        19,
-        &targets,
-        Kind::Bnn,
-        &[19, 8, 1],
-        &cfg,
-        &mut |_| true,
-    )
-    .expect("training the test model");
-    let sensor = serde_json::to_value(LidarParams::default()).expect("sensor JSON");
-    (m, ModelMetadata::from_training(&cfg, &h, sensor))
+    synthetic_bnn(128, &[19, 8, 1])
 }
 
 /// A job whose trigger holds from the first tick (any spread), so the

@@ -9,21 +9,8 @@ use bayesteer_sim::world::{World, WorldParams};
 
 /// A straight 2 km wide and 6 km long: room to drive circles on.
 fn plain() -> Track {
-    Track::new(TrackSpec {
-        name: "plain".into(),
-        origin: "test".into(),
-        width: 2000.0,
-        closed: false,
-        friction: 1.0,
-        segments: vec![Segment {
-            name: "s".into(),
-            shape: Shape::Straight { length: 6000.0 },
-            steps: 1,
-            left: SideStrips::default(),
-            right: SideStrips::default(),
-        }],
-    })
-    .unwrap()
+    let s = Segment::new("s", Shape::straight(6000.0), SideStrips::default());
+    Track::new(TrackSpec::in_code("plain", 2000.0, false, vec![s])).unwrap()
 }
 
 fn world() -> World {

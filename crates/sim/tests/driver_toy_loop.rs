@@ -13,43 +13,29 @@ use bayesteer_sim::track::{Segment, Shape, SideStrips, Track, TrackSpec, Turn};
 const DT: f64 = 0.002;
 
 fn seg(name: &str, shape: Shape) -> Segment {
-    Segment {
-        name: name.into(),
-        shape,
-        steps: 1,
-        left: SideStrips::constant(1.0, 3.0),
-        right: SideStrips::constant(1.0, 3.0),
-    }
+    Segment::new(name, shape, SideStrips::constant(1.0, 3.0))
 }
 
 fn arc(turn: Turn, r: f64, deg: f64) -> Shape {
-    Shape::Arc {
-        turn,
-        radius: r,
-        end_radius: r,
-        angle: deg.to_radians(),
-    }
+    Shape::arc(turn, r, deg)
 }
 
 fn straight(length: f64) -> Shape {
-    Shape::Straight { length }
+    Shape::straight(length)
 }
 
-/// Two 200 m straights joined by two 15 m hairpins.
 fn hairpins() -> Track {
-    Track::new(TrackSpec {
-        name: "hairpins".into(),
-        origin: "test".into(),
-        width: 11.0,
-        closed: true,
-        friction: 1.0,
-        segments: vec![
+    Track::new(TrackSpec::in_code(
+        "hairpins",
+        11.0,
+        true,
+        vec![
             seg("s1", straight(200.0)),
             seg("h1", arc(Turn::Left, 15.0, 180.0)),
             seg("s2", straight(200.0)),
             seg("h2", arc(Turn::Left, 15.0, 180.0)),
         ],
-    })
+    ))
     .unwrap()
 }
 
@@ -79,12 +65,8 @@ fn chicanes() -> Track {
         seg("t4", arc(Turn::Left, 40.0, 90.0)),
     ]);
     let t = Track::new(TrackSpec {
-        name: "chicanes".into(),
-        origin: "test".into(),
-        width: 12.0,
-        closed: true,
         friction: 0.9,
-        segments,
+        ..TrackSpec::in_code("chicanes", 12.0, true, segments)
     })
     .unwrap();
     t.check_closure().unwrap();

@@ -25,19 +25,17 @@ fn track() -> Track {
         end_radius: 20.0,
         angle: std::f64::consts::PI,
     };
-    Track::new(TrackSpec {
-        name: "u".into(),
-        origin: "test".into(),
-        width: 12.0,
-        closed: true,
-        friction: 1.0,
-        segments: vec![
+    Track::new(TrackSpec::in_code(
+        "u",
+        12.0,
+        true,
+        vec![
             seg("s1", Shape::Straight { length: 300.0 }),
             seg("h1", hairpin),
             seg("s2", Shape::Straight { length: 300.0 }),
             seg("h2", hairpin),
         ],
-    })
+    ))
     .unwrap()
 }
 

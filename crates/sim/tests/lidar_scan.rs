@@ -9,69 +9,39 @@ use bayesteer_sim::track::{Segment, Shape, SideStrips, Track, TrackSpec, Turn};
 use std::f64::consts::PI;
 
 fn seg(name: &str, shape: Shape, side: f64) -> Segment {
-    Segment {
-        name: name.into(),
-        shape,
-        steps: 1,
-        left: SideStrips::constant(0.0, side),
-        right: SideStrips::constant(0.0, side),
-    }
+    Segment::new(name, shape, SideStrips::constant(0.0, side))
 }
 
 fn straight(width: f64, length: f64) -> Track {
-    Track::new(TrackSpec {
-        name: "straight".into(),
-        origin: "test".into(),
-        width,
-        closed: false,
-        friction: 1.0,
-        segments: vec![seg("s", Shape::Straight { length }, 3.0)],
-    })
-    .unwrap()
+    let segments = vec![seg("s", Shape::straight(length), 3.0)];
+    Track::new(TrackSpec::in_code("straight", width, false, segments)).unwrap()
 }
 
 fn circle(radius: f64, width: f64) -> Track {
-    Track::new(TrackSpec {
-        name: "circle".into(),
-        origin: "test".into(),
+    let c = Shape::Arc {
+        turn: Turn::Left,
+        radius,
+        end_radius: radius,
+        angle: 2.0 * PI,
+    };
+    Track::new(TrackSpec::in_code(
+        "circle",
         width,
-        closed: true,
-        friction: 1.0,
-        segments: vec![seg(
-            "c",
-            Shape::Arc {
-                turn: Turn::Left,
-                radius,
-                end_radius: radius,
-                angle: 2.0 * PI,
-            },
-            3.0,
-        )],
-    })
+        true,
+        vec![seg("c", c, 3.0)],
+    ))
     .unwrap()
 }
 
 fn stadium() -> Track {
-    let arc = Shape::Arc {
-        turn: Turn::Left,
-        radius: 40.0,
-        end_radius: 40.0,
-        angle: PI,
-    };
-    Track::new(TrackSpec {
-        name: "stadium".into(),
-        origin: "test".into(),
-        width: 12.0,
-        closed: true,
-        friction: 1.0,
-        segments: vec![
-            seg("s1", Shape::Straight { length: 150.0 }, 4.0),
-            seg("a1", arc, 4.0),
-            seg("s2", Shape::Straight { length: 150.0 }, 4.0),
-            seg("a2", arc, 4.0),
-        ],
-    })
-    .unwrap()
+    let arc = Shape::arc(Turn::Left, 40.0, 180.0);
+    let segments = vec![
+        seg("s1", Shape::straight(150.0), 4.0),
+        seg("a1", arc, 4.0),
+        seg("s2", Shape::straight(150.0), 4.0),
+        seg("a2", arc, 4.0),
+    ];
+    Track::new(TrackSpec::in_code("stadium", 12.0, true, segments)).unwrap()
 }
 
 fn both_methods(params: &LidarParams) -> [LidarParams; 2] {

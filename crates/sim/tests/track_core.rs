@@ -6,39 +6,23 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 fn seg(name: &str, shape: Shape) -> Segment {
     Segment {
-        name: name.into(),
-        shape,
-        steps: 1,
-        left: SideStrips::constant(1.0, 2.0),
         right: SideStrips::constant(0.0, 3.0),
+        ..Segment::new(name, shape, SideStrips::constant(1.0, 2.0))
     }
 }
 
 fn arc(turn: Turn, r: f64, deg: f64) -> Shape {
-    Shape::Arc {
-        turn,
-        radius: r,
-        end_radius: r,
-        angle: deg.to_radians(),
-    }
+    Shape::arc(turn, r, deg)
 }
 
-/// A stadium: two 100 m straights joined by two 180-degree left arcs of 40 m.
 fn stadium() -> Track {
-    Track::new(TrackSpec {
-        name: "stadium".into(),
-        origin: "test".into(),
-        width: 10.0,
-        closed: true,
-        friction: 1.0,
-        segments: vec![
-            seg("s1", Shape::Straight { length: 100.0 }),
-            seg("a1", arc(Turn::Left, 40.0, 180.0)),
-            seg("s2", Shape::Straight { length: 100.0 }),
-            seg("a2", arc(Turn::Left, 40.0, 180.0)),
-        ],
-    })
-    .unwrap()
+    let segments = vec![
+        seg("s1", Shape::straight(100.0)),
+        seg("a1", arc(Turn::Left, 40.0, 180.0)),
+        seg("s2", Shape::straight(100.0)),
+        seg("a2", arc(Turn::Left, 40.0, 180.0)),
+    ];
+    Track::new(TrackSpec::in_code("stadium", 10.0, true, segments)).unwrap()
 }
 
 #[test]
@@ -101,15 +85,7 @@ fn spirals_turn_exactly_their_angle_with_equal_steps() {
         },
     );
     s.steps = 5;
-    let t = Track::new(TrackSpec {
-        name: "spiral".into(),
-        origin: "test".into(),
-        width: 10.0,
-        closed: false,
-        friction: 1.0,
-        segments: vec![s],
-    })
-    .unwrap();
+    let t = Track::new(TrackSpec::in_code("spiral", 10.0, false, vec![s])).unwrap();
     let subs = t.subsegments();
     assert_eq!(subs.len(), 5);
     let turned: f64 = subs.iter().map(|s| s.length * s.curvature).sum();

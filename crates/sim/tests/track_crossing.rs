@@ -8,35 +8,14 @@ use bayesteer_sim::track::{
     Segment, Shape, SideStrips, Track, TrackSpec, Turn, crossing, info::TrackInfo, torcs,
 };
 
-fn seg(shape: Shape) -> Segment {
-    Segment {
-        name: "s".into(),
-        shape,
-        steps: 1,
-        left: SideStrips::constant(1.0, 2.0),
-        right: SideStrips::constant(1.0, 2.0),
-    }
-}
-
 fn track(closed: bool, shapes: Vec<Shape>) -> Track {
-    Track::new(TrackSpec {
-        name: "t".into(),
-        origin: "test".into(),
-        width: 10.0,
-        closed,
-        friction: 1.0,
-        segments: shapes.into_iter().map(seg).collect(),
-    })
-    .unwrap()
+    let seg = |shape| Segment::new("s", shape, SideStrips::constant(1.0, 2.0));
+    let segments = shapes.into_iter().map(seg).collect();
+    Track::new(TrackSpec::in_code("t", 10.0, closed, segments)).unwrap()
 }
 
 fn left(r: f64, deg: f64) -> Shape {
-    Shape::Arc {
-        turn: Turn::Left,
-        radius: r,
-        end_radius: r,
-        angle: deg.to_radians(),
-    }
+    Shape::arc(Turn::Left, r, deg)
 }
 
 #[test]
@@ -46,9 +25,9 @@ fn a_loop_over_its_own_straight_crosses_it() {
     let t = track(
         false,
         vec![
-            Shape::Straight { length: 100.0 },
+            Shape::straight(100.0),
             left(30.0, 270.0),
-            Shape::Straight { length: 100.0 },
+            Shape::straight(100.0),
         ],
     );
     let x = crossing::crossings(&t, &Default::default());
@@ -70,9 +49,9 @@ fn a_stadium_does_not_cross_nor_does_its_closure_joint() {
     let t = track(
         true,
         vec![
-            Shape::Straight { length: 100.0 },
+            Shape::straight(100.0),
             left(20.0, 180.0),
-            Shape::Straight { length: 100.0 },
+            Shape::straight(100.0),
             left(20.0, 180.0),
         ],
     );
@@ -81,9 +60,9 @@ fn a_stadium_does_not_cross_nor_does_its_closure_joint() {
     let t = track(
         false,
         vec![
-            Shape::Straight { length: 50.0 },
+            Shape::straight(50.0),
             left(5.5, 180.0),
-            Shape::Straight { length: 50.0 },
+            Shape::straight(50.0),
         ],
     );
     assert!(!crossing::is_self_crossing(&t));
@@ -94,9 +73,9 @@ fn the_local_window_is_what_separates_neighbours_from_crossings() {
     let t = track(
         false,
         vec![
-            Shape::Straight { length: 100.0 },
+            Shape::straight(100.0),
             left(30.0, 270.0),
-            Shape::Straight { length: 100.0 },
+            Shape::straight(100.0),
         ],
     );
     // With a window longer than the loop, the crossing counts as local.

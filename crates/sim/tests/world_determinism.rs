@@ -23,19 +23,17 @@ fn stadium() -> Track {
         end_radius: 50.0,
         angle: PI,
     };
-    Track::new(TrackSpec {
-        name: "stadium".into(),
-        origin: "test".into(),
-        width: 12.0,
-        closed: true,
-        friction: 1.0,
-        segments: vec![
+    Track::new(TrackSpec::in_code(
+        "stadium",
+        12.0,
+        true,
+        vec![
             seg("s1", Shape::Straight { length: 150.0 }),
             seg("a1", arc),
             seg("s2", Shape::Straight { length: 150.0 }),
             seg("a2", arc),
         ],
-    })
+    ))
     .unwrap()
 }
 

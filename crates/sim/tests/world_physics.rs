@@ -9,49 +9,26 @@ use bayesteer_sim::world::{World, WorldParams};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 fn seg(name: &str, shape: Shape) -> Segment {
-    Segment {
-        name: name.into(),
-        shape,
-        steps: 1,
-        left: SideStrips::constant(1.0, 2.0),
-        right: SideStrips::constant(1.0, 2.0),
-    }
-}
-
-fn arc(turn: Turn, r: f64, angle: f64) -> Shape {
-    Shape::Arc {
-        turn,
-        radius: r,
-        end_radius: r,
-        angle,
-    }
+    Segment::new(name, shape, SideStrips::constant(1.0, 2.0))
 }
 
 fn track(closed: bool, segments: Vec<Segment>) -> Track {
-    Track::new(TrackSpec {
-        name: "test".into(),
-        origin: "test".into(),
-        width: 10.0,
-        closed,
-        friction: 1.0,
-        segments,
-    })
-    .unwrap()
+    Track::new(TrackSpec::in_code("test", 10.0, closed, segments)).unwrap()
 }
 
 /// A 2 km straight, walls 8 m either side of the centreline.
 fn straight() -> Track {
-    track(false, vec![seg("s", Shape::Straight { length: 2000.0 })])
+    track(false, vec![seg("s", Shape::straight(2000.0))])
 }
 
 fn stadium() -> Track {
     track(
         true,
         vec![
-            seg("s1", Shape::Straight { length: 150.0 }),
-            seg("a1", arc(Turn::Left, 50.0, PI)),
-            seg("s2", Shape::Straight { length: 150.0 }),
-            seg("a2", arc(Turn::Left, 50.0, PI)),
+            seg("s1", Shape::straight(150.0)),
+            seg("a1", Shape::arc(Turn::Left, 50.0, 180.0)),
+            seg("s2", Shape::straight(150.0)),
+            seg("a2", Shape::arc(Turn::Left, 50.0, 180.0)),
         ],
     )
 }
@@ -62,10 +39,10 @@ fn figure_eight() -> Track {
     track(
         true,
         vec![
-            seg("s1", Shape::Straight { length: 200.0 }),
-            seg("a1", arc(Turn::Left, 100.0, 1.5 * PI)),
-            seg("s2", Shape::Straight { length: 200.0 }),
-            seg("a2", arc(Turn::Right, 100.0, 1.5 * PI)),
+            seg("s1", Shape::straight(200.0)),
+            seg("a1", Shape::arc(Turn::Left, 100.0, 270.0)),
+            seg("s2", Shape::straight(200.0)),
+            seg("a2", Shape::arc(Turn::Right, 100.0, 270.0)),
         ],
     )
 }

@@ -203,46 +203,22 @@ mod tests {
     use super::*;
     use bayesteer_sim::track::{Segment, Shape, SideStrips, TrackSpec, Turn};
 
-    fn seg(shape: Shape) -> Segment {
-        Segment {
-            name: "s".into(),
-            shape,
-            steps: 1,
-            left: SideStrips::constant(0.0, 5.0),
-            right: SideStrips::constant(0.0, 5.0),
-        }
-    }
-
     /// Straight 300 m, a left hairpin (180 deg, radius 20 m) from 300 to
     /// ~363 m, straight 500 m, a right hairpin from ~863 to ~926 m, a 90
     /// degree corner of radius 15 m at ~1126 m, straight 300 m.
     fn two_hairpins() -> Track {
-        let straight = |length| seg(Shape::Straight { length });
-        let arc = |turn, radius: f64, deg: f64| {
-            seg(Shape::Arc {
-                turn,
-                radius,
-                end_radius: radius,
-                angle: deg.to_radians(),
-            })
-        };
-        Track::new(TrackSpec {
-            name: "two-hairpins".into(),
-            origin: "test".into(),
-            width: 10.0,
-            closed: false,
-            friction: 1.0,
-            segments: vec![
-                straight(300.0),
-                arc(Turn::Left, 20.0, 180.0),
-                straight(500.0),
-                arc(Turn::Right, 20.0, 180.0),
-                straight(200.0),
-                arc(Turn::Left, 15.0, 90.0),
-                straight(300.0),
-            ],
-        })
-        .unwrap()
+        let seg = |shape| Segment::new("s", shape, SideStrips::constant(0.0, 5.0));
+        let segments = [
+            Shape::straight(300.0),
+            Shape::arc(Turn::Left, 20.0, 180.0),
+            Shape::straight(500.0),
+            Shape::arc(Turn::Right, 20.0, 180.0),
+            Shape::straight(200.0),
+            Shape::arc(Turn::Left, 15.0, 90.0),
+            Shape::straight(300.0),
+        ];
+        let segments = segments.into_iter().map(seg).collect();
+        Track::new(TrackSpec::in_code("two-hairpins", 10.0, false, segments)).unwrap()
     }
 
     fn report(handovers_at: &[f64]) -> DriveReport {

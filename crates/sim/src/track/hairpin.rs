@@ -154,36 +154,15 @@ mod tests {
     use super::*;
     use crate::track::{Segment, Shape, SideStrips, TrackSpec, Turn};
 
-    fn seg(shape: Shape) -> Segment {
-        Segment {
-            name: "s".into(),
-            shape,
-            steps: 1,
-            left: SideStrips::constant(0.0, 5.0),
-            right: SideStrips::constant(0.0, 5.0),
-        }
-    }
     fn straight(length: f64) -> Segment {
-        seg(Shape::Straight { length })
+        Segment::new("s", Shape::straight(length), SideStrips::constant(0.0, 5.0))
     }
     fn arc(turn: Turn, radius: f64, deg: f64) -> Segment {
-        seg(Shape::Arc {
-            turn,
-            radius,
-            end_radius: radius,
-            angle: deg.to_radians(),
-        })
+        let strips = SideStrips::constant(0.0, 5.0);
+        Segment::new("s", Shape::arc(turn, radius, deg), strips)
     }
     fn track(closed: bool, segments: Vec<Segment>) -> Track {
-        Track::new(TrackSpec {
-            name: "t".into(),
-            origin: "test".into(),
-            width: 10.0,
-            closed,
-            friction: 1.0,
-            segments,
-        })
-        .unwrap()
+        Track::new(TrackSpec::in_code("t", 10.0, closed, segments)).unwrap()
     }
 
     #[test]

@@ -53,6 +53,21 @@ pub struct TrackSpec {
     pub segments: Vec<Segment>,
 }
 
+impl TrackSpec {
+    /// A track written in code (tests, benches, figures): `origin` is its
+    /// name and the surface grips as the default (friction 1).
+    pub fn in_code(name: &str, width: f64, closed: bool, segments: Vec<Segment>) -> TrackSpec {
+        TrackSpec {
+            name: name.into(),
+            origin: name.into(),
+            width,
+            closed,
+            friction: 1.0,
+            segments,
+        }
+    }
+}
+
 /// How far the end of the track is from its start.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Closure {

@@ -46,6 +46,21 @@ pub enum Shape {
 }
 
 impl Shape {
+    /// A straight of `length_m` metres.
+    pub fn straight(length_m: f64) -> Shape {
+        Shape::Straight { length: length_m }
+    }
+
+    /// A circular arc of radius `radius_m` turning `angle_deg` degrees.
+    pub fn arc(turn: Turn, radius_m: f64, angle_deg: f64) -> Shape {
+        Shape::Arc {
+            turn,
+            radius: radius_m,
+            end_radius: radius_m,
+            angle: angle_deg.to_radians(),
+        }
+    }
+
     /// Nominal centreline length, m: `length`, or `(R0 + R1) / 2 * angle`
     /// for an arc (a TORCS spiral's built length differs, see
     /// [`crate::track::SubSegment`]).
@@ -108,4 +123,18 @@ pub struct Segment {
     pub left: SideStrips,
     /// Strips beyond the right main edge.
     pub right: SideStrips,
+}
+
+impl Segment {
+    /// A segment of one sub-step with the same strips on both sides, as a
+    /// track written in code has.
+    pub fn new(name: &str, shape: Shape, strips: SideStrips) -> Segment {
+        Segment {
+            name: name.into(),
+            shape,
+            steps: 1,
+            left: strips,
+            right: strips,
+        }
+    }
 }
