@@ -25,16 +25,11 @@ fn straight(length: f64) -> Shape {
 }
 
 fn hairpins() -> Track {
-    Track::new(TrackSpec::in_code(
-        "hairpins",
+    Track::new(TrackSpec::stadium(
+        200.0,
+        15.0,
         11.0,
-        true,
-        vec![
-            seg("s1", straight(200.0)),
-            seg("h1", arc(Turn::Left, 15.0, 180.0)),
-            seg("s2", straight(200.0)),
-            seg("h2", arc(Turn::Left, 15.0, 180.0)),
-        ],
+        SideStrips::constant(1.0, 3.0),
     ))
     .unwrap()
 }

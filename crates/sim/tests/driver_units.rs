@@ -7,34 +7,16 @@ use bayesteer_sim::driver::{
     Driver, LongitudinalParams, MpcDriver, MpcParams, Observation, PidDriver, PidParams,
     SpeedController, mph,
 };
-use bayesteer_sim::track::{Segment, Shape, SideStrips, Track, TrackSpec, Turn};
+use bayesteer_sim::track::{SideStrips, Track, TrackSpec};
 
 /// A 300 m straight, then a 20 m-radius left hairpin, then a straight back
 /// and a 20 m hairpin home.
 fn track() -> Track {
-    let seg = |name: &str, shape| Segment {
-        name: name.into(),
-        shape,
-        steps: 1,
-        left: SideStrips::constant(1.0, 2.0),
-        right: SideStrips::constant(1.0, 2.0),
-    };
-    let hairpin = Shape::Arc {
-        turn: Turn::Left,
-        radius: 20.0,
-        end_radius: 20.0,
-        angle: std::f64::consts::PI,
-    };
-    Track::new(TrackSpec::in_code(
-        "u",
+    Track::new(TrackSpec::stadium(
+        300.0,
+        20.0,
         12.0,
-        true,
-        vec![
-            seg("s1", Shape::Straight { length: 300.0 }),
-            seg("h1", hairpin),
-            seg("s2", Shape::Straight { length: 300.0 }),
-            seg("h2", hairpin),
-        ],
+        SideStrips::constant(1.0, 2.0),
     ))
     .unwrap()
 }

@@ -34,14 +34,13 @@ fn circle(radius: f64, width: f64) -> Track {
 }
 
 fn stadium() -> Track {
-    let arc = Shape::arc(Turn::Left, 40.0, 180.0);
-    let segments = vec![
-        seg("s1", Shape::straight(150.0), 4.0),
-        seg("a1", arc, 4.0),
-        seg("s2", Shape::straight(150.0), 4.0),
-        seg("a2", arc, 4.0),
-    ];
-    Track::new(TrackSpec::in_code("stadium", 12.0, true, segments)).unwrap()
+    Track::new(TrackSpec::stadium(
+        150.0,
+        40.0,
+        12.0,
+        SideStrips::constant(0.0, 4.0),
+    ))
+    .unwrap()
 }
 
 fn both_methods(params: &LidarParams) -> [LidarParams; 2] {

@@ -3,36 +3,17 @@
 //! itself again with an environment variable and prints its hash).
 
 use bayesteer_sim::driver::Action;
-use bayesteer_sim::track::{Segment, Shape, SideStrips, Track, TrackSpec, Turn};
+use bayesteer_sim::track::{SideStrips, Track, TrackSpec};
 use bayesteer_sim::world::{World, WorldParams};
-use std::f64::consts::PI;
 
 const CHILD_ENV: &str = "BAYESTEER_DETERMINISM_CHILD";
 
 fn stadium() -> Track {
-    let seg = |name: &str, shape| Segment {
-        name: name.into(),
-        shape,
-        steps: 1,
-        left: SideStrips::constant(1.0, 2.0),
-        right: SideStrips::constant(1.0, 2.0),
-    };
-    let arc = Shape::Arc {
-        turn: Turn::Left,
-        radius: 50.0,
-        end_radius: 50.0,
-        angle: PI,
-    };
-    Track::new(TrackSpec::in_code(
-        "stadium",
+    Track::new(TrackSpec::stadium(
+        150.0,
+        50.0,
         12.0,
-        true,
-        vec![
-            seg("s1", Shape::Straight { length: 150.0 }),
-            seg("a1", arc),
-            seg("s2", Shape::Straight { length: 150.0 }),
-            seg("a2", arc),
-        ],
+        SideStrips::constant(1.0, 2.0),
     ))
     .unwrap()
 }

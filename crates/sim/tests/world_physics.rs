@@ -22,15 +22,13 @@ fn straight() -> Track {
 }
 
 fn stadium() -> Track {
-    track(
-        true,
-        vec![
-            seg("s1", Shape::straight(150.0)),
-            seg("a1", Shape::arc(Turn::Left, 50.0, 180.0)),
-            seg("s2", Shape::straight(150.0)),
-            seg("a2", Shape::arc(Turn::Left, 50.0, 180.0)),
-        ],
-    )
+    Track::new(TrackSpec::stadium(
+        150.0,
+        50.0,
+        10.0,
+        SideStrips::constant(1.0, 2.0),
+    ))
+    .unwrap()
 }
 
 /// A figure eight: the second straight crosses the first at (100, 0), at

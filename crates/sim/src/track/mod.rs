@@ -66,6 +66,25 @@ impl TrackSpec {
             segments,
         }
     }
+
+    /// A closed `stadium` of width `width_m` written in code: a straight of
+    /// `straight_m` from the start line, a left half circle of radius
+    /// `radius_m`, the straight back and a half circle home; `strips` on
+    /// both sides.
+    pub fn stadium(straight_m: f64, radius_m: f64, width_m: f64, strips: SideStrips) -> TrackSpec {
+        let turn = Shape::arc(Turn::Left, radius_m, 180.0);
+        let segments = [
+            ("s1", Shape::straight(straight_m)),
+            ("a1", turn),
+            ("s2", Shape::straight(straight_m)),
+            ("a2", turn),
+        ];
+        let segments = segments
+            .into_iter()
+            .map(|(name, shape)| Segment::new(name, shape, strips))
+            .collect();
+        TrackSpec::in_code("stadium", width_m, true, segments)
+    }
 }
 
 /// How far the end of the track is from its start.
