@@ -22,6 +22,7 @@ pub mod drive;
 pub mod eval;
 pub mod expert;
 pub mod lateral;
+pub mod markdown;
 pub mod overrides;
 pub mod reproduce;
 pub mod scene;

@@ -10,10 +10,12 @@ use anyhow::Result;
 use serde::Serialize;
 
 use super::cell::CellResult;
+use super::controller::Controller;
 use super::figures::tradeoff;
 use super::metrics::Rate;
 use super::runner::{ModelInfo, StudyPlan};
-use super::table::{ALARM_PRECISION, StudyTable};
+use super::table::{ALARM_PRECISION, CrashRow, PredictionRow, Row, StudyTable};
+use crate::markdown::{Column, table};
 use crate::outputs::write_atomic;
 
 fn rate(r: &Option<Rate>) -> String {
@@ -95,7 +97,7 @@ pub fn results_csv(table: &StudyTable) -> String {
     s
 }
 
-fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String {
+fn readme(plan: &StudyPlan, cells: &[CellResult], study: &StudyTable) -> String {
     let c = &plan.config;
     let mut s = String::new();
     let _ = writeln!(s, "# Study: does handing over on uncertainty buy safety?\n");
@@ -114,41 +116,10 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
         c.hysteresis
     );
     let _ = writeln!(s, "Tracks: {}.\n", c.tracks.join(", "));
-    let _ = writeln!(
-        s,
-        "## Models\n\n| name | kind | file | trained on | std threshold |\n|---|---|---|---|---|"
-    );
-    for m in &plan.models {
-        let _ = writeln!(
-            s,
-            "| {} | {} | `{}` | {} | {} |",
-            m.name,
-            m.kind,
-            m.file.display(),
-            m.train_tracks.join(", "),
-            opt(m.std_threshold, 5)
-        );
-    }
-    let _ = writeln!(
-        s,
-        "\n## Controllers\n\n| name | model | trigger | on / off ticks | safety driver |\n|---|---|---|---|---|"
-    );
-    for k in &plan.controllers {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} / {} | {} |",
-            k.name,
-            k.model.as_deref().unwrap_or("- (drives alone)"),
-            if k.is_expert() {
-                "-".to_string()
-            } else {
-                k.trigger.to_string()
-            },
-            k.on_ticks,
-            k.off_ticks,
-            k.safety
-        );
-    }
+    s.push_str("## Models\n\n");
+    table(&mut s, &MODEL_COLUMNS, &plan.models);
+    s.push_str("\n## Controllers\n\n");
+    table(&mut s, &CONTROLLER_COLUMNS, &plan.controllers);
     let _ = writeln!(s, "\n## Scenarios\n");
     for sc in &plan.scenarios {
         let shifts: Vec<String> = sc.shifts.iter().map(|x| x.to_string()).collect();
@@ -172,27 +143,9 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
          first handover to it. Unneeded handovers: per km on the drives whose twin completed.\n"
     );
     for sc in &plan.scenarios {
-        let _ = writeln!(
-            s,
-            "### {}\n\n| controller | crash | off track | laps | autonomy | handovers/km | recall | lead median / p10 s | unneeded/km |\n|---|---|---|---|---|---|---|---|---|",
-            sc.name
-        );
-        for r in table.rows.iter().filter(|r| r.scenario == sc.name) {
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {} | {} / {} | {} |",
-                r.controller,
-                rate(&r.crash),
-                rate(&r.off_track),
-                r.laps_mean,
-                r.autonomy_share,
-                r.handovers_per_km,
-                rate(&r.recall),
-                opt(r.lead_median_s, 2),
-                opt(r.lead_p10_s, 2),
-                opt(r.unneeded_handovers_per_km, 3)
-            );
-        }
+        let _ = writeln!(s, "### {}\n", sc.name);
+        let rows = study.rows.iter().filter(|r| r.scenario == sc.name);
+        table(&mut s, &RESULT_COLUMNS, rows);
         let _ = writeln!(s, "\n![trade-off {0}](figures/tradeoff_{0}.png)\n", sc.name);
     }
     let _ = writeln!(
@@ -210,71 +163,106 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
          {} ms) up to the failure is labelled \"crashes or leaves the track within H s\" and \
          scored by each signal. AUROC; the alarm at {:.0} % precision (the lowest threshold \
          reaching it) and the median time it gives before the failure, over the failing drives \
-         it warned.\n\n| scenario | controller | H s | signal | ticks | positives | AUROC | threshold | warned / failures | lead median s |\n|---|---|---|---|---|---|---|---|---|---|",
+         it warned.\n",
         2 * plan.cells.first().map_or(10, |c| c.trace_every),
         100.0 * ALARM_PRECISION
     );
-    for p in &table.prediction {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} / {} | {} |",
-            p.scenario,
-            p.controller,
-            p.horizon_s,
-            p.signal,
-            p.ticks,
-            p.positives,
-            opt(p.auroc, 3),
-            opt(p.threshold, 5),
-            p.warned,
-            p.failures,
-            opt(p.lead_median_s, 2)
-        );
-    }
-    let _ = writeln!(
-        s,
-        "\n## Crashes\n\n| cell | s m | time s | who drove | s since last handover / hand-back |\n|---|---|---|---|---|"
-    );
-    for k in &table.crashes {
-        let _ = writeln!(
-            s,
-            "| [{}]({}) | {:.1} | {:.2} | {} | {} |",
-            k.cell,
-            k.folder,
-            k.s,
-            k.time,
-            k.mode,
-            opt(k.since_transition_s, 2)
-        );
-    }
-    let _ = writeln!(
-        s,
+    table(&mut s, &PREDICTION_COLUMNS, &study.prediction);
+    s.push_str("\n## Crashes\n\n");
+    table(&mut s, &CRASH_COLUMNS, &study.crashes);
+    s.push_str(
         "\n## Cells\n\nEach folder holds report.json, ticks.csv, drive.mcap, job.json and \
-         result.json; `bayesteer drive` reruns any of them from job.json's fields.\n\n| cell | seed | outcome | laps | autonomy | handovers |\n|---|---|---|---|---|---|"
+         result.json; `bayesteer drive` reruns any of them from job.json's fields.\n\n",
     );
-    for c in cells {
+    table(&mut s, &CELL_COLUMNS, cells);
+    s
+}
+
+const MODEL_COLUMNS: [Column<ModelInfo>; 5] = [
+    ("name", |m| m.name.clone()),
+    ("kind", |m| m.kind.clone()),
+    ("file", |m| format!("`{}`", m.file.display())),
+    ("trained on", |m| m.train_tracks.join(", ")),
+    ("std threshold", |m| opt(m.std_threshold, 5)),
+];
+
+const CONTROLLER_COLUMNS: [Column<Controller>; 5] = [
+    ("name", |k| k.name.clone()),
+    ("model", |k| {
+        k.model.as_deref().unwrap_or("- (drives alone)").to_string()
+    }),
+    ("trigger", |k| {
+        if k.is_expert() {
+            "-".to_string()
+        } else {
+            k.trigger.to_string()
+        }
+    }),
+    ("on / off ticks", |k| {
+        format!("{} / {}", k.on_ticks, k.off_ticks)
+    }),
+    ("safety driver", |k| k.safety.to_string()),
+];
+
+const RESULT_COLUMNS: [Column<Row>; 9] = [
+    ("controller", |r| r.controller.clone()),
+    ("crash", |r| rate(&r.crash)),
+    ("off track", |r| rate(&r.off_track)),
+    ("laps", |r| format!("{:.2}", r.laps_mean)),
+    ("autonomy", |r| format!("{:.3}", r.autonomy_share)),
+    ("handovers/km", |r| format!("{:.3}", r.handovers_per_km)),
+    ("recall", |r| rate(&r.recall)),
+    ("lead median / p10 s", |r| {
+        format!("{} / {}", opt(r.lead_median_s, 2), opt(r.lead_p10_s, 2))
+    }),
+    ("unneeded/km", |r| opt(r.unneeded_handovers_per_km, 3)),
+];
+
+const PREDICTION_COLUMNS: [Column<PredictionRow>; 10] = [
+    ("scenario", |p| p.scenario.clone()),
+    ("controller", |p| p.controller.clone()),
+    ("H s", |p| p.horizon_s.to_string()),
+    ("signal", |p| p.signal.to_string()),
+    ("ticks", |p| p.ticks.to_string()),
+    ("positives", |p| p.positives.to_string()),
+    ("AUROC", |p| opt(p.auroc, 3)),
+    ("threshold", |p| opt(p.threshold, 5)),
+    ("warned / failures", |p| {
+        format!("{} / {}", p.warned, p.failures)
+    }),
+    ("lead median s", |p| opt(p.lead_median_s, 2)),
+];
+
+const CRASH_COLUMNS: [Column<CrashRow>; 5] = [
+    ("cell", |k| format!("[{}]({})", k.cell, k.folder)),
+    ("s m", |k| format!("{:.1}", k.s)),
+    ("time s", |k| format!("{:.2}", k.time)),
+    ("who drove", |k| k.mode.to_string()),
+    ("s since last handover / hand-back", |k| {
+        opt(k.since_transition_s, 2)
+    }),
+];
+
+const CELL_COLUMNS: [Column<CellResult>; 6] = [
+    ("cell", |c| format!("[{}]({}/report.json)", c.id, c.folder)),
+    ("seed", |c| c.spec.seed.to_string()),
+    ("outcome", |c| {
         let r = &c.report;
-        let outcome = if r.crashed {
+        if r.crashed {
             "crashed"
         } else if r.completed {
             "completed"
         } else {
             "time limit"
-        };
-        let _ = writeln!(
-            s,
-            "| [{}]({}/report.json) | {} | {} | {} | {:.3} | {} |",
-            c.id,
-            c.folder,
-            c.spec.seed,
-            outcome,
-            r.laps_completed,
-            r.autonomy_share_distance,
-            r.handover_count
-        );
-    }
-    s
-}
+        }
+        .to_string()
+    }),
+    ("laps", |c| c.report.laps_completed.to_string()),
+    ("autonomy", |c| {
+        format!("{:.3}", c.report.autonomy_share_distance)
+    }),
+    ("handovers", |c| c.report.handover_count.to_string()),
+];
 
 /// Writes README.md, results.csv, results.json and figures/ into `out`.
 pub fn write_report(
