@@ -25,13 +25,8 @@ fn straight(length: f64) -> Shape {
 }
 
 fn hairpins() -> Track {
-    Track::new(TrackSpec::stadium(
-        200.0,
-        15.0,
-        11.0,
-        SideStrips::constant(1.0, 3.0),
-    ))
-    .unwrap()
+    let strips = SideStrips::constant(1.0, 3.0);
+    Track::new(TrackSpec::stadium(200.0, 15.0, 11.0, strips)).unwrap()
 }
 
 /// A rounded rectangle with a chicane (left, right, left) on both long sides.

@@ -12,13 +12,8 @@ use bayesteer_sim::track::{SideStrips, Track, TrackSpec};
 /// A 300 m straight, then a 20 m-radius left hairpin, then a straight back
 /// and a 20 m hairpin home.
 fn track() -> Track {
-    Track::new(TrackSpec::stadium(
-        300.0,
-        20.0,
-        12.0,
-        SideStrips::constant(1.0, 2.0),
-    ))
-    .unwrap()
+    let strips = SideStrips::constant(1.0, 2.0);
+    Track::new(TrackSpec::stadium(300.0, 20.0, 12.0, strips)).unwrap()
 }
 
 fn obs(track: &Track, time: f64, s: f64, lateral: f64, speed: f64) -> Observation<'_> {

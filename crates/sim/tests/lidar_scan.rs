@@ -34,13 +34,8 @@ fn circle(radius: f64, width: f64) -> Track {
 }
 
 fn stadium() -> Track {
-    Track::new(TrackSpec::stadium(
-        150.0,
-        40.0,
-        12.0,
-        SideStrips::constant(0.0, 4.0),
-    ))
-    .unwrap()
+    let strips = SideStrips::constant(0.0, 4.0);
+    Track::new(TrackSpec::stadium(150.0, 40.0, 12.0, strips)).unwrap()
 }
 
 fn both_methods(params: &LidarParams) -> [LidarParams; 2] {

@@ -9,13 +9,8 @@ use bayesteer_sim::world::{World, WorldParams};
 const CHILD_ENV: &str = "BAYESTEER_DETERMINISM_CHILD";
 
 fn stadium() -> Track {
-    Track::new(TrackSpec::stadium(
-        150.0,
-        50.0,
-        12.0,
-        SideStrips::constant(1.0, 2.0),
-    ))
-    .unwrap()
+    let strips = SideStrips::constant(1.0, 2.0);
+    Track::new(TrackSpec::stadium(150.0, 50.0, 12.0, strips)).unwrap()
 }
 
 /// FNV-1a, 64 bit.

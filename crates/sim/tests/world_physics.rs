@@ -22,13 +22,8 @@ fn straight() -> Track {
 }
 
 fn stadium() -> Track {
-    Track::new(TrackSpec::stadium(
-        150.0,
-        50.0,
-        10.0,
-        SideStrips::constant(1.0, 2.0),
-    ))
-    .unwrap()
+    let strips = SideStrips::constant(1.0, 2.0);
+    Track::new(TrackSpec::stadium(150.0, 50.0, 10.0, strips)).unwrap()
 }
 
 /// A figure eight: the second straight crosses the first at (100, 0), at
