@@ -4,7 +4,7 @@
 
 mod cli_common;
 
-use cli_common::{fails, fixture, ok, path};
+use cli_common::{drive_ok, fails, fixture, path};
 
 /// The rows of a ticks.csv as (time, manual), its columns found by name.
 fn time_and_manual(csv: &str) -> Vec<(f64, bool)> {
@@ -22,25 +22,23 @@ fn time_and_manual(csv: &str) -> Vec<(f64, bool)> {
 
 #[test]
 fn a_nan_beam_hands_over_on_its_first_tick_with_reason_sensor() {
-    let text = ok(&[
-        "drive",
-        "--model",
-        &path("bnn.safetensors"),
-        "--track",
-        "longmere",
-        // A trigger the barely trained net never fires, so only the sensor
-        // can hand over.
-        "--trigger",
-        "std:100",
-        "--samples",
-        "5",
-        "--time-limit",
-        "2",
-        "--fault",
-        "nan:9@1",
-        "--out",
-        &path("nan9"),
-    ]);
+    let text = drive_ok(
+        "bnn.safetensors",
+        &[
+            // A trigger the barely trained net never fires, so only the sensor
+            // can hand over.
+            "--trigger",
+            "std:100",
+            "--samples",
+            "5",
+            "--time-limit",
+            "2",
+            "--fault",
+            "nan:9@1",
+            "--out",
+            &path("nan9"),
+        ],
+    );
     assert!(text.contains("handovers"), "{text}");
     let dir = fixture().root.join("nan9");
     let report: serde_json::Value =

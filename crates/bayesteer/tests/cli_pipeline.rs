@@ -6,7 +6,7 @@ mod cli_common;
 
 use std::path::Path;
 
-use cli_common::{fails, fixture, ok, path};
+use cli_common::{drive_fails, drive_ok, fails, fixture, ok, path};
 
 #[test]
 fn collect_train_drive_eval_produce_every_file() {
@@ -22,21 +22,19 @@ fn collect_train_drive_eval_produce_every_file() {
     }
     let csv = std::fs::read_to_string(root.join("bnn.loss.csv")).unwrap();
     assert_eq!(csv.lines().count(), 4, "a header and three epochs:\n{csv}");
-    let text = ok(&[
-        "drive",
-        "--model",
-        &path("bnn.safetensors"),
-        "--track",
-        "longmere",
-        "--trigger",
-        "never",
-        "--samples",
-        "5",
-        "--time-limit",
-        "3",
-        "--out",
-        &path("run"),
-    ]);
+    let text = drive_ok(
+        "bnn.safetensors",
+        &[
+            "--trigger",
+            "never",
+            "--samples",
+            "5",
+            "--time-limit",
+            "3",
+            "--out",
+            &path("run"),
+        ],
+    );
     assert!(text.contains("handovers"), "{text}");
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("run/report.json")).unwrap())
@@ -109,18 +107,9 @@ fn every_estimator_drives_and_the_report_says_what_it_sampled() {
         (Some("dropout"), Some(6))
     );
     assert!(r["mean_std"].as_f64().unwrap() > 0.0, "{r}");
-    fails(
-        &[
-            "drive",
-            "--model",
-            &path("ensemble.safetensors"),
-            "--track",
-            "longmere",
-            "--estimator",
-            "moments",
-            "--out",
-            &path("bad_mom"),
-        ],
+    drive_fails(
+        "ensemble.safetensors",
+        &["--estimator", "moments", "--out", &path("bad_mom")],
         &["moments", "ensemble"],
     );
     fails(
@@ -139,21 +128,19 @@ fn every_estimator_drives_and_the_report_says_what_it_sampled() {
 #[test]
 fn same_seed_same_report() {
     let drive = |out: &str| {
-        ok(&[
-            "drive",
-            "--model",
-            &path("bnn.safetensors"),
-            "--track",
-            "longmere",
-            "--samples",
-            "8",
-            "--time-limit",
-            "2",
-            "--seed",
-            "7",
-            "--out",
-            &path(out),
-        ]);
+        drive_ok(
+            "bnn.safetensors",
+            &[
+                "--samples",
+                "8",
+                "--time-limit",
+                "2",
+                "--seed",
+                "7",
+                "--out",
+                &path(out),
+            ],
+        );
         std::fs::read_to_string(Path::new(&path(out)).join("report.json")).unwrap()
     };
     let (a, b) = (drive("seed_a"), drive("seed_b"));
@@ -337,16 +324,9 @@ fn drive_refuses_bad_input() {
         ],
         &["not_a_model.safetensors"],
     );
-    fails(
-        &[
-            "drive",
-            "--model",
-            &path("dnn.safetensors"),
-            "--track",
-            "longmere",
-            "--out",
-            &path("bad_run"),
-        ],
+    drive_fails(
+        "dnn.safetensors",
+        &["--out", &path("bad_run")],
         &["DNN", "never"],
     );
     // The model's sensor configuration is used; an explicit one must match.
@@ -390,21 +370,19 @@ fn drive_refuses_bad_input() {
 #[test]
 fn a_drive_log_carries_the_drive_channels_with_their_schemas() {
     let out = path("logged");
-    ok(&[
-        "drive",
-        "--model",
-        &path("bnn.safetensors"),
-        "--track",
-        "longmere",
-        "--samples",
-        "8",
-        "--time-limit",
-        "6",
-        "--seed",
-        "7",
-        "--out",
-        &out,
-    ]);
+    drive_ok(
+        "bnn.safetensors",
+        &[
+            "--samples",
+            "8",
+            "--time-limit",
+            "6",
+            "--seed",
+            "7",
+            "--out",
+            &out,
+        ],
+    );
     let bytes = std::fs::read(Path::new(&out).join("drive.mcap")).unwrap();
     let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
     let mut errors = Vec::new();

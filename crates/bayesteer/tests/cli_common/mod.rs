@@ -94,6 +94,20 @@ pub fn fixture() -> &'static Fixture {
     })
 }
 
+/// `bayesteer drive --model <the fixture's model_file> --track longmere`
+/// and `args`, which must succeed; its output.
+pub fn drive_ok(model_file: &str, args: &[&str]) -> String {
+    let model = path(model_file);
+    ok(&[&["drive", "--model", &model, "--track", "longmere"], args].concat())
+}
+
+/// The same drive, which must fail with an error holding every needle.
+pub fn drive_fails(model_file: &str, args: &[&str], needles: &[&str]) {
+    let model = path(model_file);
+    let all = [&["drive", "--model", &model, "--track", "longmere"], args].concat();
+    fails(&all, needles)
+}
+
 pub fn path(f: &str) -> String {
     fixture().root.join(f).display().to_string()
 }
