@@ -12,11 +12,14 @@ use std::hint::black_box;
 use std::path::Path;
 use std::sync::Arc;
 
-use bayesteer_sim::driver::Action;
 use bayesteer_sim::lidar::{Lidar, LidarParams, LidarPose};
 use bayesteer_sim::track::Track;
 use bayesteer_sim::world::{World, WorldParams};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use line_follower::follow;
+
+#[path = "../tests/line_follower/mod.rs"]
+mod line_follower;
 
 fn tracks() -> Vec<(String, Arc<Track>)> {
     let mut out = Vec::new();
@@ -31,19 +34,6 @@ fn tracks() -> Vec<(String, Arc<Track>)> {
         Err(e) => eprintln!("skipping oakfield: {e}"),
     }
     out
-}
-
-/// SCR-style line follower with curvature feed-forward.
-fn follow(w: &World, target: f64) -> Action {
-    let lock = w.params().car.steer_lock;
-    let k = w.track().curvature_at(w.s() + 5.0);
-    let steer = (w.angle() - 0.3 * w.track_pos() + 2.64 * k) / lock;
-    let e = target - w.velocity().u;
-    Action {
-        steer: steer.clamp(-1.0, 1.0),
-        throttle: e.clamp(0.0, 1.0),
-        brake: (-e).clamp(0.0, 1.0),
-    }
 }
 
 /// Steps once, restarting where the car is when it crashed or left.

@@ -6,6 +6,7 @@ use bayesteer_sim::SimError;
 use bayesteer_sim::driver::Action;
 use bayesteer_sim::track::{Segment, Shape, SideStrips, Track, TrackSpec, Turn};
 use bayesteer_sim::world::{World, WorldParams};
+use line_follower::follow;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 fn seg(name: &str, shape: Shape) -> Segment {
@@ -40,24 +41,13 @@ fn figure_eight() -> Track {
     )
 }
 
+mod line_follower;
+
 const COAST: Action = Action {
     steer: 0.0,
     throttle: 0.0,
     brake: 0.0,
 };
-
-/// A simple SCR-style line follower with curvature feed-forward.
-fn follow(w: &World, target: f64) -> Action {
-    let lock = w.params().car.steer_lock;
-    let k = w.track().curvature_at(w.s() + 5.0);
-    let steer = (w.angle() - 0.3 * w.track_pos() + 2.64 * k) / lock;
-    let e = target - w.velocity().u;
-    Action {
-        steer: steer.clamp(-1.0, 1.0),
-        throttle: (e).clamp(0.0, 1.0),
-        brake: (-e).clamp(0.0, 1.0),
-    }
-}
 
 #[test]
 fn straight_into_a_wall_at_20_ms_crashes() {
