@@ -329,17 +329,18 @@ fn run_one(
         ..DriveJob::default()
     };
     let outcome = drive_model(&dj, model, meta, &mut |_| {})?;
-    let t = load_track(track)?;
+    let result = DriveResult {
+        track: track.to_string(),
+        controller: c.clone(),
+        trigger: trigger.to_string(),
+        repeat,
+        report: outcome.report,
+        folder,
+    };
     if repeat > 0 {
-        return Ok(DriveResult {
-            track: track.to_string(),
-            controller: c.clone(),
-            trigger: trigger.to_string(),
-            repeat,
-            report: outcome.report,
-            folder,
-        });
+        return Ok(result);
     }
+    let t = load_track(track)?;
     let name = track_folder(track);
     let title = format!("{} - {}", t.name(), c.label);
     if trigger != Trigger::Never {
@@ -361,12 +362,5 @@ fn run_one(
         )
         .save_png(&out.join(format!("figures/std_{name}.png")))?;
     }
-    Ok(DriveResult {
-        track: track.to_string(),
-        controller: c.clone(),
-        trigger: trigger.to_string(),
-        repeat,
-        report: outcome.report,
-        folder,
-    })
+    Ok(result)
 }

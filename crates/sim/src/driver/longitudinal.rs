@@ -22,6 +22,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::Observation;
+use super::tick_clock::tick_dt;
 use crate::car::{CarParams, GRAVITY};
 use crate::error::{Result, SimError};
 use crate::track::Track;
@@ -297,15 +298,7 @@ impl SpeedController {
         max_brake: f64,
     ) -> (f64, f64) {
         self.last_target = target;
-        let dt = match self.last_time {
-            Some(t) if obs.time > t && obs.time - t < 1.0 => obs.time - t,
-            Some(t) if obs.time < t => {
-                self.integral = 0.0;
-                0.0
-            }
-            _ => 0.0,
-        };
-        self.last_time = Some(obs.time);
+        let dt = tick_dt(&mut self.last_time, &mut self.integral, obs.time);
         let err = target - obs.speed;
         let p = &self.params;
         let u = p.kp * err + self.integral;

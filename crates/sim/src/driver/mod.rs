@@ -45,6 +45,7 @@ mod mpc_model;
 mod mpc_qp;
 mod pid;
 mod takeover;
+mod tick_clock;
 mod vehicle;
 
 pub use car_drivers::CarDrivers;

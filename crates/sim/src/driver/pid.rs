@@ -27,6 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use super::longitudinal::{LongitudinalParams, SpeedController};
 use super::takeover::{Takeover, TakeoverParams};
+use super::tick_clock::tick_dt;
 use super::vehicle::BicycleParams;
 use super::{Action, Driver, Observation};
 use crate::error::{Result, SimError};
@@ -150,15 +151,7 @@ impl PidDriver {
     /// advances the integrator).
     pub fn steer(&mut self, obs: &Observation<'_>) -> f64 {
         let p = &self.params;
-        let dt = match self.last_time {
-            Some(t) if obs.time > t && obs.time - t < 1.0 => obs.time - t,
-            Some(t) if obs.time < t => {
-                self.integral = 0.0;
-                0.0
-            }
-            _ => 0.0,
-        };
-        self.last_time = Some(obs.time);
+        let dt = tick_dt(&mut self.last_time, &mut self.integral, obs.time);
         let track = obs.track;
         let half_width = 0.5 * track.width();
         let (v, vy, a, e) = (obs.speed, obs.lateral_speed, obs.angle, obs.lateral);
