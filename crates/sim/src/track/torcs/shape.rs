@@ -8,9 +8,10 @@
 //! else Main Track's, when `s > 0`. TORCS computes this in 32-bit floats, and
 //! so does [`sub_steps`], so that counts match exactly.
 
+use super::Geometry;
 use super::params::Section;
 use crate::error::{Result, SimError};
-use crate::track::{Shape, Turn};
+use crate::track::{Segment, Shape, SideStrips, Turn};
 
 /// Most sub-steps one segment may be cut into (a guard against a tiny
 /// `profil steps length`).
@@ -132,4 +133,33 @@ pub fn main_width(main: &Section, origin: &str) -> Result<f64> {
             ),
         )),
     }
+}
+
+/// The segment `name` of `shape` in `steps` sub-steps with its left and
+/// right strips (border, side width at the start and at the end).
+pub fn segment(name: &str, shape: Shape, steps: u32, strips: [[f64; 3]; 2]) -> Segment {
+    let side = |[border, side_start, side_end]: [f64; 3]| SideStrips {
+        border,
+        side_start,
+        side_end,
+    };
+    Segment {
+        name: name.to_string(),
+        shape,
+        steps,
+        left: side(strips[0]),
+        right: side(strips[1]),
+    }
+}
+
+/// The geometry read from the segment list `list`, refused when none of
+/// its segments had a type.
+pub fn geometry(width: f64, segments: Vec<Segment>, list: &str, origin: &str) -> Result<Geometry> {
+    if segments.is_empty() {
+        return Err(SimError::track(
+            origin,
+            format!("\"{list}\" holds no segment with a type"),
+        ));
+    }
+    Ok(Geometry { width, segments })
 }

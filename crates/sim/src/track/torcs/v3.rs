@@ -10,9 +10,8 @@
 
 use super::Geometry;
 use super::params::Section;
-use super::shape::{main_width, shape_and_steps, strip_width};
+use super::shape::{geometry, main_width, segment, shape_and_steps, strip_width};
 use crate::error::{Result, SimError};
-use crate::track::{Segment, SideStrips};
 
 /// Attribute prefixes of the two sides: left, right.
 const PREFIXES: [&str; 2] = ["l", "r"];
@@ -38,7 +37,7 @@ pub fn read(main: &Section, origin: &str) -> Result<Geometry> {
     let mut segments = Vec::new();
     for seg in list.children().iter().filter(|s| s.str("type").is_some()) {
         let (shape, steps) = shape_and_steps(seg, global_step_len, origin)?;
-        let mut strips = [SideStrips::default(); 2];
+        let mut strips = [[0.0; 3]; 2];
         for (i, p) in PREFIXES.iter().enumerate() {
             let start_key = format!("{p}side start width");
             let end_key = format!("{p}side end width");
@@ -54,25 +53,9 @@ pub fn read(main: &Section, origin: &str) -> Result<Geometry> {
             if let Some(b) = seg.num(&border_key) {
                 border[i] = strip_width(b, &border_key, &seg.name, origin)?;
             }
-            strips[i] = SideStrips {
-                border: border[i],
-                side_start: sw,
-                side_end: ew,
-            };
+            strips[i] = [border[i], sw, ew];
         }
-        segments.push(Segment {
-            name: seg.name.clone(),
-            shape,
-            steps,
-            left: strips[0],
-            right: strips[1],
-        });
+        segments.push(segment(&seg.name, shape, steps, strips));
     }
-    if segments.is_empty() {
-        return Err(SimError::track(
-            origin,
-            "\"Main Track/segments\" holds no segment with a type",
-        ));
-    }
-    Ok(Geometry { width, segments })
+    geometry(width, segments, "Main Track/segments", origin)
 }

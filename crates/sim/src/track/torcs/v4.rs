@@ -13,9 +13,8 @@
 
 use super::Geometry;
 use super::params::Section;
-use super::shape::{main_width, shape_and_steps, strip_width};
+use super::shape::{geometry, main_width, segment, shape_and_steps, strip_width};
 use crate::error::{Result, SimError};
-use crate::track::{Segment, SideStrips};
 
 /// The two sides, with their section names.
 const SIDES: [(&str, &str); 2] = [("Left Side", "Left Border"), ("Right Side", "Right Border")];
@@ -52,7 +51,7 @@ pub fn read(main: &Section, origin: &str) -> Result<Geometry> {
     let mut segments = Vec::new();
     for seg in list.children().iter().filter(|s| s.str("type").is_some()) {
         let (shape, steps) = shape_and_steps(seg, global_step_len, origin)?;
-        let mut strips = [SideStrips::default(); 2];
+        let mut strips = [[0.0; 3]; 2];
         for (i, (side, bord)) in SIDES.iter().enumerate() {
             let sect = seg.child(side);
             let num = |key: &str| sect.and_then(|s| s.num(key));
@@ -65,25 +64,9 @@ pub fn read(main: &Section, origin: &str) -> Result<Geometry> {
             if let Some(b) = seg.child(bord).and_then(|s| s.num("width")) {
                 border[i] = strip_width(b, &format!("{bord} width"), &seg.name, origin)?;
             }
-            strips[i] = SideStrips {
-                border: border[i],
-                side_start: sw,
-                side_end: ew,
-            };
+            strips[i] = [border[i], sw, ew];
         }
-        segments.push(Segment {
-            name: seg.name.clone(),
-            shape,
-            steps,
-            left: strips[0],
-            right: strips[1],
-        });
+        segments.push(segment(&seg.name, shape, steps, strips));
     }
-    if segments.is_empty() {
-        return Err(SimError::track(
-            origin,
-            "\"Main Track/Track Segments\" holds no segment with a type",
-        ));
-    }
-    Ok(Geometry { width, segments })
+    geometry(width, segments, "Main Track/Track Segments", origin)
 }
