@@ -16,6 +16,7 @@ use serde::Serialize;
 use super::claims::{Claim, Verdict, claim_for, drive_matches, judge, summary};
 use super::odd::{gaussian_odd_fraction, odd_fraction};
 use super::{DriveResult, Plan};
+use crate::markdown::{Column, table};
 use crate::outputs::write_atomic;
 
 /// One row of the results table.
@@ -178,23 +179,57 @@ pub fn results_csv(rows: &[ResultRow]) -> String {
 
 /// The markdown table of the claims judged.
 pub fn claims_table(verdicts: &[Verdict]) -> String {
-    let mut md = String::from(
-        "| track | the paper claims | drives judged | drives matching | holds |\n|---|---|---|---|---|\n",
-    );
-    for v in verdicts {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} ({}) | {} | {} |",
-            v.track,
-            v.claim.text(),
-            v.controller,
-            v.drives,
-            v.matched,
-            v.text()
-        );
-    }
+    let mut md = String::new();
+    table(&mut md, &CLAIM_COLUMNS, verdicts);
     md
 }
+
+const CLAIM_COLUMNS: [Column<Verdict>; 5] = [
+    ("track", |v| v.track.clone()),
+    ("the paper claims", |v| v.claim.text().to_string()),
+    ("drives judged", |v| {
+        format!("{} ({})", v.controller, v.drives)
+    }),
+    ("drives matching", |v| v.matched.to_string()),
+    ("holds", |v| v.text().to_string()),
+];
+
+const RESULT_COLUMNS: [Column<ResultRow>; 14] = [
+    ("track", |r| r.track.clone()),
+    ("controller", |r| r.controller.clone()),
+    ("lap completed", |r| {
+        if r.completed { "yes" } else { "no" }.to_string()
+    }),
+    ("crashed at s (m)", |r| opt(r.crashed_at_s, 1)),
+    ("handovers", |r| r.handovers.to_string()),
+    ("off track (s)", |r| format!("{:.2}", r.off_track_time_s)),
+    ("autonomy share", |r| format!("{:.3}", r.autonomy_share)),
+    ("mean abs trackPos", |r| {
+        format!("{:.3}", r.mean_abs_track_pos)
+    }),
+    ("mean std", |r| format!("{:.4}", r.mean_std)),
+    ("odd counts", |r| r.odd_total.to_string()),
+    ("odd fraction (Gaussian)", |r| match r.odd_fraction {
+        Some(_) => format!(
+            "{} ({})",
+            opt_pct(r.odd_fraction),
+            opt_pct(r.odd_fraction_gaussian)
+        ),
+        None => "-".into(),
+    }),
+    ("lap time (s)", |r| opt(r.lap_time_s, 2)),
+    ("paper claims", |r| {
+        if r.paper.is_empty() { "-" } else { &r.paper }.to_string()
+    }),
+    ("matched", |r| {
+        match r.matched {
+            Some(true) => "yes",
+            Some(false) => "**no**",
+            None => "-",
+        }
+        .to_string()
+    }),
+];
 
 /// Writes README.md, results.csv, results.json, claims.json and
 /// reports.json into `out`.
@@ -297,45 +332,7 @@ pub fn write_results(
         );
     }
     let _ = writeln!(md, "\n## Results\n");
-    let _ = writeln!(
-        md,
-        "| track | controller | lap completed | crashed at s (m) | handovers | off track (s) | autonomy share | mean abs trackPos | mean std | odd counts | odd fraction (Gaussian) | lap time (s) | paper claims | matched |"
-    );
-    let _ = writeln!(
-        md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-    );
-    for r in &rows {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {} | {} | {} | {} | {} |",
-            r.track,
-            r.controller,
-            if r.completed { "yes" } else { "no" },
-            opt(r.crashed_at_s, 1),
-            r.handovers,
-            r.off_track_time_s,
-            r.autonomy_share,
-            r.mean_abs_track_pos,
-            r.mean_std,
-            r.odd_total,
-            match r.odd_fraction {
-                Some(_) => format!(
-                    "{} ({})",
-                    opt_pct(r.odd_fraction),
-                    opt_pct(r.odd_fraction_gaussian)
-                ),
-                None => "-".into(),
-            },
-            opt(r.lap_time_s, 2),
-            if r.paper.is_empty() { "-" } else { &r.paper },
-            match r.matched {
-                Some(true) => "yes",
-                Some(false) => "**no**",
-                None => "-",
-            }
-        );
-    }
+    table(&mut md, &RESULT_COLUMNS, &rows);
     let _ = writeln!(
         md,
         "\nControllers: `bnn-cov` is the paper's supervisor (|CoV| = |100 std / mean| > 3 for 50 \
