@@ -21,7 +21,6 @@
 //! later loses none of them.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
@@ -32,6 +31,7 @@ use serde::{Deserialize, Serialize};
 use crate::collect::{CollectJob, Learner, collect_with};
 use crate::drive::{DriveJob, drive_model};
 use crate::outputs::{check_free, write_atomic};
+use crate::tables::{Column, csv};
 use crate::train::{TrainJob, load_model, train};
 
 /// What to run.
@@ -322,24 +322,50 @@ fn evaluate(job: &DaggerJob, i: u32, beta: f64, model_path: &Path) -> Result<Ite
 
 /// `dagger.csv`: a header and a line per iteration.
 pub fn table_csv(rows: &[IterationRow]) -> String {
-    let mut s = String::from(
-        "iteration,beta,new_rows,rows,val_loss,laps_completed,laps_requested,mean_abs_track_pos,mean_std,model\n",
-    );
-    for r in rows {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{:.6},{},{},{:.5},{:.6},{}",
-            r.iteration,
-            r.beta,
-            r.new_rows,
-            r.rows,
-            r.val_loss,
-            r.laps_completed,
-            r.laps_requested,
-            r.mean_abs_track_pos,
-            r.mean_std,
-            r.model.display()
+    let mut s = String::new();
+    csv(&mut s, &CSV_COLUMNS, rows);
+    s
+}
+
+const CSV_COLUMNS: [Column<IterationRow>; 10] = [
+    ("iteration", |r| r.iteration.to_string()),
+    ("beta", |r| r.beta.to_string()),
+    ("new_rows", |r| r.new_rows.to_string()),
+    ("rows", |r| r.rows.to_string()),
+    ("val_loss", |r| format!("{:.6}", r.val_loss)),
+    ("laps_completed", |r| r.laps_completed.to_string()),
+    ("laps_requested", |r| r.laps_requested.to_string()),
+    ("mean_abs_track_pos", |r| {
+        format!("{:.5}", r.mean_abs_track_pos)
+    }),
+    ("mean_std", |r| format!("{:.6}", r.mean_std)),
+    ("model", |r| r.model.display().to_string()),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dagger_csv_has_a_header_and_a_line_per_iteration_at_fixed_digits() {
+        let row = IterationRow {
+            iteration: 2,
+            beta: 0.5,
+            new_rows: 100,
+            rows: 300,
+            val_loss: 0.0123456789,
+            laps_completed: 1,
+            laps_requested: 2,
+            mean_abs_track_pos: 0.25,
+            mean_std: 0.001,
+            model: PathBuf::from("m/iter2.safetensors"),
+            dataset: PathBuf::from("d.mcap"),
+        };
+        assert_eq!(
+            table_csv(&[row]),
+            "iteration,beta,new_rows,rows,val_loss,laps_completed,laps_requested,\
+             mean_abs_track_pos,mean_std,model\n\
+             2,0.5,100,300,0.012346,1,2,0.25000,0.001000,m/iter2.safetensors\n"
         );
     }
-    s
 }

@@ -16,8 +16,8 @@ use serde::Serialize;
 use super::claims::{Claim, Verdict, claim_for, drive_matches, judge, summary};
 use super::odd::{gaussian_odd_fraction, odd_fraction};
 use super::{DriveResult, Plan};
-use crate::markdown::{Column, table};
 use crate::outputs::write_atomic;
+use crate::tables::{Column, csv, markdown};
 
 /// One row of the results table.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -147,40 +147,48 @@ fn opt_pct(v: Option<f64>) -> String {
 
 /// The CSV of the rows.
 pub fn results_csv(rows: &[ResultRow]) -> String {
-    let mut s = String::from(
-        "track,controller,trigger,completed,crashed_at_s,handovers,off_track_time_s,autonomy_share,mean_abs_track_pos,mean_std,odd_total,odd_fraction,odd_fraction_gaussian,lap_time_s,paper,matched,folder\n",
-    );
-    let f = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.5}"));
-    for r in rows {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{:.3},{:.4},{:.4},{:.5},{},{},{},{},\"{}\",{},{}",
-            r.track,
-            r.controller,
-            r.trigger,
-            r.completed,
-            r.crashed_at_s.map_or(String::new(), |x| format!("{x:.1}")),
-            r.handovers,
-            r.off_track_time_s,
-            r.autonomy_share,
-            r.mean_abs_track_pos,
-            r.mean_std,
-            r.odd_total,
-            f(r.odd_fraction),
-            f(r.odd_fraction_gaussian),
-            r.lap_time_s.map_or(String::new(), |x| format!("{x:.2}")),
-            r.paper,
-            r.matched.map_or(String::new(), |m| m.to_string()),
-            r.folder
-        );
-    }
+    let mut s = String::new();
+    csv(&mut s, &CSV_COLUMNS, rows);
     s
 }
+
+/// A blank for none, else `x` to five decimals.
+fn csv5(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x:.5}"))
+}
+
+const CSV_COLUMNS: [Column<ResultRow>; 17] = [
+    ("track", |r| r.track.clone()),
+    ("controller", |r| r.controller.clone()),
+    ("trigger", |r| r.trigger.clone()),
+    ("completed", |r| r.completed.to_string()),
+    ("crashed_at_s", |r| {
+        r.crashed_at_s.map_or(String::new(), |x| format!("{x:.1}"))
+    }),
+    ("handovers", |r| r.handovers.to_string()),
+    ("off_track_time_s", |r| format!("{:.3}", r.off_track_time_s)),
+    ("autonomy_share", |r| format!("{:.4}", r.autonomy_share)),
+    ("mean_abs_track_pos", |r| {
+        format!("{:.4}", r.mean_abs_track_pos)
+    }),
+    ("mean_std", |r| format!("{:.5}", r.mean_std)),
+    ("odd_total", |r| r.odd_total.to_string()),
+    ("odd_fraction", |r| csv5(r.odd_fraction)),
+    ("odd_fraction_gaussian", |r| csv5(r.odd_fraction_gaussian)),
+    ("lap_time_s", |r| {
+        r.lap_time_s.map_or(String::new(), |x| format!("{x:.2}"))
+    }),
+    ("paper", |r| format!("\"{}\"", r.paper)),
+    ("matched", |r| {
+        r.matched.map_or(String::new(), |m| m.to_string())
+    }),
+    ("folder", |r| r.folder.clone()),
+];
 
 /// The markdown table of the claims judged.
 pub fn claims_table(verdicts: &[Verdict]) -> String {
     let mut md = String::new();
-    table(&mut md, &CLAIM_COLUMNS, verdicts);
+    markdown(&mut md, &CLAIM_COLUMNS, verdicts);
     md
 }
 
@@ -332,7 +340,7 @@ pub fn write_results(
         );
     }
     let _ = writeln!(md, "\n## Results\n");
-    table(&mut md, &RESULT_COLUMNS, &rows);
+    markdown(&mut md, &RESULT_COLUMNS, &rows);
     let _ = writeln!(
         md,
         "\nControllers: `bnn-cov` is the paper's supervisor (|CoV| = |100 std / mean| > 3 for 50 \

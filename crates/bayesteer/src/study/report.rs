@@ -15,8 +15,8 @@ use super::figures::tradeoff;
 use super::metrics::Rate;
 use super::runner::{ModelInfo, StudyPlan};
 use super::table::{ALARM_PRECISION, CrashRow, PredictionRow, Row, StudyTable};
-use crate::markdown::{Column, table};
 use crate::outputs::write_atomic;
+use crate::tables::{Column, markdown};
 
 fn rate(r: &Option<Rate>) -> String {
     r.map_or("-".into(), |r| {
@@ -117,9 +117,9 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], study: &StudyTable) -> String 
     );
     let _ = writeln!(s, "Tracks: {}.\n", c.tracks.join(", "));
     s.push_str("## Models\n\n");
-    table(&mut s, &MODEL_COLUMNS, &plan.models);
+    markdown(&mut s, &MODEL_COLUMNS, &plan.models);
     s.push_str("\n## Controllers\n\n");
-    table(&mut s, &CONTROLLER_COLUMNS, &plan.controllers);
+    markdown(&mut s, &CONTROLLER_COLUMNS, &plan.controllers);
     let _ = writeln!(s, "\n## Scenarios\n");
     for sc in &plan.scenarios {
         let shifts: Vec<String> = sc.shifts.iter().map(|x| x.to_string()).collect();
@@ -145,7 +145,7 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], study: &StudyTable) -> String 
     for sc in &plan.scenarios {
         let _ = writeln!(s, "### {}\n", sc.name);
         let rows = study.rows.iter().filter(|r| r.scenario == sc.name);
-        table(&mut s, &RESULT_COLUMNS, rows);
+        markdown(&mut s, &RESULT_COLUMNS, rows);
         let _ = writeln!(s, "\n![trade-off {0}](figures/tradeoff_{0}.png)\n", sc.name);
     }
     let _ = writeln!(
@@ -167,14 +167,14 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], study: &StudyTable) -> String 
         2 * plan.cells.first().map_or(10, |c| c.trace_every),
         100.0 * ALARM_PRECISION
     );
-    table(&mut s, &PREDICTION_COLUMNS, &study.prediction);
+    markdown(&mut s, &PREDICTION_COLUMNS, &study.prediction);
     s.push_str("\n## Crashes\n\n");
-    table(&mut s, &CRASH_COLUMNS, &study.crashes);
+    markdown(&mut s, &CRASH_COLUMNS, &study.crashes);
     s.push_str(
         "\n## Cells\n\nEach folder holds report.json, ticks.csv, drive.mcap, job.json and \
          result.json; `bayesteer drive` reruns any of them from job.json's fields.\n\n",
     );
-    table(&mut s, &CELL_COLUMNS, cells);
+    markdown(&mut s, &CELL_COLUMNS, cells);
     s
 }
 
