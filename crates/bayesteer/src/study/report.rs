@@ -236,7 +236,7 @@ const PREDICTION_COLUMNS: [Column<PredictionRow>; 10] = [
 const CRASH_COLUMNS: [Column<CrashRow>; 5] = [
     ("cell", |k| format!("[{}]({})", k.cell, k.folder)),
     ("s m", |k| format!("{:.1}", k.s)),
-    ("time s", |k| format!("{:.2}", k.time)),
+    ("time s", |k| format!("{:.2}", k.time_s)),
     ("who drove", |k| k.mode.to_string()),
     ("s since last handover / hand-back", |k| {
         opt(k.since_transition_s, 2)

@@ -111,7 +111,8 @@ pub struct CrashRow {
     /// Arc length, m.
     pub s: f64,
     /// Simulated time, s.
-    pub time: f64,
+    #[serde(alias = "time")]
+    pub time_s: f64,
     /// `autonomous` or `manual`.
     pub mode: String,
     /// Seconds since the last handover or hand-back; none if none.
@@ -263,7 +264,7 @@ pub fn merge(
             cell: c.id.clone(),
             folder: c.folder.clone(),
             s: crash.map_or(f64::NAN, |k| k.s),
-            time: crash.map_or(c.report.time, |k| k.time),
+            time_s: crash.map_or(c.report.time, |k| k.time),
             mode,
             since_transition_s: since,
         });
