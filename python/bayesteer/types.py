@@ -15,9 +15,9 @@ __all__ = [
     "CrashInfo",
     "DriveReport",
     "HandoverEvent",
-    "HandoverSpan",
     "LapEvent",
     "LateralInfo",
+    "ManualSpell",
     "Prediction",
     "ResetInfo",
     "Rate",
@@ -45,11 +45,11 @@ class LateralInfo(TypedDict):
 
     s: float
     """Arc length of the car, m."""
-    speed: float
+    speed_mps: float
     """Speed over ground, m/s."""
-    lateral: float
+    lateral_m: float
     """Offset from the centreline, m (+ left)."""
-    time: float
+    time_s: float
     """Simulated time since the reset, s."""
     laps: int
     """Completed laps."""
@@ -66,25 +66,26 @@ class ResetInfo(TypedDict):
     """Arc length of the car's projection, m."""
     start_s: float
     """The start arc length asked for, m."""
-    offset: float
+    offset_m: float
     """The start offset, m (+ left)."""
 
 
 class WallCrash(TypedDict):
-    """A wall contact of :class:`bayesteer.World`."""
+    """A wall contact of :class:`bayesteer.World`: arc length ``s`` (m),
+    speed just before (m/s), simulated time (s), which wall."""
 
     s: float
-    speed: float
-    time: float
+    speed_mps: float
+    time_s: float
     left: bool
 
 
 class LapEvent(TypedDict):
-    """A completed lap."""
+    """A completed lap: its number, lap time (s) and path length (m)."""
 
     number: int
-    time: float
-    distance: float
+    time_s: float
+    distance_m: float
 
 
 class StepEvents(TypedDict):
@@ -103,8 +104,8 @@ class StepLog(TypedDict):
     """Per-step arrays of :meth:`bayesteer.World.step_many`."""
 
     s: _F64
-    lateral: _F64
-    speed: _F64
+    lateral_m: _F64
+    speed_mps: _F64
     crash: _Bool
     off_track: _Bool
     lap: _Bool
@@ -113,10 +114,10 @@ class StepLog(TypedDict):
 class RunLog(TypedDict):
     """Per-tick arrays of :meth:`bayesteer.Driver.run`."""
 
-    time: _F64
+    time_s: _F64
     s: _F64
-    lateral: _F64
-    speed: _F64
+    lateral_m: _F64
+    speed_mps: _F64
     steer: _F64
     throttle: _F64
     brake: _F64
@@ -176,14 +177,17 @@ class TickOutcome(TypedDict):
     odd_total: int
 
 
-class HandoverSpan(TypedDict):
-    """A spell of manual driving."""
+class ManualSpell(TypedDict):
+    """A spell of manual driving: the safety driver at the wheel from a
+    handover to the network's return (``end_*`` ``None`` when the run ended
+    in it), for a ``reason`` as in :class:`HandoverEvent`."""
 
     start_tick: int
     start_s: float
     end_tick: int | None
     end_s: float | None
     ticks: int
+    reason: dict[str, Any]
 
 
 class SupervisorSummary(TypedDict):
@@ -198,7 +202,7 @@ class SupervisorSummary(TypedDict):
     triggered_ticks: int
     cov_saturated_ticks: int
     handover_count: int
-    handovers: list[HandoverSpan]
+    handovers: list[ManualSpell]
     events: list[HandoverEvent]
     final_mode: Mode
     ended_in_manual: bool
@@ -206,11 +210,11 @@ class SupervisorSummary(TypedDict):
 
 
 class CrashInfo(TypedDict):
-    """Where a drive crashed."""
+    """Where a drive crashed: arc length ``s`` (m), speed (m/s), time (s)."""
 
     s: float
-    speed: float
-    time: float
+    speed_mps: float
+    time_s: float
 
 
 class DriveReport(TypedDict):
@@ -225,21 +229,22 @@ class DriveReport(TypedDict):
     off_ticks: int
     samples: int
     safety_driver: str
-    cruise_speed: float
+    takeover: bool
+    cruise_speed_mps: float
     seed: int
     laps_requested: int
     laps_completed: int
     completed: bool
-    lap_time: float | None
+    lap_time_s: float | None
     crashed: bool
     crash: CrashInfo | None
     timed_out: bool
-    off_track_time: float
-    distance: float
-    time: float
+    off_track_time_s: float
+    distance_m: float
+    time_s: float
     ticks: int
     handover_count: int
-    handovers: list[HandoverSpan]
+    handovers: list[ManualSpell]
     autonomy_share_distance: float
     autonomy_share_time: float
     mean_abs_track_pos: float
@@ -248,18 +253,19 @@ class DriveReport(TypedDict):
     max_std: float
     odd_total: int
     safety_fallbacks: int
+    cov_saturated_ticks: int
 
 
 class TickLog(TypedDict):
     """Per-tick arrays of a drive (:func:`bayesteer.drive`)."""
 
     tick: npt.NDArray[np.uint64]
-    time: _F64
+    time_s: _F64
     s: _F64
     x: _F64
     y: _F64
     track_pos: _F64
-    speed: _F64
+    speed_mps: _F64
     steer: _F64
     mean: _F64
     std: _F64

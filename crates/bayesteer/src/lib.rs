@@ -26,4 +26,5 @@ pub mod overrides;
 pub mod reproduce;
 pub mod scene;
 pub mod study;
+pub mod tables;
 pub mod takeover_check;

@@ -6,54 +6,25 @@ use bayesteer_sim::SimError;
 use bayesteer_sim::driver::Action;
 use bayesteer_sim::track::{Segment, Shape, SideStrips, Track, TrackSpec, Turn};
 use bayesteer_sim::world::{World, WorldParams};
+use line_follower::follow;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 fn seg(name: &str, shape: Shape) -> Segment {
-    Segment {
-        name: name.into(),
-        shape,
-        steps: 1,
-        left: SideStrips::constant(1.0, 2.0),
-        right: SideStrips::constant(1.0, 2.0),
-    }
-}
-
-fn arc(turn: Turn, r: f64, angle: f64) -> Shape {
-    Shape::Arc {
-        turn,
-        radius: r,
-        end_radius: r,
-        angle,
-    }
+    Segment::new(name, shape, SideStrips::constant(1.0, 2.0))
 }
 
 fn track(closed: bool, segments: Vec<Segment>) -> Track {
-    Track::new(TrackSpec {
-        name: "test".into(),
-        origin: "test".into(),
-        width: 10.0,
-        closed,
-        friction: 1.0,
-        segments,
-    })
-    .unwrap()
+    Track::new(TrackSpec::in_code("test", 10.0, closed, segments)).unwrap()
 }
 
 /// A 2 km straight, walls 8 m either side of the centreline.
 fn straight() -> Track {
-    track(false, vec![seg("s", Shape::Straight { length: 2000.0 })])
+    track(false, vec![seg("s", Shape::straight(2000.0))])
 }
 
 fn stadium() -> Track {
-    track(
-        true,
-        vec![
-            seg("s1", Shape::Straight { length: 150.0 }),
-            seg("a1", arc(Turn::Left, 50.0, PI)),
-            seg("s2", Shape::Straight { length: 150.0 }),
-            seg("a2", arc(Turn::Left, 50.0, PI)),
-        ],
-    )
+    let strips = SideStrips::constant(1.0, 2.0);
+    Track::new(TrackSpec::stadium(150.0, 50.0, 10.0, strips)).unwrap()
 }
 
 /// A figure eight: the second straight crosses the first at (100, 0), at
@@ -62,32 +33,21 @@ fn figure_eight() -> Track {
     track(
         true,
         vec![
-            seg("s1", Shape::Straight { length: 200.0 }),
-            seg("a1", arc(Turn::Left, 100.0, 1.5 * PI)),
-            seg("s2", Shape::Straight { length: 200.0 }),
-            seg("a2", arc(Turn::Right, 100.0, 1.5 * PI)),
+            seg("s1", Shape::straight(200.0)),
+            seg("a1", Shape::arc(Turn::Left, 100.0, 270.0)),
+            seg("s2", Shape::straight(200.0)),
+            seg("a2", Shape::arc(Turn::Right, 100.0, 270.0)),
         ],
     )
 }
+
+mod line_follower;
 
 const COAST: Action = Action {
     steer: 0.0,
     throttle: 0.0,
     brake: 0.0,
 };
-
-/// A simple SCR-style line follower with curvature feed-forward.
-fn follow(w: &World, target: f64) -> Action {
-    let lock = w.params().car.steer_lock;
-    let k = w.track().curvature_at(w.s() + 5.0);
-    let steer = (w.angle() - 0.3 * w.track_pos() + 2.64 * k) / lock;
-    let e = target - w.velocity().u;
-    Action {
-        steer: steer.clamp(-1.0, 1.0),
-        throttle: (e).clamp(0.0, 1.0),
-        brake: (-e).clamp(0.0, 1.0),
-    }
-}
 
 #[test]
 fn straight_into_a_wall_at_20_ms_crashes() {

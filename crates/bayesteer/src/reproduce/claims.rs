@@ -122,7 +122,9 @@ pub fn drive_matches(
     distinct.dedup();
     Some(match claim {
         Claim::None => return None,
-        Claim::CleanLapAlone => report.completed && !report.crashed && report.off_track_time == 0.0,
+        Claim::CleanLapAlone => {
+            report.completed && !report.crashed && report.off_track_time_s == 0.0
+        }
         Claim::OneHandoverAtHairpin => {
             report.completed && report.handover_count == 1 && all_at_pins
         }
@@ -201,53 +203,29 @@ mod tests {
     use super::*;
     use bayesteer_sim::track::{Segment, Shape, SideStrips, TrackSpec, Turn};
 
-    fn seg(shape: Shape) -> Segment {
-        Segment {
-            name: "s".into(),
-            shape,
-            steps: 1,
-            left: SideStrips::constant(0.0, 5.0),
-            right: SideStrips::constant(0.0, 5.0),
-        }
-    }
-
     /// Straight 300 m, a left hairpin (180 deg, radius 20 m) from 300 to
     /// ~363 m, straight 500 m, a right hairpin from ~863 to ~926 m, a 90
     /// degree corner of radius 15 m at ~1126 m, straight 300 m.
     fn two_hairpins() -> Track {
-        let straight = |length| seg(Shape::Straight { length });
-        let arc = |turn, radius: f64, deg: f64| {
-            seg(Shape::Arc {
-                turn,
-                radius,
-                end_radius: radius,
-                angle: deg.to_radians(),
-            })
-        };
-        Track::new(TrackSpec {
-            name: "two-hairpins".into(),
-            origin: "test".into(),
-            width: 10.0,
-            closed: false,
-            friction: 1.0,
-            segments: vec![
-                straight(300.0),
-                arc(Turn::Left, 20.0, 180.0),
-                straight(500.0),
-                arc(Turn::Right, 20.0, 180.0),
-                straight(200.0),
-                arc(Turn::Left, 15.0, 90.0),
-                straight(300.0),
-            ],
-        })
-        .unwrap()
+        let seg = |shape| Segment::new("s", shape, SideStrips::constant(0.0, 5.0));
+        let segments = [
+            Shape::straight(300.0),
+            Shape::arc(Turn::Left, 20.0, 180.0),
+            Shape::straight(500.0),
+            Shape::arc(Turn::Right, 20.0, 180.0),
+            Shape::straight(200.0),
+            Shape::arc(Turn::Left, 15.0, 90.0),
+            Shape::straight(300.0),
+        ];
+        let segments = segments.into_iter().map(seg).collect();
+        Track::new(TrackSpec::in_code("two-hairpins", 10.0, false, segments)).unwrap()
     }
 
     fn report(handovers_at: &[f64]) -> DriveReport {
         let handovers = handovers_at
             .iter()
             .enumerate()
-            .map(|(i, &s)| crate::drive::HandoverSpan {
+            .map(|(i, &s)| bayesteer_supervisor::ManualSpell {
                 start_tick: 1000 * i as u64,
                 start_s: s,
                 end_tick: Some(1000 * i as u64 + 100),
@@ -257,40 +235,9 @@ mod tests {
             })
             .collect();
         DriveReport {
-            track: "two-hairpins".into(),
-            track_length_m: 1500.0,
-            model: "m".into(),
-            model_kind: "bnn".into(),
-            trigger: "cov:3".into(),
-            on_ticks: 50,
-            off_ticks: 50,
-            samples: 30,
-            safety_driver: "mpc".into(),
-            cruise_speed: 26.8,
-            seed: 0,
-            laps_requested: 1,
-            laps_completed: 1,
-            completed: true,
-            lap_time: Some(60.0),
-            crashed: false,
-            crash: None,
-            timed_out: false,
-            off_track_time: 0.0,
-            distance: 1500.0,
-            time: 60.0,
-            ticks: 30_000,
             handover_count: handovers_at.len(),
             handovers,
-            autonomy_share_distance: 1.0,
-            autonomy_share_time: 1.0,
-            mean_abs_track_pos: 0.1,
-            max_abs_track_pos: 0.3,
-            mean_std: 0.01,
-            max_std: 0.02,
-            odd_total: 0,
-            safety_fallbacks: 0,
-            cov_saturated_ticks: 0,
-            takeover: true,
+            ..crate::drive::clean_lap_report()
         }
     }
 
@@ -368,9 +315,9 @@ mod tests {
         let mut r = report(&[]);
         r.trigger = "never".into();
         assert_eq!(matches(c, &r), Some(true));
-        r.off_track_time = 0.25;
+        r.off_track_time_s = 0.25;
         assert_eq!(matches(c, &r), Some(false));
-        r.off_track_time = 0.0;
+        r.off_track_time_s = 0.0;
         r.completed = false;
         r.crashed = true;
         assert_eq!(matches(c, &r), Some(false));

@@ -17,6 +17,7 @@ use super::claims::{Claim, Verdict, claim_for, drive_matches, judge, summary};
 use super::odd::{gaussian_odd_fraction, odd_fraction};
 use super::{DriveResult, Plan};
 use crate::outputs::write_atomic;
+use crate::tables::{Column, csv, markdown};
 
 /// One row of the results table.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -88,14 +89,14 @@ fn rows(plan: &Plan, results: &[DriveResult]) -> Result<Vec<ResultRow>> {
             completed: rep.completed,
             crashed_at_s: rep.crash.map(|c| c.s),
             handovers: rep.handover_count,
-            off_track_time_s: rep.off_track_time,
+            off_track_time_s: rep.off_track_time_s,
             autonomy_share: rep.autonomy_share_distance,
             mean_abs_track_pos: rep.mean_abs_track_pos,
             mean_std: rep.mean_std,
             odd_total: rep.odd_total,
             odd_fraction: odd,
             odd_fraction_gaussian: odd.map(|_| gaussian_odd_fraction(rep.samples)),
-            lap_time_s: rep.lap_time,
+            lap_time_s: rep.lap_time_s,
             paper: if judged {
                 claim.text().to_string()
             } else {
@@ -146,55 +147,97 @@ fn opt_pct(v: Option<f64>) -> String {
 
 /// The CSV of the rows.
 pub fn results_csv(rows: &[ResultRow]) -> String {
-    let mut s = String::from(
-        "track,controller,trigger,completed,crashed_at_s,handovers,off_track_time_s,autonomy_share,mean_abs_track_pos,mean_std,odd_total,odd_fraction,odd_fraction_gaussian,lap_time_s,paper,matched,folder\n",
-    );
-    let f = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.5}"));
-    for r in rows {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{:.3},{:.4},{:.4},{:.5},{},{},{},{},\"{}\",{},{}",
-            r.track,
-            r.controller,
-            r.trigger,
-            r.completed,
-            r.crashed_at_s.map_or(String::new(), |x| format!("{x:.1}")),
-            r.handovers,
-            r.off_track_time_s,
-            r.autonomy_share,
-            r.mean_abs_track_pos,
-            r.mean_std,
-            r.odd_total,
-            f(r.odd_fraction),
-            f(r.odd_fraction_gaussian),
-            r.lap_time_s.map_or(String::new(), |x| format!("{x:.2}")),
-            r.paper,
-            r.matched.map_or(String::new(), |m| m.to_string()),
-            r.folder
-        );
-    }
+    let mut s = String::new();
+    csv(&mut s, &CSV_COLUMNS, rows);
     s
 }
 
+/// A blank for none, else `x` to five decimals.
+fn csv5(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x:.5}"))
+}
+
+const CSV_COLUMNS: [Column<ResultRow>; 17] = [
+    ("track", |r| r.track.clone()),
+    ("controller", |r| r.controller.clone()),
+    ("trigger", |r| r.trigger.clone()),
+    ("completed", |r| r.completed.to_string()),
+    ("crashed_at_s", |r| {
+        r.crashed_at_s.map_or(String::new(), |x| format!("{x:.1}"))
+    }),
+    ("handovers", |r| r.handovers.to_string()),
+    ("off_track_time_s", |r| format!("{:.3}", r.off_track_time_s)),
+    ("autonomy_share", |r| format!("{:.4}", r.autonomy_share)),
+    ("mean_abs_track_pos", |r| {
+        format!("{:.4}", r.mean_abs_track_pos)
+    }),
+    ("mean_std", |r| format!("{:.5}", r.mean_std)),
+    ("odd_total", |r| r.odd_total.to_string()),
+    ("odd_fraction", |r| csv5(r.odd_fraction)),
+    ("odd_fraction_gaussian", |r| csv5(r.odd_fraction_gaussian)),
+    ("lap_time_s", |r| {
+        r.lap_time_s.map_or(String::new(), |x| format!("{x:.2}"))
+    }),
+    ("paper", |r| format!("\"{}\"", r.paper)),
+    ("matched", |r| {
+        r.matched.map_or(String::new(), |m| m.to_string())
+    }),
+    ("folder", |r| r.folder.clone()),
+];
+
 /// The markdown table of the claims judged.
 pub fn claims_table(verdicts: &[Verdict]) -> String {
-    let mut md = String::from(
-        "| track | the paper claims | drives judged | drives matching | holds |\n|---|---|---|---|---|\n",
-    );
-    for v in verdicts {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} ({}) | {} | {} |",
-            v.track,
-            v.claim.text(),
-            v.controller,
-            v.drives,
-            v.matched,
-            v.text()
-        );
-    }
+    let mut md = String::new();
+    markdown(&mut md, &CLAIM_COLUMNS, verdicts);
     md
 }
+
+const CLAIM_COLUMNS: [Column<Verdict>; 5] = [
+    ("track", |v| v.track.clone()),
+    ("the paper claims", |v| v.claim.text().to_string()),
+    ("drives judged", |v| {
+        format!("{} ({})", v.controller, v.drives)
+    }),
+    ("drives matching", |v| v.matched.to_string()),
+    ("holds", |v| v.text().to_string()),
+];
+
+const RESULT_COLUMNS: [Column<ResultRow>; 14] = [
+    ("track", |r| r.track.clone()),
+    ("controller", |r| r.controller.clone()),
+    ("lap completed", |r| {
+        if r.completed { "yes" } else { "no" }.to_string()
+    }),
+    ("crashed at s (m)", |r| opt(r.crashed_at_s, 1)),
+    ("handovers", |r| r.handovers.to_string()),
+    ("off track (s)", |r| format!("{:.2}", r.off_track_time_s)),
+    ("autonomy share", |r| format!("{:.3}", r.autonomy_share)),
+    ("mean abs trackPos", |r| {
+        format!("{:.3}", r.mean_abs_track_pos)
+    }),
+    ("mean std", |r| format!("{:.4}", r.mean_std)),
+    ("odd counts", |r| r.odd_total.to_string()),
+    ("odd fraction (Gaussian)", |r| match r.odd_fraction {
+        Some(_) => format!(
+            "{} ({})",
+            opt_pct(r.odd_fraction),
+            opt_pct(r.odd_fraction_gaussian)
+        ),
+        None => "-".into(),
+    }),
+    ("lap time (s)", |r| opt(r.lap_time_s, 2)),
+    ("paper claims", |r| {
+        if r.paper.is_empty() { "-" } else { &r.paper }.to_string()
+    }),
+    ("matched", |r| {
+        match r.matched {
+            Some(true) => "yes",
+            Some(false) => "**no**",
+            None => "-",
+        }
+        .to_string()
+    }),
+];
 
 /// Writes README.md, results.csv, results.json, claims.json and
 /// reports.json into `out`.
@@ -297,45 +340,7 @@ pub fn write_results(
         );
     }
     let _ = writeln!(md, "\n## Results\n");
-    let _ = writeln!(
-        md,
-        "| track | controller | lap completed | crashed at s (m) | handovers | off track (s) | autonomy share | mean abs trackPos | mean std | odd counts | odd fraction (Gaussian) | lap time (s) | paper claims | matched |"
-    );
-    let _ = writeln!(
-        md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-    );
-    for r in &rows {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.4} | {} | {} | {} | {} | {} |",
-            r.track,
-            r.controller,
-            if r.completed { "yes" } else { "no" },
-            opt(r.crashed_at_s, 1),
-            r.handovers,
-            r.off_track_time_s,
-            r.autonomy_share,
-            r.mean_abs_track_pos,
-            r.mean_std,
-            r.odd_total,
-            match r.odd_fraction {
-                Some(_) => format!(
-                    "{} ({})",
-                    opt_pct(r.odd_fraction),
-                    opt_pct(r.odd_fraction_gaussian)
-                ),
-                None => "-".into(),
-            },
-            opt(r.lap_time_s, 2),
-            if r.paper.is_empty() { "-" } else { &r.paper },
-            match r.matched {
-                Some(true) => "yes",
-                Some(false) => "**no**",
-                None => "-",
-            }
-        );
-    }
+    markdown(&mut md, &RESULT_COLUMNS, &rows);
     let _ = writeln!(
         md,
         "\nControllers: `bnn-cov` is the paper's supervisor (|CoV| = |100 std / mean| > 3 for 50 \

@@ -10,12 +10,14 @@ use anyhow::Result;
 use serde::Serialize;
 
 use super::cell::CellResult;
+use super::controller::Controller;
 use super::figures::tradeoff;
 use super::grid::Grid;
 use super::metrics::Rate;
 use super::runner::{ModelInfo, StudyPlan};
-use super::table::{ALARM_PRECISION, StudyTable};
+use super::table::{ALARM_PRECISION, CrashRow, PredictionRow, Row, StudyTable};
 use crate::outputs::write_atomic;
+use crate::tables::{Column, markdown};
 
 fn rate(r: &Option<Rate>) -> String {
     r.map_or("-".into(), |r| {
@@ -117,7 +119,7 @@ pub fn results_csv(table: &StudyTable) -> String {
     s
 }
 
-fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String {
+fn readme(plan: &StudyPlan, cells: &[CellResult], study: &StudyTable) -> String {
     let c = &plan.config;
     let mut s = String::new();
     let _ = writeln!(s, "# Study: does handing over on uncertainty buy safety?\n");
@@ -157,48 +159,10 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
          may be chosen on; the test tracks (the paper's and every other TORCS road track) are \
          for measuring only. Every table keeps the two grids apart.\n"
     );
-    let _ = writeln!(
-        s,
-        "## Models\n\n| name | kind | file | trained on | calibrated std threshold |\n|---|---|---|---|---|"
-    );
-    for m in &plan.models {
-        let _ = writeln!(
-            s,
-            "| {} | {} | `{}` | {} | {} |",
-            m.name,
-            m.kind,
-            m.file.display(),
-            m.train_tracks.join(", "),
-            thresholds(&m.std_thresholds)
-        );
-    }
-    let _ = writeln!(
-        s,
-        "\n## Controllers\n\n| name | model | estimator | trigger | on / off ticks | hand-back | least manual ticks | safety driver |\n|---|---|---|---|---|---|---|---|"
-    );
-    for k in &plan.controllers {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} / {} | {} | {} | {} |",
-            k.name,
-            k.model.as_deref().unwrap_or("- (drives alone)"),
-            if k.is_expert() {
-                "-".to_string()
-            } else {
-                k.estimator.to_string()
-            },
-            if k.is_expert() {
-                "-".to_string()
-            } else {
-                k.trigger.to_string()
-            },
-            k.on_ticks,
-            k.off_ticks,
-            k.hand_back,
-            k.min_manual_ticks,
-            k.safety
-        );
-    }
+    s.push_str("## Models\n\n");
+    markdown(&mut s, &MODEL_COLUMNS, &plan.models);
+    s.push_str("\n## Controllers\n\n");
+    markdown(&mut s, &CONTROLLER_COLUMNS, &plan.controllers);
     let _ = writeln!(s, "\n## Scenarios\n");
     for sc in &plan.scenarios {
         let shifts: Vec<String> = sc.shifts.iter().map(|x| x.to_string()).collect();
@@ -224,34 +188,14 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
     for (grid, sc) in Grid::ALL
         .iter()
         .flat_map(|g| plan.scenarios.iter().map(move |sc| (*g, sc)))
-        .filter(|(g, _)| table.rows.iter().any(|r| r.grid == *g))
+        .filter(|(g, _)| study.rows.iter().any(|r| r.grid == *g))
     {
-        let _ = writeln!(
-            s,
-            "### {} grid, {}\n\n| controller | crash | off track | laps | autonomy | handovers/km | recall | lead median / p10 s | unneeded/km |\n|---|---|---|---|---|---|---|---|---|",
-            capital(grid.as_str()),
-            sc.name
-        );
-        for r in table
+        let _ = writeln!(s, "### {} grid, {}\n", capital(grid.as_str()), sc.name);
+        let rows = study
             .rows
             .iter()
-            .filter(|r| r.grid == grid && r.scenario == sc.name)
-        {
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} | {:.2} | {:.3} | {:.3} | {} | {} / {} | {} |",
-                r.controller,
-                rate(&r.crash),
-                rate(&r.off_track),
-                r.laps_mean,
-                r.autonomy_share,
-                r.handovers_per_km,
-                rate(&r.recall),
-                opt(r.lead_median_s, 2),
-                opt(r.lead_p10_s, 2),
-                opt(r.unneeded_handovers_per_km, 3)
-            );
-        }
+            .filter(|r| r.grid == grid && r.scenario == sc.name);
+        markdown(&mut s, &RESULT_COLUMNS, rows);
         let _ = writeln!(
             s,
             "\n![trade-off {0}, {1}](figures/tradeoff_{1}_{0}.png)\n",
@@ -273,72 +217,118 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], table: &StudyTable) -> String 
          {} ms) up to the failure is labelled \"crashes or leaves the track within H s\" and \
          scored by each signal. AUROC; the alarm at {:.0} % precision (the lowest threshold \
          reaching it) and the median time it gives before the failure, over the failing drives \
-         it warned.\n\n| grid | scenario | controller | H s | signal | ticks | positives | AUROC | threshold | warned / failures | lead median s |\n|---|---|---|---|---|---|---|---|---|---|---|",
+         it warned.\n",
         2 * plan.cells.first().map_or(10, |c| c.trace_every),
         100.0 * ALARM_PRECISION
     );
-    for p in &table.prediction {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} | {} |",
-            p.grid,
-            p.scenario,
-            p.controller,
-            p.horizon_s,
-            p.signal,
-            p.ticks,
-            p.positives,
-            opt(p.auroc, 3),
-            opt(p.threshold, 5),
-            p.warned,
-            p.failures,
-            opt(p.lead_median_s, 2)
-        );
-    }
-    let _ = writeln!(
-        s,
-        "\n## Crashes\n\n| cell | s m | time s | who drove | s since last handover / hand-back |\n|---|---|---|---|---|"
-    );
-    for k in &table.crashes {
-        let _ = writeln!(
-            s,
-            "| [{}]({}) | {:.1} | {:.2} | {} | {} |",
-            k.cell,
-            k.folder,
-            k.s,
-            k.time,
-            k.mode,
-            opt(k.since_transition_s, 2)
-        );
-    }
-    let _ = writeln!(
-        s,
+    markdown(&mut s, &PREDICTION_COLUMNS, &study.prediction);
+    s.push_str("\n## Crashes\n\n");
+    markdown(&mut s, &CRASH_COLUMNS, &study.crashes);
+    s.push_str(
         "\n## Cells\n\nEach folder holds report.json, ticks.csv, drive.mcap, job.json and \
-         result.json; `bayesteer drive` reruns any of them from job.json's fields.\n\n| cell | seed | outcome | laps | autonomy | handovers |\n|---|---|---|---|---|---|"
+         result.json; `bayesteer drive` reruns any of them from job.json's fields.\n\n",
     );
-    for c in cells {
+    markdown(&mut s, &CELL_COLUMNS, cells);
+    s
+}
+
+const MODEL_COLUMNS: [Column<ModelInfo>; 5] = [
+    ("name", |m| m.name.clone()),
+    ("kind", |m| m.kind.clone()),
+    ("file", |m| format!("`{}`", m.file.display())),
+    ("trained on", |m| m.train_tracks.join(", ")),
+    ("calibrated std threshold", |m| {
+        thresholds(&m.std_thresholds)
+    }),
+];
+
+const CONTROLLER_COLUMNS: [Column<Controller>; 8] = [
+    ("name", |k| k.name.clone()),
+    ("model", |k| {
+        k.model.as_deref().unwrap_or("- (drives alone)").to_string()
+    }),
+    ("estimator", |k| {
+        if k.is_expert() {
+            "-".to_string()
+        } else {
+            k.estimator.to_string()
+        }
+    }),
+    ("trigger", |k| {
+        if k.is_expert() {
+            "-".to_string()
+        } else {
+            k.trigger.to_string()
+        }
+    }),
+    ("on / off ticks", |k| {
+        format!("{} / {}", k.on_ticks, k.off_ticks)
+    }),
+    ("hand-back", |k| k.hand_back.to_string()),
+    ("least manual ticks", |k| k.min_manual_ticks.to_string()),
+    ("safety driver", |k| k.safety.to_string()),
+];
+
+const RESULT_COLUMNS: [Column<Row>; 9] = [
+    ("controller", |r| r.controller.clone()),
+    ("crash", |r| rate(&r.crash)),
+    ("off track", |r| rate(&r.off_track)),
+    ("laps", |r| format!("{:.2}", r.laps_mean)),
+    ("autonomy", |r| format!("{:.3}", r.autonomy_share)),
+    ("handovers/km", |r| format!("{:.3}", r.handovers_per_km)),
+    ("recall", |r| rate(&r.recall)),
+    ("lead median / p10 s", |r| {
+        format!("{} / {}", opt(r.lead_median_s, 2), opt(r.lead_p10_s, 2))
+    }),
+    ("unneeded/km", |r| opt(r.unneeded_handovers_per_km, 3)),
+];
+
+const PREDICTION_COLUMNS: [Column<PredictionRow>; 11] = [
+    ("grid", |p| p.grid.to_string()),
+    ("scenario", |p| p.scenario.clone()),
+    ("controller", |p| p.controller.clone()),
+    ("H s", |p| p.horizon_s.to_string()),
+    ("signal", |p| p.signal.to_string()),
+    ("ticks", |p| p.ticks.to_string()),
+    ("positives", |p| p.positives.to_string()),
+    ("AUROC", |p| opt(p.auroc, 3)),
+    ("threshold", |p| opt(p.threshold, 5)),
+    ("warned / failures", |p| {
+        format!("{} / {}", p.warned, p.failures)
+    }),
+    ("lead median s", |p| opt(p.lead_median_s, 2)),
+];
+
+const CRASH_COLUMNS: [Column<CrashRow>; 5] = [
+    ("cell", |k| format!("[{}]({})", k.cell, k.folder)),
+    ("s m", |k| format!("{:.1}", k.s)),
+    ("time s", |k| format!("{:.2}", k.time_s)),
+    ("who drove", |k| k.mode.to_string()),
+    ("s since last handover / hand-back", |k| {
+        opt(k.since_transition_s, 2)
+    }),
+];
+
+const CELL_COLUMNS: [Column<CellResult>; 6] = [
+    ("cell", |c| format!("[{}]({}/report.json)", c.id, c.folder)),
+    ("seed", |c| c.spec.seed.to_string()),
+    ("outcome", |c| {
         let r = &c.report;
-        let outcome = if r.crashed {
+        if r.crashed {
             "crashed"
         } else if r.completed {
             "completed"
         } else {
             "time limit"
-        };
-        let _ = writeln!(
-            s,
-            "| [{}]({}/report.json) | {} | {} | {} | {:.3} | {} |",
-            c.id,
-            c.folder,
-            c.spec.seed,
-            outcome,
-            r.laps_completed,
-            r.autonomy_share_distance,
-            r.handover_count
-        );
-    }
-    s
-}
+        }
+        .to_string()
+    }),
+    ("laps", |c| c.report.laps_completed.to_string()),
+    ("autonomy", |c| {
+        format!("{:.3}", c.report.autonomy_share_distance)
+    }),
+    ("handovers", |c| c.report.handover_count.to_string()),
+];
 
 /// Writes README.md, results.csv, results.json and figures/ into `out`.
 pub fn write_report(
