@@ -22,6 +22,9 @@ pub struct TrainConfig {
     pub learning_rate: f64,
     /// Std of the N(0, prior_std^2) prior on every weight and bias (BNN).
     pub prior_std: f64,
+    /// Weight of the KL term in the ELBO, a fraction of the full ELBO's
+    /// (1: the ELBO; below 1 a "tempered" posterior, closer to the data).
+    pub kl_weight: f64,
     /// Initial posterior std softplus(rho) of every weight and bias (BNN).
     /// Not too small, or the predictive spread never grows off the data.
     pub posterior_std_init: f64,
@@ -51,6 +54,7 @@ impl Default for TrainConfig {
             batch_size: 256,
             learning_rate: 1e-3,
             prior_std: 1.0,
+            kl_weight: 1.0,
             posterior_std_init: 0.05,
             mc_samples: 1,
             val_mc_samples: 4,
@@ -100,6 +104,7 @@ impl TrainConfig {
         positive("learning_rate", self.learning_rate)?;
         positive("prior_std", self.prior_std)?;
         positive("posterior_std_init", self.posterior_std_init)?;
+        positive("kl_weight", self.kl_weight)?;
         positive("noise_std", self.noise_std)?;
         if !(self.val_fraction > 0.0 && self.val_fraction < 1.0) {
             return bad(

@@ -37,8 +37,10 @@ pub(crate) struct Objective {
     pub noise_std: f64,
     /// MC weight draws per step (L).
     pub mc_samples: usize,
-    /// Training-set size N (the KL weight is 1 / N per row).
+    /// Training-set size N (the KL weight is `kl_weight / N` per row).
     pub n_train: usize,
+    /// Fraction of the full ELBO's KL term (1: the ELBO).
+    pub kl_weight: f64,
 }
 
 /// One evaluation of the objective.
@@ -48,7 +50,7 @@ pub(crate) struct StepLoss {
     pub data: f64,
     /// Total KL of the posterior from the prior (0 for the DNN).
     pub kl: f64,
-    /// `data + kl / N`.
+    /// `data + kl_weight * kl / N`.
     pub loss: f64,
 }
 
@@ -197,7 +199,7 @@ impl<T: Real> Engine<T> {
                 let kl = kl_gaussian(&params[..d], &self.sigma, prior).to_f64();
                 let (g_mu, rest) = grad.split_at_mut(d);
                 let (g_rho, g_noise) = rest.split_at_mut(d);
-                let kl_scale = T::from_f64(1.0 / obj.n_train as f64);
+                let kl_scale = T::from_f64(obj.kl_weight / obj.n_train as f64);
                 kl_backward(
                     &params[..d],
                     &self.sigma,
@@ -239,7 +241,7 @@ impl<T: Real> Engine<T> {
                 StepLoss {
                     data,
                     kl,
-                    loss: data + kl / obj.n_train as f64,
+                    loss: data + obj.kl_weight * kl / obj.n_train as f64,
                 }
             }
         }
@@ -309,7 +311,7 @@ impl<T: Real> Engine<T> {
         StepLoss {
             data,
             kl,
-            loss: data + kl / obj.n_train.max(1) as f64,
+            loss: data + obj.kl_weight * kl / obj.n_train.max(1) as f64,
         }
     }
 }
@@ -331,7 +333,7 @@ mod tests {
     /// The whole objective (all layers, ReLU, sampled weights with fixed
     /// eps, KL, learned noise, two chunks, two threads) against central
     /// differences in f64: the same code that trains in f32.
-    fn check(kind: Kind, learn_noise: bool, mc: usize) {
+    fn check(kind: Kind, learn_noise: bool, mc: usize, kl_weight: f64) {
         let sizes = [3, 6, 4, 1];
         let layout = ParamLayout::new(kind, &sizes, learn_noise).unwrap();
         let rows = 70;
@@ -346,6 +348,7 @@ mod tests {
             noise_std: 0.3,
             mc_samples: mc,
             n_train: 500,
+            kl_weight,
         };
         let mut eng = Engine::<f64>::new(layout.clone(), rows, 2);
         let mut grad = vec![0.0; layout.len];
@@ -375,13 +378,40 @@ mod tests {
 
     #[test]
     fn bnn_objective_gradient_matches_finite_differences() {
-        check(Kind::Bnn, true, 1);
-        check(Kind::Bnn, false, 2);
+        check(Kind::Bnn, true, 1, 1.0);
+        check(Kind::Bnn, false, 2, 0.01);
     }
 
     #[test]
     fn dnn_objective_gradient_matches_finite_differences() {
-        check(Kind::Dnn, false, 1);
+        check(Kind::Dnn, false, 1, 1.0);
+    }
+
+    #[test]
+    fn the_kl_weight_scales_only_the_kl_term() {
+        let layout = ParamLayout::new(Kind::Bnn, &[3, 5, 1], false).unwrap();
+        let rows = 40;
+        let (x, y) = data(rows, 3);
+        let p: Vec<f64> = layout.init(&mut Xoshiro256PlusPlus::seed_from_u64(1), 0.3, 0.2);
+        let mut eng = Engine::<f64>::new(layout.clone(), rows, 1);
+        let mut grad = vec![0.0; layout.len];
+        let mut at = |kl_weight| {
+            let obj = Objective {
+                prior_std: 0.5,
+                noise_std: 0.2,
+                mc_samples: 1,
+                n_train: 100,
+                kl_weight,
+            };
+            let mut r = Xoshiro256PlusPlus::seed_from_u64(5);
+            eng.loss_and_grad(&p, &x, &y, rows, &obj, &mut r, &mut grad)
+        };
+        let (full, tenth) = (at(1.0), at(0.1));
+        assert_eq!(full.data, tenth.data);
+        assert_eq!(full.kl, tenth.kl);
+        assert!(full.kl > 0.0);
+        assert!((full.loss - (full.data + full.kl / 100.0)).abs() < 1e-12);
+        assert!((tenth.loss - (tenth.data + 0.1 * tenth.kl / 100.0)).abs() < 1e-12);
     }
 
     #[test]
@@ -397,6 +427,7 @@ mod tests {
             noise_std: 0.1,
             mc_samples: 1,
             n_train: 200,
+            kl_weight: 1.0,
         };
         let run = |threads| {
             let mut eng = Engine::<f32>::new(layout.clone(), 200, threads);

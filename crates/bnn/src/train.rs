@@ -118,6 +118,7 @@ pub fn train(
             1
         },
         n_train,
+        kl_weight: config.kl_weight,
     };
     let mut shuffle_rng = stream(config.seed, STREAM_SHUFFLE);
     let mut noise_rng = stream(config.seed, STREAM_NOISE);

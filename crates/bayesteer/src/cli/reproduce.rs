@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use bayesteer::reproduce::{ReproduceJob, TrackSet, reproduce};
+use anyhow::bail;
+use bayesteer::reproduce::{ReproduceJob, SweepConfig, TrackSet, reproduce, sweep};
 use clap::Args;
 
 use super::Context;
@@ -15,10 +16,15 @@ pub struct ReproduceArgs {
     /// The results folder (README.md, results.csv, figures/, runs/, ...).
     #[arg(long, default_value = "results")]
     out: PathBuf,
-    /// auto (TORCS's tracks when installed, else the project's), torcs or
-    /// project.
-    #[arg(long, default_value = "auto")]
-    tracks: TrackSet,
+    /// auto (TORCS's tracks when found, else the project's; the default),
+    /// torcs or project.
+    #[arg(long)]
+    tracks: Option<TrackSet>,
+    /// Instead of the experiment, the CoV sweep of this config (e.g.
+    /// configs/sweep-cov.toml): train the BNN over its grid, drive under
+    /// the paper's CoV trigger, write the answer to OUT/README.md.
+    #[arg(long, value_name = "CONFIG")]
+    sweep: Option<PathBuf>,
     /// The small variant: little data, a few epochs, short drives (checks
     /// the pipeline in a couple of minutes; its numbers mean little).
     #[arg(long)]
@@ -37,20 +43,31 @@ pub struct ReproduceArgs {
 impl ReproduceArgs {
     /// Runs the command.
     pub fn run(self, ctx: &Context) -> anyhow::Result<()> {
+        let start = std::time::Instant::now();
+        let mut say = |line: &str| {
+            if !ctx.quiet {
+                eprintln!("[{:>6.1} s] {line}", start.elapsed().as_secs_f64());
+            }
+        };
+        if let Some(path) = &self.sweep {
+            if self.quick || self.tracks.is_some() {
+                bail!("--sweep takes its tracks, data and training from its config: drop --quick and --tracks");
+            }
+            let mut config = SweepConfig::load(path)?;
+            config.seed = self.seed;
+            sweep(&config, path, &self.out, self.force, &mut say)?;
+            println!("sweep in {}", self.out.join("README.md").display());
+            return Ok(());
+        }
         let job = ReproduceJob {
             out: self.out.clone(),
-            tracks: self.tracks,
+            tracks: self.tracks.unwrap_or(TrackSet::Auto),
             quick: self.quick,
             seed: self.seed,
             jobs: self.jobs,
             force: self.force,
         };
-        let start = std::time::Instant::now();
-        reproduce(&job, &mut |line| {
-            if !ctx.quiet {
-                eprintln!("[{:>6.1} s] {line}", start.elapsed().as_secs_f64());
-            }
-        })?;
+        reproduce(&job, &mut say)?;
         println!("results in {}", self.out.join("README.md").display());
         Ok(())
     }

@@ -17,6 +17,8 @@ mod claims;
 mod odd;
 mod plan;
 mod results;
+mod sweep;
+mod sweep_report;
 
 pub use claims::{
     Claim, HAIRPIN_LEAD_M, Verdict, claim_for, drive_matches, hairpin_at, judge, summary,
@@ -24,6 +26,8 @@ pub use claims::{
 pub use odd::{gaussian_odd_fraction, odd_fraction};
 pub use plan::{ControllerPlan, PAPER_TESTS, PAPER_TRAIN, Plan, TrackSet, plan};
 pub use results::{ResultRow, verdicts, write_results};
+pub use sweep::{SWEEP_TRIGGERS, Setting, SweepConfig, SweepDrive, SweepGrid, SweepResult, sweep};
+pub use sweep_report::{DriveStats, claims_matched, drive_stats};
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
