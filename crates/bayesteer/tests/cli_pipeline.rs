@@ -2,94 +2,11 @@
 //! track, and the bad inputs each command must refuse with a clear message
 //! and a failing exit code (never a panic, never a lost file).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::OnceLock;
+mod cli_common;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_bayesteer"))
-}
+use std::path::Path;
 
-fn run(args: &[&str]) -> Output {
-    bin()
-        .args(args)
-        .arg("-q")
-        .output()
-        .expect("the binary runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = run(args);
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success(), "bayesteer {args:?} failed:\n{text}");
-    text
-}
-
-/// Fails with an `error:` that mentions every one of `needles`, and no panic.
-fn fails(args: &[&str], needles: &[&str]) {
-    let out = run(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "bayesteer {args:?} should fail");
-    assert!(
-        !err.contains("panicked"),
-        "bayesteer {args:?} panicked:\n{err}"
-    );
-    for n in needles {
-        assert!(
-            err.contains(n),
-            "bayesteer {args:?}: expected '{n}' in:\n{err}"
-        );
-    }
-}
-
-/// A dataset and a BNN and a DNN trained on it, made once for all tests.
-struct Fixture {
-    _dir: tempfile::TempDir,
-    root: PathBuf,
-}
-
-fn fixture() -> &'static Fixture {
-    static F: OnceLock<Fixture> = OnceLock::new();
-    F.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
-        let root = dir.path().to_path_buf();
-        let p = |f: &str| root.join(f).display().to_string();
-        ok(&[
-            "collect",
-            "--track",
-            "oakfield",
-            "--speeds",
-            "45",
-            "--every",
-            "10",
-            "--out",
-            &p("d.mcap"),
-        ]);
-        for kind in ["bnn", "dnn"] {
-            ok(&[
-                "train",
-                &p("d.mcap"),
-                "--kind",
-                kind,
-                "--epochs",
-                "3",
-                "--hidden",
-                "32,16",
-                "--out",
-                &p(&format!("{kind}.safetensors")),
-            ]);
-        }
-        Fixture { _dir: dir, root }
-    })
-}
-
-fn path(f: &str) -> String {
-    fixture().root.join(f).display().to_string()
-}
+use cli_common::{fails, fixture, ok, path};
 
 #[test]
 fn collect_train_drive_eval_produce_every_file() {
@@ -146,6 +63,77 @@ fn collect_train_drive_eval_produce_every_file() {
     let table = std::fs::read_to_string(root.join("eval/eval.csv")).unwrap();
     assert_eq!(table.lines().count(), 3, "{table}");
     assert!(table.contains("kestrel-ridge"));
+}
+
+/// Every estimator drives under the paper's supervisor: MC dropout and the
+/// ensemble through their samples, the BNN's moments without any.
+#[test]
+fn every_estimator_drives_and_the_report_says_what_it_sampled() {
+    let drive = |model: &str, extra: &[&str], out: &str| {
+        let mut args = vec![
+            "drive",
+            "--model",
+            model,
+            "--track",
+            "longmere",
+            "--samples",
+            "6",
+            "--time-limit",
+            "1",
+            "--out",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        ok(&args);
+        let text = std::fs::read_to_string(Path::new(out).join("report.json")).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text).unwrap()
+    };
+    let r = drive(
+        &path("bnn.safetensors"),
+        &["--estimator", "moments"],
+        &path("mom"),
+    );
+    assert_eq!(r["samples"], 0, "moments draw no samples");
+    assert!(r["mean_std"].as_f64().unwrap() > 0.0, "{r}");
+    let job = std::fs::read_to_string(Path::new(&path("mom")).join("job.json")).unwrap();
+    assert!(job.contains("\"estimator\": \"moments\""), "{job}");
+    let r = drive(&path("ensemble.safetensors"), &[], &path("ens"));
+    assert_eq!(
+        (r["model_kind"].as_str(), r["samples"].as_u64()),
+        (Some("ensemble"), Some(3))
+    );
+    assert!(r["mean_std"].as_f64().unwrap() > 0.0, "{r}");
+    let r = drive(&path("dropout.safetensors"), &[], &path("drop"));
+    assert_eq!(
+        (r["model_kind"].as_str(), r["samples"].as_u64()),
+        (Some("dropout"), Some(6))
+    );
+    assert!(r["mean_std"].as_f64().unwrap() > 0.0, "{r}");
+    fails(
+        &[
+            "drive",
+            "--model",
+            &path("ensemble.safetensors"),
+            "--track",
+            "longmere",
+            "--estimator",
+            "moments",
+            "--out",
+            &path("bad_mom"),
+        ],
+        &["moments", "ensemble"],
+    );
+    fails(
+        &[
+            "train",
+            &path("d.mcap"),
+            "--kind",
+            "gp",
+            "--out",
+            &path("gp.safetensors"),
+        ],
+        &["gp", "ensemble"],
+    );
 }
 
 #[test]
@@ -397,4 +385,55 @@ fn drive_refuses_bad_input() {
         ],
         &["sensor configuration", "differs"],
     );
+}
+
+#[test]
+fn a_drive_log_carries_the_drive_channels_with_their_schemas() {
+    let out = path("logged");
+    ok(&[
+        "drive",
+        "--model",
+        &path("bnn.safetensors"),
+        "--track",
+        "longmere",
+        "--samples",
+        "8",
+        "--time-limit",
+        "6",
+        "--seed",
+        "7",
+        "--out",
+        &out,
+    ]);
+    let bytes = std::fs::read(Path::new(&out).join("drive.mcap")).unwrap();
+    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut errors = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        let want = match m.channel.topic.as_str() {
+            "/uncertainty" => Some(bayesteer::drive::UNCERTAINTY.schema),
+            "/handover" => Some(bayesteer::drive::HANDOVER.schema),
+            _ => None,
+        };
+        if let Some(want) = want {
+            assert_eq!(schema.name, want.name);
+            assert_eq!(schema.data.as_ref(), want.text.as_bytes());
+            let schema: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+            let msg: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            errors.extend(bayesteer_log::schema_violations(
+                &schema,
+                &msg,
+                &m.channel.topic,
+            ));
+        }
+        *counts.entry(m.channel.topic.clone()).or_default() += 1;
+    }
+    assert!(errors.is_empty(), "{errors:#?}");
+    assert_eq!(counts["/uncertainty"], counts["/scan"], "{counts:?}");
+    // This drive hands over (the fixture's BNN is barely trained), and each
+    // handover is also a line on /log.
+    let handovers = counts.get("/handover").copied().unwrap_or(0);
+    assert!(handovers >= 1, "{counts:?}");
+    assert_eq!(counts["/log"], handovers, "{counts:?}");
 }

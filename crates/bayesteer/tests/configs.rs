@@ -2,6 +2,7 @@
 //! the examples the README points at cannot rot.
 
 use bayesteer::collect::CollectJob;
+use bayesteer::reproduce::{self, TrackSet};
 use bayesteer_bnn::TrainConfig;
 
 fn read(name: &str) -> String {
@@ -24,6 +25,18 @@ fn train_config_parses_and_validates() {
     cfg.validate().unwrap();
 }
 
+/// The file says `bayesteer reproduce` trains with it; reproduce builds its
+/// settings in code, so the two must not drift apart.
+#[test]
+fn train_config_is_what_reproduce_trains_with() {
+    let file: TrainConfig = toml::from_str(&read("train-paper.toml")).unwrap();
+    let plan = reproduce::plan(TrackSet::Project, false, file.seed).unwrap();
+    assert_eq!(
+        plan.train, file,
+        "reproduce's full plan differs from train-paper.toml"
+    );
+}
+
 #[test]
 fn every_config_file_is_covered() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs");
@@ -32,5 +45,21 @@ fn every_config_file_is_covered() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names, ["collect-forza.toml", "train-paper.toml"]);
+    assert_eq!(
+        names,
+        [
+            "collect-forza.toml",
+            "study-default.toml",
+            "study-quick.toml",
+            "train-paper.toml"
+        ]
+    );
+}
+
+#[test]
+fn study_configs_parse_and_validate() {
+    for name in ["study-default.toml", "study-quick.toml"] {
+        let c = bayesteer::study::config::StudyConfig::from_toml(&read(name), name).unwrap();
+        c.validate().unwrap_or_else(|e| panic!("{name}: {e:#}"));
+    }
 }

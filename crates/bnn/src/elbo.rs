@@ -16,9 +16,11 @@
 //! reduced in chunk order, so the result is bit-identical for any thread
 //! count.
 
-use rand::Rng;
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::{Rng, SeedableRng};
 
 use crate::activation::softplus_and_sigmoid;
+use crate::dropout::Dropout;
 use crate::layer_bayes::{kl_backward, kl_gaussian, posterior_backward, sample_weights};
 use crate::layout::{Kind, ParamLayout};
 use crate::network::{ChunkWork, DataLoss};
@@ -41,6 +43,16 @@ pub(crate) struct Objective {
     pub n_train: usize,
     /// Fraction of the full ELBO's KL term (1: the ELBO).
     pub kl_weight: f64,
+    /// Dropout after every hidden ReLU while training (deterministic
+    /// kinds): one `u64` of the step's RNG seeds the masks, each chunk
+    /// its own stream from it, so the masks do not depend on the thread
+    /// count. Evaluation never drops.
+    pub dropout: Option<Dropout>,
+}
+
+/// The mask RNG of chunk `c` of a step seeded by `step`.
+fn chunk_rng(step: u64, c: usize) -> Xoshiro256PlusPlus {
+    Xoshiro256PlusPlus::seed_from_u64(step ^ (c as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15))
 }
 
 /// One evaluation of the objective.
@@ -81,6 +93,7 @@ fn run_chunks<T: Real>(
     rows: usize,
     loss: DataLoss<T>,
     backward: bool,
+    dropout: Option<(Dropout, u64)>,
 ) -> (f64, f64) {
     let n_in = layout.sizes[0];
     let active = rows.div_ceil(CHUNK_ROWS);
@@ -89,7 +102,8 @@ fn run_chunks<T: Real>(
         let r0 = c * CHUNK_ROWS;
         let rc = CHUNK_ROWS.min(rows - r0);
         let xc = &x[r0 * n_in..(r0 + rc) * n_in];
-        ws.forward(layout, w, xc, rc);
+        let mut rng = dropout.map(|(d, step)| (d, chunk_rng(step, c)));
+        ws.forward(layout, w, xc, rc, rng.as_mut().map(|(d, r)| (*d, r)));
         ws.loss_and_backward(layout, w, xc, &y[r0..r0 + rc], rc, loss, backward);
     });
     if backward {
@@ -172,8 +186,9 @@ impl<T: Real> Engine<T> {
         let d = self.layout.dense_len;
         grad.fill(T::ZERO);
         match self.layout.kind {
-            Kind::Dnn => {
+            Kind::Dnn | Kind::Dropout | Kind::Ensemble => {
                 let scale = T::ONE / T::from_f64(rows as f64);
+                let dropout = obj.dropout.map(|d| (d, rng.next_u64()));
                 let (sum, _) = run_chunks(
                     &self.layout,
                     self.threads,
@@ -185,6 +200,7 @@ impl<T: Real> Engine<T> {
                     rows,
                     DataLoss::Squared { scale },
                     true,
+                    dropout,
                 );
                 let data = sum / rows as f64;
                 StepLoss {
@@ -229,6 +245,7 @@ impl<T: Real> Engine<T> {
                         rows,
                         loss,
                         true,
+                        None,
                     );
                     posterior_backward(&self.dense_grad, &self.eps, &self.dsigma, g_mu, g_rho);
                     sum += s;
@@ -264,7 +281,7 @@ impl<T: Real> Engine<T> {
         let n_in = self.layout.sizes[0];
         let cap = self.capacity();
         let (draws, kl, loss) = match self.layout.kind {
-            Kind::Dnn => {
+            Kind::Dnn | Kind::Dropout | Kind::Ensemble => {
                 self.w.copy_from_slice(&params[..d]);
                 (1, 0.0, DataLoss::Squared { scale: T::ONE })
             }
@@ -302,6 +319,7 @@ impl<T: Real> Engine<T> {
                     rc,
                     loss,
                     false,
+                    None,
                 );
                 sum += s;
                 r0 += rc;
@@ -349,6 +367,7 @@ mod tests {
             mc_samples: mc,
             n_train: 500,
             kl_weight,
+            dropout: (kind == Kind::Dropout).then(|| Dropout::new(0.3)),
         };
         let mut eng = Engine::<f64>::new(layout.clone(), rows, 2);
         let mut grad = vec![0.0; layout.len];
@@ -402,6 +421,7 @@ mod tests {
                 mc_samples: 1,
                 n_train: 100,
                 kl_weight,
+                dropout: None,
             };
             let mut r = Xoshiro256PlusPlus::seed_from_u64(5);
             eng.loss_and_grad(&p, &x, &y, rows, &obj, &mut r, &mut grad)
@@ -412,6 +432,13 @@ mod tests {
         assert!(full.kl > 0.0);
         assert!((full.loss - (full.data + full.kl / 100.0)).abs() < 1e-12);
         assert!((tenth.loss - (tenth.data + 0.1 * tenth.kl / 100.0)).abs() < 1e-12);
+    }
+
+    /// Training with dropout: the masks are fixed by the seeded step RNG,
+    /// so the objective is a smooth function of the weights between kinks.
+    #[test]
+    fn dropout_objective_gradient_matches_finite_differences() {
+        check(Kind::Dropout, false, 1, 1.0);
     }
 
     #[test]
@@ -428,6 +455,7 @@ mod tests {
             mc_samples: 1,
             n_train: 200,
             kl_weight: 1.0,
+            dropout: None,
         };
         let run = |threads| {
             let mut eng = Engine::<f32>::new(layout.clone(), 200, threads);

@@ -13,6 +13,8 @@
 //!    held:  held += 1            (enter Autonomous with held: 0)   clear: clear += 1
 //!    clear: held = 0                                               held:  clear = 0
 //!           |                                                               |
+//!    sensor: -> Manual { clear: 0 } at once   sensor: clear = 0
+//!           |                                                               |
 //!           +------------------------------ finish -------------------------+
 //!                                             |
 //!                                             v
@@ -27,6 +29,18 @@
 //! (`Manual`), and `clear` counts the consecutive clear ticks; a held tick
 //! resets it. On the `K_off`-th consecutive clear tick the network drives
 //! again. So exactly `K_on - 1` held ticks never switch, and `K_on` do.
+//! An impossible scan (`sensor`, see [`crate::sensor_health`]) needs no
+//! count: the safety driver takes over on that very tick, and in `Manual` it
+//! counts as a held tick (the wheel goes back only after `K_off` clear
+//! ticks with a working sensor).
+//!
+//! With a minimum manual time `M` ([`HandoverMachine::with_min_manual`]) the
+//! return also waits until the safety driver has driven `M` ticks (the
+//! takeover tick is the first): a run of clear ticks that reaches `K_off`
+//! sooner goes on counting and hands back on the first tick at which both
+//! hold. In `Manual`, "clear" is what the caller says it is: the
+//! [`crate::Supervisor`] feeds `Clear` only on ticks its hand-back rule
+//! calls ready.
 //!
 //! Time is passed in: every input carries the tick index (after tick `n`
 //! comes tick `n + 1`; the first tick may be any number) and `s`, the car's
@@ -47,6 +61,7 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SupervisorError};
+use crate::sensor_health::ScanFault;
 
 /// Who drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -117,6 +132,11 @@ pub enum Reason {
         /// Length of the run of clear ticks, ticks.
         ticks: u32,
     },
+    /// The scan was impossible: the network was not asked.
+    Sensor {
+        /// What was wrong with it.
+        fault: ScanFault,
+    },
 }
 
 impl fmt::Display for Reason {
@@ -128,6 +148,7 @@ impl fmt::Display for Reason {
             Reason::TriggerClear { ticks } => {
                 write!(f, "trigger clear for {ticks} consecutive ticks")
             }
+            Reason::Sensor { fault } => write!(f, "sensor: {fault}"),
         }
     }
 }
@@ -164,6 +185,8 @@ pub enum Input {
     Held,
     /// A tick on which the trigger was clear.
     Clear,
+    /// A tick whose scan was impossible.
+    Sensor(ScanFault),
     /// The end of the run.
     Finish,
 }
@@ -174,6 +197,10 @@ pub struct HandoverMachine {
     state: State,
     on_ticks: u32,
     off_ticks: u32,
+    /// Ticks the safety driver keeps the wheel at least.
+    min_manual: u32,
+    /// The tick the safety driver last took over, while manual.
+    manual_since: Option<u64>,
     /// The last tick processed, if any.
     last_tick: Option<u64>,
 }
@@ -193,8 +220,17 @@ impl HandoverMachine {
             state: State::Autonomous { held: 0 },
             on_ticks,
             off_ticks,
+            min_manual: 0,
+            manual_since: None,
             last_tick: None,
         })
+    }
+
+    /// The same machine, whose safety driver keeps the wheel for at least
+    /// `ticks` ticks after each takeover (see the module doc).
+    pub fn with_min_manual(mut self, ticks: u32) -> Self {
+        self.min_manual = ticks;
+        self
     }
 
     /// The current state.
@@ -220,6 +256,16 @@ impl HandoverMachine {
     /// A tick on which the trigger was clear.
     pub fn trigger_clear(&mut self, tick: u64, s: f64) -> Result<Option<HandoverEvent>> {
         self.transition(Input::Clear, tick, s)
+    }
+
+    /// A tick whose scan was impossible: hands over at once.
+    pub fn sensor_failed(
+        &mut self,
+        tick: u64,
+        s: f64,
+        fault: ScanFault,
+    ) -> Result<Option<HandoverEvent>> {
+        self.transition(Input::Sensor(fault), tick, s)
     }
 
     /// The end of the run at `final_tick` (not before the last tick
@@ -261,19 +307,35 @@ impl HandoverMachine {
             }
             (State::Autonomous { .. }, Input::Clear) => (State::Autonomous { held: 0 }, None),
             (State::Manual { clear }, Input::Clear) => {
-                if clear + 1 >= self.off_ticks {
+                let driven = self.manual_since.map_or(u64::MAX, |since| tick - since);
+                if clear.saturating_add(1) >= self.off_ticks && driven >= u64::from(self.min_manual)
+                {
                     let reason = Reason::TriggerClear {
                         ticks: self.off_ticks,
                     };
                     (State::Autonomous { held: 0 }, Some(reason))
                 } else {
-                    (State::Manual { clear: clear + 1 }, None)
+                    (
+                        State::Manual {
+                            clear: clear.saturating_add(1),
+                        },
+                        None,
+                    )
                 }
             }
             (State::Manual { .. }, Input::Held) => (State::Manual { clear: 0 }, None),
+            (State::Autonomous { .. }, Input::Sensor(fault)) => {
+                (State::Manual { clear: 0 }, Some(Reason::Sensor { fault }))
+            }
+            (State::Manual { .. }, Input::Sensor(_)) => (State::Manual { clear: 0 }, None),
         };
         let from = self.state.mode();
         self.state = next;
+        match (from, next.mode()) {
+            (Mode::Autonomous, Mode::Manual) => self.manual_since = Some(tick),
+            (_, Mode::Autonomous) => self.manual_since = None,
+            _ => {}
+        }
         if input != Input::Finish {
             self.last_tick = Some(tick);
         }
@@ -301,7 +363,9 @@ impl HandoverMachine {
             (Input::Finish, Some(last)) if tick < last => {
                 Err(SupervisorError::FinalTickBeforeLast { last, got: tick })
             }
-            (Input::Held | Input::Clear, Some(last)) if Some(tick) != last.checked_add(1) => {
+            (Input::Held | Input::Clear | Input::Sensor(_), Some(last))
+                if Some(tick) != last.checked_add(1) =>
+            {
                 Err(SupervisorError::TickOutOfOrder {
                     last,
                     expected: last.saturating_add(1),
@@ -325,6 +389,30 @@ mod tests {
         assert_eq!(e.reason, Reason::TriggerHeld { ticks: 1 });
         let e = m.trigger_clear(1, 2.0).unwrap().unwrap();
         assert_eq!((e.tick, e.s, e.to), (1, 2.0, Mode::Autonomous));
+    }
+
+    #[test]
+    fn an_impossible_scan_hands_over_at_once_and_holds_the_wheel() {
+        let mut m = HandoverMachine::new(50, 2).unwrap();
+        m.trigger_clear(0, 0.0).unwrap();
+        let fault = ScanFault::NonFinite { beam: 9 };
+        let e = m.sensor_failed(1, 3.0, fault).unwrap().unwrap();
+        assert_eq!((e.tick, e.from, e.to), (1, Mode::Autonomous, Mode::Manual));
+        assert_eq!(e.reason, Reason::Sensor { fault });
+        assert_eq!(
+            e.to_string(),
+            "tick 1 (s = 3.0 m): autonomous -> manual: sensor: beam 9 is not a finite number"
+        );
+        m.trigger_clear(2, 0.0).unwrap();
+        assert_eq!(m.sensor_failed(3, 0.0, fault).unwrap(), None);
+        assert_eq!(
+            m.state(),
+            State::Manual { clear: 0 },
+            "a bad scan resets the count"
+        );
+        m.trigger_clear(4, 0.0).unwrap();
+        let back = m.trigger_clear(5, 0.0).unwrap().unwrap();
+        assert_eq!(back.reason, Reason::TriggerClear { ticks: 2 });
     }
 
     #[test]
@@ -366,6 +454,28 @@ mod tests {
         let err = SupervisorError::Finished { final_tick: 0 };
         assert_eq!(m.trigger_clear(1, 0.0), Err(err.clone()));
         assert_eq!(m.finish(1, 0.0), Err(err));
+    }
+
+    #[test]
+    fn a_minimum_manual_time_holds_the_wheel_past_the_clear_count() {
+        // Takeover at tick 0; 2 clear ticks would hand back at tick 2, but
+        // the safety driver keeps the wheel for 5 ticks: back at tick 5.
+        let mut m = HandoverMachine::new(1, 2).unwrap().with_min_manual(5);
+        m.trigger_held(0, 0.0).unwrap().unwrap();
+        for t in 1..5 {
+            assert!(m.trigger_clear(t, 0.0).unwrap().is_none(), "tick {t}");
+            assert_eq!(m.mode(), Mode::Manual);
+        }
+        let e = m.trigger_clear(5, 0.0).unwrap().unwrap();
+        assert_eq!((e.tick, e.to), (5, Mode::Autonomous));
+        // A held tick after the minimum still restarts the clear count.
+        m.trigger_held(6, 0.0).unwrap().unwrap();
+        for t in 7..11 {
+            m.trigger_clear(t, 0.0).unwrap();
+        }
+        m.trigger_held(11, 0.0).unwrap();
+        assert!(m.trigger_clear(12, 0.0).unwrap().is_none());
+        assert!(m.trigger_clear(13, 0.0).unwrap().is_some());
     }
 
     #[test]

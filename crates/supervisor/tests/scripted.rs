@@ -106,6 +106,7 @@ fn the_network_drives_again_after_fifty_clear_ticks() {
             end_tick: Some(149),
             end_s: Some(14.9),
             ticks: 100,
+            reason: Reason::TriggerHeld { ticks: 50 },
         }]
     );
     assert_eq!(
@@ -210,6 +211,7 @@ fn a_bad_tick_changes_nothing() {
         trigger: Trigger::Std { threshold: 0.1 },
         on_ticks: 2,
         off_ticks: 2,
+        ..SupervisorConfig::default()
     })
     .unwrap();
     sup.tick(0, 0.0, &WIDE).unwrap();

@@ -5,10 +5,11 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use bayesteer::drive::{DriveJob, drive};
-use bayesteer::eval::{EvalJob, eval, table_markdown};
+use bayesteer::eval::{EvalJob, check_tracks, eval, table_markdown};
 use bayesteer::expert::ExpertKind;
-use bayesteer_sim::lidar::LidarParams;
-use bayesteer_supervisor::{SupervisorConfig, Trigger};
+use bayesteer_bnn::Estimator;
+use bayesteer_sim::lidar::{LidarParams, SensorFault};
+use bayesteer_supervisor::{HandBack, SupervisorConfig, Trigger};
 use clap::Args;
 
 use super::{Context, progress, read_toml};
@@ -21,18 +22,33 @@ pub struct DriveSettings {
     model: PathBuf,
     /// When to hand over: cov:T (|CoV| > T %, the paper's, T = 3),
     /// std:T (std > T), relstd:R:F (std > R * max(|mean|, F), sound near a
-    /// zero mean) or never (the network alone).
+    /// zero mean), never (the network alone) or any(A,B,...) (when any of
+    /// them holds).
     #[arg(long, default_value = "cov:3")]
     trigger: Trigger,
     /// Consecutive triggered ticks before the safety driver takes over.
     #[arg(long, default_value_t = 50)]
     on: u32,
-    /// Consecutive clear ticks before the network gets the wheel back.
+    /// Consecutive ready ticks (see --hand-back) before the network gets
+    /// the wheel back.
     #[arg(long, default_value_t = 50)]
     off: u32,
+    /// What makes a manual tick ready: clear (the trigger is clear, the
+    /// paper's) or agree:TOL[:CURV] (also the network's steering within TOL
+    /// of the safety driver's, and the track's |curvature| ahead below CURV
+    /// 1/m, default 0.01).
+    #[arg(long, default_value = "clear")]
+    hand_back: HandBack,
+    /// Ticks the safety driver keeps the wheel at least after a takeover.
+    #[arg(long, default_value_t = 0)]
+    min_manual: u32,
     /// Monte Carlo samples of the steering per tick.
     #[arg(long, default_value_t = 30)]
     samples: usize,
+    /// How a BNN's spread is estimated: `mc` (the samples) or `moments`
+    /// (mean and variance propagated through the layers in one pass).
+    #[arg(long, default_value = "mc")]
+    estimator: Estimator,
     /// Laps to drive.
     #[arg(long, default_value_t = 1)]
     laps: u32,
@@ -43,6 +59,11 @@ pub struct DriveSettings {
     /// The safety driver: mpc or pid.
     #[arg(long, default_value = "mpc")]
     safety: ExpertKind,
+    /// Turn the takeover mode off: at a handover the safety driver steers
+    /// only and the shared speed controller keeps the cruise (default: it
+    /// owns the speed until it has recovered the line).
+    #[arg(long)]
+    no_takeover: bool,
     /// Cruise speed, mph (capped in curves by the shared speed controller).
     #[arg(long, default_value_t = 60.0)]
     speed: f64,
@@ -56,6 +77,14 @@ pub struct DriveSettings {
     /// must be the model's (default: the model's).
     #[arg(long)]
     lidar: Option<PathBuf>,
+    /// A sensor fault on the network's scan, KIND[:VALUE]:BEAMS@T (from T s
+    /// on; BEAMS `all` or indices like 0,9,18): dead[:max|-1], stuck,
+    /// noise:K (std times K), bias:M (offset, m), dropout:DURATION:all (no
+    /// scan for e.g. 200ms), nan, inf. Repeatable, applied in order.
+    /// Examples: nan:9@10, dead:0,9,18@20, noise:5:all@0, bias:2.0:9@5,
+    /// dropout:200ms:all@10.
+    #[arg(long = "fault", value_name = "SPEC")]
+    faults: Vec<SensorFault>,
     /// Replace existing outputs.
     #[arg(long)]
     force: bool,
@@ -64,9 +93,11 @@ pub struct DriveSettings {
 impl DriveSettings {
     fn job(&self, track: String, out: Option<PathBuf>) -> anyhow::Result<DriveJob> {
         let supervisor = SupervisorConfig {
-            trigger: self.trigger,
+            trigger: self.trigger.clone(),
             on_ticks: self.on,
             off_ticks: self.off,
+            hand_back: self.hand_back,
+            min_manual_ticks: self.min_manual,
         };
         supervisor.validate()?;
         let lidar = match &self.lidar {
@@ -78,12 +109,15 @@ impl DriveSettings {
             track,
             supervisor,
             samples: self.samples,
+            estimator: self.estimator,
             laps: self.laps,
             time_limit_s: self.time_limit,
             safety: self.safety,
+            takeover: !self.no_takeover,
             cruise_mph: self.speed,
             seed: self.seed,
             lidar,
+            faults: self.faults.clone(),
             out,
             log_every: self.log_every,
             force: self.force,
@@ -111,6 +145,9 @@ impl DriveArgs {
         let job = self
             .settings
             .job(self.track.clone(), Some(self.out.clone()))?;
+        for w in check_tracks(std::slice::from_ref(&self.track))? {
+            tracing::warn!("{w}");
+        }
         let pb = progress::bar(
             ctx,
             1000,
@@ -153,14 +190,21 @@ impl EvalArgs {
     /// Runs the command.
     pub fn run(self, _ctx: &Context) -> anyhow::Result<()> {
         let base = self.settings.job(String::new(), None)?;
-        let reports = eval(&EvalJob {
+        let outcome = eval(&EvalJob {
             base,
             tracks: self.tracks.clone(),
             out: Some(self.out.clone()),
             jobs: self.jobs,
         })?;
-        print!("{}", table_markdown(&reports));
+        for w in &outcome.warnings {
+            tracing::warn!("{w}");
+        }
+        print!("{}", table_markdown(&outcome.rows));
         println!("wrote {}", self.out.display());
-        Ok(())
+        // The table holds every row; the exit code still says some failed.
+        match outcome.failure() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 }

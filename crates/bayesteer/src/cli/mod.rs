@@ -5,9 +5,11 @@
 //! the help text) and one file holding its `XxxArgs` and `run`.
 
 mod collect;
+mod dagger;
 mod drive;
 mod progress;
 mod reproduce;
+mod study;
 mod tracks;
 mod train;
 
@@ -45,6 +47,9 @@ enum Command {
     Collect(collect::CollectArgs),
     /// Train a BNN (or its DNN twin) on datasets and write a model file.
     Train(train::TrainArgs),
+    /// Imitation on the states the network visits (DAgger): the network
+    /// drives, the expert labels, the network is trained again, N times.
+    Dagger(dagger::DaggerArgs),
     /// Drive a model on a track, handing over to the safety driver when its
     /// uncertainty stays high; write drive.mcap and report.json.
     Drive(drive::DriveArgs),
@@ -54,6 +59,10 @@ enum Command {
     /// DNN, drive the test tracks with and without the supervisor, and write
     /// the table and figures.
     Reproduce(reproduce::ReproduceArgs),
+    /// Run a study: scenarios x tracks x controllers x repeats from one
+    /// TOML file; crash rates with intervals, recall and lead time of the
+    /// handovers, failure prediction, trade-off figures.
+    Study(study::StudyArgs),
 }
 
 /// What every command may want to know about the invocation.
@@ -69,9 +78,11 @@ impl Command {
             Command::Tracks(args) => args.run(ctx),
             Command::Collect(args) => args.run(ctx),
             Command::Train(args) => args.run(ctx),
+            Command::Dagger(args) => args.run(ctx),
             Command::Drive(args) => args.run(ctx),
             Command::Eval(args) => args.run(ctx),
             Command::Reproduce(args) => args.run(ctx),
+            Command::Study(args) => args.run(ctx),
         }
     }
 }

@@ -38,6 +38,10 @@ pub struct ReproduceArgs {
     /// Replace the results in a folder that already holds some.
     #[arg(long)]
     force: bool,
+    /// Drive each (track, controller) this many times with different
+    /// seeds (training once); more than one adds rates with 95 % intervals.
+    #[arg(long, default_value_t = 1)]
+    repeats: u32,
 }
 
 impl ReproduceArgs {
@@ -66,6 +70,7 @@ impl ReproduceArgs {
             seed: self.seed,
             jobs: self.jobs,
             force: self.force,
+            repeats: self.repeats,
         };
         reproduce(&job, &mut say)?;
         println!("results in {}", self.out.join("README.md").display());

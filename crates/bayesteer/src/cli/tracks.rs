@@ -4,7 +4,8 @@
 use std::path::PathBuf;
 
 use anyhow::{Context as _, bail};
-use bayesteer_sim::track::{catalog, info::TrackInfo, render, torcs};
+use bayesteer::figures::track_render as render;
+use bayesteer_sim::track::{catalog, info::TrackInfo, torcs};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 
@@ -75,7 +76,11 @@ impl TracksArgs {
 
 fn load(name: &str) -> anyhow::Result<bayesteer_sim::Track> {
     tracing::info!("loading track {name}");
-    catalog::load_track(name).with_context(|| format!("cannot load track '{name}'"))
+    let track = catalog::load_track(name).with_context(|| format!("cannot load track '{name}'"))?;
+    for w in track.warnings() {
+        tracing::warn!("{w}");
+    }
+    Ok(track)
 }
 
 /// One row of `tracks list`.

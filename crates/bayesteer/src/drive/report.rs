@@ -39,6 +39,9 @@ pub struct DriveReport {
     pub samples: usize,
     /// The safety driver.
     pub safety_driver: String,
+    /// Whether the safety driver took the speed at each handover (takeover
+    /// mode).
+    pub takeover: bool,
     /// Cruise speed, m/s.
     pub cruise_speed: f64,
     /// Seed of the run.
@@ -83,8 +86,14 @@ pub struct DriveReport {
     pub max_std: f64,
     /// Total odd counts.
     pub odd_total: u64,
-    /// Ticks on which the safety driver's MPC fell back to PID.
+    /// Ticks on which the safety driver's fallback steered (the MPC's PID
+    /// after a failed solve), as counted by the driver.
     pub safety_fallbacks: u64,
+    /// Ticks whose CoV was clamped at the supervisor's `COV_CAP`, i.e.
+    /// `100 * std > COV_CAP * |mean|`: the MC mean is so close to zero that
+    /// the CoV is beyond any `cov` threshold (which must be below the cap).
+    #[serde(default)]
+    pub cov_saturated_ticks: u64,
 }
 
 impl DriveReport {

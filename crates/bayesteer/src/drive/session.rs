@@ -1,31 +1,38 @@
 //! [`DriveSession`]: one supervised drive, advanced a tick at a time (so a
 //! bench, a Python loop or a GUI can drive it), then finished into a report.
 //!
-//! A tick: scan, predict N MC samples of the steering, let the supervisor
-//! see them, steer with the MC mean (autonomous) or the safety driver
-//! (manual), hold the speed with the shared controller, log, step.
+//! A tick: scan (with the job's sensor faults applied), check the scan is
+//! possible at all (when a supervisor watches: an impossible one hands over
+//! at once and the network is not asked), predict N MC samples of the
+//! steering, let the supervisor see them, steer with the MC mean
+//! (autonomous) or the safety driver (manual), hold the speed with the
+//! shared controller, log, step.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{Kind, Model, ModelMetadata, Prediction, Predictor};
-use bayesteer_sim::driver::{Action, Driver, SpeedController, mph};
-use bayesteer_sim::log::{
-    CarPose, CommandRecord, HandoverRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord,
-    UncertaintyRecord,
-};
+use bayesteer_log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
+use bayesteer_sim::driver::{Action, CarDrivers, Driver, SpeedController, mph};
+use bayesteer_sim::lidar::FaultInjector;
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::World;
-use bayesteer_supervisor::{Mode, Supervisor, TickMetrics, Trigger, check_sample_count};
+use bayesteer_supervisor::{
+    HandBack, Mode, SensorHealth, Supervisor, TickContext, TickMetrics, Trigger, check_sample_count,
+};
 
+use super::records::{HandoverRecord, UncertaintyRecord, write_handover, write_uncertainty};
+use super::tick_inputs::{HAND_BACK_LOOKAHEAD_M, max_curvature_ahead, tick_metrics};
 use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
 use super::{model_lidar, output_files};
 use crate::collect::MAX_SPEED_MPH;
-use crate::expert::{longitudinal, make_driver};
+use crate::expert::make_driver;
 use crate::outputs::{check_free, write_atomic};
 use crate::scene::track_lines;
-use crate::train::kind_name;
+
+/// Mixed into the job's seed for the fault injector's own RNG.
+const FAULT_SEED: u64 = 0x5e45_0f4a_u64;
 
 fn check_cruise(job: &DriveJob) -> Result<()> {
     if !(job.cruise_mph.is_finite() && job.cruise_mph > 0.0 && job.cruise_mph <= MAX_SPEED_MPH) {
@@ -53,7 +60,11 @@ pub struct DriveSession {
     world: World,
     speed: SpeedController,
     safety: Box<dyn Driver + Send>,
+    /// The safety driver took the speed at the last handover (takeover mode).
+    safety_owns_speed: bool,
     sup: Supervisor,
+    /// The steering the safety driver applied on the last tick it drove.
+    last_safety_steer: Option<f64>,
     predictor: Predictor,
     pred: Prediction,
     n: usize,
@@ -61,6 +72,11 @@ pub struct DriveSession {
     files: Option<[PathBuf; 4]>,
     angles: Vec<f32>,
     scan: Vec<f32>,
+    faults: FaultInjector,
+    /// The scan before the faults (kept only when there are faults).
+    clean_scan: Vec<f32>,
+    /// The scan check, `None` for the network alone (trigger `never`).
+    health: Option<SensorHealth>,
     dt_ns: u64,
     limit: f64,
     goal: f64,
@@ -82,14 +98,15 @@ impl DriveSession {
     /// safety driver is the job's (`pid` or `mpc`).
     pub fn new(job: &DriveJob, model: &Model, meta: &ModelMetadata) -> Result<DriveSession> {
         check_cruise(job)?;
-        let safety = make_driver(job.safety, mph(job.cruise_mph))?;
+        let safety = make_driver(job.safety, &job.world.car, mph(job.cruise_mph))?;
         Self::with_safety(job, model, meta, safety)
     }
 
     /// As [`DriveSession::new`], with any [`Driver`] as the safety driver
     /// (a Python callable, a person at a joystick); it steers only, the
-    /// shared speed controller keeps the throttle and brake. The job's
-    /// `safety` field is then unused.
+    /// shared speed controller keeps the throttle and brake, unless its
+    /// [`Driver::take_over`] says it takes the speed. The job's `safety`
+    /// field is then unused.
     pub fn with_safety(
         job: &DriveJob,
         model: &Model,
@@ -109,10 +126,17 @@ impl DriveSession {
         {
             bail!("time limit must be a positive number of seconds, got {t}");
         }
-        let bnn = model.kind() == Kind::Bnn;
-        if bnn {
-            check_sample_count(job.samples)?;
-        } else if job.supervisor.trigger != Trigger::Never {
+        // samples per prediction: the ensemble's are its members, moments
+        // draw none (n only sizes the predictor)
+        let n = match model.kind() {
+            Kind::Dnn => 1,
+            Kind::Ensemble => model.members(),
+            Kind::Bnn | Kind::Dropout => job.samples,
+        };
+        let moments = job.estimator == bayesteer_bnn::Estimator::Moments;
+        if model.kind() != Kind::Dnn && !moments {
+            check_sample_count(n)?;
+        } else if model.kind() == Kind::Dnn && job.supervisor.trigger != Trigger::Never {
             bail!(
                 "a DNN has no uncertainty to watch: drive it with --trigger never (got {})",
                 job.supervisor.trigger
@@ -138,10 +162,30 @@ impl DriveSession {
                 lidar.beams()
             );
         }
+        let faults = FaultInjector::new(
+            job.faults.clone(),
+            lidar.beams(),
+            lidar.range,
+            lidar.noise_std,
+            lidar.noise,
+            job.seed ^ FAULT_SEED,
+        )?;
+        let health = if job.supervisor.trigger == Trigger::Never {
+            None
+        } else {
+            Some(SensorHealth::new(lidar.beams(), lidar.plausible_max())?)
+        };
         let track = load_track(&job.track)?;
         let mut params = job.world.clone();
         params.lidar = lidar.clone();
         params.seed = job.seed;
+        if let Some(sd) = job.lidar_noise_std {
+            if !(sd.is_finite() && sd >= 0.0) {
+                bail!("lidar_noise_std must be a finite number >= 0, got {sd}");
+            }
+            params.lidar.noise = sd > 0.0;
+            params.lidar.noise_std = sd;
+        }
         let mut world = World::new(track, params.clone()).context("building the world")?;
         let track = world.track().clone();
         let cruise = mph(job.cruise_mph);
@@ -172,17 +216,30 @@ impl DriveSession {
             }
             None => None,
         };
+        let start = job.start.unwrap_or(super::StartPose {
+            lateral_m: 0.0,
+            heading_error_rad: 0.0,
+            speed_mps: cruise.min(10.0),
+        });
         world
-            .reset(0.0, 0.0, 0.0, cruise.min(10.0))
+            .reset(
+                0.0,
+                start.lateral_m,
+                start.heading_error_rad,
+                start.speed_mps,
+            )
             .context("placing the car on the start line")?;
-        let n = if bnn { job.samples } else { 1 };
-        let mut predictor = model.predictor(job.seed);
+        let mut predictor = model
+            .predictor_with(job.seed, job.estimator)
+            .with_context(|| format!("{}", job.model.display()))?;
         predictor.reserve(1, n);
         Ok(DriveSession {
             model_kind: model.kind(),
-            speed: SpeedController::new(longitudinal(cruise))?,
+            speed: CarDrivers::for_car(&params.car, cruise).speed_controller()?,
             safety,
-            sup: bayesteer_supervisor::Supervisor::new(job.supervisor)?,
+            safety_owns_speed: false,
+            sup: bayesteer_supervisor::Supervisor::new(job.supervisor.clone())?,
+            last_safety_steer: None,
             predictor,
             pred: Prediction::default(),
             n,
@@ -194,6 +251,9 @@ impl DriveSession {
                 .map(|a| a.to_radians() as f32)
                 .collect(),
             scan: Vec::with_capacity(lidar.beams()),
+            faults,
+            clean_scan: Vec::new(),
+            health,
             dt_ns: (params.dt * 1e9).round() as u64,
             limit: job
                 .time_limit_s
@@ -251,31 +311,80 @@ impl DriveSession {
         }
         let tick = self.tick;
         let obs = self.world.observation();
+        let (s, tp, t, v) = (obs.s, obs.track_pos, obs.time, obs.speed);
         self.scan.clear();
         self.scan.extend_from_slice(obs.scan);
-        let (s, tp, t, v) = (obs.s, obs.track_pos, obs.time, obs.speed);
-        self.predictor
-            .predict_into(&self.scan, self.n, &mut self.pred)?;
-        let out = if self.model_kind == Kind::Bnn {
-            self.sup.tick(tick, s, &self.pred.samples)?
-        } else {
-            let m = TickMetrics {
-                mean: self.pred.mean as f64,
-                std: 0.0,
-                cov: 0.0,
-                cov_saturated: false,
-                odd_count: 0,
-            };
-            self.sup.tick_metrics(tick, s, m)?
-        };
-        if out.mode == Mode::Manual && self.mode == Mode::Autonomous {
-            self.safety.reset();
+        if !self.faults.is_empty() {
+            self.clean_scan.clear();
+            self.clean_scan.extend_from_slice(obs.scan);
+            self.faults.apply(t, &mut self.scan);
         }
-        self.mode = out.mode;
+        let bad_scan = if self.job.safety_only {
+            None
+        } else {
+            self.health.and_then(|h| h.check(&self.scan))
+        };
+        let out = if let Some(fault) = bad_scan {
+            self.sup.sensor_fault(tick, s, fault)?
+        } else {
+            let m = if self.job.safety_only {
+                // The network is not consulted: a zero tick keeps the
+                // supervisor's (never triggered) count of ticks.
+                TickMetrics {
+                    mean: 0.0,
+                    std: 0.0,
+                    cov: 0.0,
+                    cov_saturated: false,
+                    odd_count: 0,
+                }
+            } else {
+                self.predictor
+                    .predict_into(&self.scan, self.n, &mut self.pred)
+                    .with_context(|| {
+                        format!("tick {tick} (t = {t:.3} s): the network cannot read the scan")
+                    })?;
+                tick_metrics(self.model_kind, &self.pred)?
+            };
+            let ctx = TickContext {
+                safety_steer: self.last_safety_steer,
+                curvature_ahead: match self.sup.config().hand_back {
+                    HandBack::Clear => None,
+                    HandBack::Agree { .. } => {
+                        Some(max_curvature_ahead(obs.track, s, HAND_BACK_LOOKAHEAD_M))
+                    }
+                },
+                // No wheel back while the safety driver still brakes or
+                // recovers the line after its takeover.
+                safety_busy: self.mode == Mode::Manual && self.safety.recovering(),
+            };
+            self.sup.tick_with(tick, s, m, &ctx)?
+        };
+        if out.mode == Mode::Manual && self.mode == Mode::Autonomous && !self.job.safety_only {
+            // Takeover mode: the safety driver owns the speed until it has
+            // recovered the line; off, it steers only.
+            self.safety_owns_speed = if self.job.takeover {
+                self.safety.take_over()
+            } else {
+                self.safety.reset();
+                false
+            };
+        }
+        self.mode = if self.job.safety_only {
+            Mode::Manual
+        } else {
+            out.mode
+        };
         let manual = self.mode == Mode::Manual;
-        let (throttle, brake) = self.speed.longitudinal(&obs);
+        let (mut throttle, mut brake) = self.speed.longitudinal(&obs);
+        let mut fell_back = false;
         let steer = if manual {
-            self.safety.act(&obs).steer
+            let a = self.safety.act(&obs);
+            fell_back = self.safety.fell_back();
+            if self.safety_owns_speed {
+                (throttle, brake) = (a.throttle, a.brake);
+            }
+            self.last_safety_steer = Some(a.steer);
+            a.steer
         } else {
             (self.pred.mean as f64).clamp(-1.0, 1.0)
         };
@@ -294,13 +403,16 @@ impl DriveSession {
         tl.track_pos.push(tp);
         tl.speed.push(v);
         tl.steer.push(steer);
-        tl.mean.push(out.metrics.mean);
-        tl.std.push(out.metrics.std);
-        tl.cov.push(out.metrics.cov);
+        // A tick whose scan was impossible measured nothing.
+        let unmeasured = |v: f64| if out.sensor.is_some() { f64::NAN } else { v };
+        tl.mean.push(unmeasured(out.metrics.mean));
+        tl.std.push(unmeasured(out.metrics.std));
+        tl.cov.push(unmeasured(out.metrics.cov));
         tl.odd_count.push(out.metrics.odd_count);
         tl.odd_total.push(out.odd_total);
         tl.triggered.push(out.triggered);
         tl.manual.push(manual);
+        tl.safety_fallback.push(fell_back);
         self.sum_tp += tp.abs();
         self.max_tp = self.max_tp.max(tp.abs());
         let time_ns = tick * self.dt_ns;
@@ -313,13 +425,13 @@ impl DriveSession {
                     to: e.to.to_string(),
                     reason: e.to_string(),
                 };
-                w.write_handover(time_ns, &record)?;
+                write_handover(w, time_ns, &record)?;
             }
             if tick.is_multiple_of(self.job.log_every as u64) {
-                let driver = if manual {
-                    self.safety.name()
-                } else {
-                    kind_name(self.model_kind)
+                let driver = match (manual, fell_back) {
+                    (true, true) => format!("{}:pid-fallback", self.safety.name()),
+                    (true, false) => self.safety.name().to_string(),
+                    (false, _) => self.model_kind.as_str().to_string(),
                 };
                 let command = CommandRecord {
                     tick,
@@ -331,17 +443,21 @@ impl DriveSession {
                     angle: self.world.angle(),
                     s,
                     target_speed: self.speed.last_target(),
-                    driver: driver.to_string(),
+                    driver,
                 };
                 w.write_tick(&TickRecord {
                     time_ns,
-                    pose: CarPose {
-                        x: pose.x,
-                        y: pose.y,
-                        yaw: pose.yaw,
-                    },
+                    x: pose.x,
+                    y: pose.y,
+                    yaw: pose.yaw,
                     beam_angles: &self.angles,
-                    ranges: &self.scan,
+                    // An impossible scan cannot go into a LaserScan: the
+                    // undamaged one is logged, the handover names the fault.
+                    ranges: if bad_scan.is_some() {
+                        &self.clean_scan
+                    } else {
+                        &self.scan
+                    },
                     command: &command,
                 })?;
                 let record = UncertaintyRecord {
@@ -353,7 +469,9 @@ impl DriveSession {
                     odd_total: out.odd_total,
                     mode: self.mode.to_string(),
                 };
-                w.write_uncertainty(time_ns, &record)?;
+                if out.sensor.is_none() {
+                    write_uncertainty(w, time_ns, &record)?;
+                }
             }
         }
         let before = self.world.progress();
@@ -387,13 +505,27 @@ impl DriveSession {
         let report = DriveReport {
             track: w.track().name().to_string(),
             track_length_m: w.track().length(),
-            model: job.model.display().to_string(),
-            model_kind: kind_name(self.model_kind).to_string(),
+            model: if job.safety_only {
+                "-".to_string()
+            } else {
+                job.model.display().to_string()
+            },
+            model_kind: if job.safety_only {
+                "none"
+            } else {
+                self.model_kind.as_str()
+            }
+            .to_string(),
             trigger: job.supervisor.trigger.to_string(),
             on_ticks: job.supervisor.on_ticks,
             off_ticks: job.supervisor.off_ticks,
-            samples: self.n,
+            samples: if self.job.estimator == bayesteer_bnn::Estimator::Moments {
+                0
+            } else {
+                self.n
+            },
             safety_driver: self.safety.name().to_string(),
+            takeover: job.takeover,
             cruise_speed: mph(job.cruise_mph),
             seed: job.seed,
             laps_requested: job.laps,
@@ -414,7 +546,9 @@ impl DriveSession {
             } else {
                 1.0
             },
-            autonomy_share_time: if summary.ticks > 0 {
+            autonomy_share_time: if job.safety_only {
+                0.0
+            } else if summary.ticks > 0 {
                 summary.autonomous_ticks as f64 / summary.ticks as f64
             } else {
                 1.0
@@ -428,7 +562,8 @@ impl DriveSession {
             mean_std: summary.mean_std.unwrap_or(0.0),
             max_std: summary.max_std.unwrap_or(0.0),
             odd_total: summary.odd_total,
-            safety_fallbacks: 0,
+            safety_fallbacks: self.safety.fallbacks(),
+            cov_saturated_ticks: summary.cov_saturated_ticks,
         };
         if let (Some(log), Some(f)) = (self.log.take(), &self.files) {
             log.finish()?;

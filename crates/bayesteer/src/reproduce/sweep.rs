@@ -321,6 +321,7 @@ pub fn sweep(
                     trigger: trigger.parse::<Trigger>()?,
                     on_ticks: config.hysteresis,
                     off_ticks: config.hysteresis,
+                    ..SupervisorConfig::default()
                 },
                 samples: config.samples,
                 cruise_mph: config.cruise_mph,

@@ -10,18 +10,20 @@ pub mod crossing;
 pub mod hairpin;
 pub mod info;
 mod query;
-pub mod render;
 mod segment;
 mod station;
 mod subsegment;
 pub mod toml_format;
 pub mod torcs;
+pub mod variant;
 
+pub(crate) use chunks::bounding_box;
 pub use chunks::{Boundary, CHUNK_LENGTH, Chunk};
-pub use query::Projection;
+pub use query::{Projection, SRanges};
 pub use segment::{Segment, Shape, SideStrips, Turn};
 pub use station::{MAX_STATION_SPACING, Station};
 pub use subsegment::{Pose2, SubSegment};
+pub use variant::TrackVariant;
 
 use serde::{Deserialize, Serialize};
 
@@ -69,6 +71,7 @@ pub struct Track {
     chunks: Vec<Chunk>,
     length: f64,
     closure: Closure,
+    warnings: Vec<String>,
 }
 
 impl Track {
@@ -99,7 +102,22 @@ impl Track {
             chunks,
             length,
             closure,
+            warnings: Vec::new(),
         })
+    }
+
+    /// The track with `warnings` attached (what its file loader passed over;
+    /// see [`Track::warnings`]).
+    pub fn with_warnings(mut self, warnings: Vec<String>) -> Track {
+        self.warnings = warnings;
+        self
+    }
+
+    /// What the loader passed over in the track's file (TORCS attributes in
+    /// sections the geometry does not use), one line each, for the caller
+    /// to show; empty for a clean file.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Fails when a closed track's end misses its start by more than the
