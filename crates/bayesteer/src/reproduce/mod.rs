@@ -18,7 +18,10 @@ mod odd;
 mod plan;
 mod results;
 mod sweep;
+mod sweep_figures;
+mod sweep_readme;
 mod sweep_report;
+mod sweep_stats;
 
 pub use claims::{
     Claim, HAIRPIN_LEAD_M, Verdict, claim_for, drive_matches, hairpin_at, judge, summary,
@@ -26,8 +29,11 @@ pub use claims::{
 pub use odd::{gaussian_odd_fraction, odd_fraction};
 pub use plan::{ControllerPlan, PAPER_TESTS, PAPER_TRAIN, Plan, TrackSet, plan};
 pub use results::{ResultRow, verdicts, write_results};
-pub use sweep::{SWEEP_TRIGGERS, Setting, SweepConfig, SweepDrive, SweepGrid, SweepResult, sweep};
-pub use sweep_report::{DriveStats, claims_matched, drive_stats};
+pub use sweep::{
+    ALONE, Design, SWEEP_TRIGGERS, Setting, SweepConfig, SweepDrive, SweepGrid, SweepResult, sweep,
+};
+pub use sweep_report::{ClaimCount, SettingSummary, claims_matched, summarise};
+pub use sweep_stats::{COV_LIMIT, COV_LIMIT_NO_100, DriveStats, PartStats, drive_stats, pool};
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;

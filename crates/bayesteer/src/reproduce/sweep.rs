@@ -7,24 +7,47 @@
 //! without the factor 100 (`cov:300`, |std / mean| > 3). What is measured
 //! per drive is in [`super::sweep_report`].
 //!
-//! Drives are run one after another in grid order (each from its own
-//! seeded world and predictor), so the same config and seed give the same
-//! bytes.
+//! A test track whose claim is about the network alone (E-Track 4: a
+//! clean lap with no intervention) is also driven by the BNN alone
+//! (`never`), so that every claim of the four test tracks is judged.
+//!
+//! The grid is a full factorial or, to keep it small, one factor at a time
+//! around a baseline ([`Design`]). Settings are trained one after another;
+//! a setting's drives run on `jobs` workers, each from its own seeded world
+//! and predictor, and are kept in their fixed order, so the same config
+//! and seed give the same bytes for any worker count.
 
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{EpochStats, History, Kind, PAPER_HIDDEN, TrainConfig};
+use bayesteer_bnn::{EpochStats, History, Kind, Model, ModelMetadata, PAPER_HIDDEN, TrainConfig};
 use bayesteer_supervisor::{SupervisorConfig, Trigger};
 use serde::{Deserialize, Serialize};
 
+use super::claims::{Claim, claim_for};
 use super::plan::{PAPER_TESTS, PAPER_TRAIN};
-use super::sweep_report::{DriveStats, drive_stats, write_sweep};
+use super::sweep_report::write_sweep;
+use super::sweep_stats::{DriveStats, drive_stats};
 use crate::collect::{CollectJob, collect};
 use crate::drive::{DriveJob, DriveReport, TickLog, drive_model};
 use crate::train::{TrainJob, load_model, train};
 
-/// The grid: every combination of these values is one setting.
+/// How the grid's values make settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Design {
+    /// Every combination of the values.
+    #[default]
+    Factorial,
+    /// The first value of every list is the baseline; each other value is
+    /// tried alone, the other choices at the baseline (the baseline first,
+    /// then the lists in the grid's order).
+    OneAtATime,
+}
+
+/// The grid: the values of each choice ([`Design`] says how they combine).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SweepGrid {
@@ -59,6 +82,10 @@ impl Default for SweepGrid {
 pub struct SweepConfig {
     /// The grid.
     pub grid: SweepGrid,
+    /// How its values combine.
+    pub design: Design,
+    /// Parallel drives of a setting (0: one per core).
+    pub jobs: usize,
     /// Training track.
     pub train_track: String,
     /// Test tracks.
@@ -86,6 +113,8 @@ impl Default for SweepConfig {
     fn default() -> Self {
         SweepConfig {
             grid: SweepGrid::default(),
+            design: Design::Factorial,
+            jobs: 0,
             train_track: PAPER_TRAIN.to_string(),
             test_tracks: PAPER_TESTS.iter().map(|s| s.to_string()).collect(),
             speeds_mph: vec![40.0, 50.0, 60.0, 70.0],
@@ -136,10 +165,42 @@ impl SweepConfig {
         Ok(c)
     }
 
-    /// Every combination of the grid, in order (KL weight slowest).
+    /// The settings of the grid, in order: every combination (KL weight
+    /// slowest) or the baseline and then one change at a time.
     pub fn settings(&self) -> Vec<Setting> {
         let g = &self.grid;
         let mut out = Vec::new();
+        if self.design == Design::OneAtATime {
+            let base = Setting {
+                kl_weight: g.kl_weight[0],
+                prior_std: g.prior_std[0],
+                posterior_std_init: g.posterior_std_init[0],
+                every: g.every[0],
+                epochs: g.epochs[0],
+            };
+            out.push(base);
+            let mut vary = |values: Vec<Setting>| {
+                for v in values {
+                    if !out.contains(&v) {
+                        out.push(v);
+                    }
+                }
+            };
+            vary(g.kl_weight.iter().map(|&kl_weight| Setting { kl_weight, ..base }).collect());
+            vary(g.prior_std.iter().map(|&prior_std| Setting { prior_std, ..base }).collect());
+            vary(
+                g.posterior_std_init
+                    .iter()
+                    .map(|&posterior_std_init| Setting {
+                        posterior_std_init,
+                        ..base
+                    })
+                    .collect(),
+            );
+            vary(g.every.iter().map(|&every| Setting { every, ..base }).collect());
+            vary(g.epochs.iter().map(|&epochs| Setting { epochs, ..base }).collect());
+            return out;
+        }
         for &kl_weight in &g.kl_weight {
             for &prior_std in &g.prior_std {
                 for &posterior_std_init in &g.posterior_std_init {
@@ -160,14 +221,25 @@ impl SweepConfig {
         out
     }
 
-    /// The drives of each setting: (track, trigger), training track first.
+    /// The drives of each setting: (track, trigger), training track first,
+    /// each track under [`SWEEP_TRIGGERS`], and a test track whose claim is
+    /// about the network alone also under [`ALONE`].
     pub fn drives(&self) -> Vec<(String, String)> {
-        std::iter::once(&self.train_track)
-            .chain(&self.test_tracks)
-            .flat_map(|t| SWEEP_TRIGGERS.map(|g| (t.clone(), g.to_string())))
-            .collect()
+        let mut out = Vec::new();
+        for (k, t) in std::iter::once(&self.train_track).chain(&self.test_tracks).enumerate() {
+            for g in SWEEP_TRIGGERS {
+                out.push((t.clone(), g.to_string()));
+            }
+            if k > 0 && claim_for(t, None) == Claim::CleanLapAlone {
+                out.push((t.clone(), ALONE.to_string()));
+            }
+        }
+        out
     }
 }
+
+/// The trigger of a drive by the network alone.
+pub const ALONE: &str = "never";
 
 /// The triggers each setting drives under: the paper's, and the paper's
 /// threshold read without the factor 100.
@@ -312,42 +384,7 @@ pub fn sweep(
             &mut |_: &EpochStats| true,
         )?;
         let (model, meta) = load_model(&model_path)?;
-        let mut drives = Vec::new();
-        for (track, trigger) in config.drives() {
-            let job = DriveJob {
-                model: model_path.clone(),
-                track: track.clone(),
-                supervisor: SupervisorConfig {
-                    trigger: trigger.parse::<Trigger>()?,
-                    on_ticks: config.hysteresis,
-                    off_ticks: config.hysteresis,
-                    ..SupervisorConfig::default()
-                },
-                samples: config.samples,
-                cruise_mph: config.cruise_mph,
-                time_limit_s: config.time_limit_s,
-                seed: config.seed,
-                out: None,
-                ..DriveJob::default()
-            };
-            let d = drive_model(&job, &model, &meta, &mut |_| {})
-                .with_context(|| format!("{name}: driving {track} with {trigger}"))?;
-            let stats = drive_stats(&track, &d.ticks)?;
-            let mut report = d.report;
-            // The models are not kept: name the setting, not a path.
-            report.model = format!("{name} (not kept)");
-            say(&format!(
-                "drive: {name} {track} {trigger}: autonomy {:.3}, {} handovers",
-                report.autonomy_share_distance, report.handover_count
-            ));
-            drives.push(SweepDrive {
-                track,
-                trigger,
-                report,
-                stats,
-                ticks: d.ticks,
-            });
-        }
+        let drives = drive_all(config, &name, &model_path, &model, &meta, say)?;
         results.push(SweepResult {
             setting,
             name,
@@ -361,4 +398,165 @@ pub fn sweep(
         .with_context(|| format!("cannot remove {}", work.display()))?;
     say(&format!("wrote {}", out.join("README.md").display()));
     Ok(results)
+}
+
+/// Drives every (track, trigger) of [`SweepConfig::drives`] with one
+/// setting's model, on `config.jobs` workers; the results keep the drives'
+/// order.
+fn drive_all(
+    config: &SweepConfig,
+    name: &str,
+    model_path: &Path,
+    model: &Model,
+    meta: &ModelMetadata,
+    say: &mut dyn FnMut(&str),
+) -> Result<Vec<SweepDrive>> {
+    let tasks = config.drives();
+    let next = AtomicUsize::new(0);
+    let slots: Mutex<Vec<Option<Result<SweepDrive>>>> =
+        Mutex::new(tasks.iter().map(|_| None).collect());
+    let workers = if config.jobs == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        config.jobs
+    };
+    std::thread::scope(|scope| {
+        for _ in 0..workers.min(tasks.len()).max(1) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    let Some((track, trigger)) = tasks.get(i) else {
+                        break;
+                    };
+                    let d = drive_one(config, name, model_path, model, meta, track, trigger)
+                        .with_context(|| format!("{name}: driving {track} with {trigger}"));
+                    if let Ok(mut v) = slots.lock() {
+                        v[i] = Some(d);
+                    }
+                }
+            });
+        }
+    });
+    let mut drives = Vec::new();
+    for d in slots
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a drive worker panicked"))?
+    {
+        let d = d.context("a drive did not run")??;
+        say(&format!(
+            "drive: {name} {} {}: autonomy {:.3}, {} handovers",
+            d.track, d.trigger, d.report.autonomy_share_distance, d.report.handover_count
+        ));
+        drives.push(d);
+    }
+    Ok(drives)
+}
+
+fn drive_one(
+    config: &SweepConfig,
+    name: &str,
+    model_path: &Path,
+    model: &Model,
+    meta: &ModelMetadata,
+    track: &str,
+    trigger: &str,
+) -> Result<SweepDrive> {
+    let job = DriveJob {
+        model: model_path.to_path_buf(),
+        track: track.to_string(),
+        supervisor: SupervisorConfig {
+            trigger: trigger.parse::<Trigger>()?,
+            on_ticks: config.hysteresis,
+            off_ticks: config.hysteresis,
+            ..SupervisorConfig::default()
+        },
+        samples: config.samples,
+        cruise_mph: config.cruise_mph,
+        time_limit_s: config.time_limit_s,
+        seed: config.seed,
+        out: None,
+        ..DriveJob::default()
+    };
+    let d = drive_model(&job, model, meta, &mut |_| {})?;
+    let stats = drive_stats(track, &d.ticks)?;
+    let mut report = d.report;
+    // The models are not kept: name the setting, not a path.
+    report.model = format!("{name} (not kept)");
+    Ok(SweepDrive {
+        track: track.to_string(),
+        trigger: trigger.to_string(),
+        report,
+        stats,
+        ticks: d.ticks,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid() -> SweepGrid {
+        SweepGrid {
+            kl_weight: vec![1.0, 0.1],
+            prior_std: vec![0.1, 0.01, 1.0],
+            posterior_std_init: vec![0.05],
+            every: vec![5, 5, 20],
+            epochs: vec![30],
+        }
+    }
+
+    #[test]
+    fn one_at_a_time_is_the_baseline_then_each_other_value_alone() {
+        let c = SweepConfig {
+            grid: grid(),
+            design: Design::OneAtATime,
+            ..SweepConfig::default()
+        };
+        let base = Setting {
+            kl_weight: 1.0,
+            prior_std: 0.1,
+            posterior_std_init: 0.05,
+            every: 5,
+            epochs: 30,
+        };
+        assert_eq!(
+            c.settings(),
+            [
+                base,
+                Setting { kl_weight: 0.1, ..base },
+                Setting { prior_std: 0.01, ..base },
+                Setting { prior_std: 1.0, ..base },
+                Setting { every: 20, ..base },
+            ],
+            "a repeated value is not trained twice"
+        );
+        assert!(c.settings()[0].is_today());
+        assert!(!c.settings()[4].is_today());
+    }
+
+    #[test]
+    fn factorial_is_every_combination() {
+        let c = SweepConfig {
+            grid: grid(),
+            ..SweepConfig::default()
+        };
+        let s = c.settings();
+        assert_eq!(s.len(), 2 * 3 * 3);
+        assert_eq!(s[0].kl_weight, 1.0);
+        assert_eq!(s[9].kl_weight, 0.1, "KL weight slowest");
+    }
+
+    #[test]
+    fn the_network_alone_drives_only_where_the_claim_is_about_it() {
+        let c = SweepConfig::default();
+        let d = c.drives();
+        let alone: Vec<&str> = d
+            .iter()
+            .filter(|(_, g)| g == ALONE)
+            .map(|(t, _)| t.as_str())
+            .collect();
+        assert_eq!(alone, ["torcs:e-track-4"]);
+        assert_eq!(d.len(), 5 * 2 + 1);
+        assert_eq!(d[0], ("torcs:forza".to_string(), "cov:3".to_string()));
+    }
 }
