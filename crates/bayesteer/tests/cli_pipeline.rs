@@ -302,6 +302,17 @@ fn train_refuses_bad_input() {
         ],
         &["batch_size"],
     );
+    fails(
+        &[
+            "train",
+            &path("d.mcap"),
+            "--kl-weight",
+            "0",
+            "--out",
+            &path("x.safetensors"),
+        ],
+        &["kl_weight"],
+    );
     assert!(!Path::new(&path("x.safetensors")).exists());
 }
 

@@ -51,6 +51,7 @@ fn every_config_file_is_covered() {
             "collect-forza.toml",
             "study-default.toml",
             "study-quick.toml",
+            "sweep-cov.toml",
             "train-paper.toml"
         ]
     );
@@ -62,4 +63,17 @@ fn study_configs_parse_and_validate() {
         let c = bayesteer::study::config::StudyConfig::from_toml(&read(name), name).unwrap();
         c.validate().unwrap_or_else(|e| panic!("{name}: {e:#}"));
     }
+}
+
+/// The CoV sweep's grid: one factor at a time around today's setting, on
+/// the paper's tracks.
+#[test]
+fn sweep_config_parses_and_validates() {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/sweep-cov.toml");
+    let c = reproduce::SweepConfig::load(std::path::Path::new(p)).unwrap();
+    let s = c.settings();
+    assert!(s[0].is_today(), "the baseline is today's setting");
+    assert!(s[1..].iter().all(|x| !x.is_today()));
+    assert_eq!(c.train_track, reproduce::PAPER_TRAIN);
+    assert_eq!(c.test_tracks, reproduce::PAPER_TESTS);
 }

@@ -45,7 +45,15 @@ fn sweep(dir: &Path, jobs: usize) {
     std::fs::write(dir.join("sweep.toml"), tiny(jobs)).unwrap();
     let o = run(
         dir,
-        &["reproduce", "--sweep", "sweep.toml", "--seed", "2", "--out", "out"],
+        &[
+            "reproduce",
+            "--sweep",
+            "sweep.toml",
+            "--seed",
+            "2",
+            "--out",
+            "out",
+        ],
     );
     assert!(
         o.status.success(),
@@ -75,13 +83,22 @@ fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_by
     ] {
         assert!(out.join(file).is_file(), "{file} missing");
     }
-    assert!(!out.join("work").exists(), "the models and data are not kept");
+    assert!(
+        !out.join("work").exists(),
+        "the models and data are not kept"
+    );
     let results: Vec<Value> =
         serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
-    let names: Vec<&str> = results.iter().map(|r| r["name"].as_str().unwrap()).collect();
+    let names: Vec<&str> = results
+        .iter()
+        .map(|r| r["name"].as_str().unwrap())
+        .collect();
     assert_eq!(
         names,
-        ["kl1-prior0.1-init0.05-every5-ep2", "kl0.01-prior0.1-init0.05-every5-ep2"],
+        [
+            "kl1-prior0.1-init0.05-every5-ep2",
+            "kl0.01-prior0.1-init0.05-every5-ep2"
+        ],
         "the baseline, then the one change"
     );
     let settings_csv = std::fs::read_to_string(out.join("settings.csv")).unwrap();
@@ -89,7 +106,10 @@ fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_by
     let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
     for r in &results {
         let name = r["name"].as_str().unwrap();
-        assert!(out.join(format!("figures/cov_vs_mean_{name}.png")).is_file());
+        assert!(
+            out.join(format!("figures/cov_vs_mean_{name}.png"))
+                .is_file()
+        );
         let drives = r["drives"].as_array().unwrap();
         // Every track under both readings, E-Track 4 also by the BNN alone.
         let keys: Vec<(&str, &str)> = drives
@@ -134,7 +154,11 @@ fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_by
             }
             let row = format!(
                 "| {name} | {track} | {trigger} | {} | {:.1} | {} | {:.3} | {} |",
-                if rep["completed"].as_bool().unwrap() { "yes" } else { "no" },
+                if rep["completed"].as_bool().unwrap() {
+                    "yes"
+                } else {
+                    "no"
+                },
                 f(&rep["off_track_time"]),
                 rep["handover_count"],
                 f(&rep["autonomy_share_distance"]),
@@ -150,9 +174,16 @@ fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_by
             .iter()
             .filter(|d| d["track"] != "torcs:forza" && d["trigger"] == "cov:3")
             .collect();
-        let ticks: u64 = tests3.iter().map(|d| d["stats"]["straight"]["ticks"].as_u64().unwrap()).sum();
+        let ticks: u64 = tests3
+            .iter()
+            .map(|d| d["stats"]["straight"]["ticks"].as_u64().unwrap())
+            .sum();
         assert_eq!(s["tests"]["straight"]["ticks"].as_u64().unwrap(), ticks);
-        let autonomy = tests3.iter().map(|d| f(&d["report"]["autonomy_share_distance"])).sum::<f64>() / 2.0;
+        let autonomy = tests3
+            .iter()
+            .map(|d| f(&d["report"]["autonomy_share_distance"]))
+            .sum::<f64>()
+            / 2.0;
         assert!((f(&s["autonomy_tests_cov3"]) - autonomy).abs() < 1e-12);
         assert_eq!(s["train"], drives[0]["stats"]);
         for key in ["claims_cov3", "claims_cov300"] {
@@ -171,7 +202,10 @@ fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_by
             f(&s["val_loss"]),
             f(&s["val_nll"]),
         );
-        assert!(settings_csv.contains(&line), "settings.csv lacks {line}\n{settings_csv}");
+        assert!(
+            settings_csv.contains(&line),
+            "settings.csv lacks {line}\n{settings_csv}"
+        );
         // The NLL is the objective without its (non-negative) KL term.
         assert!(f(&s["val_nll"]) <= f(&s["val_loss"]) + 1e-12);
     }

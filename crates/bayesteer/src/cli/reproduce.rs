@@ -55,7 +55,9 @@ impl ReproduceArgs {
         };
         if let Some(path) = &self.sweep {
             if self.quick || self.tracks.is_some() {
-                bail!("--sweep takes its tracks, data and training from its config: drop --quick and --tracks");
+                bail!(
+                    "--sweep takes its tracks, data and training from its config: drop --quick and --tracks"
+                );
             }
             let mut config = SweepConfig::load(path)?;
             config.seed = self.seed;

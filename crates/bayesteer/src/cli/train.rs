@@ -50,6 +50,10 @@ pub struct TrainArgs {
     /// Std of the Gaussian prior on every weight.
     #[arg(long)]
     prior_std: Option<f64>,
+    /// Weight of the KL term, a fraction of the full ELBO's (1: the ELBO;
+    /// below 1 a tempered posterior with a smaller spread).
+    #[arg(long)]
+    kl_weight: Option<f64>,
     /// MC weight samples per training step.
     #[arg(long)]
     samples: Option<usize>,
@@ -85,7 +89,7 @@ impl TrainArgs {
             ($($f:ident <- $a:ident),*) => { $( if let Some(v) = self.$a { config.$f = v; } )* };
         }
         over!(epochs <- epochs, patience <- patience, batch_size <- batch_size, learning_rate <- lr,
-              prior_std <- prior_std, mc_samples <- samples, seed <- seed, threads <- threads,
+              prior_std <- prior_std, kl_weight <- kl_weight, mc_samples <- samples, seed <- seed, threads <- threads,
               dropout_rate <- dropout_rate, members <- members);
         if self.bootstrap {
             config.bootstrap = true;

@@ -145,7 +145,10 @@ impl SweepConfig {
             ("epochs", g.epochs.is_empty()),
         ] {
             if empty {
-                bail!("{}: grid.{name} is empty; give at least one value", path.display());
+                bail!(
+                    "{}: grid.{name} is empty; give at least one value",
+                    path.display()
+                );
             }
         }
         if g.every.contains(&0) {
@@ -160,7 +163,10 @@ impl SweepConfig {
             bail!("{}: collect_time_s must be positive", path.display());
         }
         if c.samples < 2 {
-            bail!("{}: samples must be at least 2 (the CoV needs a spread)", path.display());
+            bail!(
+                "{}: samples must be at least 2 (the CoV needs a spread)",
+                path.display()
+            );
         }
         Ok(c)
     }
@@ -186,8 +192,18 @@ impl SweepConfig {
                     }
                 }
             };
-            vary(g.kl_weight.iter().map(|&kl_weight| Setting { kl_weight, ..base }).collect());
-            vary(g.prior_std.iter().map(|&prior_std| Setting { prior_std, ..base }).collect());
+            vary(
+                g.kl_weight
+                    .iter()
+                    .map(|&kl_weight| Setting { kl_weight, ..base })
+                    .collect(),
+            );
+            vary(
+                g.prior_std
+                    .iter()
+                    .map(|&prior_std| Setting { prior_std, ..base })
+                    .collect(),
+            );
             vary(
                 g.posterior_std_init
                     .iter()
@@ -197,8 +213,18 @@ impl SweepConfig {
                     })
                     .collect(),
             );
-            vary(g.every.iter().map(|&every| Setting { every, ..base }).collect());
-            vary(g.epochs.iter().map(|&epochs| Setting { epochs, ..base }).collect());
+            vary(
+                g.every
+                    .iter()
+                    .map(|&every| Setting { every, ..base })
+                    .collect(),
+            );
+            vary(
+                g.epochs
+                    .iter()
+                    .map(|&epochs| Setting { epochs, ..base })
+                    .collect(),
+            );
             return out;
         }
         for &kl_weight in &g.kl_weight {
@@ -226,7 +252,10 @@ impl SweepConfig {
     /// about the network alone also under [`ALONE`].
     pub fn drives(&self) -> Vec<(String, String)> {
         let mut out = Vec::new();
-        for (k, t) in std::iter::once(&self.train_track).chain(&self.test_tracks).enumerate() {
+        for (k, t) in std::iter::once(&self.train_track)
+            .chain(&self.test_tracks)
+            .enumerate()
+        {
             for g in SWEEP_TRIGGERS {
                 out.push((t.clone(), g.to_string()));
             }
@@ -361,7 +390,10 @@ pub fn sweep(
                 &mut |_| {},
             )?;
             if c.runs.iter().any(|r| r.crash_s.is_some()) {
-                bail!("the expert crashed while collecting on {}", config.train_track);
+                bail!(
+                    "the expert crashed while collecting on {}",
+                    config.train_track
+                );
             }
             datasets.push((setting.every, path, c.samples as usize));
         }
@@ -394,8 +426,7 @@ pub fn sweep(
         });
     }
     write_sweep(out, config, config_path, &results)?;
-    std::fs::remove_dir_all(&work)
-        .with_context(|| format!("cannot remove {}", work.display()))?;
+    std::fs::remove_dir_all(&work).with_context(|| format!("cannot remove {}", work.display()))?;
     say(&format!("wrote {}", out.join("README.md").display()));
     Ok(results)
 }
@@ -523,9 +554,18 @@ mod tests {
             c.settings(),
             [
                 base,
-                Setting { kl_weight: 0.1, ..base },
-                Setting { prior_std: 0.01, ..base },
-                Setting { prior_std: 1.0, ..base },
+                Setting {
+                    kl_weight: 0.1,
+                    ..base
+                },
+                Setting {
+                    prior_std: 0.01,
+                    ..base
+                },
+                Setting {
+                    prior_std: 1.0,
+                    ..base
+                },
                 Setting { every: 20, ..base },
             ],
             "a repeated value is not trained twice"

@@ -43,7 +43,10 @@ pub fn cov_scatter(r: &SweepResult) -> Result<Canvas> {
     }
     // Hairpins last, drawn on top.
     let chart = Chart {
-        title: format!("{}: |CoV| against |mean steer| (every track, cov:3)", r.name),
+        title: format!(
+            "{}: |CoV| against |mean steer| (every track, cov:3)",
+            r.name
+        ),
         x_label: "log10 |mean steer|".into(),
         y_label: "log10 |CoV| (%)".into(),
         series,

@@ -26,13 +26,16 @@ fn names(results: &[SweepResult], pick: impl Fn(usize) -> bool) -> Vec<String> {
         .collect()
 }
 
+/// A value and the name of the setting it came from.
+type Extreme<'a> = (f64, &'a str);
+
 /// The smallest and largest of `f` over the settings, with the settings'
 /// names.
 fn range<'a>(
     results: &'a [SweepResult],
     summaries: &[SettingSummary],
     f: impl Fn(&SettingSummary) -> Option<f64>,
-) -> Option<((f64, &'a str), (f64, &'a str))> {
+) -> Option<(Extreme<'a>, Extreme<'a>)> {
     let v: Vec<(f64, &str)> = summaries
         .iter()
         .zip(results)
@@ -90,11 +93,9 @@ pub fn readme(
         config.samples,
         config.hysteresis,
         config.cruise_mph,
-        config
-            .time_limit_s
-            .map_or(String::new(), |t| format!(
-                ", drives cut at {t} s of simulated time"
-            )),
+        config.time_limit_s.map_or(String::new(), |t| format!(
+            ", drives cut at {t} s of simulated time"
+        )),
     );
 
     let _ = writeln!(md, "## Uncertainty per setting\n");
@@ -110,7 +111,10 @@ pub fn readme(
         md,
         "| setting | rows | val. loss | val. NLL | std straights train | std straights tests | std hairpins tests | median \\|mean\\| straights tests | median \\|mean\\| hairpins tests | \\|CoV\\| > 3 straights train | straights tests | hairpins tests | \\|CoV\\| > 300 straights train | straights tests | hairpins tests |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     for (r, s) in results.iter().zip(summaries) {
         let (tr, ts, th) = (&s.train.straight, &s.tests.straight, &s.tests.hairpin);
         let _ = writeln!(
@@ -170,7 +174,10 @@ pub fn readme(
         md,
         "| setting | track | trigger | completed | off-track s | handovers | autonomy share | straights: ticks | \\|CoV\\| > 3 | \\|CoV\\| > 300 | std | hairpins: ticks | \\|CoV\\| > 3 | \\|CoV\\| > 300 | std |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     let part = |p: &PartStats| {
         format!(
             "{} | {} | {} | {}",
@@ -262,7 +269,10 @@ fn answer(md: &mut String, results: &[SweepResult], summaries: &[SettingSummary]
         );
     }
     let _ = writeln!(md);
-    let _ = writeln!(md, "**What the std must be.** A tick is quiet under `{t3}` only when std < 0.03 |mean steer|.");
+    let _ = writeln!(
+        md,
+        "**What the std must be.** A tick is quiet under `{t3}` only when std < 0.03 |mean steer|."
+    );
     let need = |p: &PartStats| p.median_abs_mean.map(|m| 0.03 * m);
     let ratio = |p: &PartStats| match (p.std, need(p)) {
         (Some(s), Some(n)) if n > 0.0 => Some(s / n),

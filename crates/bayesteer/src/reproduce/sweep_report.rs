@@ -76,11 +76,7 @@ fn find<'a>(r: &'a SweepResult, track: &str, trigger: &str) -> Option<&'a SweepD
 
 /// The paper's claims on the test tracks of a setting with `trigger`
 /// supervising (E-Track 4's judged on the BNN alone).
-pub fn claims_matched(
-    config: &SweepConfig,
-    r: &SweepResult,
-    trigger: &str,
-) -> Result<ClaimCount> {
+pub fn claims_matched(config: &SweepConfig, r: &SweepResult, trigger: &str) -> Result<ClaimCount> {
     let mut c = ClaimCount {
         matched: 0,
         judged: 0,
