@@ -33,7 +33,9 @@ pub use sweep::{
     ALONE, Design, SWEEP_TRIGGERS, Setting, SweepConfig, SweepDrive, SweepGrid, SweepResult, sweep,
 };
 pub use sweep_report::{ClaimCount, SettingSummary, claims_matched, summarise};
-pub use sweep_stats::{COV_LIMIT, COV_LIMIT_NO_100, DriveStats, PartStats, drive_stats, pool};
+pub use sweep_stats::{
+    COV_LIMIT, COV_LIMIT_NO_100, DriveStats, Part, PartStats, drive_stats, pool,
+};
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
