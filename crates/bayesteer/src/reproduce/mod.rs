@@ -18,6 +18,7 @@ mod odd;
 mod plan;
 mod results;
 mod sweep;
+mod sweep_drives;
 mod sweep_figures;
 mod sweep_readme;
 mod sweep_report;

@@ -5,7 +5,8 @@
 //! and each one drives the training track and the test tracks under the
 //! paper's trigger (`cov:3`, |100 std / mean| > 3) and under the reading
 //! without the factor 100 (`cov:300`, |std / mean| > 3). What is measured
-//! per drive is in [`super::sweep_report`].
+//! per drive is in [`super::sweep_stats`], per setting in
+//! [`super::sweep_report`]; the drives themselves in [`super::sweep_drives`].
 //!
 //! A test track whose claim is about the network alone (E-Track 4: a
 //! clean lap with no intervention) is also driven by the BNN alone
@@ -18,20 +19,18 @@
 //! and seed give the same bytes for any worker count.
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{EpochStats, History, Kind, Model, ModelMetadata, PAPER_HIDDEN, TrainConfig};
-use bayesteer_supervisor::{SupervisorConfig, Trigger};
+use bayesteer_bnn::{EpochStats, History, Kind, PAPER_HIDDEN, TrainConfig};
 use serde::{Deserialize, Serialize};
 
 use super::claims::{Claim, claim_for};
 use super::plan::{PAPER_TESTS, PAPER_TRAIN};
+use super::sweep_drives::drive_all;
 use super::sweep_report::write_sweep;
-use super::sweep_stats::{DriveStats, drive_stats};
+use super::sweep_stats::DriveStats;
 use crate::collect::{CollectJob, collect};
-use crate::drive::{DriveJob, DriveReport, TickLog, drive_model};
+use crate::drive::{DriveReport, TickLog};
 use crate::train::{TrainJob, load_model, train};
 
 /// How the grid's values make settings.
@@ -429,97 +428,6 @@ pub fn sweep(
     std::fs::remove_dir_all(&work).with_context(|| format!("cannot remove {}", work.display()))?;
     say(&format!("wrote {}", out.join("README.md").display()));
     Ok(results)
-}
-
-/// Drives every (track, trigger) of [`SweepConfig::drives`] with one
-/// setting's model, on `config.jobs` workers; the results keep the drives'
-/// order.
-fn drive_all(
-    config: &SweepConfig,
-    name: &str,
-    model_path: &Path,
-    model: &Model,
-    meta: &ModelMetadata,
-    say: &mut dyn FnMut(&str),
-) -> Result<Vec<SweepDrive>> {
-    let tasks = config.drives();
-    let next = AtomicUsize::new(0);
-    let slots: Mutex<Vec<Option<Result<SweepDrive>>>> =
-        Mutex::new(tasks.iter().map(|_| None).collect());
-    let workers = if config.jobs == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        config.jobs
-    };
-    std::thread::scope(|scope| {
-        for _ in 0..workers.min(tasks.len()).max(1) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::SeqCst);
-                    let Some((track, trigger)) = tasks.get(i) else {
-                        break;
-                    };
-                    let d = drive_one(config, name, model_path, model, meta, track, trigger)
-                        .with_context(|| format!("{name}: driving {track} with {trigger}"));
-                    if let Ok(mut v) = slots.lock() {
-                        v[i] = Some(d);
-                    }
-                }
-            });
-        }
-    });
-    let mut drives = Vec::new();
-    for d in slots
-        .into_inner()
-        .map_err(|_| anyhow::anyhow!("a drive worker panicked"))?
-    {
-        let d = d.context("a drive did not run")??;
-        say(&format!(
-            "drive: {name} {} {}: autonomy {:.3}, {} handovers",
-            d.track, d.trigger, d.report.autonomy_share_distance, d.report.handover_count
-        ));
-        drives.push(d);
-    }
-    Ok(drives)
-}
-
-fn drive_one(
-    config: &SweepConfig,
-    name: &str,
-    model_path: &Path,
-    model: &Model,
-    meta: &ModelMetadata,
-    track: &str,
-    trigger: &str,
-) -> Result<SweepDrive> {
-    let job = DriveJob {
-        model: model_path.to_path_buf(),
-        track: track.to_string(),
-        supervisor: SupervisorConfig {
-            trigger: trigger.parse::<Trigger>()?,
-            on_ticks: config.hysteresis,
-            off_ticks: config.hysteresis,
-            ..SupervisorConfig::default()
-        },
-        samples: config.samples,
-        cruise_mph: config.cruise_mph,
-        time_limit_s: config.time_limit_s,
-        seed: config.seed,
-        out: None,
-        ..DriveJob::default()
-    };
-    let d = drive_model(&job, model, meta, &mut |_| {})?;
-    let stats = drive_stats(track, &d.ticks)?;
-    let mut report = d.report;
-    // The models are not kept: name the setting, not a path.
-    report.model = format!("{name} (not kept)");
-    Ok(SweepDrive {
-        track: track.to_string(),
-        trigger: trigger.to_string(),
-        report,
-        stats,
-        ticks: d.ticks,
-    })
 }
 
 #[cfg(test)]
