@@ -281,6 +281,7 @@ fn fit(
             1
         },
         n_train,
+        kl_weight: config.kl_weight,
         dropout: (kind == Kind::Dropout).then(|| Dropout::new(config.dropout_rate)),
     };
     let mut shuffle_rng = stream(seed, STREAM_SHUFFLE);
