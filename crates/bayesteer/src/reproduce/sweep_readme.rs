@@ -196,7 +196,7 @@ pub fn readme(
                 d.track,
                 d.trigger,
                 if d.report.completed { "yes" } else { "no" },
-                d.report.off_track_time,
+                d.report.off_track_time_s,
                 d.report.handover_count,
                 d.report.autonomy_share_distance,
                 part(&d.stats.straight),

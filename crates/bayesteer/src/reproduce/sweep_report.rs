@@ -274,7 +274,7 @@ pub fn write_sweep(
                 d.trigger,
                 d.report.completed,
                 d.report.crashed,
-                d.report.off_track_time,
+                d.report.off_track_time_s,
                 d.report.handover_count,
                 d.report.autonomy_share_distance,
                 part_csv(&d.stats.straight),
