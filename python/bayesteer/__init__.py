@@ -47,6 +47,7 @@ from bayesteer._core import (
     list_tracks,
     read_dataset,
     study,
+    takeover_check,
     train,
 )
 from bayesteer._lateral import LateralArgs
@@ -83,5 +84,6 @@ __all__ = [
     "list_tracks",
     "read_dataset",
     "study",
+    "takeover_check",
     "train",
 ]

@@ -17,6 +17,7 @@ from bayesteer.types import (
     StepEvents,
     StepLog,
     StudyRow,
+    TakeoverSummary,
     SupervisorSummary,
     TickLog,
     TickMetrics,
@@ -50,6 +51,7 @@ __all__ = [
     "read_dataset",
     "reproduce",
     "study",
+    "takeover_check",
     "train",
 ]
 
@@ -344,6 +346,16 @@ def collect(
 def dagger(
     out: str | os.PathLike[str], *, force: bool = False, **kwargs: Any
 ) -> list[DaggerIteration]: ...
+def takeover_check(
+    model: str | os.PathLike[str],
+    track: str,
+    *,
+    out: str | os.PathLike[str],
+    force: bool = False,
+    **kwargs: Any,
+) -> TakeoverSummary:
+    """Hand the network's states (and states around them) to each safety driver; summary.json."""
+
 def read_dataset(
     paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
 ) -> dict[str, Any]: ...

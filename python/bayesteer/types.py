@@ -28,6 +28,8 @@ __all__ = [
     "StudyRow",
     "SupervisorSummary",
     "SweepCurve",
+    "TakeoverDriver",
+    "TakeoverSummary",
     "TickLog",
     "TickMetrics",
     "TickOutcome",
@@ -348,3 +350,35 @@ class StudyRow(TypedDict):
     lead_p10_s: float | None
     unneeded_handovers_per_km: float | None
     curves: NotRequired[dict[str, SweepCurve]]
+
+
+class TakeoverDriver(TypedDict):
+    """One safety driver's figures in :class:`TakeoverSummary`."""
+
+    driver: Literal["mpc", "pid"]
+    states: int
+    recovered: int
+    recovered_fraction: float
+    recovered_network_states: int
+    network_states: int
+    fallbacks: int
+    failed_states: list[int]
+
+
+class TakeoverSummary(TypedDict):
+    """:func:`bayesteer.takeover_check`'s result (``summary.json``): the
+    first driver's ``states``, ``recovered`` and ``recovered_fraction``,
+    and every driver's figures in ``drivers``."""
+
+    track: str
+    model: str
+    cruise_mph: float
+    horizon_s: float
+    friction_scale: float
+    network_distance_m: float
+    network_crashed: bool
+    network_completed: bool
+    states: int
+    recovered: int
+    recovered_fraction: float
+    drivers: list[TakeoverDriver]

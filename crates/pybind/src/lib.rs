@@ -47,6 +47,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::PyModel>()?;
     m.add_function(wrap_pyfunction!(pipelines::collect, m)?)?;
     m.add_function(wrap_pyfunction!(pipelines::dagger, m)?)?;
+    m.add_function(wrap_pyfunction!(pipelines::takeover_check, m)?)?;
     m.add_function(wrap_pyfunction!(pipelines::read_dataset, m)?)?;
     m.add_function(wrap_pyfunction!(pipelines::train, m)?)?;
     m.add_class::<supervisor::PySupervisor>()?;

@@ -93,6 +93,35 @@ pub fn dagger<'py>(
     json::to_py(py, &outcome.rows)
 }
 
+/// `bayesteer takeover-check` from Python: the network drives `track`
+/// alone, its states (and states around them within the envelope) are
+/// handed to each safety driver. Keyword arguments are the fields of
+/// `TakeoverCheckJob` (`cruise_mph`, `drivers`, `every_m`, `perturbed`,
+/// `horizon_s`, `samples`, `friction_scale`, `seed`, `jobs`). Returns
+/// summary.json as a dict, with `states`, `recovered` and
+/// `recovered_fraction` of the first driver and `drivers` for each.
+#[pyfunction]
+#[pyo3(signature = (model, track, *, out, force=false, **kwargs))]
+pub fn takeover_check<'py>(
+    py: Python<'py>,
+    model: PathBuf,
+    track: String,
+    out: PathBuf,
+    force: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut job: bayesteer::takeover_check::TakeoverCheckJob =
+        json::with_overrides(kwargs.map(|k| k.as_any()), "TakeoverCheckJob")?;
+    job.model = model;
+    job.track = track;
+    job.out = out;
+    job.force = force;
+    let check = py
+        .detach(|| bayesteer::takeover_check::takeover_check(&job, &mut |_| {}))
+        .py()?;
+    json::to_py(py, &check.summary)
+}
+
 /// Reads dataset files into `inputs` `(rows, n_inputs)` and `targets`
 /// `(rows,)` (float32), with the shared `sensor` configuration and the
 /// rows per file.
