@@ -131,14 +131,14 @@ fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_by
         for d in drives {
             let rep = &d["report"];
             assert_eq!(rep["trigger"], d["trigger"]);
-            assert!(f(&rep["time"]) <= 4.01);
+            assert!(f(&rep["time_s"]) <= 4.01);
             let st = &d["stats"];
             let (track, trigger) = (d["track"].as_str().unwrap(), d["trigger"].as_str().unwrap());
             let line = format!(
                 "{name},{track},{trigger},{},{},{:.3},{},{:.4},{},",
                 rep["completed"],
                 rep["crashed"],
-                f(&rep["off_track_time"]),
+                f(&rep["off_track_time_s"]),
                 rep["handover_count"],
                 f(&rep["autonomy_share_distance"]),
                 st["straight"]["ticks"],
@@ -159,7 +159,7 @@ fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_by
                 } else {
                     "no"
                 },
-                f(&rep["off_track_time"]),
+                f(&rep["off_track_time_s"]),
                 rep["handover_count"],
                 f(&rep["autonomy_share_distance"]),
                 st["straight"]["ticks"],
