@@ -133,6 +133,25 @@ impl MapFrame {
         f
     }
 
+    /// A colour scale in the legend: `colour` from 0 to 1, named `label`,
+    /// spanning `range`.
+    pub fn gradient_legend(&mut self, colour: fn(f64) -> Rgb, label: &str, range: &str) {
+        let (c, ly) = (&mut self.canvas, self.legend_y);
+        for k in 0..100 {
+            let x = 20.0 + k as f32 * 1.6;
+            c.rect(x, ly - 5.0, 1.7, 10.0, colour(k as f64 / 99.0), 255);
+        }
+        c.text(
+            20.0,
+            ly - 12.0,
+            label,
+            TextSize::Small,
+            Anchor::Left,
+            Rgb::BLACK,
+        );
+        c.text(185.0, ly, range, TextSize::Small, Anchor::Left, Rgb::BLACK);
+    }
+
     /// Draws what goes over the data: the start line, the title, the
     /// hairpin legend and the note on the arrow.
     pub fn finish(&mut self, track: &Track, title: &str) {
@@ -253,28 +272,11 @@ pub fn drive_map(
                 Rgb::BLACK,
             );
         }
-        MapColouring::Std => {
-            for k in 0..100 {
-                let x = 20.0 + k as f32 * 1.6;
-                c.rect(x, ly - 5.0, 1.7, 10.0, viridis(k as f64 / 99.0), 255);
-            }
-            c.text(
-                20.0,
-                ly - 12.0,
-                "MC std of the steering",
-                TextSize::Small,
-                Anchor::Left,
-                Rgb::BLACK,
-            );
-            c.text(
-                185.0,
-                ly,
-                &format!("0 .. {max_std:.3}"),
-                TextSize::Small,
-                Anchor::Left,
-                Rgb::BLACK,
-            );
-        }
+        MapColouring::Std => frame.gradient_legend(
+            viridis,
+            "MC std of the steering",
+            &format!("0 .. {max_std:.3}"),
+        ),
     }
     frame.canvas
 }

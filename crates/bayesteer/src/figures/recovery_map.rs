@@ -5,7 +5,7 @@
 use bayesteer_sim::Track;
 
 use super::map::MapFrame;
-use crate::plot::{Anchor, Canvas, Rgb, TextSize};
+use crate::plot::{Canvas, Rgb};
 
 /// Red at 0, amber at 0.5, green at 1.
 fn fraction_colour(f: f64) -> Rgb {
@@ -39,7 +39,6 @@ pub fn recovery_map(
 ) -> Canvas {
     let mut frame = MapFrame::new(track, size);
     let proj = frame.proj;
-    let ly = frame.legend_y;
     for &(s0, f) in stretches {
         let n = (bin_m / 2.0).ceil().max(1.0) as usize;
         let pts: Vec<(f32, f32)> = (0..=n)
@@ -51,33 +50,10 @@ pub fn recovery_map(
         frame.canvas.polyline(&pts, fraction_colour(f), 4.0);
     }
     frame.finish(track, title);
-    let c = &mut frame.canvas;
-    for k in 0..100 {
-        let x = 20.0 + k as f32 * 1.6;
-        c.rect(
-            x,
-            ly - 5.0,
-            1.7,
-            10.0,
-            fraction_colour(k as f64 / 99.0),
-            255,
-        );
-    }
-    c.text(
-        20.0,
-        ly - 12.0,
+    frame.gradient_legend(
+        fraction_colour,
         "share of takeover states recovered",
-        TextSize::Small,
-        Anchor::Left,
-        Rgb::BLACK,
-    );
-    c.text(
-        185.0,
-        ly,
         "0 .. 1",
-        TextSize::Small,
-        Anchor::Left,
-        Rgb::BLACK,
     );
     frame.canvas
 }
