@@ -5,10 +5,9 @@ refused as the errors the package documents."""
 import csv
 import json
 
+import bayesteer
 import numpy as np
 import pytest
-
-import bayesteer
 
 TINY = {
     "tracks": ["longmere"],
@@ -75,7 +74,7 @@ def test_a_study_from_a_dict_returns_the_rows_it_wrote(tmp_path) -> None:
 )
 def test_bad_studies_are_refused_naming_the_field(tmp_path, change, named) -> None:
     config = {**TINY, **change}
-    with pytest.raises(bayesteer.BayesteerError, match=named) as e:
+    with pytest.raises(bayesteer.BayesteerError, match=named):
         bayesteer.study(config, out=tmp_path / "bad")
     assert not (tmp_path / "bad" / "cells").exists()
 

@@ -3,9 +3,8 @@ summary against states.csv, and bad input refused by name."""
 
 import csv
 
-import pytest
-
 import bayesteer
+import pytest
 
 
 @pytest.fixture(scope="module")

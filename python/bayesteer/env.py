@@ -146,10 +146,26 @@ class LateralEnv(gym.Env[ObsType, ActType]):
         return obs, info
 
     def step(self, action: ActType) -> tuple[ObsType, SupportsFloat, bool, bool, LateralInfo]:
-        try:
-            steer = float(action[0])  # type: ignore[index]
-        except (TypeError, IndexError):
-            steer = float(action)  # type: ignore[arg-type]
-        if math.isnan(steer):
-            raise ShapeError("action: steer is NaN")
+        steer = _steer_of(action)
         return self._sim.step(steer)
+
+
+def _steer_of(action: object) -> float:
+    """The steering of an action: a number, or a sequence or array holding
+    one. Anything else is a ``ShapeError`` (a ``ValueError``) or a
+    ``TypeError`` that says what was given."""
+    value = action
+    if isinstance(action, (str, bytes, dict)) or action is None:
+        raise TypeError(f"action: expected a number or an array of one, got {type(action).__name__}")
+    if hasattr(action, "__len__") or hasattr(action, "__getitem__"):
+        flat = np.asarray(action, dtype=object).reshape(-1)
+        if flat.size != 1:
+            raise ShapeError(f"action: expected one steering value, got {flat.size}")
+        value = flat[0]
+    try:
+        steer = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"action: {value!r} is not a number") from e
+    if math.isnan(steer):
+        raise ShapeError("action: steer is NaN")
+    return steer
