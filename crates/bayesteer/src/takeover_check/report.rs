@@ -1,6 +1,6 @@
 //! A takeover check's outputs: summary.json (per driver: `states`,
 //! `recovered`, `recovered_fraction`, the failures), states.csv (a row per
-//! state and driver) and figures/recovered_<driver>.png (the track
+//! state and driver) and `figures/recovered_<driver>.png` (the track
 //! coloured by the fraction of recovered states in each 10 m stretch).
 
 use std::fmt::Write as _;
