@@ -6,12 +6,12 @@
 //! plans with grip the tyres do not have and leaves the track from some:
 //! the check can fail.
 //!
-//! Measured when written: at 80 mph cruise the MPC planning with the car's
-//! own grip failed from 4 of the 24 states (all before adder-pass's 13 m
-//! hairpins, where it brakes too late for 70 % grip: the safety driver's
-//! known limit, see issue #14), the one planning with the default grip from
-//! 16. The test holds the first to tracks without hairpins and to fewer
-//! failures than the second everywhere.
+//! Measured: at 80 mph cruise the MPC planning with the car's own grip
+//! failed from 4 of the 24 states when this test was written (all before
+//! adder-pass's 13 m hairpins); with the tyre envelope in the MPC's model
+//! and traction control on the rear tyres' own grip it fails from none,
+//! the one planning with the default grip from 14. The test holds the
+//! first to none and the second to some.
 //!
 //! [`CarDrivers::for_car`]: bayesteer_sim::driver::CarDrivers::for_car
 
@@ -20,7 +20,6 @@ mod driver_common;
 use std::sync::Arc;
 
 use bayesteer_sim::driver::{CarDrivers, mph};
-use bayesteer_sim::track::hairpin::hairpins;
 use bayesteer_sim::track::{Track, builtin, catalog};
 use bayesteer_sim::world::WorldParams;
 use driver_common::{drivers_for, run_takeover};
@@ -59,10 +58,7 @@ fn a_low_grip_car_is_driven_with_its_own_grip() {
             let mut mpc = drivers_for(&low, CRUISE_MPH, None).1;
             let run = run_takeover(&track, &low, &mut mpc, st, 10.0, true);
             if !run.stayed_on() {
-                own.push((
-                    !hairpins(&track).is_empty(),
-                    format!("{name} from {st:.2?}: {run:?}"),
-                ));
+                own.push(format!("{name} from {st:.2?}: {run:?}"));
             }
             let mut mpc = drivers_for(&WorldParams::default(), CRUISE_MPH, None).1;
             let run = run_takeover(&track, &low, &mut mpc, st, 10.0, true);
@@ -74,11 +70,11 @@ fn a_low_grip_car_is_driven_with_its_own_grip() {
     println!("own grip: {} failures {own:#?}", own.len());
     println!("default grip: {} failures {wrong:#?}", wrong.len());
     assert!(
-        own.iter().all(|(at_hairpins, _)| *at_hairpins),
-        "planning with the car's own grip failed on a track without hairpins: {own:#?}"
+        own.is_empty(),
+        "planning with the car's own grip failed: {own:#?}"
     );
     assert!(
-        own.len() < wrong.len(),
-        "planning with the car's own grip failed as often as with the default grip"
+        !wrong.is_empty(),
+        "planning with the default grip never failed: the check cannot fail"
     );
 }

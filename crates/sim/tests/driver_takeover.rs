@@ -9,14 +9,19 @@
 //! brisk heading correction saturated the rear tyres, which its linear
 //! model cannot see (first seen in `bayesteer reproduce --tracks torcs` on
 //! Spring at s = 10512 m). The shared speed controller's traction control
-//! (`LongitudinalParams::traction_control`) fixed it; the last test shows
-//! the MPC still spins without it, so the check here can fail.
+//! (`LongitudinalParams::traction_control`) fixed it, and the tyre
+//! envelope in the MPC's model (tangent tyres, bounded slip angles) now
+//! catches the slide even without it; the last test shows the MPC with
+//! neither (linear tyres, no traction control) still spins, so the check
+//! here can fail.
 
 mod driver_common;
 
 use std::sync::Arc;
 
-use bayesteer_sim::driver::{Driver, LongitudinalParams, MpcDriver, PidDriver, mph};
+use bayesteer_sim::driver::{
+    CarDrivers, Driver, LongitudinalParams, MpcDriver, MpcParams, PidDriver, mph,
+};
 use bayesteer_sim::track::{Track, builtin, catalog};
 use bayesteer_sim::world::{World, WorldParams};
 use driver_common::drivers_for;
@@ -150,17 +155,25 @@ fn mpc_takes_over_everywhere() {
     assert!(bad.is_empty(), "{bad:#?}");
 }
 
-/// Without traction control the MPC leaves the track (or crashes) from
-/// some of the same states: the states are hard enough to tell.
+/// Without traction control and without its tyre envelope the MPC leaves
+/// the track (or crashes) from some of the same states: the states are
+/// hard enough to tell.
 #[test]
-fn without_traction_control_the_mpc_fails_somewhere() {
+fn without_traction_control_or_tyre_envelope_the_mpc_fails_somewhere() {
     let params = WorldParams::default();
     let longitudinal = LongitudinalParams {
         cruise_speed: mph(60.0),
         traction_control: false,
         ..LongitudinalParams::for_car(&params.car)
     };
-    let (_, mut mpc) = drivers_for(&params, 60.0, Some(longitudinal));
+    let drivers = CarDrivers::for_car(&params.car, mph(60.0)).with_longitudinal(longitudinal);
+    let mut mpc = MpcDriver::new(drivers.mpc_params_from(MpcParams {
+        tangent_tyres: false,
+        front_slip_factor: 1e3,
+        rear_slip_factor: 1e3,
+        ..MpcParams::default()
+    }))
+    .expect("mpc");
     let bad: Vec<String> = cases()
         .iter()
         .flat_map(|(t, st)| failures(t, &mut mpc, st))

@@ -16,8 +16,9 @@
 //! A PI controller on the speed error gives one signed command; positive is
 //! throttle, negative is brake (times a brake gain), each clamped to [0, 1].
 //! The integrator only runs while the command is unsaturated (anti-windup).
-//! Traction control caps the throttle to what the friction circle leaves
-//! after the lateral acceleration (`LongitudinalParams::traction_control`).
+//! Traction control caps the drive force to a share of what the rear
+//! tyres' friction circle leaves after the lateral acceleration
+//! (`LongitudinalParams::traction_control`).
 
 use serde::{Deserialize, Serialize};
 
@@ -62,12 +63,27 @@ pub struct LongitudinalParams {
     pub brake_gain: f64,
     /// Largest magnitude of the integral term, throttle units.
     pub integral_limit: f64,
-    /// Traction control: the throttle is at most `sqrt(1 - (a / (mu g))^2)`,
-    /// `a = |speed * yaw rate|` the lateral acceleration, so the drive force
-    /// leaves the rear tyres the grip the corner needs (the friction
-    /// circle). Without it, full throttle while a safety driver corrects a
-    /// heading error at speed saturates the rear tyres and spins the car.
+    /// Traction control: the drive force (throttle times the car's drive
+    /// force at this speed, `min(max_drive_force, max_drive_power / v)`)
+    /// is at most `traction_share` of what the rear axle's friction circle
+    /// leaves after its part of the lateral acceleration, `sqrt((mu
+    /// F_zr)^2 - (F_zr a / g)^2)` with `a = |speed * yaw rate|`. Without
+    /// it, full throttle while a safety driver corrects a heading error at
+    /// speed saturates the rear tyres and spins the car; and on a wet track
+    /// full throttle at low speed alone asks more of the rear tyres than
+    /// they have (70 % grip: 5.8 kN against the default car's 7.2 kN of
+    /// drive), so the car spun accelerating out of the corner a takeover
+    /// had braked it for.
     pub traction_control: bool,
+    /// Share of the rear tyres' grip left after cornering that the drive
+    /// may use, in (0, 1].
+    pub traction_share: f64,
+    /// The car's static rear axle load, N.
+    pub rear_axle_load: f64,
+    /// The car's largest drive force, N.
+    pub max_drive_force: f64,
+    /// The car's largest drive power, W.
+    pub max_drive_power: f64,
 }
 
 impl Default for LongitudinalParams {
@@ -84,6 +100,10 @@ impl Default for LongitudinalParams {
             brake_gain: 0.6,
             integral_limit: 0.5,
             traction_control: true,
+            traction_share: 0.8,
+            rear_axle_load: CarParams::default().axle_loads().1,
+            max_drive_force: CarParams::default().max_drive_force,
+            max_drive_power: CarParams::default().max_drive_power,
         }
     }
 }
@@ -93,6 +113,9 @@ impl LongitudinalParams {
     pub fn for_car(car: &CarParams) -> Self {
         LongitudinalParams {
             tire_friction: car.tire_friction,
+            rear_axle_load: car.axle_loads().1,
+            max_drive_force: car.max_drive_force,
+            max_drive_power: car.max_drive_power,
             ..Default::default()
         }
     }
@@ -118,6 +141,9 @@ impl LongitudinalParams {
             ("tire_friction", self.tire_friction),
             ("kp", self.kp),
             ("brake_gain", self.brake_gain),
+            ("rear_axle_load", self.rear_axle_load),
+            ("max_drive_force", self.max_drive_force),
+            ("max_drive_power", self.max_drive_power),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(name, v, "must be positive and finite");
@@ -126,6 +152,7 @@ impl LongitudinalParams {
         for (name, v) in [
             ("lateral_margin", self.lateral_margin),
             ("brake_margin", self.brake_margin),
+            ("traction_share", self.traction_share),
         ] {
             if !(v.is_finite() && v > 0.0 && v <= 1.0) {
                 return bad(name, v, "must be in (0, 1]");
@@ -314,9 +341,13 @@ impl SpeedController {
         }
         if u >= 0.0 {
             let cap = if p.traction_control {
-                let grip = p.tire_friction * obs.track.friction() * GRAVITY;
-                let a = (obs.speed * obs.yaw_rate).abs() / grip;
-                (1.0 - a * a).max(0.0).sqrt()
+                let grip = p.tire_friction * obs.track.friction() * p.rear_axle_load;
+                let lateral = p.rear_axle_load * (obs.speed * obs.yaw_rate).abs() / GRAVITY;
+                let left = (grip * grip - lateral * lateral).max(0.0).sqrt();
+                let drive = p
+                    .max_drive_force
+                    .min(p.max_drive_power / obs.speed.abs().max(1.0));
+                p.traction_share * left / drive
             } else {
                 1.0
             };

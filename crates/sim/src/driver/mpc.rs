@@ -10,11 +10,21 @@
 //! speed until the line is recovered: it brakes to a feasible speed, and
 //! the QP plans with that deceleration: each step's model is discretised
 //! at the speed the car will have then (`v_k = max(target, v_0 - a t_k)`),
-//! the curvature preview is read where the car will be, and the wheel
-//! angle is bounded by what the front tyres can use after the braking
-//! force (the friction circle): the steady-state angle for a lateral
-//! acceleration of `sqrt((mu g)^2 - a^2)` at `v_k`, times
-//! `MpcParams::grip_angle_factor`.
+//! the curvature preview is read where the car will be.
+//!
+//! The tyres' envelope. The linear model's tyre force grows without bound
+//! with the slip angle; the car's saturates at the grip. A plan that uses
+//! slip beyond the grip expects yaw the tyres do not give, and corrects
+//! the miss too late: handed a car with a large heading error at speed,
+//! it steered into a growing oscillation and spun. So the slip angles of
+//! both axles (`alpha_f = delta - (v_y + a r) / v_x`, `alpha_r = (b r -
+//! v_y) / v_x`, linear in the state) are soft-bounded at every block end
+//! by `MpcParams::front_slip_factor` and `rear_slip_factor` times the axle's linear-range slip `D / C`,
+//! where `D = sqrt((mu F_z)^2 - F_x^2)` is what the friction circle leaves
+//! the axle after the planned braking and `C` its cornering stiffness:
+//! the front bound keeps the plan where the model is true, the rear one
+//! keeps the car from spinning (the stable handling envelope of Beal and
+//! Gerdes, 2013).
 //!
 //! A solve that fails (clarabel refuses the data, or ends with any status
 //! but `Solved`) leaves no plan: that tick is steered by the fallback
@@ -24,14 +34,15 @@
 use serde::{Deserialize, Serialize};
 
 use super::longitudinal::{LongitudinalParams, SpeedController};
-use super::mpc_model::{self, Discrete, NX, State};
-use super::mpc_qp::{self, QpFailure, QpSpec};
+use super::mpc_model::{self, Discrete, E, NX, State, TyreLine};
+use super::mpc_qp::{self, QpFailure, QpSpec, SoftBound};
 use super::pid::{PidDriver, PidParams};
 use super::takeover::{SpeedPlan, Takeover, TakeoverParams};
 use super::vehicle::BicycleParams;
 use super::{Action, Driver, Observation};
 use crate::car::GRAVITY;
 use crate::error::{Result, SimError};
+use crate::track::Track;
 
 /// Settings of the [`MpcDriver`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -79,10 +90,23 @@ pub struct MpcParams {
     pub vehicle: BicycleParams,
     /// Speed control.
     pub longitudinal: LongitudinalParams,
-    /// During a takeover's braking the wheel angle is at most this times
-    /// the steady-state angle of the lateral acceleration the friction
-    /// circle leaves (the transient needs more than the steady state).
-    pub grip_angle_factor: f64,
+    /// The front slip angle the plan may use, as a multiple of the axle's
+    /// linear-range slip `D / C` (grip left after braking over cornering
+    /// stiffness; the car's tyre gives `tanh` of the factor of its grip
+    /// there: 76 % at 1, 91 % at 1.5). 1.5: at 1 the MPC tracked the toy
+    /// chicanes less closely than the PID; 1 and 1.5 recovered the same
+    /// share of the project tracks' takeover states.
+    pub front_slip_factor: f64,
+    /// The rear slip angle the plan may use, the same way: the bound that
+    /// keeps the car from spinning.
+    pub rear_slip_factor: f64,
+    /// Whether the model's tyres are the tangent of the car's tyre law at
+    /// the present slip (true) or the linear cornering stiffnesses.
+    pub tangent_tyres: bool,
+    /// Linear weight of a slip-angle violation, per rad.
+    pub slip_slack_linear: f64,
+    /// Quadratic weight of a slip-angle violation, per rad^2.
+    pub slip_slack_quadratic: f64,
     /// The takeover after a handover.
     pub takeover: TakeoverParams,
     /// The fallback's steering law (its `vehicle` and `longitudinal` are
@@ -112,7 +136,11 @@ impl Default for MpcParams {
             rate_fraction: 0.9,
             vehicle: BicycleParams::default(),
             longitudinal: LongitudinalParams::default(),
-            grip_angle_factor: 1.5,
+            front_slip_factor: 1.5,
+            rear_slip_factor: 1.5,
+            tangent_tyres: true,
+            slip_slack_linear: 100.0,
+            slip_slack_quadratic: 10_000.0,
             takeover: TakeoverParams::default(),
             fallback: PidParams::default(),
         }
@@ -149,7 +177,8 @@ impl MpcParams {
             ("control_step", self.control_step),
             ("min_speed", self.min_speed),
             ("rate_fraction", self.rate_fraction),
-            ("grip_angle_factor", self.grip_angle_factor),
+            ("front_slip_factor", self.front_slip_factor),
+            ("rear_slip_factor", self.rear_slip_factor),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(name, format!("must be positive and finite, got {v}"));
@@ -169,6 +198,7 @@ impl MpcParams {
             ("terminal_factor", self.terminal_factor),
             ("edge_margin", self.edge_margin),
             ("slack_linear", self.slack_linear),
+            ("slip_slack_linear", self.slip_slack_linear),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(
@@ -180,6 +210,7 @@ impl MpcParams {
         for (name, v) in [
             ("weight_steer_rate", self.weight_steer_rate),
             ("slack_quadratic", self.slack_quadratic),
+            ("slip_slack_quadratic", self.slip_slack_quadratic),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(
@@ -193,6 +224,13 @@ impl MpcParams {
         self.takeover.validate()?;
         self.fallback.validate()
     }
+}
+
+/// An axle of the car.
+#[derive(Debug, Clone, Copy)]
+enum Axle {
+    Front,
+    Rear,
 }
 
 /// A plan: wheel-angle rates from a start angle at a start time.
@@ -372,34 +410,44 @@ impl MpcDriver {
         }
         let nb = n.div_ceil(p.block);
         let u_max = p.rate_fraction * car.steer_rate;
-        let (free, gamma, delta_bounds) = match braking {
+        // The tyres at their present slip: the plan starts from where the
+        // car's tyres are, saturated or not.
+        let tyres = if p.tangent_tyres {
+            let (a, b) = (car.cg_to_front, car.cg_to_rear);
+            let alpha_f = delta0 - (obs.lateral_speed + a * obs.yaw_rate) / vx;
+            let alpha_r = (b * obs.yaw_rate - obs.lateral_speed) / vx;
+            let lat = self.lateral_grip(track, braking.map_or(0.0, |sp| sp.decel));
+            let l = car.wheelbase();
+            let grip = (car.mass * b / l * lat, car.mass * a / l * lat);
+            TyreLine::at_slip(car, (alpha_f, alpha_r), grip)
+        } else {
+            TyreLine::linear(car)
+        };
+        let (free, gamma) = match braking {
             None => {
-                let model = mpc_model::discretise(car, vx, p.step);
+                let model = mpc_model::discretise_with(car, &tyres, vx, p.step);
                 let pred = mpc_model::predict(&model, &x0, &self.kappa);
                 let gamma = mpc_model::blocked_gamma(&pred, p.block);
-                (pred.free, gamma, vec![delta_max; nb])
+                (pred.free, gamma)
             }
-            Some(sp) => {
+            Some(_) => {
                 let models: Vec<Discrete> = (0..n)
-                    .map(|k| mpc_model::discretise(car, speed_at(k), p.step))
+                    .map(|k| mpc_model::discretise_with(car, &tyres, speed_at(k), p.step))
                     .collect();
-                let (free, gamma) = mpc_model::predict_varying(&models, &x0, &self.kappa, p.block);
-                let mu_g = self.speed.grip(track) * GRAVITY;
-                let bounds = (0..nb)
-                    .map(|b| {
-                        let end = ((b + 1) * p.block).min(n);
-                        let v = speed_at(end - 1);
-                        let ax = if v > sp.target { sp.decel } else { 0.0 };
-                        let lat = (mu_g * mu_g - ax * ax).max(0.0).sqrt();
-                        let grip =
-                            p.grip_angle_factor * car.steady_state_wheel_angle(lat / (v * v), v);
-                        let reach = delta0.abs() - u_max * p.step * end as f64;
-                        grip.max(reach).min(delta_max)
-                    })
-                    .collect();
-                (free, gamma, bounds)
+                mpc_model::predict_varying(&models, &x0, &self.kappa, p.block)
             }
         };
+        let ends: Vec<usize> = (0..nb).map(|b| ((b + 1) * p.block).min(n) - 1).collect();
+        let soft = vec![
+            SoftBound {
+                w: vec![State::from_fn(|i, _| if i == E { 1.0 } else { 0.0 }); nb],
+                bound: vec![0.5 * track.width() - p.edge_margin; nb],
+                rho_1: p.slack_linear,
+                rho_2: p.slack_quadratic,
+            },
+            self.slip_bound(&ends, &speed_at, braking, track, Axle::Front),
+            self.slip_bound(&ends, &speed_at, braking, track, Axle::Rear),
+        ];
         let mut q = [0.0; NX];
         q[0] = p.weight_lateral;
         q[1] = p.weight_heading;
@@ -409,11 +457,9 @@ impl MpcDriver {
             q,
             terminal_factor: p.terminal_factor,
             r_u: p.weight_steer_rate,
-            rho_1: p.slack_linear,
-            rho_2: p.slack_quadratic,
             u_max,
-            delta_max: delta_bounds,
-            half_width: 0.5 * track.width() - p.edge_margin,
+            delta_max: vec![delta_max; nb],
+            soft,
             block: p.block,
             max_iterations: p.max_iterations,
         };
@@ -431,6 +477,60 @@ impl MpcDriver {
             Err(QpFailure::Status(s)) => Err(format!("clarabel status {s:?}")),
             Err(QpFailure::NotFinite) => Err("clarabel returned a non-finite solution".into()),
         }
+    }
+
+    /// The soft bound on `axle`'s slip angle at each block end (`ends`,
+    /// steps), at the speed the plan has there.
+    fn slip_bound(
+        &self,
+        ends: &[usize],
+        speed_at: &dyn Fn(usize) -> f64,
+        braking: Option<SpeedPlan>,
+        track: &Track,
+        axle: Axle,
+    ) -> SoftBound {
+        let p = &self.params;
+        let car = &p.vehicle;
+        let l = car.wheelbase();
+        let (w, bound) = ends
+            .iter()
+            .map(|&k| {
+                let v = speed_at(k);
+                let ax = match braking {
+                    Some(sp) if v > sp.target => sp.decel,
+                    _ => 0.0,
+                };
+                let lat = self.lateral_grip(track, ax);
+                let (factor, mass_share, stiffness, w) = match axle {
+                    Axle::Front => (
+                        p.front_slip_factor,
+                        car.cg_to_rear / l,
+                        car.cornering_front,
+                        State::from([0.0, 0.0, -1.0 / v, -car.cg_to_front / v, 1.0]),
+                    ),
+                    Axle::Rear => (
+                        p.rear_slip_factor,
+                        car.cg_to_front / l,
+                        car.cornering_rear,
+                        State::from([0.0, 0.0, -1.0 / v, car.cg_to_rear / v, 0.0]),
+                    ),
+                };
+                (w, factor * car.mass * mass_share * lat / stiffness)
+            })
+            .unzip();
+        SoftBound {
+            w,
+            bound,
+            rho_1: p.slip_slack_linear,
+            rho_2: p.slip_slack_quadratic,
+        }
+    }
+
+    /// The lateral grip per unit of axle mass the friction circle leaves
+    /// at a deceleration `ax` (m/s^2), m/s^2.
+    fn lateral_grip(&self, track: &Track, ax: f64) -> f64 {
+        let mu_g = self.speed.grip(track) * GRAVITY;
+        (mu_g * mu_g - ax * ax).max(0.0).sqrt()
     }
 
     /// The planned wheel angle at `time`, rad.

@@ -39,6 +39,53 @@ pub(crate) const DELTA: usize = 4;
 /// A state vector.
 pub(crate) type State = SVector<f64, NX>;
 
+/// The tyres as the model sees them near an operating point: each axle's
+/// lateral force `F = c alpha + f0` (N), the tangent of the car's tyre law
+/// at the axle's present slip. At zero slip it is the linear bicycle
+/// model (`c` the cornering stiffness, `f0 = 0`); with a saturated tyre
+/// `c` is small and `f0` carries the force it already gives, so the plan
+/// knows that more slip buys little.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TyreLine {
+    /// Front axle's tangent stiffness, N/rad.
+    pub cf: f64,
+    /// Rear axle's tangent stiffness, N/rad.
+    pub cr: f64,
+    /// Front axle's force at zero slip on the tangent, N.
+    pub ff0: f64,
+    /// Rear axle's force at zero slip on the tangent, N.
+    pub fr0: f64,
+}
+
+impl TyreLine {
+    /// The linear tyres of `car` (its cornering stiffnesses).
+    pub fn linear(car: &BicycleParams) -> Self {
+        TyreLine {
+            cf: car.cornering_front,
+            cr: car.cornering_rear,
+            ff0: 0.0,
+            fr0: 0.0,
+        }
+    }
+
+    /// The tangent of the car's tyre law `F = D tanh(C alpha / D)` at the
+    /// slips `(alpha_f, alpha_r)` (rad), with `(D_f, D_r)` the lateral grip
+    /// each axle has left (N).
+    pub fn at_slip(car: &BicycleParams, alpha: (f64, f64), grip: (f64, f64)) -> Self {
+        let tangent = |c: f64, alpha: f64, d: f64| {
+            if d <= 1e-9 {
+                return (0.0, 0.0);
+            }
+            let t = (c * alpha / d).tanh();
+            let slope = c * (1.0 - t * t);
+            (slope, d * t - slope * alpha)
+        };
+        let (cf, ff0) = tangent(car.cornering_front, alpha.0, grip.0);
+        let (cr, fr0) = tangent(car.cornering_rear, alpha.1, grip.1);
+        TyreLine { cf, cr, ff0, fr0 }
+    }
+}
+
 /// The discrete model at one speed and step.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Discrete {
@@ -48,15 +95,26 @@ pub(crate) struct Discrete {
     pub b: State,
     /// Curvature column.
     pub e: State,
+    /// What the tyres' force offsets add at every step.
+    pub d: State,
 }
 
-/// Discretises the model at speed `vx` (m/s, positive) and step `dt` (s).
+/// Discretises the linear model at speed `vx` (m/s, positive) and step
+/// `dt` (s).
+#[cfg(test)]
 pub(crate) fn discretise(car: &BicycleParams, vx: f64, dt: f64) -> Discrete {
+    discretise_with(car, &TyreLine::linear(car), vx, dt)
+}
+
+/// Discretises the model with the tyres `tyres` at speed `vx` (m/s,
+/// positive) and step `dt` (s).
+pub(crate) fn discretise_with(car: &BicycleParams, tyres: &TyreLine, vx: f64, dt: f64) -> Discrete {
     let (m, iz) = (car.mass, car.yaw_inertia);
     let (a, b) = (car.cg_to_front, car.cg_to_rear);
-    let (cf, cr) = (car.cornering_front, car.cornering_rear);
-    // Augmented [x; u; kappa] so that one exponential gives A, B and E.
-    let mut mc = SMatrix::<f64, 7, 7>::zeros();
+    let (cf, cr) = (tyres.cf, tyres.cr);
+    // Augmented [x; u; kappa; 1] so that one exponential gives A, B, E and
+    // the offsets' drift.
+    let mut mc = SMatrix::<f64, 8, 8>::zeros();
     mc[(0, 1)] = vx;
     mc[(0, 2)] = 1.0;
     mc[(1, 3)] = 1.0;
@@ -68,11 +126,14 @@ pub(crate) fn discretise(car: &BicycleParams, vx: f64, dt: f64) -> Discrete {
     mc[(3, 3)] = -(a * a * cf + b * b * cr) / (iz * vx);
     mc[(3, 4)] = a * cf / iz;
     mc[(4, 5)] = 1.0;
+    mc[(2, 7)] = (tyres.ff0 + tyres.fr0) / m;
+    mc[(3, 7)] = (a * tyres.ff0 - b * tyres.fr0) / iz;
     let md = (mc * dt).exp();
     Discrete {
         a: md.fixed_view::<NX, NX>(0, 0).into_owned(),
         b: md.fixed_view::<NX, 1>(0, 5).into_owned(),
         e: md.fixed_view::<NX, 1>(0, 6).into_owned(),
+        d: md.fixed_view::<NX, 1>(0, 7).into_owned(),
     }
 }
 
@@ -110,7 +171,7 @@ pub(crate) fn predict(model: &Discrete, x0: &State, kappa: &[f64]) -> Prediction
     let mut x = *x0;
     let mut g = model.b;
     for &k in kappa {
-        x = model.a * x + model.e * k;
+        x = model.a * x + model.e * k + model.d;
         free.push(x);
         impulse.push(g);
         g = model.a * g;
@@ -120,7 +181,7 @@ pub(crate) fn predict(model: &Discrete, x0: &State, kappa: &[f64]) -> Prediction
 
 /// The free response and the blocked input map (`[n][n_blocks]`, as
 /// [`blocked_gamma`]) of the time-varying chain `x_{k+1} = A_k x_k + B_k
-/// u_k + E_k kappa_k`, `models[k]` the model of step k.
+/// u_k + E_k kappa_k + d_k`, `models[k]` the model of step k.
 pub(crate) fn predict_varying(
     models: &[Discrete],
     x0: &State,
@@ -135,7 +196,7 @@ pub(crate) fn predict_varying(
     let mut x = *x0;
     let mut row = vec![State::zeros(); nb];
     for (k, (m, &kap)) in models.iter().zip(kappa).take(n).enumerate() {
-        x = m.a * x + m.e * kap;
+        x = m.a * x + m.e * kap + m.d;
         free.push(x);
         for g in row.iter_mut() {
             *g = m.a * *g;
@@ -187,6 +248,55 @@ mod tests {
                 assert!((gv[k][b] - g[k][b]).norm() < 1e-9, "{k} {b}");
             }
         }
+    }
+
+    #[test]
+    fn the_tangent_at_zero_slip_is_the_linear_tyre() {
+        let car = BicycleParams::default();
+        let t = TyreLine::at_slip(&car, (0.0, 0.0), (9000.0, 8000.0));
+        assert_eq!(t, TyreLine::linear(&car));
+        let (a, b) = (
+            discretise(&car, 20.0, 0.05),
+            discretise_with(&car, &t, 20.0, 0.05),
+        );
+        assert!((a.a - b.a).norm() < 1e-12 && b.d.norm() < 1e-12);
+    }
+
+    #[test]
+    fn the_tangent_touches_the_tyre_law() {
+        // F = c alpha + f0 equals D tanh(C alpha / D) at the slip, and its
+        // slope the law's derivative (central difference).
+        let car = BicycleParams::default();
+        let law = |c: f64, d: f64, a: f64| d * (c * a / d).tanh();
+        let (df, dr) = (9700.0, 8300.0);
+        for &(af, ar) in &[(0.02, -0.01), (0.12, 0.09), (-0.3, -0.2)] {
+            let t = TyreLine::at_slip(&car, (af, ar), (df, dr));
+            let (cf, cr) = (car.cornering_front, car.cornering_rear);
+            assert!((t.cf * af + t.ff0 - law(cf, df, af)).abs() < 1e-6);
+            assert!((t.cr * ar + t.fr0 - law(cr, dr, ar)).abs() < 1e-6);
+            let h = 1e-6;
+            let slope = (law(cf, df, af + h) - law(cf, df, af - h)) / (2.0 * h);
+            assert!((t.cf - slope).abs() < 1e-3 * cf, "{} vs {slope}", t.cf);
+        }
+        // A saturated tyre: little slope left, the force in the offset.
+        let t = TyreLine::at_slip(&car, (0.3, 0.0), (df, dr));
+        assert!(t.cf < 0.01 * car.cornering_front && t.ff0 > 0.95 * df);
+    }
+
+    #[test]
+    fn a_force_offset_pushes_the_car_sideways() {
+        // A left force at both axles in proportion to their distance to
+        // the CG (no yaw moment): the car drifts left, does not yaw.
+        let car = BicycleParams::default();
+        let (a, b) = (car.cg_to_front, car.cg_to_rear);
+        let t = TyreLine {
+            ff0: 1000.0 * b,
+            fr0: 1000.0 * a,
+            ..TyreLine::linear(&car)
+        };
+        let d = discretise_with(&car, &t, 20.0, 0.05);
+        assert!(d.d[2] > 0.0 && d.d[0] > 0.0, "{}", d.d);
+        assert!(d.d[3].abs() < 0.05 * d.d[2], "{}", d.d);
     }
 
     #[test]

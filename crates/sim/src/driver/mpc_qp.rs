@@ -1,40 +1,46 @@
 //! The MPC's quadratic program, condensed so that only the inputs and the
-//! edge slacks are variables, and its solution by clarabel.
+//! slacks of the soft constraints are variables, and its solution by
+//! clarabel.
 //!
 //! The horizon has `N` steps; the input (wheel-angle rate, rad/s) is
 //! blocked: `B` moves, each held over `N / B` consecutive steps, and the
-//! constraints are checked at the end of each block. Variables
-//! `z = [u_0..u_{B-1}, sigma_0..sigma_{B-1}]`: the moves and the slack of
-//! the track-edge constraint at each block end (m). Cost, with `x_k` the
+//! constraints are checked at the end of each block. Each soft constraint
+//! `s` bounds a linear function `w_{s,b} . x_{k_b}` of the predicted state
+//! at the block ends (the lateral offset against the track edges; the front
+//! and rear slip angles against the tyres' grip). Variables
+//! `z = [u_0..u_{B-1}, sigma_{0,0}..sigma_{0,B-1}, sigma_{1,0}, ...]`: the
+//! moves, then `B` slacks per soft constraint. Cost, with `x_k` the
 //! predicted states (`x_{k+1} = c_k + sum_b Gamma[k][b] u_b`):
 //!
 //! ```text
-//! sum_k x_k' Q_k x_k + r_u sum_b u_b^2 + rho_1 sum_b sigma_b + rho_2 sum_b sigma_b^2
+//! sum_k x_k' Q_k x_k + r_u sum_b u_b^2 + sum_s (rho_1s sum_b sigma_sb + rho_2s sum_b sigma_sb^2)
 //! ```
 //!
 //! (`Q_N = terminal_factor * Q`). Constraints, all `A z <= b` (one
-//! nonnegative cone of 7B rows), with `k_b` the last step of block b:
+//! nonnegative cone of `4B + 3BS` rows), with `k_b` the last step of block b:
 //!
 //! ```text
-//! rows 0B..2B  |u_b| <= u_max                        (hard: steering rate)
-//! rows 2B..4B  |delta_{k_b}| <= delta_max_b          (hard: steering lock)
-//! rows 4B..6B  |e_{k_b}| - sigma_b <= half_width     (soft: track edges)
-//! rows 6B..7B  -sigma_b <= 0
+//! rows 0B..2B  |u_b| <= u_max                              (hard: steering rate)
+//! rows 2B..4B  |delta_{k_b}| <= delta_max_b                (hard: steering lock)
+//! per soft constraint s, from row 4B + 3Bs:
+//!   2B rows    |w_sb . x_{k_b}| - sigma_sb <= bound_sb      (soft)
+//!   B rows     -sigma_sb <= 0
 //! ```
 //!
 //! `delta_max_b` is the lock, or during a takeover's braking the wheel
 //! angle the front tyres can use after the deceleration, but never below
 //! `|delta_0| - u_max t_b` (what full rate towards straight reaches by the
 //! block's end), so the hard rows are always feasible (`u` at full rate
-//! towards straight) and the slacks make the rest feasible, so a failure means numerical
-//! trouble, which the caller handles by falling back. Every entry of the
-//! lower-triangular blocks is stored, zero or not, so the sparsity pattern
-//! depends only on `N` and `B`.
+//! towards straight) and the slacks make the rest feasible, so a failure
+//! means numerical trouble, which the caller handles by falling back.
+//! Every entry of the lower-triangular blocks is stored, zero or not, so
+//! the sparsity pattern depends only on `N`, `B` and the number of soft
+//! constraints.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 
-use super::mpc_model::{DELTA, E, NX, State};
+use super::mpc_model::{DELTA, NX, State};
 
 /// Weights and bounds of one QP.
 #[derive(Debug, Clone)]
@@ -45,20 +51,32 @@ pub(crate) struct QpSpec {
     pub terminal_factor: f64,
     /// Weight on the input, per (rad/s)^2.
     pub r_u: f64,
-    /// Linear slack weight, per m.
-    pub rho_1: f64,
-    /// Quadratic slack weight, per m^2.
-    pub rho_2: f64,
     /// Largest wheel-angle rate, rad/s.
     pub u_max: f64,
     /// Largest wheel angle at the end of each block, rad.
     pub delta_max: Vec<f64>,
-    /// Allowed |lateral offset|, m.
-    pub half_width: f64,
+    /// The soft constraints; the first is the track edges (its slack is
+    /// [`QpSolution::max_slack`]).
+    pub soft: Vec<SoftBound>,
     /// Steps per input block.
     pub block: usize,
     /// Interior-point iteration limit.
     pub max_iterations: u32,
+}
+
+/// A soft bound on a linear function of the predicted state at each
+/// block end: `|w[b] . x_{k_b}| - sigma_b <= bound[b]`, each unit of
+/// `sigma` costing `rho_1 sigma + rho_2 sigma^2`.
+#[derive(Debug, Clone)]
+pub(crate) struct SoftBound {
+    /// The function's weights at each block end.
+    pub w: Vec<State>,
+    /// The bound at each block end (at least 0).
+    pub bound: Vec<f64>,
+    /// Linear slack weight.
+    pub rho_1: f64,
+    /// Quadratic slack weight.
+    pub rho_2: f64,
 }
 
 /// What a solve gives back.
@@ -66,7 +84,7 @@ pub(crate) struct QpSpec {
 pub(crate) struct QpSolution {
     /// The planned wheel-angle rate of each step, rad/s (`N` values).
     pub u: Vec<f64>,
-    /// The largest edge slack used, m.
+    /// The largest slack of the first soft constraint (the track edges), m.
     pub max_slack: f64,
     /// Interior-point iterations.
     pub iterations: u32,
@@ -105,7 +123,7 @@ pub(crate) fn solve(
     // Hessian of the inputs 2 (Gamma' Q Gamma + r_u I) and linear term
     // 2 Gamma' Q c; gamma[k][b] is zero for blocks starting after step k.
     let mut h = vec![0.0; nb * nb]; // [nb x nb], row-major, upper part used
-    let mut lin = vec![0.0; 2 * nb];
+    let mut lin = vec![0.0; nb];
     for i in 0..nb {
         for j in i..nb {
             let mut acc = 0.0;
@@ -126,11 +144,16 @@ pub(crate) fn solve(
         }
         lin[i] = 2.0 * acc;
     }
-    for l in lin.iter_mut().skip(nb) {
-        *l = spec.rho_1;
+    let ns = spec.soft.len();
+    let nz = nb * (1 + ns);
+    lin.resize(nz, 0.0);
+    for (si, soft) in spec.soft.iter().enumerate() {
+        for l in &mut lin[nb * (1 + si)..nb * (2 + si)] {
+            *l = soft.rho_1;
+        }
     }
     // P: upper triangle, column by column.
-    let mut p_colptr = Vec::with_capacity(2 * nb + 1);
+    let mut p_colptr = Vec::with_capacity(nz + 1);
     let mut p_row = Vec::new();
     let mut p_val = Vec::new();
     p_colptr.push(0);
@@ -141,49 +164,64 @@ pub(crate) fn solve(
         }
         p_colptr.push(p_row.len());
     }
-    for b in 0..nb {
-        p_row.push(nb + b);
-        p_val.push(2.0 * spec.rho_2);
-        p_colptr.push(p_row.len());
+    for (si, soft) in spec.soft.iter().enumerate() {
+        for b in 0..nb {
+            p_row.push(nb * (1 + si) + b);
+            p_val.push(2.0 * soft.rho_2);
+            p_colptr.push(p_row.len());
+        }
     }
-    let p = CscMatrix::new(2 * nb, 2 * nb, p_colptr, p_row, p_val);
+    let p = CscMatrix::new(nz, nz, p_colptr, p_row, p_val);
     // A and b.
-    let m = 7 * nb;
-    let mut a_colptr = Vec::with_capacity(2 * nb + 1);
+    let m = 4 * nb + 3 * nb * ns;
+    let base = |si: usize| 4 * nb + 3 * nb * si;
+    let mut a_colptr = Vec::with_capacity(nz + 1);
     let mut a_row = Vec::new();
     let mut a_val = Vec::new();
     a_colptr.push(0);
     // The gamma entries of column j, at the block ends.
-    let at_ends = |j: usize, state: usize| ends.iter().skip(j).map(move |&k| gamma[k][j][state]);
+    let at_ends = |j: usize| ends.iter().skip(j).map(move |&k| &gamma[k][j]);
     for j in 0..nb {
         a_row.extend([j, nb + j]);
         a_val.extend([1.0, -1.0]);
-        for (row_block, sign, state) in
-            [(2, 1.0, DELTA), (3, -1.0, DELTA), (4, 1.0, E), (5, -1.0, E)]
-        {
-            for (b, v) in (j..nb).zip(at_ends(j, state)) {
+        for (row_block, sign) in [(2, 1.0), (3, -1.0)] {
+            for (b, g) in (j..nb).zip(at_ends(j)) {
                 a_row.push(row_block * nb + b);
-                a_val.push(sign * v);
+                a_val.push(sign * g[DELTA]);
+            }
+        }
+        for (si, soft) in spec.soft.iter().enumerate() {
+            for (offset, sign) in [(0, 1.0), (nb, -1.0)] {
+                for (b, g) in (j..nb).zip(at_ends(j)) {
+                    a_row.push(base(si) + offset + b);
+                    a_val.push(sign * soft.w[b].dot(g));
+                }
             }
         }
         a_colptr.push(a_row.len());
     }
-    for b in 0..nb {
-        a_row.extend([4 * nb + b, 5 * nb + b, 6 * nb + b]);
-        a_val.extend([-1.0, -1.0, -1.0]);
-        a_colptr.push(a_row.len());
+    for si in 0..ns {
+        for b in 0..nb {
+            let r0 = base(si) + b;
+            a_row.extend([r0, r0 + nb, r0 + 2 * nb]);
+            a_val.extend([-1.0, -1.0, -1.0]);
+            a_colptr.push(a_row.len());
+        }
     }
-    let a = CscMatrix::new(m, 2 * nb, a_colptr, a_row, a_val);
+    let a = CscMatrix::new(m, nz, a_colptr, a_row, a_val);
     let mut rhs = vec![0.0; m];
-    let hw = spec.half_width.max(0.0);
     for (b, &k) in ends.iter().enumerate() {
         rhs[b] = spec.u_max;
         rhs[nb + b] = spec.u_max;
         let dm = spec.delta_max.get(b).copied().unwrap_or(f64::INFINITY);
         rhs[2 * nb + b] = dm - c[k][DELTA];
         rhs[3 * nb + b] = dm + c[k][DELTA];
-        rhs[4 * nb + b] = hw - c[k][E];
-        rhs[5 * nb + b] = hw + c[k][E];
+        for (si, soft) in spec.soft.iter().enumerate() {
+            let bound = soft.bound[b].max(0.0);
+            let free = soft.w[b].dot(&c[k]);
+            rhs[base(si) + b] = bound - free;
+            rhs[base(si) + nb + b] = bound + free;
+        }
     }
     let settings = DefaultSettings {
         verbose: false,
@@ -205,7 +243,10 @@ pub(crate) fn solve(
     }
     Ok(QpSolution {
         u: (0..n).map(|k| sol.x[(k / block).min(nb - 1)]).collect(),
-        max_slack: sol.x[nb..].iter().copied().fold(0.0, f64::max),
+        max_slack: sol.x[nb..(2 * nb).min(nz)]
+            .iter()
+            .copied()
+            .fold(0.0, f64::max),
         iterations: sol.iterations,
     })
 }
