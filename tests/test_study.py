@@ -9,28 +9,7 @@ import bayesteer
 import numpy as np
 import pytest
 
-TINY = {
-    "tracks": ["longmere"],
-    "scenarios": ["nominal"],
-    "controllers": ["bnn-std", "bnn-alone", "expert"],
-    "repeats": 2,
-    "time_limit_s": 5.0,
-    "samples": 10,
-    "log_every": 50,
-    "models": {
-        "bnn": {
-            "train": {
-                "kind": "bnn",
-                "track": "oakfield",
-                "speeds_mph": [50.0],
-                "every": 40,
-                "hidden": [16, 8],
-                "epochs": 3,
-                "patience": 0,
-            }
-        }
-    },
-}
+from tiny_study import TINY
 
 
 def test_a_study_from_a_dict_returns_the_rows_it_wrote(tmp_path) -> None:

@@ -7,7 +7,9 @@ supervisor hands the wheel to a safety driver when the network is unsure.
 - The pipelines: :func:`collect` (expert laps to a dataset),
   :func:`read_dataset`, :func:`train` and :class:`Model` (BNN or DNN),
   :class:`Supervisor`, :func:`drive`, :class:`DriveSession` (a drive tick by
-  tick), :func:`eval`, and :mod:`bayesteer.reproduce` (the paper's experiment).
+  tick), :func:`eval`, :mod:`bayesteer.study` (a grid of drives, on threads
+  or as Ray tasks; callable as ``bayesteer.study(config, out=...)``) and
+  :mod:`bayesteer.reproduce` (the paper's experiment).
 - The Gymnasium environment ``bayesteer/Lateral-v0``:
   :class:`~bayesteer.env.LateralEnv` and its native vectorised form
   :class:`~bayesteer.vector_env.LateralVectorEnv`, sharing the arguments of
@@ -46,10 +48,10 @@ from bayesteer._core import (
     eval,
     list_tracks,
     read_dataset,
-    study,
     takeover_check,
     train,
 )
+from bayesteer import study
 from bayesteer._lateral import LateralArgs
 from bayesteer._register import register as _register
 from bayesteer.env import LateralEnv

@@ -51,6 +51,10 @@ __all__ = [
     "read_dataset",
     "reproduce",
     "study",
+    "study_cell",
+    "study_fail",
+    "study_finish",
+    "study_prepare",
     "takeover_check",
     "train",
 ]
@@ -428,6 +432,27 @@ def study(
     verbose: bool = False,
 ) -> list[StudyRow]:
     """Run a study (the fields of configs/study-*.toml) into ``out``; one row per grid, scenario and controller, ``curves`` as numpy arrays."""
+
+def study_prepare(
+    config: str | os.PathLike[str] | dict[str, Any],
+    *,
+    out: str | os.PathLike[str],
+    force: bool = False,
+    resume: bool = False,
+    verbose: bool = False,
+) -> dict[str, Any]:
+    """A study's checks, models and study.toml: ``plan`` (JSON), ``cells`` (``id``, ``spec`` JSON, ``model_file``, ``model_digest``) and ``pending`` (indices to run)."""
+
+def study_cell(
+    spec: str, model: bytes, *, out: str | os.PathLike[str], scratch: str | os.PathLike[str]
+) -> str:
+    """Run one cell (spec JSON, the model's bytes) into ``<scratch>/cells/<id>/``, recording ``out``; the text of its result.json. Releases the GIL."""
+
+def study_fail(spec: str, error: str, attempts: int, *, out: str | os.PathLike[str]) -> None:
+    """Record a cell's failure: ``<out>/cells/<id>/failed.json``."""
+
+def study_finish(plan: str, *, out: str | os.PathLike[str]) -> list[StudyRow]:
+    """Merge the cells ``out`` holds for ``plan`` and write the report; the rows, as :func:`study`. Raises, after writing, when some cells failed."""
 
 def eval(
     model: str | os.PathLike[str],

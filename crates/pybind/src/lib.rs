@@ -13,7 +13,8 @@
 //! [`model`] (`Model`: train, predict, files), [`pipelines`] (`collect`,
 //! `read_dataset`, `train`), [`supervisor`] (`Supervisor`), [`drive`]
 //! (`drive`, `eval`: reports and per-tick logs), [`session`] (`DriveSession`,
-//! a drive tick by tick), [`study`] (`study`: a grid of drives and its table).
+//! a drive tick by tick), [`study`] (`study`: a grid of drives and its table),
+//! [`study_cells`] (a study's stages for the Ray runner in Python).
 
 pub mod arrays;
 pub mod batch;
@@ -27,6 +28,7 @@ pub mod pipelines;
 pub mod reproduce;
 pub mod session;
 pub mod study;
+pub mod study_cells;
 pub mod supervisor;
 pub mod track;
 pub mod world;
@@ -55,6 +57,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(drive::eval, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(study::study, m)?)?;
+    m.add_function(wrap_pyfunction!(study_cells::study_prepare, m)?)?;
+    m.add_function(wrap_pyfunction!(study_cells::study_cell, m)?)?;
+    m.add_function(wrap_pyfunction!(study_cells::study_fail, m)?)?;
+    m.add_function(wrap_pyfunction!(study_cells::study_finish, m)?)?;
     m.add_class::<session::PyDriveSession>()?;
     Ok(())
 }

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use bayesteer::study::{StudyConfig, StudyJob};
+use bayesteer::study::{StudyConfig, StudyJob, StudyTable};
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -27,14 +27,7 @@ pub fn study<'py>(
     resume: bool,
     verbose: bool,
 ) -> PyResult<Bound<'py, PyList>> {
-    let config: StudyConfig = if config.is_instance_of::<PyDict>() {
-        json::from_py(config, "study config")?
-    } else {
-        let path: PathBuf = config.extract()?;
-        let text = std::fs::read_to_string(&path)?;
-        StudyConfig::from_toml(&text, &path.display().to_string())
-            .map_err(|e| ConfigError::new_err(format!("{e:#}")))?
-    };
+    let config = config_of(config)?;
     let job = StudyJob {
         config,
         out,
@@ -51,13 +44,29 @@ pub fn study<'py>(
             })
         })
         .py()?;
+    rows(py, &outcome.table)
+}
+
+/// The study config of a TOML file's path or a dict of its fields.
+pub fn config_of(config: &Bound<'_, PyAny>) -> PyResult<StudyConfig> {
+    if config.is_instance_of::<PyDict>() {
+        return json::from_py(config, "study config");
+    }
+    let path: PathBuf = config.extract()?;
+    let text = std::fs::read_to_string(&path)?;
+    StudyConfig::from_toml(&text, &path.display().to_string())
+        .map_err(|e| ConfigError::new_err(format!("{e:#}")))
+}
+
+/// The rows of a study's table as `study` returns them, with the curves
+/// of the network-alone rows.
+pub fn rows<'py>(py: Python<'py>, table: &StudyTable) -> PyResult<Bound<'py, PyList>> {
     let rows = PyList::empty(py);
-    for r in &outcome.table.rows {
+    for r in &table.rows {
         let d = json::to_py(py, r)?;
         let curves = PyDict::new(py);
         for family in ["cov", "std"] {
-            let pts: Vec<_> = outcome
-                .table
+            let pts: Vec<_> = table
                 .sweeps
                 .iter()
                 .filter(|p| {

@@ -79,6 +79,11 @@ pub struct DriveJob {
     /// Output folder (drive.mcap, report.json, ticks.csv, job.json); none
     /// writes nothing.
     pub out: Option<PathBuf>,
+    /// Write the outputs here instead of `out`, which is still the folder
+    /// the logs record: a study runner's scratch folder on a worker, whose
+    /// files the runner moves to `out` (never in job.json).
+    #[serde(skip)]
+    pub write_to: Option<PathBuf>,
     /// Log every this many ticks to drive.mcap (handover events always).
     pub log_every: u32,
     /// Replace existing outputs.
@@ -132,6 +137,11 @@ impl DriveJob {
         })
     }
 
+    /// The folder the outputs are written to: `write_to`, else `out`.
+    pub fn write_dir(&self) -> Option<&Path> {
+        self.write_to.as_deref().or(self.out.as_deref())
+    }
+
     /// Where the car starts: the job's pose, or centred and aligned on the
     /// start line at [`START_SPEED_MPS`] (the cruise speed if lower).
     pub fn start_pose(&self) -> StartPose {
@@ -165,6 +175,7 @@ impl Default for DriveJob {
             world: WorldParams::default(),
             faults: Vec::new(),
             out: None,
+            write_to: None,
             log_every: 1,
             force: false,
             start: None,

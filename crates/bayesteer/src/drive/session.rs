@@ -196,11 +196,11 @@ impl DriveSession {
         let mut world = World::new(track, params.clone()).context("building the world")?;
         let track = world.track().clone();
         let cruise = mph(job.cruise_mph);
-        let files = job.out.as_deref().map(DriveFiles::in_dir);
+        let files = job.write_dir().map(DriveFiles::in_dir);
         let log = match &files {
             Some(f) => {
                 check_free(&f.written_at_finish(), job.force)?;
-                if let Some(dir) = &job.out {
+                if let Some(dir) = job.write_dir() {
                     std::fs::create_dir_all(dir)
                         .with_context(|| format!("cannot create the folder {}", dir.display()))?;
                 }

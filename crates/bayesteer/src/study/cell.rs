@@ -5,7 +5,12 @@
 //!
 //! A cell writes its drive (drive.mcap, report.json, ticks.csv, job.json)
 //! and, last and atomically, `result.json` under `cells/<id>/` of the study
-//! folder; a cell with a `result.json` whose spec matches is finished.
+//! folder; a cell with a `result.json` whose spec matches is finished. A
+//! cell that failed twice leaves `failed.json` ([`CellFailure`]) instead,
+//! and runs again on resume. A runner whose workers cannot write the study
+//! folder (Ray on other machines) runs [`run_cell_in`] into a scratch
+//! folder, ships the files back and writes them into the study folder: the
+//! files record the study folder, so they are the same bytes either way.
 //!
 //! For the network-alone cells the result also holds an [`AloneTrace`]: the
 //! uncertainty signals every `trace_every` ticks with the time to the
@@ -126,6 +131,20 @@ pub struct CellResult {
     pub trace: Option<AloneTrace>,
 }
 
+/// A cell that failed on every try: what `failed.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellFailure {
+    /// The cell's id.
+    pub id: String,
+    /// What was tried.
+    pub spec: CellSpec,
+    /// The last try's error, with its causes.
+    pub error: String,
+    /// Tries made.
+    pub attempts: u32,
+}
+
 /// FNV-1a, 64 bit, as hex: a model file's identity in the specs.
 pub fn digest(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -141,12 +160,46 @@ pub fn result_path(study_dir: &Path, id: &str) -> PathBuf {
     study_dir.join("cells").join(id).join("result.json")
 }
 
+/// The path of a failed cell's record under the study folder.
+pub fn failure_path(study_dir: &Path, id: &str) -> PathBuf {
+    study_dir.join("cells").join(id).join("failed.json")
+}
+
+/// Records that `spec` failed `attempts` times, the last with `error`.
+pub fn record_failure(study_dir: &Path, spec: &CellSpec, error: &str, attempts: u32) -> Result<()> {
+    let id = spec.id();
+    let failure = CellFailure {
+        id: id.clone(),
+        spec: spec.clone(),
+        error: error.to_string(),
+        attempts,
+    };
+    write_atomic(
+        &failure_path(study_dir, &id),
+        serde_json::to_string_pretty(&failure)?.as_bytes(),
+    )
+}
+
 /// Runs one cell into `study_dir` (its drive folder is replaced) and
 /// writes its `result.json` last.
 pub fn run_cell(spec: &CellSpec, study_dir: &Path) -> Result<CellResult> {
     let bytes = std::fs::read(&spec.model_file)
         .with_context(|| format!("cannot read the model {}", spec.model_file.display()))?;
-    let found = digest(&bytes);
+    run_cell_in(spec, &bytes, study_dir, study_dir)
+}
+
+/// Runs one cell with the model's bytes (`spec.model_file`'s, checked
+/// against `spec.model_digest`), writing its files, `result.json` last,
+/// into `<write_root>/cells/<id>/` while they record `study_dir` as their
+/// folder. With `write_root == study_dir` this is [`run_cell`].
+pub fn run_cell_in(
+    spec: &CellSpec,
+    model_bytes: &[u8],
+    study_dir: &Path,
+    write_root: &Path,
+) -> Result<CellResult> {
+    let bytes = model_bytes;
+    let found = digest(bytes);
     if found != spec.model_digest {
         bail!(
             "{}: the model's digest is {found}, the cell asks for {}; the file changed since the \
@@ -155,7 +208,7 @@ pub fn run_cell(spec: &CellSpec, study_dir: &Path) -> Result<CellResult> {
             spec.model_digest
         );
     }
-    let (model, meta) = bayesteer_bnn::Model::from_bytes(&bytes, &spec.model_file)
+    let (model, meta) = bayesteer_bnn::Model::from_bytes(bytes, &spec.model_file)
         .with_context(|| format!("loading the model {}", spec.model_file.display()))?;
     let id = spec.id();
     let folder = format!("cells/{id}");
@@ -178,12 +231,18 @@ pub fn run_cell(spec: &CellSpec, study_dir: &Path) -> Result<CellResult> {
         seed: spec.seed,
         lidar: Some(spec.sensor.clone()),
         out: Some(study_dir.join(&folder)),
+        write_to: (write_root != study_dir).then(|| write_root.join(&folder)),
         log_every: spec.log_every,
         force: true,
         safety_only: c.is_expert(),
         ..DriveJob::default()
     };
     spec.scenario.apply(&mut job);
+    let stale = failure_path(write_root, &id);
+    if stale.is_file() {
+        std::fs::remove_file(&stale)
+            .with_context(|| format!("cannot remove {}", stale.display()))?;
+    }
     let outcome =
         drive_model(&job, &model, &meta, &mut |_| {}).with_context(|| format!("cell {id}"))?;
     let trace = if c.is_alone() {
@@ -205,7 +264,7 @@ pub fn run_cell(spec: &CellSpec, study_dir: &Path) -> Result<CellResult> {
         trace,
     };
     write_atomic(
-        &result_path(study_dir, &id),
+        &result_path(write_root, &id),
         serde_json::to_string_pretty(&result)?.as_bytes(),
     )?;
     Ok(result)

@@ -59,6 +59,31 @@ pub struct StudyConfig {
     pub sweep: SweepConfig,
     /// Horizons of the failure prediction, s.
     pub horizons_s: Vec<f64>,
+    /// How the Ray runner (`python -m bayesteer.study --ray`) reaches its
+    /// workers; the local runner ignores it. None: the defaults.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ray: Option<RayConfig>,
+}
+
+/// The `[ray]` table: what the Ray runner ships to its workers.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RayConfig {
+    /// How the workers get the model files.
+    pub models: ModelShipping,
+}
+
+/// How the Ray runner's workers get the model files.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelShipping {
+    /// `object-store`: the driver puts each model file's bytes into Ray's
+    /// object store once; the workers need no file of the study.
+    #[default]
+    ObjectStore,
+    /// `shared`: every worker reads the model files itself, at the
+    /// absolute path the driver sees them at (a shared file system).
+    Shared,
 }
 
 impl Default for StudyConfig {
@@ -80,6 +105,7 @@ impl Default for StudyConfig {
             controller_defs: BTreeMap::new(),
             sweep: SweepConfig::default(),
             horizons_s: vec![1.0, 2.0, 3.0],
+            ray: None,
         }
     }
 }
@@ -291,6 +317,10 @@ mod tests {
     fn unknown_fields_and_bad_values_name_the_field() {
         let e = StudyConfig::from_toml("trakcs = []", "x").unwrap_err();
         assert!(e.to_string().contains("trakcs"), "{e}");
+        let e = StudyConfig::from_toml("[ray]\nmodels = 'ftp'", "x").unwrap_err();
+        assert!(e.to_string().contains("ftp"), "{e}");
+        let c = StudyConfig::from_toml("[ray]\nmodels = 'shared'", "x").unwrap();
+        assert_eq!(c.ray.unwrap().models, ModelShipping::Shared);
         let base = "tracks = ['longmere']\ncontrollers = ['expert']\n";
         for (extra, field) in [
             ("repeats = 0", "repeats"),

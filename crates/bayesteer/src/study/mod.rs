@@ -9,8 +9,11 @@
 //! - [`grid`]: validation tracks (to choose on) and test tracks (to measure
 //!   on);
 //! - [`cell`]: one drive as a pure function of a JSON-serialisable spec;
-//! - [`runner`]: the checks before anything runs, the models, the local
-//!   threads, resume;
+//! - [`runner`]: the checks before anything runs, the models, the cells'
+//!   specs; [`local`]: the local threads (the Ray runner is
+//!   `python/bayesteer/study/`);
+//! - [`store`]: the study folder's finished and failed cells (resume,
+//!   across runners) and the merge and report every runner ends with;
 //! - [`table`]: merging cells into the tables (one function for every
 //!   runner); [`metrics`]: Wilson intervals, AUROC, lead times;
 //! - [`report`] and [`figures`]: README.md, results.csv, results.json,
@@ -21,14 +24,17 @@ pub mod config;
 pub mod controller;
 pub mod figures;
 pub mod grid;
+pub mod local;
 pub mod metrics;
 pub mod report;
 pub mod runner;
 pub mod scenario;
+pub mod store;
 pub mod table;
 
-pub use cell::{CellResult, CellSpec, run_cell};
+pub use cell::{CellFailure, CellResult, CellSpec, run_cell, run_cell_in};
 pub use config::StudyConfig;
 pub use grid::Grid;
-pub use runner::{StudyJob, StudyOutcome, StudyPlan, study};
+pub use local::study;
+pub use runner::{StudyJob, StudyOutcome, StudyPlan, prepare};
 pub use table::{StudyTable, merge};

@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::Result;
 use serde::Serialize;
 
-use super::cell::CellResult;
+use super::cell::{CellFailure, CellResult};
 use super::controller::Controller;
 use super::figures::tradeoff;
 use super::grid::Grid;
@@ -83,6 +83,9 @@ struct ResultsJson<'a> {
     scenarios: &'a [super::scenario::Scenario],
     table: &'a StudyTable,
     cells: Vec<CellEntry<'a>>,
+    /// Cells that failed on every try (none: the key is left out).
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    failed: &'a [CellFailure],
 }
 
 /// results.csv: one row per grid, scenario and controller.
@@ -119,7 +122,12 @@ pub fn results_csv(table: &StudyTable) -> String {
     s
 }
 
-fn readme(plan: &StudyPlan, cells: &[CellResult], study: &StudyTable) -> String {
+fn readme(
+    plan: &StudyPlan,
+    cells: &[CellResult],
+    failures: &[CellFailure],
+    study: &StudyTable,
+) -> String {
     let c = &plan.config;
     let mut s = String::new();
     let _ = writeln!(s, "# Study: does handing over on uncertainty buy safety?\n");
@@ -132,7 +140,7 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], study: &StudyTable) -> String 
         c.tracks.len(),
         plan.controllers.len(),
         c.repeats,
-        cells.len(),
+        cells.len() + failures.len(),
         c.laps,
         c.samples,
         c.hysteresis
@@ -229,8 +237,24 @@ fn readme(plan: &StudyPlan, cells: &[CellResult], study: &StudyTable) -> String 
          result.json; `bayesteer drive` reruns any of them from job.json's fields.\n\n",
     );
     markdown(&mut s, &CELL_COLUMNS, cells);
+    if !failures.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## Failed cells\n\n{} of {} cells failed on every try and are left out of every \
+             table above; `--resume` runs them again.\n",
+            failures.len(),
+            cells.len() + failures.len()
+        );
+        markdown(&mut s, &FAILURE_COLUMNS, failures);
+    }
     s
 }
+
+const FAILURE_COLUMNS: [Column<CellFailure>; 3] = [
+    ("cell", |f| f.id.clone()),
+    ("tries", |f| f.attempts.to_string()),
+    ("error", |f| f.error.replace('|', "\\|").replace('\n', " ")),
+];
 
 const MODEL_COLUMNS: [Column<ModelInfo>; 5] = [
     ("name", |m| m.name.clone()),
@@ -335,6 +359,7 @@ pub fn write_report(
     out: &Path,
     plan: &StudyPlan,
     cells: &[CellResult],
+    failures: &[CellFailure],
     table: &StudyTable,
 ) -> Result<()> {
     let json = ResultsJson {
@@ -378,6 +403,7 @@ pub fn write_report(
                 report: &c.report,
             })
             .collect(),
+        failed: failures,
     };
     write_atomic(
         &out.join("results.json"),
@@ -386,7 +412,7 @@ pub fn write_report(
     write_atomic(&out.join("results.csv"), results_csv(table).as_bytes())?;
     write_atomic(
         &out.join("README.md"),
-        readme(plan, cells, table).as_bytes(),
+        readme(plan, cells, failures, table).as_bytes(),
     )?;
     std::fs::create_dir_all(out.join("figures"))?;
     for grid in Grid::ALL {

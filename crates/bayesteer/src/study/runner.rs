@@ -1,12 +1,11 @@
-//! The local runner: checks the whole study before any cell runs, trains
-//! the models it must train, expands the grid into [`CellSpec`]s, runs
-//! them on `jobs` threads (results do not depend on the count), skips
-//! finished cells with `resume`, merges and writes the report.
+//! What every runner does before the first cell: checks the whole study,
+//! prepares its folder, trains the models it must train and expands the
+//! grid into [`CellSpec`]s ([`prepare`]). The local threads are in
+//! [`super::local`], the finished cells and the report in
+//! [`super::store`].
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{EpochStats, Estimator, Kind, ModelMetadata, TrainConfig};
@@ -15,13 +14,12 @@ use bayesteer_sim::track::catalog::load_track;
 use bayesteer_supervisor::Trigger;
 use serde::{Deserialize, Serialize};
 
-use super::cell::{CellResult, CellSpec, digest, result_path, run_cell};
+use super::cell::{CellResult, CellSpec, digest};
 use super::config::{ModelSource, StudyConfig};
 use super::controller::{self, Controller};
 use super::grid::Grid;
-use super::report::write_report;
 use super::scenario::{self, Scenario};
-use super::table::{StudyTable, merge};
+use super::table::StudyTable;
 use crate::collect::{CollectJob, collect};
 use crate::outputs::write_atomic;
 use crate::train::{TrainJob, train};
@@ -478,15 +476,9 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
     })
 }
 
-/// A finished cell's result, if `result.json` is there and is for `spec`.
-fn finished(out: &Path, spec: &CellSpec) -> Option<CellResult> {
-    let text = std::fs::read_to_string(result_path(out, &spec.id())).ok()?;
-    let r: CellResult = serde_json::from_str(&text).ok()?;
-    (r.spec == *spec).then_some(r)
-}
-
-/// Runs the study; `say` gets a line per stage and per finished cell.
-pub fn study(job: &StudyJob, say: &mut (dyn FnMut(&str) + Send)) -> Result<StudyOutcome> {
+/// Checks the study, prepares its folder, trains the models it must and
+/// writes `study.toml`: everything before the first cell, for every runner.
+pub fn prepare(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
     job.config.validate()?;
     prepare_folder(job)?;
     let plan = plan(job, say)?;
@@ -494,78 +486,5 @@ pub fn study(job: &StudyJob, say: &mut (dyn FnMut(&str) + Send)) -> Result<Study
         &job.out.join("study.toml"),
         toml::to_string(&plan.config)?.as_bytes(),
     )?;
-    let mut slots: Vec<Option<CellResult>> = plan
-        .cells
-        .iter()
-        .map(|s| {
-            if job.resume {
-                finished(&job.out, s)
-            } else {
-                None
-            }
-        })
-        .collect();
-    let todo: Vec<usize> = (0..slots.len()).filter(|&i| slots[i].is_none()).collect();
-    say(&format!(
-        "cells: {} in the grid, {} to run",
-        plan.cells.len(),
-        todo.len()
-    ));
-    let workers = match job.jobs {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        n => n,
-    };
-    let next = AtomicUsize::new(0);
-    let done: Mutex<Vec<(usize, Result<CellResult>)>> = Mutex::new(Vec::new());
-    let said = Mutex::new(0usize);
-    let say_lock = Mutex::new(say);
-    std::thread::scope(|scope| {
-        for _ in 0..workers.min(todo.len()).max(1) {
-            scope.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(&i) = todo.get(k) else { break };
-                    let r = run_cell(&plan.cells[i], &job.out);
-                    if let (Ok(mut n), Ok(mut say)) = (said.lock(), say_lock.lock()) {
-                        *n += 1;
-                        let what = match &r {
-                            Ok(c) if c.report.crashed => "crashed".to_string(),
-                            Ok(c) if c.report.completed => "completed".to_string(),
-                            Ok(_) => "time limit".to_string(),
-                            Err(e) => format!("failed: {e:#}"),
-                        };
-                        say(&format!(
-                            "[{}/{}] {}: {what}",
-                            *n,
-                            todo.len(),
-                            plan.cells[i].id()
-                        ));
-                    }
-                    if let Ok(mut d) = done.lock() {
-                        d.push((i, r));
-                    }
-                }
-            });
-        }
-    });
-    let ran = todo.len();
-    for (i, r) in done
-        .into_inner()
-        .map_err(|_| anyhow::anyhow!("a cell worker panicked"))?
-    {
-        slots[i] = Some(r.with_context(|| format!("cell {}", plan.cells[i].id()))?);
-    }
-    let cells = slots
-        .into_iter()
-        .map(|s| s.ok_or_else(|| anyhow::anyhow!("a cell did not run")))
-        .collect::<Result<Vec<_>>>()?;
-    let names: Vec<String> = plan.scenarios.iter().map(|s| s.name.clone()).collect();
-    let table = merge(&names, &plan.controllers, &plan.config.horizons_s, &cells);
-    write_report(&job.out, &plan, &cells, &table)?;
-    Ok(StudyOutcome {
-        plan,
-        cells,
-        table,
-        ran,
-    })
+    Ok(plan)
 }
