@@ -1,7 +1,8 @@
 //! The study's cells as other runners (Ray workers) use them: a cell spec
 //! survives JSON unchanged, a cell run into a worker's scratch folder
-//! writes the same bytes as the local runner's, and a failed cell is
-//! reported apart and run again on resume, giving back the same report.
+//! writes the same bytes as the local runner's, and a failed cell (a
+//! recorded failure, or one the local runner tried twice) is reported
+//! apart and run again on resume, giving back the same report.
 
 use std::path::{Path, PathBuf};
 
@@ -114,6 +115,22 @@ fn cells_cross_processes_and_folders_unchanged_and_failures_resume() {
     {
         assert_eq!(&bytes(out.join(f)), old, "{f} after resuming");
     }
+
+    // A cell the local runner cannot write (a file where its folder goes):
+    // tried twice, reported apart, and the study's error names it.
+    let blocked = &plan.cells[3];
+    let folder = out.join("cells").join(blocked.id());
+    std::fs::remove_dir_all(&folder).unwrap();
+    std::fs::write(&folder, b"in the way").unwrap();
+    let mut lines: Vec<String> = Vec::new();
+    let e = study(&job(&out, true), &mut |l| lines.push(l.to_string())).unwrap_err();
+    assert!(format!("{e:#}").contains(&blocked.id()), "{e:#}");
+    assert!(lines.iter().any(|l| l.contains("try 1 of 2")), "{lines:?}");
+    let readme = String::from_utf8(bytes(out.join("README.md"))).unwrap();
+    assert!(readme.contains("## Failed cells") && readme.contains(&blocked.id()));
+    std::fs::remove_file(&folder).unwrap();
+    assert_eq!(study(&job(&out, true), &mut |_| {}).unwrap().ran, 1);
+    assert_eq!(bytes(out.join("results.csv")), before[1]);
 
     // A cell with neither a result nor a failure has not run: named.
     std::fs::remove_file(result_path(&out, &lost.id())).unwrap();
