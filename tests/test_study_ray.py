@@ -169,3 +169,14 @@ def test_bad_ray_arguments_are_refused_before_anything_runs(tmp_path) -> None:
     with pytest.raises(ValueError, match="jobs"):
         _ray.run_ray(TINY, out=tmp_path / "s", jobs=-1)
     assert not (tmp_path / "s").exists()
+
+
+def test_with_shared_models_the_workers_read_the_files_themselves(cluster, local, tmp_path) -> None:
+    out = seeded(local, tmp_path / "s")
+    config = {**TINY, "ray": {"models": "shared"}}
+    _ray.run_ray(config, out=out, resume=True, cell_fn=cells.counted)
+    assert cells.tries(str(out)) == {c: 1 for c in GRID}
+    assert (out / "results.csv").read_bytes() == (local / "results.csv").read_bytes()
+    assert 'models = "shared"' in (out / "study.toml").read_text()
+    with pytest.raises(bayesteer.ConfigError, match="ftp"):
+        _ray.run_ray({**TINY, "ray": {"models": "ftp"}}, out=tmp_path / "bad")
