@@ -8,14 +8,13 @@
 //! the other rows are kept and the table is written all the same.
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Result, anyhow, bail};
 use bayesteer_sim::track::catalog::load_track;
 
 use crate::drive::{DriveJob, DriveReport, drive_model};
 use crate::outputs::{check_free, write_atomic};
+use crate::parallel::parallel_map;
 
 /// What to evaluate: one drive job per track, the rest shared.
 #[derive(Debug, Clone)]
@@ -148,51 +147,23 @@ pub fn eval(job: &EvalJob) -> Result<EvalOutcome> {
         f.check_beams(beams)?;
     }
     let warnings = check_tracks(&job.tracks)?;
-    let workers = if job.jobs == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        job.jobs
-    }
-    .min(job.tracks.len());
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<DriveReport>>>> =
-        Mutex::new((0..job.tracks.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(track) = job.tracks.get(i) else {
-                        break;
-                    };
-                    let mut dj = job.base.clone();
-                    dj.track = track.clone();
-                    dj.out = job.out.as_ref().map(|o| o.join(track_folder(track)));
-                    // A panic is a bug, but it fails this row, not the others.
-                    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        drive_model(&dj, &model, &meta, &mut |_| {}).map(|o| o.report)
-                    }))
-                    .unwrap_or_else(|p| Err(anyhow!("the drive panicked: {}", panic_text(&p))));
-                    if let Ok(mut v) = results.lock() {
-                        v[i] = Some(r);
-                    }
-                }
-            });
-        }
+    let results = parallel_map(&job.tracks, job.jobs, |_, track| {
+        let mut dj = job.base.clone();
+        dj.track = track.clone();
+        dj.out = job.out.as_ref().map(|o| o.join(track_folder(track)));
+        // A panic is a bug, but it fails this row, not the others.
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            drive_model(&dj, &model, &meta, &mut |_| {}).map(|o| o.report)
+        }))
+        .unwrap_or_else(|p| Err(anyhow!("the drive panicked: {}", panic_text(&p))))
     });
-    let results = results
-        .into_inner()
-        .map_err(|_| anyhow!("a drive worker panicked"))?;
     let rows = job
         .tracks
         .iter()
         .zip(results)
         .map(|(track, r)| EvalRow {
             track: track.clone(),
-            outcome: match r {
-                Some(r) => r.map_err(|e| format!("{e:#}")),
-                None => Err("the drive did not run".into()),
-            },
+            outcome: r.map_err(|e| format!("{e:#}")),
         })
         .collect();
     let outcome = EvalOutcome { rows, warnings };

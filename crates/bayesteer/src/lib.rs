@@ -23,6 +23,7 @@ pub mod eval;
 pub mod expert;
 pub mod lateral;
 pub mod overrides;
+pub mod parallel;
 pub mod reproduce;
 pub mod scene;
 pub mod study;

@@ -39,8 +39,6 @@ pub use sweep_stats::{
 };
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{EpochStats, Kind, Model, ModelMetadata};
@@ -53,6 +51,7 @@ use crate::drive::{DriveJob, DriveReport, drive_model};
 use crate::eval::track_folder;
 use crate::figures::{MapColouring, drive_map, drive_timeseries, loss_curves};
 use crate::outputs::write_atomic;
+use crate::parallel::parallel_map;
 use crate::train::{TrainJob, train};
 
 /// What to run.
@@ -192,65 +191,31 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
         plan.controllers.len(),
         job.repeats
     ));
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<DriveResult>>>> =
-        Mutex::new(tasks.iter().map(|_| None).collect());
-    let workers = if job.jobs == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        job.jobs
-    };
-    let said = Mutex::new(Vec::<String>::new());
-    std::thread::scope(|scope| {
-        for _ in 0..workers.min(tasks.len()).max(1) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::SeqCst);
-                    let Some((track, c, k)) = tasks.get(i) else {
-                        break;
-                    };
-                    let (_, path, model, meta, _) = if c.model == "dnn" {
-                        &models[1]
-                    } else {
-                        &models[0]
-                    };
-                    let r = run_one(&plan, out, track, c, *k, path, model, meta, threshold);
-                    if let Ok(r) = &r
-                        && let Ok(mut s) = said.lock()
-                    {
-                        s.push(format!(
-                            "drive: {track} {} (repeat {k}): {}, {} handovers",
-                            c.name,
-                            if r.report.completed {
-                                "completed".to_string()
-                            } else if let Some(cr) = r.report.crash {
-                                format!("crashed at s = {:.0} m", cr.s)
-                            } else {
-                                "time limit".to_string()
-                            },
-                            r.report.handover_count
-                        ));
-                    }
-                    if let Ok(mut v) = results.lock() {
-                        v[i] = Some(r.with_context(|| format!("driving {track} with {}", c.name)));
-                    }
-                }
-            });
-        }
+    let results = parallel_map(&tasks, job.jobs, |_, (track, c, k)| {
+        let (_, path, model, meta, _) = if c.model == "dnn" {
+            &models[1]
+        } else {
+            &models[0]
+        };
+        run_one(&plan, out, track, c, *k, path, model, meta, threshold)
+            .with_context(|| format!("driving {track} with {}", c.name))
     });
-    for line in said.into_inner().unwrap_or_default() {
-        say(&line);
-    }
-    let mut done = Vec::new();
-    for r in results
-        .into_inner()
-        .map_err(|_| anyhow::anyhow!("a drive worker panicked"))?
-    {
-        match r {
-            Some(r) => done.push(r?),
-            None => bail!("a drive did not run"),
+    for ((track, c, k), r) in tasks.iter().zip(&results) {
+        if let Ok(r) = r {
+            let end = if r.report.completed {
+                "completed".to_string()
+            } else if let Some(cr) = r.report.crash {
+                format!("crashed at s = {:.0} m", cr.s)
+            } else {
+                "time limit".to_string()
+            };
+            say(&format!(
+                "drive: {track} {} (repeat {k}): {end}, {} handovers",
+                c.name, r.report.handover_count
+            ));
         }
     }
+    let done = results.into_iter().collect::<Result<Vec<_>>>()?;
     let histories: Vec<(&str, &bayesteer_bnn::History)> =
         models.iter().map(|m| (m.0.as_str(), &m.4)).collect();
     write_results(out, &plan, &done, &histories, threshold, collected.samples)?;

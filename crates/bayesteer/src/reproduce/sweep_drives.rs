@@ -4,8 +4,6 @@
 //! drives' order (so the worker count changes no byte).
 
 use std::path::Path;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result};
 use bayesteer_bnn::{Model, ModelMetadata};
@@ -14,6 +12,7 @@ use bayesteer_supervisor::{SupervisorConfig, Trigger};
 use super::sweep::{SweepConfig, SweepDrive};
 use super::sweep_stats::drive_stats;
 use crate::drive::{DriveJob, drive_model};
+use crate::parallel::parallel_map;
 
 /// Drives every (track, trigger) of [`SweepConfig::drives`] with one
 /// setting's model, on `config.jobs` workers; the results keep the drives'
@@ -27,37 +26,13 @@ pub(super) fn drive_all(
     say: &mut dyn FnMut(&str),
 ) -> Result<Vec<SweepDrive>> {
     let tasks = config.drives();
-    let next = AtomicUsize::new(0);
-    let slots: Mutex<Vec<Option<Result<SweepDrive>>>> =
-        Mutex::new(tasks.iter().map(|_| None).collect());
-    let workers = if config.jobs == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        config.jobs
-    };
-    std::thread::scope(|scope| {
-        for _ in 0..workers.min(tasks.len()).max(1) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::SeqCst);
-                    let Some((track, trigger)) = tasks.get(i) else {
-                        break;
-                    };
-                    let d = drive_one(config, name, model_path, model, meta, track, trigger)
-                        .with_context(|| format!("{name}: driving {track} with {trigger}"));
-                    if let Ok(mut v) = slots.lock() {
-                        v[i] = Some(d);
-                    }
-                }
-            });
-        }
+    let results = parallel_map(&tasks, config.jobs, |_, (track, trigger)| {
+        drive_one(config, name, model_path, model, meta, track, trigger)
+            .with_context(|| format!("{name}: driving {track} with {trigger}"))
     });
     let mut drives = Vec::new();
-    for d in slots
-        .into_inner()
-        .map_err(|_| anyhow::anyhow!("a drive worker panicked"))?
-    {
-        let d = d.context("a drive did not run")??;
+    for d in results {
+        let d = d?;
         say(&format!(
             "drive: {name} {} {}: autonomy {:.3}, {} handovers",
             d.track, d.trigger, d.report.autonomy_share_distance, d.report.handover_count

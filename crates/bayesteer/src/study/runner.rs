@@ -6,7 +6,6 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{EpochStats, Estimator, Kind, ModelMetadata, TrainConfig};
@@ -24,6 +23,7 @@ use super::scenario::{self, Scenario};
 use super::table::{StudyTable, merge};
 use crate::collect::{CollectJob, collect};
 use crate::outputs::write_atomic;
+use crate::parallel::parallel_map;
 use crate::train::{TrainJob, train};
 
 /// The alone trace keeps every this many ticks (20 ms).
@@ -511,48 +511,29 @@ pub fn study(job: &StudyJob, say: &mut (dyn FnMut(&str) + Send)) -> Result<Study
         plan.cells.len(),
         todo.len()
     ));
-    let workers = match job.jobs {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        n => n,
-    };
-    let next = AtomicUsize::new(0);
-    let done: Mutex<Vec<(usize, Result<CellResult>)>> = Mutex::new(Vec::new());
     let said = Mutex::new(0usize);
     let say_lock = Mutex::new(say);
-    std::thread::scope(|scope| {
-        for _ in 0..workers.min(todo.len()).max(1) {
-            scope.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(&i) = todo.get(k) else { break };
-                    let r = run_cell(&plan.cells[i], &job.out);
-                    if let (Ok(mut n), Ok(mut say)) = (said.lock(), say_lock.lock()) {
-                        *n += 1;
-                        let what = match &r {
-                            Ok(c) if c.report.crashed => "crashed".to_string(),
-                            Ok(c) if c.report.completed => "completed".to_string(),
-                            Ok(_) => "time limit".to_string(),
-                            Err(e) => format!("failed: {e:#}"),
-                        };
-                        say(&format!(
-                            "[{}/{}] {}: {what}",
-                            *n,
-                            todo.len(),
-                            plan.cells[i].id()
-                        ));
-                    }
-                    if let Ok(mut d) = done.lock() {
-                        d.push((i, r));
-                    }
-                }
-            });
+    let results = parallel_map(&todo, job.jobs, |_, &i| {
+        let r = run_cell(&plan.cells[i], &job.out);
+        if let (Ok(mut n), Ok(mut say)) = (said.lock(), say_lock.lock()) {
+            *n += 1;
+            let what = match &r {
+                Ok(c) if c.report.crashed => "crashed".to_string(),
+                Ok(c) if c.report.completed => "completed".to_string(),
+                Ok(_) => "time limit".to_string(),
+                Err(e) => format!("failed: {e:#}"),
+            };
+            say(&format!(
+                "[{}/{}] {}: {what}",
+                *n,
+                todo.len(),
+                plan.cells[i].id()
+            ));
         }
+        r
     });
     let ran = todo.len();
-    for (i, r) in done
-        .into_inner()
-        .map_err(|_| anyhow::anyhow!("a cell worker panicked"))?
-    {
+    for (&i, r) in todo.iter().zip(results) {
         slots[i] = Some(r.with_context(|| format!("cell {}", plan.cells[i].id()))?);
     }
     let cells = slots

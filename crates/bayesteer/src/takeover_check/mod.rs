@@ -20,8 +20,6 @@ pub mod report;
 pub mod states;
 
 use std::path::PathBuf;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use bayesteer_sim::track::catalog::load_track;
@@ -30,6 +28,7 @@ use serde::{Deserialize, Serialize};
 use crate::collect::MAX_SPEED_MPH;
 use crate::expert::ExpertKind;
 use crate::outputs::check_free;
+use crate::parallel::parallel_map;
 pub use recovery::{Recovery, recover};
 pub use report::{DriverSummary, TakeoverSummary};
 pub use states::{Origin, TakeoverState};
@@ -164,39 +163,13 @@ pub fn takeover_check(job: &TakeoverCheckJob, say: &mut dyn FnMut(&str)) -> Resu
         drive.distance_m,
         list.len() - drive.points.len()
     ));
-    let workers = match job.jobs {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        n => n,
-    };
     let mut recoveries = Vec::new();
     for &kind in &job.drivers {
-        let next = AtomicUsize::new(0);
-        let slots: Mutex<Vec<Option<Result<Recovery>>>> =
-            Mutex::new((0..list.len()).map(|_| None).collect());
-        std::thread::scope(|scope| {
-            for _ in 0..workers.min(list.len()).max(1) {
-                scope.spawn(|| {
-                    loop {
-                        let i = next.fetch_add(1, Ordering::SeqCst);
-                        let Some(st) = list.get(i) else { break };
-                        let r = recover(&track, &world, kind, job, st);
-                        if let Ok(mut s) = slots.lock() {
-                            s[i] = Some(r);
-                        }
-                    }
-                });
-            }
-        });
-        let done = slots
-            .into_inner()
-            .map_err(|_| anyhow::anyhow!("a takeover worker panicked"))?
-            .into_iter()
-            .enumerate()
-            .map(|(i, r)| {
-                r.unwrap_or_else(|| Err(anyhow::anyhow!("state {i} did not run")))
-                    .with_context(|| format!("{kind} from state {i}"))
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let done = parallel_map(&list, job.jobs, |i, st| {
+            recover(&track, &world, kind, job, st).with_context(|| format!("{kind} from state {i}"))
+        })
+        .into_iter()
+        .collect::<Result<Vec<_>>>()?;
         let ok = done.iter().filter(|r| r.recovered).count();
         say(&format!(
             "{kind}: recovered {ok} of {} states ({:.1} %)",
