@@ -80,24 +80,52 @@ pub struct Summary {
     pub final_s: Option<f64>,
 }
 
-/// Running totals, updated once per tick without allocating (a handover
-/// pushes one record, amortised).
-#[derive(Debug, Clone, Default, PartialEq)]
+/// The running summary, updated once per tick without allocating (a
+/// transition pushes one record, amortised); the fields only known at the
+/// end (means, the last and final ticks) are filled by the supervisor.
+#[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Totals {
-    pub ticks: u64,
-    pub autonomous_ticks: u64,
-    pub manual_ticks: u64,
-    pub triggered_ticks: u64,
-    pub cov_saturated_ticks: u64,
-    pub sensor_fault_ticks: u64,
-    pub odd_total: u64,
-    pub std_sum: f64,
-    pub max_std: f64,
-    pub first_tick: Option<u64>,
-    pub handovers: Vec<ManualSpell>,
+    /// The counts, handovers and events so far.
+    pub run: Summary,
+    /// Sum of the per-tick std over the measured ticks.
+    std_sum: f64,
+    /// Largest per-tick std so far (0 before any).
+    max_std: f64,
 }
 
 impl Totals {
+    /// Nothing counted yet, for a supervisor with `trigger` and the tick
+    /// counts of its hysteresis.
+    pub fn new(trigger: Trigger, on_ticks: u32, off_ticks: u32) -> Self {
+        Totals {
+            run: Summary {
+                trigger,
+                on_ticks,
+                off_ticks,
+                ticks: 0,
+                autonomous_ticks: 0,
+                manual_ticks: 0,
+                triggered_ticks: 0,
+                cov_saturated_ticks: 0,
+                sensor_fault_ticks: 0,
+                handover_count: 0,
+                handovers: Vec::new(),
+                events: Vec::new(),
+                final_mode: Mode::Autonomous,
+                ended_in_manual: false,
+                odd_total: 0,
+                mean_std: None,
+                max_std: None,
+                first_tick: None,
+                last_tick: None,
+                final_tick: None,
+                final_s: None,
+            },
+            std_sum: 0.0,
+            max_std: 0.0,
+        }
+    }
+
     /// Counts one processed tick.
     pub fn record(
         &mut self,
@@ -107,9 +135,10 @@ impl Totals {
         mode: Mode,
         event: Option<&HandoverEvent>,
     ) {
-        self.triggered_ticks += u64::from(triggered);
-        self.cov_saturated_ticks += u64::from(metrics.cov_saturated);
-        self.odd_total += u64::from(metrics.odd_count);
+        let run = &mut self.run;
+        run.triggered_ticks += u64::from(triggered);
+        run.cov_saturated_ticks += u64::from(metrics.cov_saturated);
+        run.odd_total += u64::from(metrics.odd_count);
         self.std_sum += metrics.std;
         self.max_std = self.max_std.max(metrics.std);
         self.count(tick, mode, event);
@@ -117,17 +146,18 @@ impl Totals {
 
     /// Counts one tick whose scan was impossible (no metrics).
     pub fn record_sensor_fault(&mut self, tick: u64, mode: Mode, event: Option<&HandoverEvent>) {
-        self.sensor_fault_ticks += 1;
+        self.run.sensor_fault_ticks += 1;
         self.count(tick, mode, event);
     }
 
-    /// The counts every tick adds to: ticks, modes, handovers.
+    /// The counts every tick adds to: ticks, modes, handovers, events.
     fn count(&mut self, tick: u64, mode: Mode, event: Option<&HandoverEvent>) {
-        self.first_tick.get_or_insert(tick);
-        self.ticks += 1;
+        let run = &mut self.run;
+        run.first_tick.get_or_insert(tick);
+        run.ticks += 1;
         if let Some(e) = event {
             match e.to {
-                Mode::Manual => self.handovers.push(ManualSpell {
+                Mode::Manual => run.handovers.push(ManualSpell {
                     start_tick: e.tick,
                     start_s: e.s,
                     end_tick: None,
@@ -136,18 +166,19 @@ impl Totals {
                     reason: e.reason,
                 }),
                 Mode::Autonomous => {
-                    if let Some(open) = self.handovers.last_mut() {
+                    if let Some(open) = run.handovers.last_mut() {
                         open.end_tick = Some(e.tick);
                         open.end_s = Some(e.s);
                     }
                 }
             }
+            run.events.push(*e);
         }
         match mode {
-            Mode::Autonomous => self.autonomous_ticks += 1,
+            Mode::Autonomous => run.autonomous_ticks += 1,
             Mode::Manual => {
-                self.manual_ticks += 1;
-                if let Some(open) = self.handovers.last_mut() {
+                run.manual_ticks += 1;
+                if let Some(open) = run.handovers.last_mut() {
                     open.ticks += 1;
                 }
             }
@@ -156,7 +187,7 @@ impl Totals {
 
     /// Ticks with metrics (the network was asked).
     fn measured(&self) -> u64 {
-        self.ticks - self.sensor_fault_ticks
+        self.run.ticks - self.run.sensor_fault_ticks
     }
 
     /// Mean of the per-tick std, `None` without measured ticks.

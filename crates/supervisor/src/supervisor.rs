@@ -68,7 +68,6 @@ pub struct Supervisor {
     config: SupervisorConfig,
     machine: HandoverMachine,
     totals: Totals,
-    events: Vec<HandoverEvent>,
     final_tick_s: Option<(u64, f64)>,
 }
 
@@ -80,10 +79,9 @@ impl Supervisor {
         let machine = HandoverMachine::new(config.on_ticks, config.off_ticks)?
             .with_min_manual(config.min_manual_ticks);
         Ok(Self {
+            totals: Totals::new(config.trigger.clone(), config.on_ticks, config.off_ticks),
             config,
             machine,
-            totals: Totals::default(),
-            events: Vec::new(),
             final_tick_s: None,
         })
     }
@@ -105,12 +103,12 @@ impl Supervisor {
 
     /// Every transition so far, in order.
     pub fn events(&self) -> &[HandoverEvent] {
-        &self.events
+        &self.totals.run.events
     }
 
     /// Running total of odd counts.
     pub fn odd_total(&self) -> u64 {
-        self.totals.odd_total
+        self.totals.run.odd_total
     }
 
     /// One tick from its MC samples (`f32` or `f64`, at least 2, finite).
@@ -158,9 +156,6 @@ impl Supervisor {
         let mode = self.machine.mode();
         self.totals
             .record(tick, &metrics, triggered, mode, event.as_ref());
-        if let Some(e) = event {
-            self.events.push(e);
-        }
         Ok(TickOutcome {
             tick,
             s,
@@ -169,7 +164,7 @@ impl Supervisor {
             ready,
             mode,
             event,
-            odd_total: self.totals.odd_total,
+            odd_total: self.totals.run.odd_total,
             sensor: None,
         })
     }
@@ -184,9 +179,6 @@ impl Supervisor {
         let event = self.machine.transition(Input::Sensor(fault), tick, s)?;
         let mode = self.machine.mode();
         self.totals.record_sensor_fault(tick, mode, event.as_ref());
-        if let Some(e) = event {
-            self.events.push(e);
-        }
         Ok(TickOutcome {
             tick,
             s,
@@ -202,7 +194,7 @@ impl Supervisor {
             ready: (before == Mode::Manual).then_some(false),
             mode,
             event,
-            odd_total: self.totals.odd_total,
+            odd_total: self.totals.run.odd_total,
             sensor: Some(fault),
         })
     }
@@ -218,30 +210,17 @@ impl Supervisor {
 
     /// The summary so far (allocates: it copies the handovers and events).
     pub fn summary(&self) -> Summary {
-        let t = &self.totals;
         let final_mode = self.machine.mode();
         Summary {
-            trigger: self.config.trigger.clone(),
-            on_ticks: self.config.on_ticks,
-            off_ticks: self.config.off_ticks,
-            ticks: t.ticks,
-            autonomous_ticks: t.autonomous_ticks,
-            manual_ticks: t.manual_ticks,
-            triggered_ticks: t.triggered_ticks,
-            cov_saturated_ticks: t.cov_saturated_ticks,
-            sensor_fault_ticks: t.sensor_fault_ticks,
-            handover_count: t.handovers.len(),
-            handovers: t.handovers.clone(),
-            events: self.events.clone(),
+            handover_count: self.totals.run.handovers.len(),
             final_mode,
             ended_in_manual: final_mode == Mode::Manual,
-            odd_total: t.odd_total,
-            mean_std: t.mean_std(),
-            max_std: t.max_std(),
-            first_tick: t.first_tick,
+            mean_std: self.totals.mean_std(),
+            max_std: self.totals.max_std(),
             last_tick: self.machine.last_tick(),
             final_tick: self.final_tick_s.map(|(tick, _)| tick),
             final_s: self.final_tick_s.map(|(_, s)| s),
+            ..self.totals.run.clone()
         }
     }
 }
