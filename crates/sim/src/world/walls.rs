@@ -78,7 +78,8 @@ pub(crate) fn chunk_of(track: &Track, s: f64) -> usize {
 pub(crate) fn window(track: &Track, centre: usize, half: usize) -> Vec<usize> {
     let n = track.chunk_count();
     if track.is_closed() {
-        if 2 * half + 1 >= n {
+        // A window wider than the track (half up to usize::MAX) is all of it.
+        if half.saturating_mul(2).saturating_add(1) >= n {
             return (0..n).collect();
         }
         (0..=2 * half)
@@ -86,7 +87,7 @@ pub(crate) fn window(track: &Track, centre: usize, half: usize) -> Vec<usize> {
             .collect()
     } else {
         let lo = centre.saturating_sub(half);
-        let hi = (centre + half).min(n - 1);
+        let hi = centre.saturating_add(half).min(n - 1);
         (lo..=hi).collect()
     }
 }
