@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 
 use crate::arrays::f64_array;
 use crate::errors::{OrPyErr, ShapeError, shape_error};
+use crate::ints;
 use crate::lateral::core_from_args;
 
 /// N lateral-control worlds stepped together.
@@ -37,13 +38,13 @@ impl WorldBatch {
     fn new(
         py: Python<'_>,
         track: &Bound<'_, PyAny>,
-        n: usize,
+        #[pyo3(from_py_with = ints::worlds)] n: usize,
         world: Option<&Bound<'_, PyAny>>,
         car: Option<&Bound<'_, PyAny>>,
         lidar: Option<&Bound<'_, PyAny>>,
         speed: Option<&Bound<'_, PyAny>>,
         task: Option<&Bound<'_, PyAny>>,
-        threads: Option<usize>,
+        #[pyo3(from_py_with = ints::threads)] threads: Option<usize>,
     ) -> PyResult<Self> {
         let (t, p, sp, cfg) = core_from_args(track, world, car, lidar, speed, task)?;
         let inner = py
@@ -58,7 +59,7 @@ impl WorldBatch {
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
-        seed: Option<u64>,
+        #[pyo3(from_py_with = ints::opt_seed)] seed: Option<u64>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let inner = &mut self.inner;
         let obs = py.detach(|| inner.reset(seed)).py()?;

@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{OrPyErr, type_error};
+use crate::ints;
 use crate::json;
 use crate::model::PyModel;
 
@@ -101,7 +102,7 @@ pub fn eval<'py>(
     model: &Bound<'py, PyAny>,
     tracks: Vec<String>,
     out: Option<PathBuf>,
-    jobs: usize,
+    #[pyo3(from_py_with = ints::jobs)] jobs: usize,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Vec<Bound<'py, PyAny>>> {
     if model.cast::<PyModel>().is_ok() {

@@ -4,7 +4,6 @@
 
 use std::sync::{Arc, Mutex};
 
-use bayesteer::lateral::run::MAX_TICKS_PER_CALL;
 use bayesteer::lateral::{RunLog, run_driver};
 use bayesteer_sim::driver::{
     Action, Driver, LongitudinalParams, MpcDriver, MpcParams, Observation, PidDriver, PidParams,
@@ -16,6 +15,7 @@ use pyo3::types::{PyDict, PyFloat, PyInt};
 
 use crate::arrays::action_arg;
 use crate::errors::{OrPyErr, type_error};
+use crate::ints;
 use crate::json;
 use crate::world::PyWorld;
 
@@ -230,14 +230,9 @@ impl PyDriver {
         &mut self,
         py: Python<'py>,
         world: &mut PyWorld,
-        steps: usize,
+        #[pyo3(from_py_with = ints::steps)] steps: usize,
         stop_on_crash: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        if steps > MAX_TICKS_PER_CALL {
-            return Err(crate::errors::ConfigError::new_err(format!(
-                "steps = {steps}: at most {MAX_TICKS_PER_CALL} per call"
-            )));
-        }
         let driver = &mut self.inner;
         let error = &self.error;
         let w = &mut world.inner;

@@ -38,8 +38,10 @@ fn convert(obj: &Bound<'_, PyAny>, what: &str, depth: usize) -> PyResult<Value> 
         if let Ok(u) = obj.extract::<u64>() {
             return Ok(Value::from(u));
         }
-        return Err(crate::errors::ArgumentTypeError::new_err(format!(
-            "{what}: integer out of range"
+        return Err(ConfigError::new_err(format!(
+            "{what}: integer out of range (a field takes at most [{}, {}])",
+            i64::MIN,
+            u64::MAX
         )));
     }
     if obj.is_instance_of::<PyString>() {

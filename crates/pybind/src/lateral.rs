@@ -14,6 +14,7 @@ use rand::SeedableRng;
 use rand::rngs::StdRng;
 
 use crate::errors::OrPyErr;
+use crate::ints;
 use crate::json;
 use crate::track::{PyTrack, track_arg};
 use crate::world::world_params;
@@ -93,7 +94,7 @@ impl LateralSim {
         offset: f64,
         heading_error: f64,
         speed: Option<f64>,
-        seed: u64,
+        #[pyo3(from_py_with = ints::seed)] seed: u64,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
         self.core
             .reset(s, offset, heading_error, speed, seed)

@@ -8,7 +8,8 @@
 //! of every Rust error onto it), [`json`] (dicts to and from serde structs),
 //! [`track`] (`Track`, `list_tracks`), [`arrays`] (array and action
 //! arguments), [`world`] (`World`), [`lateral`] (the lateral-control task
-//! of the Gymnasium env, `LateralSim`), [`batch`] (`WorldBatch`, N worlds
+//! of the Gymnasium env, `LateralSim`), [`ints`] (every integer argument,
+//! checked into its range), [`batch`] (`WorldBatch`, N worlds
 //! stepped on threads), [`drivers`] (`Driver`: PID, MPC, Python callables),
 //! [`model`] (`Model`: train, predict, files), [`pipelines`] (`collect`,
 //! `read_dataset`, `train`), [`supervisor`] (`Supervisor`), [`drive`]
@@ -20,6 +21,7 @@ pub mod batch;
 pub mod drive;
 pub mod drivers;
 pub mod errors;
+pub mod ints;
 pub mod json;
 pub mod lateral;
 pub mod model;

@@ -16,6 +16,7 @@ use pyo3::types::PyDict;
 
 use crate::arrays::f64_array;
 use crate::errors::{ConfigError, OrPyErr, shape_error};
+use crate::ints;
 use crate::json;
 
 /// Most MC samples per prediction.
@@ -175,16 +176,11 @@ impl PyModel {
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
-        n: usize,
-        seed: u64,
+        #[pyo3(from_py_with = ints::samples)] n: usize,
+        #[pyo3(from_py_with = ints::seed)] seed: u64,
         estimator: &str,
         novelty: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        if !(1..=MAX_SAMPLES).contains(&n) {
-            return Err(crate::errors::ConfigError::new_err(format!(
-                "n = {n}: must be in [1, {MAX_SAMPLES}]"
-            )));
-        }
         let estimator = estimator_arg(estimator)?;
         let (v, rows, cols, one) = f32_matrix(x, "x", true)?;
         if cols != self.model.n_inputs() {

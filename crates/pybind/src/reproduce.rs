@@ -7,6 +7,7 @@ use bayesteer::reproduce::{ReproduceJob, TrackSet};
 use pyo3::prelude::*;
 
 use crate::errors::{ConfigError, OrPyErr};
+use crate::ints;
 use crate::json;
 
 /// Runs the experiment into `out` and returns its result rows (as in
@@ -21,11 +22,11 @@ pub fn reproduce<'py>(
     out: PathBuf,
     tracks: &str,
     quick: bool,
-    seed: u64,
-    jobs: usize,
+    #[pyo3(from_py_with = ints::seed)] seed: u64,
+    #[pyo3(from_py_with = ints::jobs)] jobs: usize,
     force: bool,
     verbose: bool,
-    repeats: u32,
+    #[pyo3(from_py_with = ints::repeats)] repeats: u32,
 ) -> PyResult<Bound<'py, PyAny>> {
     let tracks: TrackSet = tracks
         .parse()

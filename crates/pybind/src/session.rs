@@ -4,13 +4,13 @@
 use std::sync::Mutex;
 
 use bayesteer::drive::{DriveSession, TickStatus};
-use bayesteer::lateral::run::MAX_TICKS_PER_CALL;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::drive::{job_and_model, ticks_dict};
 use crate::drivers::{ErrorSlot, PyDriver};
 use crate::errors::OrPyErr;
+use crate::ints;
 use crate::json;
 
 /// A drive in progress.
@@ -65,12 +65,11 @@ impl PyDriveSession {
     /// Advances up to `n` ticks (GIL released); returns whether the drive
     /// is still running.
     #[pyo3(signature = (n=1))]
-    fn tick(&mut self, py: Python<'_>, n: usize) -> PyResult<bool> {
-        if n > MAX_TICKS_PER_CALL {
-            return Err(crate::errors::ConfigError::new_err(format!(
-                "n = {n}: at most {MAX_TICKS_PER_CALL}"
-            )));
-        }
+    fn tick(
+        &mut self,
+        py: Python<'_>,
+        #[pyo3(from_py_with = ints::ticks)] n: usize,
+    ) -> PyResult<bool> {
         let error = self.error.clone();
         let failed = move || {
             error

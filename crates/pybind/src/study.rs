@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::errors::{ConfigError, OrPyErr};
+use crate::ints;
 use crate::json;
 
 /// Runs the study described by `config` (a TOML file's path or a dict of
@@ -22,7 +23,7 @@ pub fn study<'py>(
     py: Python<'py>,
     config: &Bound<'py, PyAny>,
     out: PathBuf,
-    jobs: usize,
+    #[pyo3(from_py_with = ints::jobs)] jobs: usize,
     force: bool,
     resume: bool,
     verbose: bool,

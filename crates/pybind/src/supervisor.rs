@@ -8,6 +8,7 @@ use pyo3::types::PyDict;
 
 use crate::arrays::f64_array;
 use crate::errors::{OrPyErr, shape_error};
+use crate::ints;
 use crate::json;
 
 /// Decides who drives from the spread of the network's MC samples.
@@ -53,7 +54,7 @@ impl PySupervisor {
     fn tick<'py>(
         &mut self,
         py: Python<'py>,
-        tick: u64,
+        #[pyo3(from_py_with = ints::tick)] tick: u64,
         s: f64,
         samples: &Bound<'py, PyAny>,
         safety_steer: Option<f64>,
@@ -80,7 +81,7 @@ impl PySupervisor {
     fn tick_many<'py>(
         &mut self,
         py: Python<'py>,
-        first_tick: u64,
+        #[pyo3(from_py_with = ints::first_tick)] first_tick: u64,
         s: &Bound<'py, PyAny>,
         samples: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
@@ -130,7 +131,7 @@ impl PySupervisor {
     fn finish<'py>(
         &mut self,
         py: Python<'py>,
-        final_tick: u64,
+        #[pyo3(from_py_with = ints::final_tick)] final_tick: u64,
         final_s: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let summary = self.inner.finish(final_tick, final_s).py()?;

@@ -11,6 +11,7 @@ use pyo3::types::{PyBytes, PyDict};
 
 use crate::arrays::{action_arg, actions_arg};
 use crate::errors::OrPyErr;
+use crate::ints;
 use crate::json;
 use crate::track::{PyTrack, track_arg};
 
@@ -93,7 +94,7 @@ impl PyWorld {
         offset: f64,
         heading_error: f64,
         speed: f64,
-        seed: Option<u64>,
+        #[pyo3(from_py_with = ints::opt_seed)] seed: Option<u64>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
         self.inner.reset(s, offset, heading_error, speed).py()?;
         if let Some(seed) = seed {
@@ -129,7 +130,7 @@ impl PyWorld {
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
-        n: Option<usize>,
+        #[pyo3(from_py_with = ints::repeat)] n: Option<usize>,
         stop_on_crash: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let (rows, n) = actions_arg(actions, n, "actions")?;
