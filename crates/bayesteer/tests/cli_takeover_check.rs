@@ -13,27 +13,36 @@ use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::world::WorldParams;
 use cli_common::{fails, ok, path};
 
-fn check(out: &str, jobs: &str) -> String {
-    let model = path("bnn.safetensors");
-    let args = [&[
+/// `takeover-check` on oakfield with the test model into `out`.
+fn base<'a>(model: &'a str, out: &'a str) -> [&'a str; 7] {
+    [
         "takeover-check",
         "--track",
         "oakfield",
         "--model",
-        &model,
+        model,
         "--out",
         out,
-        "--every",
-        "40",
-        "--perturbed",
-        "1",
-        "--horizon",
-        "3",
-        "--samples",
-        "10",
-        "--jobs",
-        jobs,
-    ][..]]
+    ]
+}
+
+fn check(out: &str, jobs: &str) -> String {
+    let model = path("bnn.safetensors");
+    let args = [
+        &base(&model, out)[..],
+        &[
+            "--every",
+            "40",
+            "--perturbed",
+            "1",
+            "--horizon",
+            "3",
+            "--samples",
+            "10",
+            "--jobs",
+            jobs,
+        ][..],
+    ]
     .concat();
     ok(&args)
 }
@@ -132,18 +141,7 @@ fn the_summary_agrees_with_its_states_and_a_state_rerun_by_hand() {
     assert_eq!(csv, read(&b.join("states.csv")));
     // Never overwritten without --force.
     let model = path("bnn.safetensors");
-    fails(
-        &[
-            "takeover-check",
-            "--track",
-            "oakfield",
-            "--model",
-            &model,
-            "--out",
-            a.to_str().unwrap(),
-        ],
-        &["--force"],
-    );
+    fails(&base(&model, a.to_str().unwrap()), &["--force"]);
 }
 
 #[test]

@@ -67,20 +67,23 @@ fn f(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("{v} is not a number"))
 }
 
+/// Every file a sweep writes into its folder.
+const OUTPUTS: [&str; 6] = [
+    "README.md",
+    "settings.csv",
+    "sweep.csv",
+    "sweep.json",
+    "figures/timeseries_best.png",
+    "figures/timeseries_today.png",
+];
+
 #[test]
 fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_byte() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
     sweep(&a, 2);
     let out = a.join("out");
-    for file in [
-        "README.md",
-        "settings.csv",
-        "sweep.csv",
-        "sweep.json",
-        "figures/timeseries_best.png",
-        "figures/timeseries_today.png",
-    ] {
+    for file in OUTPUTS {
         assert!(out.join(file).is_file(), "{file} missing");
     }
     assert!(
@@ -212,13 +215,7 @@ fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_by
     assert!(readme.contains("## The answer"));
     assert!(readme.contains("`bayesteer reproduce --sweep sweep.toml --seed 2`"));
     sweep(&b, 1);
-    for file in [
-        "README.md",
-        "settings.csv",
-        "sweep.csv",
-        "sweep.json",
-        "figures/timeseries_best.png",
-    ] {
+    for file in OUTPUTS {
         assert_eq!(
             std::fs::read(out.join(file)).unwrap(),
             std::fs::read(b.join("out").join(file)).unwrap(),
