@@ -10,7 +10,7 @@ from bayesteer import Driver, World
 @pytest.fixture
 def world() -> World:
     w = World("oakfield")
-    w.reset(speed=20.0)
+    w.reset(speed_mps=20.0)
     return w
 
 

@@ -51,21 +51,21 @@ def test_track_by_name(track: bayesteer.Track) -> None:
 
 def test_reset_places_the_car(track: bayesteer.Track) -> None:
     w = World(track)
-    scan = w.reset(s=50.0, offset=1.0, heading_error=0.05, speed=10.0)
+    scan = w.reset(s=50.0, offset_m=1.0, heading_error=0.05, speed_mps=10.0)
     assert scan.shape == (19,)
     assert w.s == pytest.approx(50.0, abs=1e-6)
     assert w.lateral == pytest.approx(1.0, abs=1e-6)
     assert w.speed == pytest.approx(10.0, rel=1e-5)
     assert w.time == 0.0 and w.steps == 0 and not w.crashed
     with pytest.raises(bayesteer.ConfigError, match="lateral"):
-        w.reset(offset=100.0)
+        w.reset(offset_m=100.0)
 
 
 def test_step_forms_are_equivalent(track: bayesteer.Track) -> None:
     runs = []
     for form in ["args", "list", "array", "dict"]:
         w = World(track)
-        w.reset(speed=10.0)
+        w.reset(speed_mps=10.0)
         for _ in range(100):
             if form == "args":
                 w.step(0.2, 0.5, 0.0)
@@ -83,7 +83,7 @@ def test_driving_forward_makes_progress_and_steering_left_moves_left(
     track: bayesteer.Track,
 ) -> None:
     w = World(track)
-    w.reset(speed=10.0)
+    w.reset(speed_mps=10.0)
     for _ in range(250):
         ev = w.step(0.1, 0.3, 0.0)
     assert set(ev) >= {"crash", "lap", "off_track", "touching_wall"}
@@ -108,7 +108,7 @@ def test_bad_actions_are_simulation_errors_or_shape_errors(track: bayesteer.Trac
 
 def test_hard_steer_crashes_into_a_wall_and_reports_it(track: bayesteer.Track) -> None:
     w = World(track)
-    w.reset(speed=20.0)
+    w.reset(speed_mps=20.0)
     crashes = []
     left = False
     for _ in range(5000):
@@ -126,8 +126,8 @@ def test_hard_steer_crashes_into_a_wall_and_reports_it(track: bayesteer.Track) -
 def test_step_many_matches_single_steps(track: bayesteer.Track) -> None:
     a = World(track)
     b = World(track)
-    a.reset(speed=15.0)
-    b.reset(speed=15.0)
+    a.reset(speed_mps=15.0)
+    b.reset(speed_mps=15.0)
     actions = np.zeros((300, 3))
     actions[:, 0] = np.linspace(-0.2, 0.2, 300)
     actions[:, 1] = 0.4
@@ -139,7 +139,7 @@ def test_step_many_matches_single_steps(track: bayesteer.Track) -> None:
     assert log["s"][-1] == pytest.approx(b.s)
     # One action repeated n times.
     c = World(track)
-    c.reset(speed=15.0)
+    c.reset(speed_mps=15.0)
     log = c.step_many([0.0, 0.4, 0.0], 50)
     assert len(log["s"]) == 50 and c.steps == 50
     with pytest.raises(ValueError, match=r"\(n, 3\)"):
@@ -148,7 +148,7 @@ def test_step_many_matches_single_steps(track: bayesteer.Track) -> None:
 
 def test_step_many_stops_on_crash(track: bayesteer.Track) -> None:
     w = World(track)
-    w.reset(speed=20.0)
+    w.reset(speed_mps=20.0)
     log = w.step_many([1.0, 0.5, 0.0], 20000, stop_on_crash=True)
     assert log["crash"][-1] and log["crash"].sum() == 1
     assert w.steps == len(log["s"]) < 20000
@@ -157,7 +157,7 @@ def test_step_many_stops_on_crash(track: bayesteer.Track) -> None:
 def test_same_seed_same_noisy_scans(track: bayesteer.Track) -> None:
     def scans(seed: int) -> np.ndarray:
         w = World(track, lidar={"noise": True}, seed=seed)
-        w.reset(speed=10.0)
+        w.reset(speed_mps=10.0)
         out = []
         for _ in range(5):
             w.step(0.0, 0.3, 0.0)
@@ -169,8 +169,31 @@ def test_same_seed_same_noisy_scans(track: bayesteer.Track) -> None:
 
 def test_observation_dict(track: bayesteer.Track) -> None:
     w = World(track)
-    w.reset(s=10.0, speed=5.0)
+    w.reset(s=10.0, speed_mps=5.0)
     o = w.observation()
     assert o["s"] == pytest.approx(10.0, abs=1e-6)
     assert o["speed_mps"] == pytest.approx(5.0, rel=1e-4)
     assert np.array_equal(o["scan"], w.scan())
+
+
+def test_the_old_reset_keywords_still_work_and_say_they_are_deprecated(track) -> None:
+    new, old = World(track), World(track)
+    want = new.reset(s=30.0, offset_m=0.5, speed_mps=12.0)
+    with pytest.warns(DeprecationWarning, match=r"`offset` is deprecated, use `offset_m`"):
+        with pytest.warns(DeprecationWarning, match=r"`speed` is deprecated, use `speed_mps`"):
+            got = old.reset(s=30.0, offset=0.5, speed=12.0)
+    np.testing.assert_array_equal(got, want)
+    assert old.state_bytes() == new.state_bytes()
+    with pytest.raises(bayesteer.ArgumentTypeError, match="give `speed_mps` only"):
+        old.reset(speed=1.0, speed_mps=2.0)
+
+
+def test_the_lateral_sim_takes_the_old_reset_keywords_too(track) -> None:
+    from bayesteer.engine import LateralSim
+    new, old = LateralSim(track), LateralSim(track)
+    want = new.reset(s=20.0, offset_m=-0.4, speed_mps=9.0, seed=3)
+    with pytest.warns(DeprecationWarning):
+        got = old.reset(s=20.0, offset=-0.4, speed=9.0, seed=3)
+    np.testing.assert_array_equal(got, want)
+    with pytest.raises(bayesteer.ArgumentTypeError, match="give `offset_m` only"):
+        old.reset(offset=1.0, offset_m=0.5)

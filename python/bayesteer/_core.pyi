@@ -134,10 +134,13 @@ class World:
     def reset(
         self,
         s: float = 0.0,
-        offset: float = 0.0,
+        offset_m: float = 0.0,
         heading_error: float = 0.0,
-        speed: float = 0.0,
+        speed_mps: float = 0.0,
         seed: int | None = None,
+        *,
+        offset: float | None = None,
+        speed: float | None = None,
     ) -> _F32: ...
     def step(
         self, steer_or_action: float | _ActionLike, throttle: float = 0.0, brake: float = 0.0
@@ -219,10 +222,13 @@ class LateralSim:
     def reset(
         self,
         s: float = 0.0,
-        offset: float = 0.0,
+        offset_m: float = 0.0,
         heading_error: float = 0.0,
-        speed: float | None = None,
+        speed_mps: float | None = None,
         seed: int = 0,
+        *,
+        offset: float | None = None,
+        speed: float | None = None,
     ) -> _F32: ...
     def step(self, steer: float) -> tuple[_F32, float, bool, bool, LateralInfo]: ...
     def start_speed(self, s: float) -> float: ...

@@ -16,6 +16,7 @@ use rand::rngs::StdRng;
 use crate::errors::OrPyErr;
 use crate::ints;
 use crate::json;
+use crate::renamed;
 use crate::track::{PyTrack, track_arg};
 use crate::world::world_params;
 
@@ -85,17 +86,31 @@ impl LateralSim {
         (st.s, st.offset)
     }
 
-    /// Starts an episode (see `LateralEnv.reset`); returns the scan.
-    #[pyo3(signature = (s=0.0, offset=0.0, heading_error=0.0, speed=None, seed=0))]
+    /// Starts an episode (see `LateralEnv.reset`) at arc length `s` (m),
+    /// `offset_m` left of the centreline, at `speed_mps` (None: the
+    /// cruise speed); returns the scan. `offset=` and `speed=` are the
+    /// deprecated old keywords.
+    #[pyo3(signature = (s=0.0, offset_m=0.0, heading_error=0.0, speed_mps=None, seed=0, *,
+                        offset=None, speed=None))]
+    #[allow(clippy::too_many_arguments)]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
         s: f64,
-        offset: f64,
+        offset_m: f64,
         heading_error: f64,
-        speed: Option<f64>,
+        speed_mps: Option<f64>,
         #[pyo3(from_py_with = ints::seed)] seed: u64,
+        offset: Option<f64>,
+        speed: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let (offset, speed) = renamed::reset_offset_speed(
+            py,
+            "LateralSim.reset",
+            (offset, offset_m),
+            (speed.map(Some), speed_mps),
+            None,
+        )?;
         self.core
             .reset(s, offset, heading_error, speed, seed)
             .py()?;

@@ -9,7 +9,7 @@
 //! [`track`] (`Track`, `list_tracks`), [`arrays`] (array and action
 //! arguments), [`world`] (`World`), [`lateral`] (the lateral-control task
 //! of the Gymnasium env, `LateralSim`), [`ints`] (every integer argument,
-//! checked into its range), [`batch`] (`WorldBatch`, N worlds
+//! checked into its range), [`renamed`] (old keywords kept, deprecated), [`batch`] (`WorldBatch`, N worlds
 //! stepped on threads), [`drivers`] (`Driver`: PID, MPC, Python callables),
 //! [`model`] (`Model`: train, predict, files), [`pipelines`] (`collect`,
 //! `read_dataset`, `train`), [`supervisor`] (`Supervisor`), [`drive`]
@@ -26,6 +26,7 @@ pub mod json;
 pub mod lateral;
 pub mod model;
 pub mod pipelines;
+pub mod renamed;
 pub mod reproduce;
 pub mod session;
 pub mod study;

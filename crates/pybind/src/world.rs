@@ -13,6 +13,7 @@ use crate::arrays::{action_arg, actions_arg};
 use crate::errors::OrPyErr;
 use crate::ints;
 use crate::json;
+use crate::renamed;
 use crate::track::{PyTrack, track_arg};
 
 /// A car on a track: rapier2d body, tire forces, walls and LIDAR.
@@ -83,19 +84,31 @@ impl PyWorld {
         Ok(PyWorld { inner })
     }
 
-    /// Puts the car at arc length `s` (m), `offset` m left of the centreline,
-    /// yawed `heading_error` rad left of the tangent, at `speed` m/s; a
-    /// `seed` restarts the LIDAR noise. Returns the scan.
-    #[pyo3(signature = (s=0.0, offset=0.0, heading_error=0.0, speed=0.0, seed=None))]
+    /// Puts the car at arc length `s` (m), `offset_m` m left of the
+    /// centreline, yawed `heading_error` rad left of the tangent, at
+    /// `speed_mps` m/s; a `seed` restarts the LIDAR noise. Returns the scan.
+    /// `offset=` and `speed=` are the deprecated old keywords.
+    #[pyo3(signature = (s=0.0, offset_m=0.0, heading_error=0.0, speed_mps=0.0, seed=None, *,
+                        offset=None, speed=None))]
+    #[allow(clippy::too_many_arguments)]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
         s: f64,
-        offset: f64,
+        offset_m: f64,
         heading_error: f64,
-        speed: f64,
+        speed_mps: f64,
         #[pyo3(from_py_with = ints::opt_seed)] seed: Option<u64>,
+        offset: Option<f64>,
+        speed: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let (offset, speed) = renamed::reset_offset_speed(
+            py,
+            "World.reset",
+            (offset, offset_m),
+            (speed, speed_mps),
+            0.0,
+        )?;
         self.inner.reset(s, offset, heading_error, speed).py()?;
         if let Some(seed) = seed {
             self.inner.reseed(seed);
