@@ -54,9 +54,9 @@ def test_reset_places_the_car(track: bayesteer.Track) -> None:
     scan = w.reset(s=50.0, offset_m=1.0, heading_error=0.05, speed_mps=10.0)
     assert scan.shape == (19,)
     assert w.s == pytest.approx(50.0, abs=1e-6)
-    assert w.lateral == pytest.approx(1.0, abs=1e-6)
-    assert w.speed == pytest.approx(10.0, rel=1e-5)
-    assert w.time == 0.0 and w.steps == 0 and not w.crashed
+    assert w.lateral_m == pytest.approx(1.0, abs=1e-6)
+    assert w.speed_mps == pytest.approx(10.0, rel=1e-5)
+    assert w.time_s == 0.0 and w.steps == 0 and not w.crashed
     with pytest.raises(bayesteer.ConfigError, match="lateral"):
         w.reset(offset_m=100.0)
 
@@ -87,10 +87,10 @@ def test_driving_forward_makes_progress_and_steering_left_moves_left(
     for _ in range(250):
         ev = w.step(0.1, 0.3, 0.0)
     assert set(ev) >= {"crash", "lap", "off_track", "touching_wall"}
-    assert w.time == pytest.approx(0.5)
+    assert w.time_s == pytest.approx(0.5)
     assert w.steps == 250
     assert w.s > 4.0 and w.progress > 4.0
-    assert w.lateral > 0.0
+    assert w.lateral_m > 0.0
     assert w.steer > 0.0
 
 
@@ -197,3 +197,14 @@ def test_the_lateral_sim_takes_the_old_reset_keywords_too(track) -> None:
     np.testing.assert_array_equal(got, want)
     with pytest.raises(bayesteer.ArgumentTypeError, match="give `offset_m` only"):
         old.reset(offset=1.0, offset_m=0.5)
+
+
+def test_the_old_property_names_still_read_and_say_they_are_deprecated(track) -> None:
+    w = World(track)
+    w.reset(s=10.0, offset_m=0.3, speed_mps=8.0)
+    for old, new in [("speed", "speed_mps"), ("time", "time_s"), ("lateral", "lateral_m"),
+                     ("yaw", "yaw_rad"), ("distance", "distance_m")]:
+        with pytest.warns(DeprecationWarning, match=f"World.{old}` is deprecated, use `{new}`"):
+            assert getattr(w, old) == getattr(w, new)
+    with pytest.raises(AttributeError, match="no attribute 'nonsense'"):
+        _ = w.nonsense

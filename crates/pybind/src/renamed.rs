@@ -1,7 +1,7 @@
 //! Python-facing argument names that gained their units (`offset` ->
 //! `offset_m`, `speed` -> `speed_mps`): the old keyword still works, with a
 //! `DeprecationWarning` naming the new one, so code written before keeps
-//! running.
+//! running; so do World's properties under their old names.
 
 use std::ffi::CString;
 
@@ -34,14 +34,16 @@ impl<T: PartialEq> Renamed<'_, T> {
                 self.func
             )));
         }
-        let msg = format!(
-            "{}: `{old_name}` is deprecated, use `{new_name}` (the unit is in the name)",
-            self.func
-        );
-        let msg = CString::new(msg).unwrap_or_default();
-        PyErr::warn(py, &py.get_type::<PyDeprecationWarning>(), &msg, 1)?;
+        warn(py, &format!("{}: `{old_name}`", self.func), new_name)?;
         Ok(old)
     }
+}
+
+/// A `DeprecationWarning`: `what` is deprecated, use `new_name`.
+pub fn warn(py: Python<'_>, what: &str, new_name: &str) -> PyResult<()> {
+    let msg = format!("{what} is deprecated, use `{new_name}` (the unit is in the name)");
+    let msg = CString::new(msg).unwrap_or_default();
+    PyErr::warn(py, &py.get_type::<PyDeprecationWarning>(), &msg, 1)
 }
 
 /// `reset`'s offset (m) and speed (of type `S`: m/s, or optional m/s)

@@ -6,6 +6,7 @@
 use bayesteer::lateral::step_actions;
 use bayesteer_sim::world::{StepEvents, World, WorldParams};
 use numpy::{IntoPyArray, PyArray1};
+use pyo3::exceptions::PyAttributeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
@@ -60,6 +61,21 @@ pub fn world_params(
 pub fn events_dict<'py>(py: Python<'py>, ev: &StepEvents) -> PyResult<Bound<'py, PyAny>> {
     json::to_py(py, ev)
 }
+
+/// World properties renamed with their units: (old, new).
+const OLD_PROPERTIES: [(&str, &str); 11] = [
+    ("time", "time_s"),
+    ("lateral", "lateral_m"),
+    ("angle", "angle_rad"),
+    ("speed", "speed_mps"),
+    ("forward_speed", "forward_speed_mps"),
+    ("lateral_speed", "lateral_speed_mps"),
+    ("yaw_rate", "yaw_rate_rad_s"),
+    ("yaw", "yaw_rad"),
+    ("last_lap_time", "last_lap_time_s"),
+    ("distance", "distance_m"),
+    ("time_off_track", "time_off_track_s"),
+];
 
 #[pymethods]
 impl PyWorld {
@@ -182,6 +198,17 @@ impl PyWorld {
     }
 
     /// The track.
+    /// The old property names (before the units joined them) still read,
+    /// each with a `DeprecationWarning` naming the new one.
+    fn __getattr__<'py>(slf: &Bound<'py, Self>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        let Some((_, new)) = OLD_PROPERTIES.iter().find(|(old, _)| *old == name) else {
+            return Err(PyAttributeError::new_err(format!(
+                "'World' object has no attribute '{name}'"
+            )));
+        };
+        renamed::warn(slf.py(), &format!("`World.{name}`"), new)?;
+        slf.getattr(*new)
+    }
     #[getter]
     fn track(&self) -> PyTrack {
         PyTrack {
@@ -195,7 +222,7 @@ impl PyWorld {
     }
     /// Simulated time since the reset, s.
     #[getter]
-    fn time(&self) -> f64 {
+    fn time_s(&self) -> f64 {
         self.inner.time()
     }
     /// Steps since the reset.
@@ -210,7 +237,7 @@ impl PyWorld {
     }
     /// Lateral offset from the centreline, m (+ left).
     #[getter]
-    fn lateral(&self) -> f64 {
+    fn lateral_m(&self) -> f64 {
         self.inner.lateral()
     }
     /// SCR trackPos: 2 * lateral / width (+1 at the left edge).
@@ -220,27 +247,27 @@ impl PyWorld {
     }
     /// SCR angle: track tangent minus car yaw, rad.
     #[getter]
-    fn angle(&self) -> f64 {
+    fn angle_rad(&self) -> f64 {
         self.inner.angle()
     }
     /// Speed over ground, m/s.
     #[getter]
-    fn speed(&self) -> f64 {
+    fn speed_mps(&self) -> f64 {
         self.inner.speed()
     }
     /// Forward speed in the car frame, m/s.
     #[getter]
-    fn forward_speed(&self) -> f64 {
+    fn forward_speed_mps(&self) -> f64 {
         self.inner.velocity().u
     }
     /// Lateral speed in the car frame, m/s (+ left).
     #[getter]
-    fn lateral_speed(&self) -> f64 {
+    fn lateral_speed_mps(&self) -> f64 {
         self.inner.velocity().v
     }
     /// Yaw rate, rad/s (+ counter-clockwise).
     #[getter]
-    fn yaw_rate(&self) -> f64 {
+    fn yaw_rate_rad_s(&self) -> f64 {
         self.inner.velocity().r
     }
     /// Current (rate-limited) steering in [-1, 1].
@@ -260,7 +287,7 @@ impl PyWorld {
     }
     /// Yaw, rad, counter-clockwise from +x.
     #[getter]
-    fn yaw(&self) -> f64 {
+    fn yaw_rad(&self) -> f64 {
         self.inner.pose().yaw
     }
     /// Completed laps.
@@ -270,7 +297,7 @@ impl PyWorld {
     }
     /// Time of the last completed lap, s (None before the first).
     #[getter]
-    fn last_lap_time(&self) -> Option<f64> {
+    fn last_lap_time_s(&self) -> Option<f64> {
         self.inner.last_lap_time()
     }
     /// Net arc length travelled forward since the reset, m.
@@ -280,12 +307,12 @@ impl PyWorld {
     }
     /// Path length driven since the reset, m.
     #[getter]
-    fn distance(&self) -> f64 {
+    fn distance_m(&self) -> f64 {
         self.inner.distance()
     }
     /// Time spent off the main track since the reset, s.
     #[getter]
-    fn time_off_track(&self) -> f64 {
+    fn time_off_track_s(&self) -> f64 {
         self.inner.time_off_track()
     }
     /// Whether the car is off the main track now.
