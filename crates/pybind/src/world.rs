@@ -6,12 +6,15 @@
 use bayesteer::lateral::step_actions;
 use bayesteer_sim::world::{StepEvents, World, WorldParams};
 use numpy::{IntoPyArray, PyArray1};
+use pyo3::exceptions::PyAttributeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
 use crate::arrays::{action_arg, actions_arg};
 use crate::errors::OrPyErr;
+use crate::ints;
 use crate::json;
+use crate::renamed;
 use crate::track::{PyTrack, track_arg};
 
 /// A car on a track: rapier2d body, tire forces, walls and LIDAR.
@@ -59,6 +62,21 @@ pub fn events_dict<'py>(py: Python<'py>, ev: &StepEvents) -> PyResult<Bound<'py,
     json::to_py(py, ev)
 }
 
+/// World properties renamed with their units: (old, new).
+const OLD_PROPERTIES: [(&str, &str); 11] = [
+    ("time", "time_s"),
+    ("lateral", "lateral_m"),
+    ("angle", "angle_rad"),
+    ("speed", "speed_mps"),
+    ("forward_speed", "forward_speed_mps"),
+    ("lateral_speed", "lateral_speed_mps"),
+    ("yaw_rate", "yaw_rate_rad_s"),
+    ("yaw", "yaw_rad"),
+    ("last_lap_time", "last_lap_time_s"),
+    ("distance", "distance_m"),
+    ("time_off_track", "time_off_track_s"),
+];
+
 #[pymethods]
 impl PyWorld {
     /// A world on `track` (a `Track`, a name or a path). `params` is a dict
@@ -82,19 +100,31 @@ impl PyWorld {
         Ok(PyWorld { inner })
     }
 
-    /// Puts the car at arc length `s` (m), `offset` m left of the centreline,
-    /// yawed `heading_error` rad left of the tangent, at `speed` m/s; a
-    /// `seed` restarts the LIDAR noise. Returns the scan.
-    #[pyo3(signature = (s=0.0, offset=0.0, heading_error=0.0, speed=0.0, seed=None))]
+    /// Puts the car at arc length `s` (m), `offset_m` m left of the
+    /// centreline, yawed `heading_error` rad left of the tangent, at
+    /// `speed_mps` m/s; a `seed` restarts the LIDAR noise. Returns the scan.
+    /// `offset=` and `speed=` are the deprecated old keywords.
+    #[pyo3(signature = (s=0.0, offset_m=0.0, heading_error=0.0, speed_mps=0.0, seed=None, *,
+                        offset=None, speed=None))]
+    #[allow(clippy::too_many_arguments)]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
         s: f64,
-        offset: f64,
+        offset_m: f64,
         heading_error: f64,
-        speed: f64,
-        seed: Option<u64>,
+        speed_mps: f64,
+        #[pyo3(from_py_with = ints::opt_seed)] seed: Option<u64>,
+        offset: Option<f64>,
+        speed: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let (offset, speed) = renamed::reset_offset_speed(
+            py,
+            "World.reset",
+            (offset, offset_m),
+            (speed, speed_mps),
+            0.0,
+        )?;
         self.inner.reset(s, offset, heading_error, speed).py()?;
         if let Some(seed) = seed {
             self.inner.reseed(seed);
@@ -129,7 +159,7 @@ impl PyWorld {
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
-        n: Option<usize>,
+        #[pyo3(from_py_with = ints::repeat)] n: Option<usize>,
         stop_on_crash: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let (rows, n) = actions_arg(actions, n, "actions")?;
@@ -168,6 +198,17 @@ impl PyWorld {
     }
 
     /// The track.
+    /// The old property names (before the units joined them) still read,
+    /// each with a `DeprecationWarning` naming the new one.
+    fn __getattr__<'py>(slf: &Bound<'py, Self>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        let Some((_, new)) = OLD_PROPERTIES.iter().find(|(old, _)| *old == name) else {
+            return Err(PyAttributeError::new_err(format!(
+                "'World' object has no attribute '{name}'"
+            )));
+        };
+        renamed::warn(slf.py(), &format!("`World.{name}`"), new)?;
+        slf.getattr(*new)
+    }
     #[getter]
     fn track(&self) -> PyTrack {
         PyTrack {
@@ -181,7 +222,7 @@ impl PyWorld {
     }
     /// Simulated time since the reset, s.
     #[getter]
-    fn time(&self) -> f64 {
+    fn time_s(&self) -> f64 {
         self.inner.time()
     }
     /// Steps since the reset.
@@ -196,7 +237,7 @@ impl PyWorld {
     }
     /// Lateral offset from the centreline, m (+ left).
     #[getter]
-    fn lateral(&self) -> f64 {
+    fn lateral_m(&self) -> f64 {
         self.inner.lateral()
     }
     /// SCR trackPos: 2 * lateral / width (+1 at the left edge).
@@ -206,27 +247,27 @@ impl PyWorld {
     }
     /// SCR angle: track tangent minus car yaw, rad.
     #[getter]
-    fn angle(&self) -> f64 {
+    fn angle_rad(&self) -> f64 {
         self.inner.angle()
     }
     /// Speed over ground, m/s.
     #[getter]
-    fn speed(&self) -> f64 {
+    fn speed_mps(&self) -> f64 {
         self.inner.speed()
     }
     /// Forward speed in the car frame, m/s.
     #[getter]
-    fn forward_speed(&self) -> f64 {
+    fn forward_speed_mps(&self) -> f64 {
         self.inner.velocity().u
     }
     /// Lateral speed in the car frame, m/s (+ left).
     #[getter]
-    fn lateral_speed(&self) -> f64 {
+    fn lateral_speed_mps(&self) -> f64 {
         self.inner.velocity().v
     }
     /// Yaw rate, rad/s (+ counter-clockwise).
     #[getter]
-    fn yaw_rate(&self) -> f64 {
+    fn yaw_rate_rad_s(&self) -> f64 {
         self.inner.velocity().r
     }
     /// Current (rate-limited) steering in [-1, 1].
@@ -246,7 +287,7 @@ impl PyWorld {
     }
     /// Yaw, rad, counter-clockwise from +x.
     #[getter]
-    fn yaw(&self) -> f64 {
+    fn yaw_rad(&self) -> f64 {
         self.inner.pose().yaw
     }
     /// Completed laps.
@@ -256,7 +297,7 @@ impl PyWorld {
     }
     /// Time of the last completed lap, s (None before the first).
     #[getter]
-    fn last_lap_time(&self) -> Option<f64> {
+    fn last_lap_time_s(&self) -> Option<f64> {
         self.inner.last_lap_time()
     }
     /// Net arc length travelled forward since the reset, m.
@@ -266,12 +307,12 @@ impl PyWorld {
     }
     /// Path length driven since the reset, m.
     #[getter]
-    fn distance(&self) -> f64 {
+    fn distance_m(&self) -> f64 {
         self.inner.distance()
     }
     /// Time spent off the main track since the reset, s.
     #[getter]
-    fn time_off_track(&self) -> f64 {
+    fn time_off_track_s(&self) -> f64 {
         self.inner.time_off_track()
     }
     /// Whether the car is off the main track now.
