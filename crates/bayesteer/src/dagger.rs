@@ -246,6 +246,7 @@ pub fn dagger(job: &DaggerJob, say: &mut dyn FnMut(&str)) -> Result<DaggerOutcom
             config: job.train.clone(),
             out: model_path.clone(),
             force: job.force,
+            calibration_samples: job.samples,
         };
         let trained = train(&tj, &mut |_: &EpochStats| true)?;
         let row = evaluate(job, i, beta, &model_path)?;

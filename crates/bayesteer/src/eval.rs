@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use bayesteer_sim::track::catalog::load_track;
 
 use crate::drive::{DriveJob, DriveReport, drive_model};
@@ -143,6 +143,17 @@ pub fn eval(job: &EvalJob) -> Result<EvalOutcome> {
     if let Some(out) = &job.out {
         check_free(&[out.join("eval.md"), out.join("eval.csv")], job.base.force)?;
     }
+    // A `calibrated` trigger the model cannot answer fails here, once, not
+    // on every row (each drive resolves it again, the same way).
+    crate::calibrate::resolve_trigger(
+        &job.base.supervisor.trigger,
+        &model,
+        &meta,
+        &job.base.model.display().to_string(),
+        job.base.estimator,
+        job.base.samples,
+    )
+    .with_context(|| format!("trigger `{}`", job.base.supervisor.trigger))?;
     let beams = crate::drive::model_lidar(&meta, &job.base.model)?.beams();
     for f in &job.base.faults {
         f.check_beams(beams)?;

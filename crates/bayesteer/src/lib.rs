@@ -16,6 +16,7 @@ pub mod train;
 
 /// The version of bayesteer written into every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+pub mod calibrate;
 pub mod collect;
 pub mod dagger;
 pub mod drive;
@@ -23,6 +24,7 @@ pub mod eval;
 pub mod expert;
 pub mod lateral;
 pub mod overrides;
+pub mod recommended;
 pub mod reproduce;
 pub mod scene;
 pub mod study;

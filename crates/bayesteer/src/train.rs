@@ -1,5 +1,7 @@
 //! The `train` pipeline: dataset files to a model file, with the loss
-//! history (CSV and PNG) and the resolved configuration beside it.
+//! history (CSV and PNG) and the resolved configuration beside it. The
+//! model file also stores the calibration of the `calibrated` trigger
+//! ([`crate::calibrate`]), measured on the validation split.
 
 use std::path::{Path, PathBuf};
 
@@ -25,6 +27,9 @@ pub struct TrainJob {
     pub config: TrainConfig,
     /// The model file to write (`.safetensors`).
     pub out: PathBuf,
+    /// MC samples per tick of the stored calibration (the drives' count,
+    /// [`crate::drive::DEFAULT_SAMPLES`], unless they will use another).
+    pub calibration_samples: usize,
     /// Replace existing outputs.
     pub force: bool,
 }
@@ -84,7 +89,18 @@ pub fn train(
         on_epoch,
     )
     .context("training")?;
+    let val_rows = bayesteer_bnn::validation_rows(data.rows(), &job.config)?;
+    let calibration = crate::calibrate::measure(
+        &model,
+        &data.inputs,
+        data.n_inputs,
+        &val_rows,
+        job.calibration_samples,
+        crate::calibrate::calibration_seed(job.config.seed),
+    )
+    .context("calibrating the trained model")?;
     let mut meta = ModelMetadata::from_training(&job.config, &history, data.sensor.clone());
+    meta.calibration = calibration;
     meta.program_version = crate::VERSION.to_string();
     for f in &data.rows_per_file {
         if !meta.train_tracks.contains(&f.metadata.track) {

@@ -175,6 +175,26 @@ pub enum BnnError {
         /// Why.
         reason: String,
     },
+    /// A stored calibration cannot answer what was asked of it (an alpha
+    /// outside (0, 1) or finer than its rows).
+    #[error("calibration of the `{estimator}` estimator: {reason}")]
+    Calibration {
+        /// The estimator whose calibration was asked.
+        estimator: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A `calibrated` trigger was asked of a model without the stored
+    /// calibration it needs.
+    #[error("{model}: no stored calibration for the `{estimator}` estimator: {reason}")]
+    NoCalibration {
+        /// The model file (or `<in memory>`).
+        model: String,
+        /// The estimator asked for.
+        estimator: String,
+        /// Why there is none and what to do.
+        reason: String,
+    },
 }
 
 /// Result alias of this crate.

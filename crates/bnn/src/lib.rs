@@ -9,6 +9,7 @@
 //! crate.
 
 mod activation;
+mod calibration;
 mod dropout;
 mod elbo;
 mod error;
@@ -23,6 +24,7 @@ mod novelty;
 mod parallel;
 mod real;
 
+pub use calibration::{Calibration, EstimatorCalibration};
 pub use error::{BnnError, Result};
 pub use layout::{Kind, PAPER_HIDDEN, paper_layer_sizes, validate_layer_sizes};
 pub use real::Real;
@@ -54,4 +56,4 @@ pub use novelty::{Novelty, NoveltyParams, NoveltyScore, RIDGE as NOVELTY_RIDGE};
 pub use predict::Predictor;
 pub use prediction::{Estimator, Prediction, Signals};
 pub use standardise::Standardiser;
-pub use train::train;
+pub use train::{train, validation_rows};

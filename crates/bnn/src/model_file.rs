@@ -28,7 +28,9 @@
 //! "ridge"}`, present with the novelty tensors), `sensor_config` (JSON,
 //! opaque), `train_config` (JSON), `seed`, `epochs_run`, `best_val_loss`,
 //! `program_version`, `train_tracks` (JSON array of track names; optional
-//! on reading). Files written before `members`, `dropout_rate` and
+//! on reading), `calibration` (JSON of a [`Calibration`]: the sorted spread
+//! signal on the validation split per estimator, with its sample count and
+//! seed; optional on reading, absent for a DNN). Files written before `members`, `dropout_rate` and
 //! `novelty` existed hold a `bnn` or `dnn` and load with 1, 0 and no
 //! novelty statistics.
 //!
@@ -43,6 +45,7 @@ use safetensors::tensor::{Dtype, SafeTensorError, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
+use crate::calibration::Calibration;
 use crate::config::TrainConfig;
 use crate::error::{BnnError, Result};
 use crate::history::History;
@@ -78,6 +81,10 @@ pub struct ModelMetadata {
     /// the file predates this key or the caller did not say); a study
     /// refuses to test a model on them.
     pub train_tracks: Vec<String>,
+    /// The spread signal's distribution on the validation split, per
+    /// estimator, that `calibrated` triggers read (`None` in files written
+    /// before it existed, and for a DNN).
+    pub calibration: Option<Calibration>,
 }
 
 impl ModelMetadata {
@@ -92,6 +99,7 @@ impl ModelMetadata {
             best_val_loss: history.best_val_loss,
             program_version: env!("CARGO_PKG_VERSION").to_string(),
             train_tracks: Vec::new(),
+            calibration: None,
         }
     }
 }
@@ -208,6 +216,12 @@ impl Model {
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
         .collect();
+        if let Some(c) = &meta.calibration {
+            header.insert(
+                "calibration".into(),
+                serde_json::to_string(c).map_err(|e| ser(e.to_string()))?,
+            );
+        }
         if let Some(nv) = &self.novelty {
             header.insert(
                 "novelty".into(),
@@ -338,6 +352,14 @@ impl Model {
             train_tracks: match md.get("train_tracks") {
                 Some(_) => r.json("train_tracks")?,
                 None => Vec::new(),
+            },
+            calibration: match md.get("calibration") {
+                Some(_) => {
+                    let c: Calibration = r.json("calibration")?;
+                    c.validate().map_err(|e| r.bad("calibration", e))?;
+                    Some(c)
+                }
+                None => None,
             },
         };
         let layout = ParamLayout::new(kind, &sizes, false)

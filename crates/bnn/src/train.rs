@@ -98,6 +98,18 @@ struct Fitted {
     noise_std: f32,
 }
 
+/// The rows of the validation split [`train`] makes of `rows` rows under
+/// `config` (same seed, same rows), in the split's order: what a
+/// calibration measured after training reads.
+pub fn validation_rows(rows: usize, config: &TrainConfig) -> Result<Vec<usize>> {
+    Ok(split(
+        rows,
+        config.val_fraction,
+        &mut stream(config.seed, STREAM_SPLIT),
+    )?
+    .val)
+}
+
 /// Trains a `kind` network of `layer_sizes` (inputs first, 1 output last;
 /// e.g. [`paper_layer_sizes`](crate::paper_layer_sizes)) on
 /// `inputs[rows, n_inputs]` (row-major) and `targets[rows]`.

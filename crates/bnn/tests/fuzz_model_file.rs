@@ -27,6 +27,7 @@ fn seeds() -> &'static [Vec<u8>; 2] {
             best_val_loss: 0.5,
             program_version: "fuzz".into(),
             train_tracks: Vec::new(),
+            calibration: None,
         };
         [Kind::Bnn, Kind::Dnn].map(|kind| {
             let p = dir.path().join(format!("{}.safetensors", kind.as_str()));

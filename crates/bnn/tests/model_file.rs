@@ -17,6 +17,7 @@ fn meta() -> ModelMetadata {
         best_val_loss: 0.125,
         program_version: "0.1.0-test".into(),
         train_tracks: vec!["Forza".into()],
+        calibration: None,
     }
 }
 
@@ -212,4 +213,52 @@ fn bad_files_are_clear_errors() {
     // a missing file
     let e = Model::load(Path::new("/nonexistent/dir/m.safetensors")).unwrap_err();
     assert!(matches!(e, BnnError::Io { .. }), "{e}");
+}
+
+/// The stored calibration comes back exactly, and a file whose
+/// `calibration` entry is not a usable one is refused naming the key.
+#[test]
+fn a_stored_calibration_round_trips_and_a_bad_one_is_named() {
+    use bayesteer_bnn::{Calibration, Estimator, EstimatorCalibration};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("c.safetensors");
+    let mut m = meta();
+    m.calibration = Some(Calibration {
+        signal: "TickMetrics.std".into(),
+        val_rows: 5,
+        seed: 3,
+        estimators: vec![
+            EstimatorCalibration::from_values(Estimator::Mc, 30, vec![0.3, 0.1, 0.2, 0.01, 0.5]),
+            EstimatorCalibration::from_values(Estimator::Moments, 0, vec![0.1; 5]),
+        ],
+    });
+    common::small_model(Kind::Bnn, 1)
+        .save(&path, &m, false)
+        .unwrap();
+    let (_, back) = Model::load(&path).unwrap();
+    assert_eq!(back, m);
+    let mc = back
+        .calibration
+        .as_ref()
+        .unwrap()
+        .get(Estimator::Mc)
+        .unwrap();
+    assert_eq!(mc.sorted, [0.01, 0.1, 0.2, 0.3, 0.5]);
+    assert_eq!(mc.threshold(0.2).unwrap(), 0.3);
+    let good = std::fs::read(&path).unwrap();
+    for bad in [
+        r#"{"signal":"s","val_rows":2,"seed":0,"estimators":[{"estimator":"mc","samples":30,"sorted":[0.2,0.1]}]}"#,
+        r#"{"signal":"s","val_rows":2,"seed":0,"estimators":[]}"#,
+        r#"{"signal":"s","val_rows":2,"seed":0,"estimators":[{"estimator":"mc","samples":30,"sorted":[]}]}"#,
+        "[1, 2]",
+    ] {
+        let edited = edit_header(&good, |h| {
+            h["__metadata__"]["calibration"] = serde_json::Value::String(bad.into());
+        });
+        let e = load(&edited);
+        assert!(
+            matches!(&e, BnnError::Metadata { key, .. } if key == "calibration"),
+            "{bad}: {e}"
+        );
+    }
 }

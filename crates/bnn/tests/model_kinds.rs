@@ -19,6 +19,7 @@ fn meta() -> ModelMetadata {
         best_val_loss: 0.5,
         program_version: "test".into(),
         train_tracks: Vec::new(),
+        calibration: None,
     }
 }
 

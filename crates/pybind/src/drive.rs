@@ -12,7 +12,7 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::{OrPyErr, type_error};
+use crate::errors::{ConfigError, OrPyErr, type_error};
 use crate::json;
 use crate::model::PyModel;
 
@@ -41,12 +41,40 @@ pub(crate) fn ticks_dict(py: Python<'_>, t: TickLog) -> PyResult<Bound<'_, PyDic
     Ok(d)
 }
 
-/// The job from keyword arguments and the model (object or file).
+/// The job from keyword arguments and the model (object or file). A
+/// `controller` keyword (`"recommended"`) sets the supervisor, estimator
+/// and safety driver from [`bayesteer::recommended`]; giving those too is
+/// a `ConfigError`.
 pub(crate) fn job_and_model(
     model: &Bound<'_, PyAny>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<(DriveJob, Arc<Model>, ModelMetadata)> {
-    let mut job: DriveJob = json::with_overrides(kwargs.map(|k| k.as_any()), "DriveJob")?;
+    let kwargs = kwargs.map(PyDict::copy).transpose()?;
+    let mut controller = None;
+    if let Some(k) = &kwargs
+        && let Some(c) = k.get_item("controller")?
+    {
+        let name: String = c
+            .extract()
+            .map_err(|_| type_error("controller", "a controller name (str)", &c))?;
+        k.del_item("controller")?;
+        for clash in ["supervisor", "estimator", "safety"] {
+            if k.contains(clash)? {
+                return Err(ConfigError::new_err(format!(
+                    "controller={name:?} sets `supervisor`, `estimator` and `safety`; do not \
+                     give `{clash}` as well"
+                )));
+            }
+        }
+        controller = Some(
+            bayesteer::recommended::named(&name)
+                .map_err(|e| ConfigError::new_err(format!("controller: {e}")))?,
+        );
+    }
+    let mut job: DriveJob = json::with_overrides(kwargs.as_ref().map(|k| k.as_any()), "DriveJob")?;
+    if let Some(c) = controller {
+        c.apply(&mut job);
+    }
     if let Ok(m) = model.cast::<PyModel>() {
         let m = m.get();
         job.model = PathBuf::from("<in memory>");
@@ -70,7 +98,10 @@ pub(crate) fn job_and_model(
 /// Drives `model` (a `Model` or a model file path) with the supervisor
 /// handing over to the safety driver. Keyword arguments are `DriveJob`
 /// fields: `track`, `supervisor` (dict: `trigger`, `on_ticks`,
-/// `off_ticks`), `samples`, `laps`, `time_limit_s`, `safety` (`"mpc"` /
+/// `off_ticks`, `hand_back`, `min_manual_ticks`; a `calibrated[:ALPHA]`
+/// trigger reads the model's stored calibration), `controller`
+/// (`"recommended"`, instead of `supervisor`, `estimator` and `safety`),
+/// `samples`, `laps`, `time_limit_s`, `safety` (`"mpc"` /
 /// `"pid"`), `cruise_mph`, `seed`, `lidar`, `world`, `out` (a folder for
 /// drive.mcap, report.json, ticks.csv, job.json), `log_every`, `force`.
 /// Returns `(report, ticks)`: the report dict and the per-tick arrays

@@ -9,7 +9,8 @@
 //!  ├─ ArgumentTypeError  an argument of the wrong type (also a TypeError)
 //!  ├─ SimulationError    an action the world cannot take
 //!  ├─ DatasetError       a log or dataset file that is malformed or not ours (LogError::Log)
-//!  ├─ ModelError         a model file that cannot be used
+//!  ├─ ModelError         a model file that cannot be used (also one without the
+//!  │                     calibration a `calibrated` trigger needs)
 //!  └─ SupervisorError    ticks out of order, a finished run
 //! ```
 //!
@@ -253,6 +254,7 @@ fn sup_kind(e: &SupError, msg: String) -> PyErr {
         | SupError::BadContext { .. }
         | SupError::BadSensor { .. }
         | SupError::ZeroTicks { .. }
+        | SupError::UnresolvedCalibrated { .. }
         | SupError::TooFewSamples { .. } => ConfigError::new_err(msg),
         SupError::NonFiniteSample { .. }
         | SupError::InvalidMetric { .. }
@@ -276,7 +278,9 @@ fn bnn_kind(e: &BnnError, msg: String) -> PyErr {
         | BnnError::DatasetShape(_)
         | BnnError::NonFinite { .. }
         | BnnError::TooSmallToSplit { .. } => DatasetError::new_err(msg),
-        BnnError::Config { .. } | BnnError::LayerSizes { .. } => ConfigError::new_err(msg),
+        BnnError::Config { .. } | BnnError::LayerSizes { .. } | BnnError::Calibration { .. } => {
+            ConfigError::new_err(msg)
+        }
         BnnError::PredictInput(_) => ShapeError::new_err(msg),
         BnnError::Io { path, source } => io_error_msg(path, source, msg),
         BnnError::FileExists { .. } => PyFileExistsError::new_err(msg),

@@ -152,9 +152,11 @@ pub fn read_dataset<'py>(
 
 /// Trains a model on dataset files and writes it to `out` with its loss
 /// CSV, PNG and resolved job beside it. `config` and the keyword arguments
-/// are `TrainConfig` fields. Returns the output paths, rows and history.
+/// are `TrainConfig` fields; `calibration_samples` is the MC sample count
+/// of the stored calibration of `calibrated` triggers (the drives'). Returns
+/// the output paths, rows and history.
 #[pyfunction]
-#[pyo3(signature = (datasets, out, *, kind="bnn", hidden=None, config=None, force=false, **kwargs))]
+#[pyo3(signature = (datasets, out, *, kind="bnn", hidden=None, config=None, force=false, calibration_samples=bayesteer::drive::DEFAULT_SAMPLES, **kwargs))]
 #[allow(clippy::too_many_arguments)]
 pub fn train<'py>(
     py: Python<'py>,
@@ -164,6 +166,7 @@ pub fn train<'py>(
     hidden: Option<Vec<usize>>,
     config: Option<&Bound<'py, PyAny>>,
     force: bool,
+    calibration_samples: usize,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut layers = Vec::new();
@@ -180,6 +183,7 @@ pub fn train<'py>(
         config: json::layered::<TrainConfig>(layers, "TrainConfig")?,
         out,
         force,
+        calibration_samples,
     };
     let o = py
         .detach(|| bayesteer::train::train(&job, &mut |_| true))

@@ -47,10 +47,16 @@ impl Default for SupervisorConfig {
 }
 
 impl SupervisorConfig {
-    /// Checks the trigger's and the rule's parameters and that both tick
-    /// counts are >= 1.
+    /// Checks the trigger's and the rule's parameters, that the trigger
+    /// holds no unresolved `calibrated` part (see
+    /// [`Trigger::resolve_calibrated`]) and that both tick counts are >= 1.
     pub fn validate(&self) -> Result<()> {
         self.trigger.validate()?;
+        if self.trigger.is_calibrated() {
+            return Err(SupervisorError::UnresolvedCalibrated {
+                trigger: self.trigger.to_string(),
+            });
+        }
         self.hand_back.validate()?;
         if self.on_ticks == 0 {
             return Err(SupervisorError::ZeroTicks { param: "on_ticks" });

@@ -7,7 +7,7 @@
 pub type Result<T, E = SupervisorError> = std::result::Result<T, E>;
 
 /// The trigger forms [`crate::Trigger`] parses, quoted in error messages.
-pub const TRIGGER_FORMS: &str = "cov:THRESHOLD (e.g. cov:3), std:THRESHOLD (e.g. std:0.05), relstd:RATIO:FLOOR (e.g. relstd:0.03:0.02) or never";
+pub const TRIGGER_FORMS: &str = "cov:THRESHOLD (e.g. cov:3), std:THRESHOLD (e.g. std:0.05), relstd:RATIO:FLOOR (e.g. relstd:0.03:0.02), calibrated[:ALPHA] (e.g. calibrated:0.01), never or any(A,B,...)";
 
 /// Everything that can go wrong in the supervisor crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -44,6 +44,17 @@ pub enum SupervisorError {
         field: &'static str,
         /// What is wrong.
         reason: String,
+    },
+    /// A `calibrated` trigger reached a supervisor without being resolved
+    /// against a model's calibration.
+    #[error(
+        "trigger {trigger:?}: `calibrated` needs a model's stored calibration to become a \
+         threshold; resolve it first (bayesteer's drive, eval, study and reproduce do, \
+         with the model's file)"
+    )]
+    UnresolvedCalibrated {
+        /// The trigger as written.
+        trigger: String,
     },
     /// A hysteresis length is zero.
     #[error("{param} must be at least 1 tick, got 0")]

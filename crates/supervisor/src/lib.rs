@@ -9,7 +9,8 @@
 //! - [`metrics`]: [`TickMetrics`] from a slice of samples (population std,
 //!   signed CoV clamped near a zero mean, odd counts).
 //! - [`trigger`]: [`Trigger`], `cov:3`, `std:0.05`, `relstd:0.03:0.02`,
-//!   `never`, `any(A,B)`, parsed from and written to strings.
+//!   `calibrated:0.01` (resolved against a model), `never`, `any(A,B)`,
+//!   parsed from and written to strings.
 //! - [`hand_back`]: [`HandBack`], when a manual tick counts towards giving
 //!   the wheel back (`clear`, `agree:TOL:CURV`), and the [`TickContext`]
 //!   the caller passes (the safety driver's steering, the road ahead, its
@@ -40,4 +41,4 @@ pub use sensor_health::{ScanFault, SensorHealth};
 pub use state::{HandoverEvent, HandoverMachine, Input, Mode, Reason, State};
 pub use summary::{ManualSpell, Summary};
 pub use supervisor::{Supervisor, TickOutcome};
-pub use trigger::{PAPER_COV_THRESHOLD, Trigger};
+pub use trigger::{DEFAULT_ALPHA, PAPER_COV_THRESHOLD, Trigger};

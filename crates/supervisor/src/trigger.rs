@@ -7,6 +7,14 @@
 //! - `std:T`: holds when `std > T` (absolute spread, steering units).
 //! - `relstd:R:F`: holds when `std > R * max(abs(mean), F)` (relative spread
 //!   with a floor).
+//! - `calibrated:ALPHA` (`calibrated` alone: ALPHA = [`DEFAULT_ALPHA`],
+//!   0.01): the `std` rule with the threshold the model's stored
+//!   calibration gives for ALPHA, the (1 - ALPHA) quantile of the std on the
+//!   validation split of its training data (so ALPHA is the target share of
+//!   in-distribution ticks on which it holds). A model, not this crate,
+//!   knows that threshold: the caller replaces the trigger with
+//!   [`Trigger::resolve_calibrated`] before building a supervisor, which
+//!   refuses an unresolved one. ALPHA is in (0, 1).
 //! - `never`: never holds; the supervisor monitors and never hands over.
 //! - `any(A,B,...)`: holds when any of the triggers in it holds (at least
 //!   two; they may nest), e.g. `any(std:0.02,cov:50)`.
@@ -35,6 +43,10 @@ use crate::metrics::{COV_CAP, TickMetrics};
 /// The paper's CoV threshold, percent.
 pub const PAPER_COV_THRESHOLD: f64 = 3.0;
 
+/// The `alpha` of `calibrated` without one: hand over on 1 % of
+/// in-distribution ticks.
+pub const DEFAULT_ALPHA: f64 = 0.01;
+
 /// When a tick counts as too uncertain.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "String", into = "String")]
@@ -56,6 +68,14 @@ pub enum Trigger {
         /// The |mean| below which the threshold stops shrinking, steering
         /// units; > 0.
         floor: f64,
+    },
+    /// `calibrated:ALPHA`: `std` above the model's calibrated threshold
+    /// for `alpha`; must be resolved ([`Trigger::resolve_calibrated`])
+    /// before a supervisor uses it (unresolved, it never holds).
+    Calibrated {
+        /// Target share of in-distribution ticks beyond the threshold; in
+        /// (0, 1).
+        alpha: f64,
     },
     /// `never`: monitors, never hands over.
     Never,
@@ -79,9 +99,37 @@ impl Trigger {
             Trigger::Cov { threshold } => m.cov.abs() > threshold,
             Trigger::Std { threshold } => m.std > threshold,
             Trigger::RelStd { ratio, floor } => m.std > ratio * m.mean.abs().max(floor),
-            Trigger::Never => false,
+            Trigger::Calibrated { .. } | Trigger::Never => false,
             Trigger::Any(ref parts) => parts.iter().any(|t| t.holds(m)),
         }
+    }
+
+    /// This trigger with every `calibrated:ALPHA` in it replaced by
+    /// `std:T`, `T = threshold(ALPHA)` (the caller's lookup in a model's
+    /// calibration); the lookup's error is returned as is.
+    pub fn resolve_calibrated<E>(
+        &self,
+        threshold: &mut dyn FnMut(f64) -> std::result::Result<f64, E>,
+    ) -> std::result::Result<Trigger, E> {
+        Ok(match self {
+            Trigger::Calibrated { alpha } => Trigger::Std {
+                threshold: threshold(*alpha)?,
+            },
+            Trigger::Any(parts) => Trigger::Any(
+                parts
+                    .iter()
+                    .map(|p| p.resolve_calibrated(threshold))
+                    .collect::<std::result::Result<_, E>>()?,
+            ),
+            other => other.clone(),
+        })
+    }
+
+    /// Whether a `calibrated` part is still in it.
+    pub fn is_calibrated(&self) -> bool {
+        self.parts()
+            .iter()
+            .any(|p| matches!(p, Trigger::Calibrated { .. }))
     }
 
     /// The simple triggers this one is made of, in order (itself when it is
@@ -115,6 +163,13 @@ impl Trigger {
             Trigger::RelStd { ratio, floor } => {
                 check_value("ratio", ratio, Bound::NonNegative).map_err(bad)?;
                 check_value("floor", floor, Bound::Positive).map_err(bad)?;
+            }
+            Trigger::Calibrated { alpha } => {
+                if !(alpha.is_finite() && alpha > 0.0 && alpha < 1.0) {
+                    return Err(bad(format!(
+                        "alpha must be a number in (0, 1), got {alpha}"
+                    )));
+                }
             }
             Trigger::Never => {}
             Trigger::Any(ref parts) => {
@@ -253,6 +308,16 @@ impl FromStr for Trigger {
                     floor: parse_value("floor", args[1], form).map_err(bad)?,
                 }
             }
+            "calibrated" if args.is_empty() => Trigger::Calibrated {
+                alpha: DEFAULT_ALPHA,
+            },
+            "calibrated" => {
+                let form = "calibrated[:ALPHA], e.g. calibrated:0.01";
+                arity(form, 1)?;
+                Trigger::Calibrated {
+                    alpha: parse_value("alpha", args[0], form).map_err(bad)?,
+                }
+            }
             "never" => {
                 arity("never", 0)?;
                 Trigger::Never
@@ -278,6 +343,7 @@ impl fmt::Display for Trigger {
             Trigger::Cov { threshold } => write!(f, "cov:{threshold}"),
             Trigger::Std { threshold } => write!(f, "std:{threshold}"),
             Trigger::RelStd { ratio, floor } => write!(f, "relstd:{ratio}:{floor}"),
+            Trigger::Calibrated { alpha } => write!(f, "calibrated:{alpha}"),
             Trigger::Never => write!(f, "never"),
             Trigger::Any(parts) => {
                 f.write_str("any(")?;
@@ -366,6 +432,46 @@ mod tests {
         ] {
             let err = s.parse::<Trigger>().unwrap_err().to_string();
             assert!(err.contains(says), "{s}: {err}");
+        }
+    }
+
+    #[test]
+    fn calibrated_parses_resolves_and_refuses_bad_alphas() {
+        let t: Trigger = "calibrated".parse().unwrap();
+        assert_eq!(t, Trigger::Calibrated { alpha: 0.01 });
+        assert_eq!(t.to_string().parse::<Trigger>().unwrap(), t);
+        let any: Trigger = "any(calibrated:0.05,cov:50)".parse().unwrap();
+        assert!(any.is_calibrated() && !Trigger::default().is_calibrated());
+        let r = any
+            .resolve_calibrated(&mut |a| Ok::<_, ()>(a * 2.0))
+            .unwrap();
+        assert_eq!(r.to_string(), "any(std:0.1,cov:50)");
+        assert!(
+            crate::Supervisor::new(crate::SupervisorConfig {
+                trigger: r,
+                ..Default::default()
+            })
+            .is_ok()
+        );
+        // A supervisor refuses it unresolved, saying what to do.
+        let cfg = crate::SupervisorConfig {
+            trigger: any,
+            ..Default::default()
+        };
+        let err = crate::Supervisor::new(cfg).unwrap_err().to_string();
+        assert!(
+            err.contains("calibrated") && err.contains("resolve"),
+            "{err}"
+        );
+        for s in [
+            "calibrated:0",
+            "calibrated:1",
+            "calibrated:NaN",
+            "calibrated:abc",
+            "calibrated:",
+        ] {
+            let err = s.parse::<Trigger>().unwrap_err().to_string();
+            assert!(err.contains("alpha"), "{s}: {err}");
         }
     }
 

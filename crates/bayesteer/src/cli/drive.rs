@@ -20,10 +20,18 @@ pub struct DriveSettings {
     /// The model file (.safetensors from `bayesteer train`).
     #[arg(long)]
     model: PathBuf,
+    /// A named controller instead of the flags below: `recommended` (the
+    /// project's recommended estimator, trigger, hysteresis, hand-back
+    /// rule, least manual time and safety driver; see
+    /// crates/bayesteer/src/recommended.rs).
+    #[arg(long, conflicts_with_all = ["trigger", "on", "off", "hand_back", "min_manual", "estimator", "safety"])]
+    controller: Option<String>,
     /// When to hand over: cov:T (|CoV| > T %, the paper's, T = 3),
     /// std:T (std > T), relstd:R:F (std > R * max(|mean|, F), sound near a
-    /// zero mean), never (the network alone) or any(A,B,...) (when any of
-    /// them holds).
+    /// zero mean), calibrated[:ALPHA] (std above the threshold the model's
+    /// stored calibration gives: the std exceeds it on a share ALPHA of the
+    /// validation split, default 0.01), never (the network alone) or
+    /// any(A,B,...) (when any of them holds).
     #[arg(long, default_value = "cov:3")]
     trigger: Trigger,
     /// Consecutive triggered ticks before the safety driver takes over.
@@ -42,8 +50,10 @@ pub struct DriveSettings {
     /// Ticks the safety driver keeps the wheel at least after a takeover.
     #[arg(long, default_value_t = 0)]
     min_manual: u32,
-    /// Monte Carlo samples of the steering per tick.
-    #[arg(long, default_value_t = 30)]
+    /// Monte Carlo samples of the steering per tick (a `calibrated`
+    /// trigger needs the count the model was calibrated with, 30 unless
+    /// trained with another --calibration-samples).
+    #[arg(long, default_value_t = bayesteer::drive::DEFAULT_SAMPLES)]
     samples: usize,
     /// How a BNN's spread is estimated: `mc` (the samples) or `moments`
     /// (mean and variance propagated through the layers in one pass).
@@ -99,12 +109,11 @@ impl DriveSettings {
             hand_back: self.hand_back,
             min_manual_ticks: self.min_manual,
         };
-        supervisor.validate()?;
         let lidar = match &self.lidar {
             Some(p) => Some(read_toml::<LidarParams>(p)?),
             None => None,
         };
-        Ok(DriveJob {
+        let mut job = DriveJob {
             model: self.model.clone(),
             track,
             supervisor,
@@ -122,7 +131,15 @@ impl DriveSettings {
             log_every: self.log_every,
             force: self.force,
             ..DriveJob::default()
-        })
+        };
+        // A calibrated trigger is resolved, and the rest checked, when the
+        // drive loads the model.
+        if let Some(name) = &self.controller {
+            bayesteer::recommended::named(name)
+                .context("--controller")?
+                .apply(&mut job);
+        }
+        Ok(job)
     }
 }
 

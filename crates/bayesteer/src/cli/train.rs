@@ -73,6 +73,11 @@ pub struct TrainArgs {
     /// split.
     #[arg(long)]
     bootstrap: bool,
+    /// MC samples per tick of the calibration stored for `calibrated`
+    /// triggers: the count the drives will use (a drive with another count
+    /// refuses `calibrated`).
+    #[arg(long, default_value_t = bayesteer::drive::DEFAULT_SAMPLES)]
+    calibration_samples: usize,
     /// Replace existing outputs.
     #[arg(long)]
     force: bool,
@@ -102,6 +107,7 @@ impl TrainArgs {
             config,
             out: self.out.clone(),
             force: self.force,
+            calibration_samples: self.calibration_samples,
         };
         let pb = progress::bar(
             ctx,

@@ -17,6 +17,7 @@ pub use records::{
 pub(crate) use report::clean_lap_report;
 pub use report::{CrashInfo, DriveReport};
 pub use session::{DriveSession, TickStatus};
+pub(crate) use tick_inputs::tick_metrics;
 pub use ticks::TickLog;
 
 use std::path::{Path, PathBuf};
@@ -31,6 +32,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::collect::START_SPEED_MPS;
 use crate::expert::ExpertKind;
+
+/// MC samples per tick unless asked otherwise (drive, eval, and the
+/// calibration `train` stores).
+pub const DEFAULT_SAMPLES: usize = 30;
 
 /// What to drive.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -153,7 +158,7 @@ impl Default for DriveJob {
             model: PathBuf::from("models/bnn.safetensors"),
             track: "torcs:e-track-4".into(),
             supervisor: SupervisorConfig::default(),
-            samples: 30,
+            samples: DEFAULT_SAMPLES,
             estimator: Estimator::Mc,
             laps: 1,
             time_limit_s: None,

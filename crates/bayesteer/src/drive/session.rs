@@ -120,6 +120,20 @@ impl DriveSession {
         meta: &ModelMetadata,
         safety: Box<dyn Driver + Send>,
     ) -> Result<DriveSession> {
+        // `calibrated:ALPHA` becomes `std:T` from the model's stored
+        // calibration; the session, its report and job.json hold the
+        // resolved trigger, so a rerun from job.json drives the same.
+        let mut resolved = job.clone();
+        resolved.supervisor.trigger = crate::calibrate::resolve_trigger(
+            &job.supervisor.trigger,
+            model,
+            meta,
+            &job.model.display().to_string(),
+            job.estimator,
+            job.samples,
+        )
+        .with_context(|| format!("trigger `{}`", job.supervisor.trigger))?;
+        let job = &resolved;
         job.supervisor.validate()?;
         if job.laps == 0 {
             bail!("laps must be at least 1");
@@ -133,13 +147,7 @@ impl DriveSession {
         {
             bail!("time limit must be a positive number of seconds, got {t}");
         }
-        // samples per prediction: the ensemble's are its members, moments
-        // draw none (the count only sizes the predictor)
-        let samples_per_tick = match model.kind() {
-            Kind::Dnn => 1,
-            Kind::Ensemble => model.members(),
-            Kind::Bnn | Kind::Dropout => job.samples,
-        };
+        let samples_per_tick = crate::calibrate::samples_per_tick(model, job.samples);
         let moments = job.estimator == bayesteer_bnn::Estimator::Moments;
         if model.kind() != Kind::Dnn && !moments {
             check_sample_count(samples_per_tick)?;

@@ -2,11 +2,13 @@
 //!
 //! 1. collect: the PID expert laps the training track at several speeds;
 //! 2. train: the BNN and its DNN twin on that dataset;
-//! 3. calibrate: the std threshold of our own trigger, from the BNN's std
-//!    on its training data;
+//! 3. calibrate: training stores the BNN's calibration in its model file
+//!    (the supervisor's std on the validation split, [`crate::calibrate`]);
+//!    `calibrated:0.01` resolves against it, as every drive does;
 //! 4. drive every test track with each controller (the paper's CoV
-//!    supervisor, our calibrated std supervisor, the BNN alone, the DNN
-//!    alone), a worker per core;
+//!    supervisor, our calibrated std supervisor, the project's
+//!    `recommended` controller, the BNN alone, the DNN alone), a worker
+//!    per core;
 //! 5. write README.md (the table beside what the paper reports, matched or
 //!    not), results.csv / results.json, figures/, and plan.json with the
 //!    resolved configuration and seeds.
@@ -86,6 +88,8 @@ pub struct DriveResult {
     pub controller: ControllerPlan,
     /// The trigger actually used (the calibrated one resolved).
     pub trigger: String,
+    /// The model file driven, relative to the results folder.
+    pub model_file: String,
     /// Repeat index (0: the plan's seed).
     pub repeat: u32,
     /// The drive's report.
@@ -149,6 +153,7 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
             config: plan.train.clone(),
             out: out.join(format!("models/{name}.safetensors")),
             force: job.force,
+            calibration_samples: plan.samples,
         };
         let outcome = train(&tj, &mut |_: &EpochStats| true)?;
         say(&format!(
@@ -165,17 +170,22 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
         models.iter().map(|m| (m.0.as_str(), &m.4)).collect();
     loss_curves(&curves).save_png(&out.join("figures/loss.png"))?;
 
-    let threshold = calibrate(
+    let threshold = match crate::calibrate::resolve_trigger(
+        &Trigger::Calibrated {
+            alpha: plan.calibration_alpha,
+        },
         &models[0].2,
-        &data,
-        plan.samples,
-        plan.calibration_quantile,
-        plan.seed,
+        &models[0].3,
+        &models[0].1.display().to_string(),
         bayesteer_bnn::Estimator::Mc,
-    )?;
+        plan.samples,
+    )? {
+        Trigger::Std { threshold } => threshold,
+        other => bail!("calibration resolved to {other}, not a std threshold"),
+    };
     say(&format!(
-        "calibrate: the BNN's std on its training data has its {:.0} % quantile at {threshold:.5}",
-        100.0 * plan.calibration_quantile
+        "calibrate: the BNN's std on its validation split has its {:.0} % quantile at {threshold:.5}",
+        100.0 * (1.0 - plan.calibration_alpha)
     ));
 
     let mut tasks = Vec::new();
@@ -214,7 +224,7 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
                     } else {
                         &models[0]
                     };
-                    let r = run_one(&plan, out, track, c, *k, path, model, meta, threshold);
+                    let r = run_one(&plan, out, track, c, *k, path, model, meta);
                     if let Ok(r) = &r
                         && let Ok(mut s) = said.lock()
                     {
@@ -271,33 +281,6 @@ fn prepare_folder(out: &Path, force: bool) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))
 }
 
-/// The `quantile` of a model's std under `estimator` over (at most 2000)
-/// training inputs.
-pub(crate) fn calibrate(
-    model: &Model,
-    data: &Path,
-    samples: usize,
-    quantile: f64,
-    seed: u64,
-    estimator: bayesteer_bnn::Estimator,
-) -> Result<f64> {
-    let d = bayesteer_log::read_dataset(&[data.to_path_buf()])?;
-    let rows = d.rows();
-    let step = (rows / 2000).max(1);
-    let mut p = model.predictor_with(seed ^ 0xCA11_B8A7E, estimator)?;
-    let mut stds = Vec::new();
-    for r in (0..rows).step_by(step) {
-        let x = &d.inputs[r * d.n_inputs..(r + 1) * d.n_inputs];
-        stds.push(p.predict(x, samples.max(2))?.std as f64);
-    }
-    if stds.is_empty() {
-        bail!("no training rows to calibrate on");
-    }
-    stds.sort_by(f64::total_cmp);
-    let k = ((stds.len() - 1) as f64 * quantile).round() as usize;
-    Ok(stds[k].max(1e-6))
-}
-
 #[allow(clippy::too_many_arguments)]
 fn run_one(
     plan: &Plan,
@@ -308,13 +291,8 @@ fn run_one(
     model_path: &Path,
     model: &Model,
     meta: &ModelMetadata,
-    threshold: f64,
 ) -> Result<DriveResult> {
-    let trigger: Trigger = if c.trigger == "calibrated" {
-        Trigger::Std { threshold }
-    } else {
-        c.trigger.parse()?
-    };
+    let planned: Trigger = c.trigger.parse()?;
     let (seed, folder) = if repeat == 0 {
         (
             plan.seed,
@@ -326,11 +304,11 @@ fn run_one(
             format!("runs/{}/{}-r{repeat}", track_folder(track), c.name),
         )
     };
-    let dj = DriveJob {
+    let mut dj = DriveJob {
         model: model_path.to_path_buf(),
         track: track.to_string(),
         supervisor: SupervisorConfig {
-            trigger: trigger.clone(),
+            trigger: planned,
             on_ticks: plan.hysteresis,
             off_ticks: plan.hysteresis,
             ..SupervisorConfig::default()
@@ -344,11 +322,21 @@ fn run_one(
         force: true,
         ..DriveJob::default()
     };
+    if let Some(settings) = &c.settings {
+        settings.apply(&mut dj);
+    }
     let outcome = drive_model(&dj, model, meta, &mut |_| {})?;
+    // The drive resolved a calibrated trigger; its report says to what.
+    let trigger: Trigger = outcome.report.trigger.parse()?;
     let result = DriveResult {
         track: track.to_string(),
         controller: c.clone(),
         trigger: trigger.to_string(),
+        model_file: model_path
+            .strip_prefix(out)
+            .unwrap_or(model_path)
+            .display()
+            .to_string(),
         repeat,
         report: outcome.report,
         folder,

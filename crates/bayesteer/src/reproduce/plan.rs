@@ -7,6 +7,8 @@ use bayesteer_bnn::{PAPER_HIDDEN, TrainConfig};
 use bayesteer_sim::track::{builtin, torcs};
 use serde::{Deserialize, Serialize};
 
+use crate::recommended::ControllerSettings;
+
 /// Where the tracks come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -31,6 +33,10 @@ impl std::str::FromStr for TrackSet {
     }
 }
 
+/// The alpha of `bnn-std`'s calibrated trigger: 1 % of in-distribution
+/// ticks beyond the threshold.
+pub const CALIBRATION_ALPHA: f64 = bayesteer_supervisor::DEFAULT_ALPHA;
+
 /// The paper's tracks.
 pub const PAPER_TRAIN: &str = "torcs:forza";
 /// The paper's test tracks.
@@ -50,9 +56,15 @@ pub struct ControllerPlan {
     pub label: String,
     /// `bnn` or `dnn`.
     pub model: String,
-    /// The trigger (`never`: the network alone). `calibrated` is replaced
-    /// by a std threshold measured on the training data.
+    /// The trigger (`never`: the network alone). `calibrated:ALPHA` is
+    /// resolved against the model file's stored calibration when the drive
+    /// starts.
     pub trigger: String,
+    /// A named controller's settings ([`crate::recommended`]): its
+    /// estimator, hysteresis, hand-back rule, least manual time and safety
+    /// driver replace the plan's defaults.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settings: Option<ControllerSettings>,
 }
 
 /// The resolved experiment.
@@ -84,8 +96,9 @@ pub struct Plan {
     pub cruise_mph: f64,
     /// Simulated time limit per drive, s (none: the default).
     pub time_limit_s: Option<f64>,
-    /// Quantile of the training data's std that calibrates the `std` trigger.
-    pub calibration_quantile: f64,
+    /// The alpha of `bnn-std`'s `calibrated:ALPHA` trigger: the std
+    /// threshold the BNN exceeds on this share of its validation split.
+    pub calibration_alpha: f64,
     /// The seed of everything.
     pub seed: u64,
     /// Whether this is the quick variant.
@@ -138,7 +151,9 @@ pub fn plan(set: TrackSet, quick: bool, seed: u64) -> Result<Plan> {
         label: label.into(),
         model: model.into(),
         trigger: trigger.into(),
+        settings: None,
     };
+    let recommended = crate::recommended::recommended();
     let controllers = vec![
         c(
             "bnn-cov",
@@ -150,8 +165,18 @@ pub fn plan(set: TrackSet, quick: bool, seed: u64) -> Result<Plan> {
             "bnn-std",
             "BNN + calibrated std supervisor (ours)",
             "bnn",
-            "calibrated",
+            &format!("calibrated:{CALIBRATION_ALPHA}"),
         ),
+        ControllerPlan {
+            trigger: recommended.trigger.to_string(),
+            settings: Some(recommended),
+            ..c(
+                crate::recommended::NAME,
+                "BNN + the project's recommended controller",
+                "bnn",
+                "",
+            )
+        },
         c("bnn-alone", "BNN alone", "bnn", "never"),
         c("dnn-alone", "DNN alone", "dnn", "never"),
     ];
@@ -194,7 +219,7 @@ pub fn plan(set: TrackSet, quick: bool, seed: u64) -> Result<Plan> {
         hysteresis: 50,
         cruise_mph: 60.0,
         time_limit_s: if quick { Some(30.0) } else { None },
-        calibration_quantile: 0.99,
+        calibration_alpha: CALIBRATION_ALPHA,
         seed,
         quick,
     })

@@ -26,8 +26,13 @@ pub struct ResultRow {
     pub track: String,
     /// Controller name.
     pub controller: String,
-    /// Trigger used.
+    /// Trigger used (a calibrated one resolved to its threshold).
     pub trigger: String,
+    /// The controller's trigger as planned (`calibrated:0.01` before it
+    /// was resolved).
+    pub trigger_planned: String,
+    /// The model file driven, relative to the results folder.
+    pub model_file: String,
     /// Lap completed.
     pub completed: bool,
     /// Crash position, m (none: no crash).
@@ -86,6 +91,8 @@ fn rows(plan: &Plan, results: &[DriveResult]) -> Result<Vec<ResultRow>> {
             track: rep.track.clone(),
             controller: r.controller.name.clone(),
             trigger: r.trigger.clone(),
+            trigger_planned: r.controller.trigger.clone(),
+            model_file: r.model_file.clone(),
             completed: rep.completed,
             crashed_at_s: rep.crash.map(|c| c.s),
             handovers: rep.handover_count,
@@ -315,7 +322,9 @@ pub fn write_results(
          - networks: {} inputs (SCR range finders), hidden {:?}, ReLU, one linear output; BNN by the ELBO, DNN by MSE\n\
          - drives: {} mph cruise (capped in curves by the shared speed controller), {} MC samples per tick, \
          hysteresis {} ticks on and off, MPC safety driver\n\
-         - our calibrated trigger: std above {:.5}, the {:.0} % quantile of the BNN's std on its own training data\n",
+         - our calibrated trigger (`calibrated:{}`): std above {:.5}, the {:.0} % quantile of the BNN's std \
+         (the population std of its MC samples, as the supervisor compares it) on the validation split of its \
+         training data, stored in its model file by training\n",
         plan.train_track,
         plan.speeds_mph,
         plan.every,
@@ -325,8 +334,9 @@ pub fn write_results(
         plan.cruise_mph,
         plan.samples,
         plan.hysteresis,
+        plan.calibration_alpha,
         threshold,
-        100.0 * plan.calibration_quantile
+        100.0 * (1.0 - plan.calibration_alpha)
     );
     for (name, h) in histories {
         let _ = writeln!(

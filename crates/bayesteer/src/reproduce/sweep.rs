@@ -411,6 +411,7 @@ pub fn sweep(
                 config: setting.train_config(config),
                 out: model_path.clone(),
                 force,
+                calibration_samples: config.samples,
             },
             &mut |_: &EpochStats| true,
         )?;

@@ -92,11 +92,6 @@ pub struct ModelSource {
     pub file: Option<PathBuf>,
     /// Train it before the cells run (into `<out>/models/NAME.safetensors`).
     pub train: Option<TrainSource>,
-    /// The std threshold of `calibrated` triggers with the `mc` estimator
-    /// on this model (when trained by the study: the
-    /// `calibration_quantile` of its std on its training data, under each
-    /// controller's own estimator).
-    pub std_threshold: Option<f64>,
 }
 
 /// A model the study trains: an expert's laps on one track, then training.
@@ -121,8 +116,6 @@ pub struct TrainSource {
     pub epochs: usize,
     /// Early-stopping patience, epochs (0: none).
     pub patience: usize,
-    /// Quantile of the training data's std that calibrates `calibrated`.
-    pub calibration_quantile: f64,
 }
 
 impl Default for TrainSource {
@@ -137,7 +130,6 @@ impl Default for TrainSource {
             hidden: bayesteer_bnn::PAPER_HIDDEN.to_vec(),
             epochs: 150,
             patience: 15,
-            calibration_quantile: 0.99,
         }
     }
 }
@@ -223,11 +215,6 @@ impl StudyConfig {
                 (None, None) => bail!("models.{name}: give `file` or `train`"),
                 _ => {}
             }
-            if let Some(t) = m.std_threshold
-                && !(t.is_finite() && t >= 0.0)
-            {
-                bail!("models.{name}.std_threshold: {t} is not a finite number >= 0");
-            }
             if let Some(t) = &m.train {
                 if t.speeds_mph.is_empty() {
                     bail!("models.{name}.train.speeds_mph: no speed");
@@ -245,9 +232,6 @@ impl StudyConfig {
                     && !(0.0..1.0).contains(&r)
                 {
                     bail!("models.{name}.train.dropout_rate: {r} is outside [0, 1)");
-                }
-                if !(t.calibration_quantile > 0.0 && t.calibration_quantile <= 1.0) {
-                    bail!("models.{name}.train.calibration_quantile: must be in (0, 1]");
                 }
             }
         }
@@ -295,10 +279,6 @@ mod tests {
         for (extra, field) in [
             ("repeats = 0", "repeats"),
             ("[sweep]\ncov = [nan]", "sweep.cov"),
-            (
-                "[models.bnn]\nfile = 'a'\nstd_threshold = inf",
-                "std_threshold",
-            ),
             ("horizons_s = [-1.0]", "horizons_s"),
         ] {
             let c = StudyConfig::from_toml(&format!("{base}{extra}"), "x").unwrap();

@@ -7,8 +7,9 @@
 //! | name | model | estimator | trigger | hand-back |
 //! |---|---|---|---|---|
 //! | `bnn-cov` | `bnn` | mc | `cov:3` (the paper's) | clear |
-//! | `bnn-std` | `bnn` | mc | `std:T`, T calibrated on the training data (`calibrated`) | clear |
+//! | `bnn-std` | `bnn` | mc | `calibrated` (`calibrated:0.01`: `std:T`, T from the model file's stored calibration) | clear |
 //! | `bnn-std-agree` | `bnn` | mc | calibrated | `agree:0.05`, at least 1 s manual |
+//! | `recommended` | `bnn` | [`crate::recommended`]'s | its trigger | its rule, least manual time, hysteresis and safety driver |
 //! | `bnn-moments-std` | `bnn` | moments | calibrated | clear |
 //! | `bnn-relstd` | `bnn` | mc | `relstd:0.03:0.02` | clear |
 //! | `bnn-alone` | `bnn` | mc | `never` (the network alone) | - |
@@ -22,9 +23,11 @@
 //!
 //! All hand over after `hysteresis` consecutive triggered ticks and hand
 //! back after as many ready ones (the paper's 50) to the MPC safety driver,
-//! unless a `[controller_defs.NAME]` says otherwise. A `calibrated` trigger
-//! is the std quantile of the model's training data under the controller's
-//! own estimator.
+//! unless a `[controller_defs.NAME]` says otherwise (`recommended` keeps
+//! its own). A `calibrated[:ALPHA]` trigger (alone or inside `any(...)`)
+//! is resolved by [`crate::calibrate::resolve_trigger`] against the
+//! model file's stored calibration for the controller's own estimator,
+//! the same path a drive takes.
 
 use anyhow::{Result, bail};
 use bayesteer_bnn::Estimator;
@@ -33,7 +36,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::expert::ExpertKind;
 
-/// The trigger string that means "the std quantile of the training data".
+/// The trigger string of the built-ins that use the model's calibration.
 pub const CALIBRATED: &str = "calibrated";
 
 /// A controller as the config defines it.
@@ -43,7 +46,7 @@ pub struct ControllerDef {
     /// The model's name in `[models]`; none for the safety driver alone.
     pub model: Option<String>,
     /// The trigger (`cov:3`, `std:0.02`, `relstd:0.03:0.02`, `never`,
-    /// `calibrated`); ignored without a model.
+    /// `calibrated[:ALPHA]`, `any(...)`); ignored without a model.
     #[serde(default = "default_trigger")]
     pub trigger: String,
     /// Consecutive triggered ticks before a handover (default: the study's
@@ -123,7 +126,24 @@ pub fn builtin() -> Vec<(&'static str, ControllerDef)> {
         ("dropout-std", c(Some("dropout"), CALIBRATED)),
         ("dropout-alone", c(Some("dropout"), "never")),
         ("expert", c(None, "never")),
+        (crate::recommended::NAME, recommended_def()),
     ]
+}
+
+/// The study's `recommended`: the BNN under [`crate::recommended`]'s
+/// settings, hysteresis included.
+fn recommended_def() -> ControllerDef {
+    let r = crate::recommended::recommended();
+    ControllerDef {
+        model: Some("bnn".into()),
+        trigger: r.trigger.to_string(),
+        on_ticks: Some(r.on_ticks),
+        off_ticks: Some(r.off_ticks),
+        estimator: r.estimator,
+        hand_back: r.hand_back,
+        min_manual_ticks: r.min_manual_ticks,
+        safety: r.safety,
+    }
 }
 
 /// `bnn-std-agree`'s tolerance: the network's mean within 0.05 of the
@@ -133,7 +153,7 @@ pub const AGREE_TOLERANCE: f64 = 0.05;
 pub const AGREE_MIN_MANUAL_TICKS: u32 = 500;
 
 /// A controller resolved for the cells: the trigger parsed (a calibrated
-/// one replaced by its threshold).
+/// one replaced by its threshold, `std:T`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Controller {
@@ -179,6 +199,8 @@ impl Controller {
             Trigger::Std { .. } => Some("std"),
             Trigger::RelStd { .. } => Some("relstd"),
             Trigger::Any(_) => Some("any"),
+            // Resolved before a cell sees it; named for completeness.
+            Trigger::Calibrated { .. } => Some("calibrated"),
             Trigger::Never => None,
         }
     }
@@ -204,13 +226,13 @@ pub fn definition(name: &str, defined: &[(String, ControllerDef)]) -> Result<Con
 }
 
 /// Resolves `name` against the config's definitions (first) and the
-/// built-ins; `calibrated(model, estimator)` gives a model's calibrated std
-/// threshold under that estimator.
+/// built-ins; `calibrated(model, trigger, estimator)` resolves a trigger
+/// with a `calibrated` part against that model's stored calibration.
 pub fn resolve(
     name: &str,
     defined: &[(String, ControllerDef)],
     hysteresis: u32,
-    calibrated: &dyn Fn(&str, Estimator) -> Result<f64>,
+    calibrated: &dyn Fn(&str, &Trigger, Estimator) -> Result<Trigger>,
 ) -> Result<Controller> {
     let def = definition(name, defined)?;
     if name.is_empty()
@@ -222,14 +244,18 @@ pub fn resolve(
     }
     let trigger = match &def.model {
         None => Trigger::Never,
-        Some(m) if def.trigger == CALIBRATED => Trigger::Std {
-            threshold: calibrated(m, def.estimator)
-                .map_err(|e| anyhow::anyhow!("controller `{name}`: {e}"))?,
-        },
-        Some(_) => def
-            .trigger
-            .parse()
-            .map_err(|e| anyhow::anyhow!("controller `{name}`: trigger: {e}"))?,
+        Some(m) => {
+            let t: Trigger = def
+                .trigger
+                .parse()
+                .map_err(|e| anyhow::anyhow!("controller `{name}`: trigger: {e}"))?;
+            if t.is_calibrated() {
+                calibrated(m, &t, def.estimator)
+                    .map_err(|e| anyhow::anyhow!("controller `{name}`: {e:#}"))?
+            } else {
+                t
+            }
+        }
     };
     trigger
         .validate()
@@ -256,8 +282,15 @@ pub fn resolve(
 mod tests {
     use super::*;
 
-    fn none(_: &str, _: Estimator) -> Result<f64> {
+    fn none(_: &str, _: &Trigger, _: Estimator) -> Result<Trigger> {
         bail!("no calibration")
+    }
+
+    /// Resolves every `calibrated:ALPHA` to `std:T`, T = `f(estimator) * alpha / 0.01`.
+    fn fixed(f: fn(Estimator) -> f64) -> impl Fn(&str, &Trigger, Estimator) -> Result<Trigger> {
+        move |_, t, e| {
+            t.resolve_calibrated(&mut |alpha| Ok::<_, anyhow::Error>(f(e) * alpha / 0.01))
+        }
     }
 
     #[test]
@@ -267,17 +300,40 @@ mod tests {
         assert!(!c.is_alone() && !c.is_expert());
         assert!(resolve("expert", &[], 50, &none).unwrap().is_expert());
         assert!(resolve("dnn-alone", &[], 50, &none).unwrap().is_alone());
-        let s = resolve("bnn-std", &[], 50, &|_, _| Ok(0.02)).unwrap();
+        let s = resolve("bnn-std", &[], 50, &fixed(|_| 0.02)).unwrap();
         assert_eq!(s.trigger.to_string(), "std:0.02");
         // A calibrated trigger asks for the controller's own estimator.
-        let m = resolve("bnn-moments-std", &[], 50, &|_, e| {
-            Ok(if e == Estimator::Moments { 0.03 } else { 0.02 })
-        })
+        let m = resolve(
+            "bnn-moments-std",
+            &[],
+            50,
+            &fixed(|e| if e == Estimator::Moments { 0.03 } else { 0.02 }),
+        )
         .unwrap();
         assert_eq!(m.trigger.to_string(), "std:0.03");
-        let a = resolve("bnn-std-agree", &[], 50, &|_, _| Ok(0.02)).unwrap();
+        let a = resolve("bnn-std-agree", &[], 50, &fixed(|_| 0.02)).unwrap();
         assert_eq!(a.hand_back.to_string(), "agree:0.05:0.01");
         assert_eq!(a.min_manual_ticks, AGREE_MIN_MANUAL_TICKS);
+        // `recommended` is crate::recommended's, hysteresis included.
+        let r = resolve("recommended", &[], 7, &fixed(|_| 0.02)).unwrap();
+        let want = crate::recommended::recommended();
+        assert_eq!(r.trigger.to_string(), "std:0.02");
+        assert_eq!((r.on_ticks, r.off_ticks), (want.on_ticks, want.off_ticks));
+        assert_eq!(r.hand_back, want.hand_back);
+        assert_eq!(r.min_manual_ticks, want.min_manual_ticks);
+        // An alpha of its own, inside any(...).
+        let d = ControllerDef {
+            trigger: "any(calibrated:0.05,cov:50)".into(),
+            ..definition("bnn-std", &[]).unwrap()
+        };
+        let k = resolve("mine", &[("mine".into(), d)], 50, &fixed(|_| 0.02)).unwrap();
+        let want = Trigger::Any(vec![
+            Trigger::Std {
+                threshold: 0.02 * 0.05 / 0.01,
+            },
+            Trigger::Cov { threshold: 50.0 },
+        ]);
+        assert_eq!(k.trigger, want);
         let e = resolve("bnn-magic", &[], 50, &none)
             .unwrap_err()
             .to_string();

@@ -9,7 +9,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{EpochStats, Estimator, Kind, ModelMetadata, TrainConfig};
+use bayesteer_bnn::{EpochStats, Estimator, ModelMetadata, TrainConfig};
 use bayesteer_sim::lidar::LidarParams;
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_supervisor::Trigger;
@@ -57,7 +57,9 @@ pub struct ModelInfo {
     pub kind: String,
     /// Tracks of its training data.
     pub train_tracks: Vec<String>,
-    /// Its calibrated std threshold per estimator the controllers use.
+    /// The std thresholds its `calibrated` controllers resolved to, from
+    /// the file's stored calibration, by `ESTIMATOR:ALPHA` (e.g.
+    /// `mc:0.01`).
     pub std_thresholds: BTreeMap<String, f64>,
 }
 
@@ -124,13 +126,6 @@ fn prepare_folder(job: &StudyJob) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))
 }
 
-/// A model of the study on disk: its file and, when the study trained
-/// it, the dataset it was trained on (what `calibrated` triggers read).
-struct ModelFiles {
-    file: PathBuf,
-    data: Option<PathBuf>,
-}
-
 /// Trains a model of the study into `<out>/models/` (reused when resuming
 /// and already there).
 fn train_model(
@@ -138,19 +133,15 @@ fn train_model(
     name: &str,
     src: &ModelSource,
     say: &mut dyn FnMut(&str),
-) -> Result<ModelFiles> {
+) -> Result<PathBuf> {
     let Some(t) = &src.train else {
-        let file = src.file.clone().unwrap_or_default();
-        return Ok(ModelFiles { file, data: None });
+        return Ok(src.file.clone().unwrap_or_default());
     };
     let dir = job.out.join("models");
     let file = dir.join(format!("{name}.safetensors"));
     let data = dir.join(format!("{name}.data.mcap"));
     if job.resume && file.is_file() && data.is_file() {
-        return Ok(ModelFiles {
-            file,
-            data: Some(data),
-        });
+        return Ok(file);
     }
     std::fs::create_dir_all(&dir)?;
     let seed = job.config.seed;
@@ -206,57 +197,32 @@ fn train_model(
             },
             out: file.clone(),
             force: true,
+            calibration_samples: job.config.samples,
         },
         &mut |_: &EpochStats| true,
     )
     .with_context(|| format!("models.{name}: training"))?;
-    Ok(ModelFiles {
-        file,
-        data: Some(data),
-    })
+    Ok(file)
 }
 
-/// The `calibrated` std threshold of a model under `estimator`: the
-/// config's `std_threshold` (Monte Carlo only) or the
-/// `calibration_quantile` of the std on the data the study trained it on.
-fn calibration(
-    job: &StudyJob,
-    name: &str,
+/// [`crate::calibrate::resolve_trigger`] for models.NAME, its file named
+/// in the error.
+fn resolve_calibrated(
+    t: &Trigger,
     model: &bayesteer_bnn::Model,
-    files: &ModelFiles,
+    meta: &ModelMetadata,
+    name: &str,
     estimator: Estimator,
-) -> Result<f64> {
-    let src = &job.config.models[name];
-    if estimator == Estimator::Mc
-        && let Some(t) = src.std_threshold
-    {
-        return Ok(t);
-    }
-    match (&src.train, &files.data) {
-        (Some(t), Some(data)) if model.kind() != Kind::Dnn => crate::reproduce::calibrate(
-            model,
-            data,
-            job.config.samples,
-            t.calibration_quantile,
-            job.config.seed,
-            estimator,
-        )
-        .with_context(|| format!("models.{name}: calibrating the `{estimator}` std")),
-        _ if model.kind() == Kind::Dnn => {
-            bail!("models.{name} is a DNN: it has no spread to calibrate a `calibrated` trigger on")
-        }
-        _ => {
-            let or = if estimator == Estimator::Mc {
-                format!(" or models.{name}.std_threshold")
-            } else {
-                String::new()
-            };
-            bail!(
-                "a `calibrated` trigger with the `{estimator}` estimator needs a model the study \
-                 trains{or} (models.{name} is a file)"
-            )
-        }
-    }
+    samples: usize,
+) -> Result<Trigger> {
+    Ok(crate::calibrate::resolve_trigger(
+        t,
+        model,
+        meta,
+        &format!("models.{name}"),
+        estimator,
+        samples,
+    )?)
 }
 
 fn sensor_of(meta: &ModelMetadata, name: &str) -> Result<LidarParams> {
@@ -304,8 +270,10 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
             });
         let Some(def) = def else {
             // resolve() gives the error naming the known ones.
-            controller::resolve(name, &controller_defs, c.hysteresis, &|_, _| Ok(0.0))
-                .context("controllers")?;
+            controller::resolve(name, &controller_defs, c.hysteresis, &|_, t, _| {
+                Ok(t.clone())
+            })
+            .context("controllers")?;
             continue;
         };
         if let Some(m) = def.model {
@@ -335,8 +303,7 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
     let mut loaded = Vec::new();
     for name in &used {
         let src = &c.models[name];
-        let files = train_model(job, name, src, say)?;
-        let file = files.file.clone();
+        let file = train_model(job, name, src, say)?;
         let bytes = std::fs::read(&file)
             .with_context(|| format!("models.{name}: cannot read {}", file.display()))?;
         let (model, meta) = bayesteer_bnn::Model::from_bytes(&bytes, &file)
@@ -373,18 +340,24 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
                 );
             }
         }
-        // The calibrations the controllers ask for, one per estimator.
+        // The thresholds the `calibrated` controllers resolve to, for the
+        // report (the controllers resolve through the same function below).
         let mut std_thresholds = BTreeMap::new();
         for n in &c.controllers {
             let def = controller::definition(n, &controller_defs).context("controllers")?;
-            if def.model.as_deref() == Some(name.as_str())
-                && def.trigger == controller::CALIBRATED
-                && let std::collections::btree_map::Entry::Vacant(slot) =
-                    std_thresholds.entry(def.estimator.to_string())
-            {
-                let t = calibration(job, name, &model, &files, def.estimator)
-                    .with_context(|| format!("controllers: `{n}`"))?;
-                slot.insert(t);
+            let Ok(t) = def.trigger.parse::<Trigger>() else {
+                continue; // resolve() below names the error
+            };
+            if def.model.as_deref() != Some(name.as_str()) {
+                continue;
+            }
+            for part in t.parts() {
+                if let Trigger::Calibrated { alpha } = part
+                    && let Ok(Trigger::Std { threshold }) =
+                        resolve_calibrated(part, &model, &meta, name, def.estimator, c.samples)
+                {
+                    std_thresholds.insert(format!("{}:{alpha}", def.estimator), threshold);
+                }
             }
         }
         models.push(ModelInfo {
@@ -395,14 +368,15 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
             train_tracks: meta.train_tracks.clone(),
             std_thresholds,
         });
-        loaded.push(model);
+        loaded.push((model, meta));
     }
-    let calibrated = |m: &str, e: Estimator| -> Result<f64> {
-        models
+    let calibrated = |m: &str, t: &Trigger, e: Estimator| -> Result<Trigger> {
+        let i = models
             .iter()
-            .find(|i| i.name == m)
-            .and_then(|i| i.std_thresholds.get(e.as_str()).copied())
-            .ok_or_else(|| anyhow::anyhow!("models.{m} has no `{e}` calibration"))
+            .position(|i| i.name == m)
+            .ok_or_else(|| anyhow::anyhow!("models.{m} is not loaded"))?;
+        let (model, meta) = &loaded[i];
+        resolve_calibrated(t, model, meta, m, e, c.samples)
     };
     let controllers = c
         .controllers
@@ -423,12 +397,15 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
                 k.name
             );
         }
-        loaded[i].predictor_with(0, k.estimator).with_context(|| {
-            format!(
-                "controllers: `{}` asks for the `{}` estimator on models.{m}",
-                k.name, k.estimator
-            )
-        })?;
+        loaded[i]
+            .0
+            .predictor_with(0, k.estimator)
+            .with_context(|| {
+                format!(
+                    "controllers: `{}` asks for the `{}` estimator on models.{m}",
+                    k.name, k.estimator
+                )
+            })?;
     }
     let sensor = sensor.unwrap_or_default();
     for sc in &scenarios {

@@ -465,7 +465,10 @@ mod tests {
     #[test]
     fn recall_lead_time_and_unneeded_handovers_against_the_alone_twin() {
         let none =
-            |_: &str, _: bayesteer_bnn::Estimator| -> anyhow::Result<f64> { anyhow::bail!("none") };
+            |_: &str,
+             _: &bayesteer_supervisor::Trigger,
+             _: bayesteer_bnn::Estimator|
+             -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
         let sup = resolve("bnn-cov", &[], 50, &none).unwrap();
         let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
         // Repeat 0: alone crashes at tick 5000 (10 s); supervised handed
@@ -543,7 +546,10 @@ mod tests {
         assert!((trace.sweep[1].autonomy_share - 1549.0 / 2000.0).abs() < 1e-12);
         assert_eq!(trace.sweep[2].autonomy_share, 1.0);
         let none =
-            |_: &str, _: bayesteer_bnn::Estimator| -> anyhow::Result<f64> { anyhow::bail!("none") };
+            |_: &str,
+             _: &bayesteer_supervisor::Trigger,
+             _: bayesteer_bnn::Estimator|
+             -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
         let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
         let mut c = cell(&alone, 0, rep);
         c.trace = Some(trace);
