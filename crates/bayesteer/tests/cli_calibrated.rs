@@ -12,7 +12,6 @@ use bayesteer::calibrate::resolve_trigger;
 use bayesteer_bnn::{
     Estimator, Kind, Model, ModelMetadata, Prediction, TrainConfig, validation_rows,
 };
-use bayesteer_supervisor::metrics::coefficient_of_variation;
 use bayesteer_supervisor::{Supervisor, SupervisorConfig, TickMetrics, Trigger};
 use cli_common::{drive_fails, fails, ok, path};
 
@@ -22,15 +21,7 @@ fn metrics(pred: &Prediction) -> TickMetrics {
     if pred.samples.len() >= 2 {
         return TickMetrics::from_samples(&pred.samples).unwrap();
     }
-    let (mean, std) = (f64::from(pred.mean), f64::from(pred.std));
-    let (cov, cov_saturated) = coefficient_of_variation(mean, std);
-    TickMetrics {
-        mean,
-        std,
-        cov,
-        cov_saturated,
-        odd_count: 0,
-    }
+    TickMetrics::from_mean_std(f64::from(pred.mean), f64::from(pred.std))
 }
 
 /// Ticks of the validation split on which a supervisor with `trigger`
@@ -139,56 +130,46 @@ fn calibrated_refuses_what_it_cannot_answer() {
             &["alpha"],
         );
     }
-    drive_fails(
-        "bnn.safetensors",
-        &["--trigger", "calibrated:0.000001", "--out", &out],
-        &["alpha", "below"],
-    );
-    drive_fails(
-        "dnn.safetensors",
-        &["--trigger", "calibrated", "--out", &out],
-        &["DNN", "no spread"],
-    );
-    drive_fails(
-        "bnn.safetensors",
-        &[
-            "--trigger",
-            "calibrated:0.01",
-            "--samples",
-            "10",
-            "--out",
-            &out,
-        ],
-        &["30 samples", "10"],
-    );
-    drive_fails(
-        "ensemble.safetensors",
-        &[
-            "--trigger",
-            "calibrated",
-            "--estimator",
-            "moments",
-            "--out",
-            &out,
-        ],
-        &["moments"],
-    );
+    for (file, args, needles) in [
+        (
+            "bnn.safetensors",
+            &["--trigger", "calibrated:0.000001"][..],
+            &["alpha", "below"][..],
+        ),
+        (
+            "dnn.safetensors",
+            &["--trigger", "calibrated"],
+            &["DNN", "no spread"],
+        ),
+        (
+            "bnn.safetensors",
+            &["--trigger", "calibrated:0.01", "--samples", "10"],
+            &["30 samples", "10"],
+        ),
+        (
+            "ensemble.safetensors",
+            &["--trigger", "calibrated", "--estimator", "moments"],
+            &["moments"],
+        ),
+    ] {
+        drive_fails(file, &[args, &["--out", &out]].concat(), needles);
+    }
     // An old file: the same model without the calibration entry.
     let (model, mut meta) = Model::load(Path::new(&path("bnn.safetensors"))).unwrap();
     meta.calibration = None;
     model
         .save(Path::new(&path("old.safetensors")), &meta, true)
         .unwrap();
-    drive_fails(
-        "old.safetensors",
-        &["--trigger", "any(cov:50,calibrated:0.01)", "--out", &out],
-        &["no stored calibration", "retrain"],
-    );
-    drive_fails(
-        "old.safetensors",
-        &["--controller", "recommended", "--out", &out],
-        &["no stored calibration"],
-    );
+    for args in [
+        &["--trigger", "any(cov:50,calibrated:0.01)"][..],
+        &["--controller", "recommended"],
+    ] {
+        drive_fails(
+            "old.safetensors",
+            &[args, &["--out", &out]].concat(),
+            &["no stored calibration", "retrain"],
+        );
+    }
     let old = path("old_drive");
     ok(&[
         "drive",

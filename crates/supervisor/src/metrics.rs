@@ -139,6 +139,20 @@ impl TickMetrics {
         })
     }
 
+    /// The metrics of a spread known only by its mean and std (moment
+    /// propagation, a point prediction with std 0): the CoV from them as
+    /// above, no odd count. Not validated (see [`TickMetrics::validate`]).
+    pub fn from_mean_std(mean: f64, std: f64) -> Self {
+        let (cov, cov_saturated) = coefficient_of_variation(mean, std);
+        Self {
+            mean,
+            std,
+            cov,
+            cov_saturated,
+            odd_count: 0,
+        }
+    }
+
     /// Checks a hand-made value: every number finite, `std >= 0`, `|cov| <=
     /// COV_CAP`. Values from [`TickMetrics::from_samples`] always pass.
     pub fn validate(&self) -> Result<()> {

@@ -378,14 +378,7 @@ mod tests {
     use super::*;
 
     fn m(mean: f64, std: f64) -> TickMetrics {
-        let (cov, cov_saturated) = crate::metrics::coefficient_of_variation(mean, std);
-        TickMetrics {
-            mean,
-            std,
-            cov,
-            cov_saturated,
-            odd_count: 0,
-        }
+        TickMetrics::from_mean_std(mean, std)
     }
 
     #[test]

@@ -4,7 +4,6 @@
 
 use anyhow::Result;
 use bayesteer_bnn::{Kind, Prediction};
-use bayesteer_supervisor::metrics::coefficient_of_variation;
 use bayesteer_supervisor::{MIN_SAMPLES, TickMetrics};
 
 /// How far ahead of the car the `agree` hand-back rule looks for a curve,
@@ -29,13 +28,8 @@ pub(crate) fn tick_metrics(kind: Kind, pred: &Prediction) -> Result<TickMetrics>
     if kind != Kind::Dnn && pred.samples.len() >= MIN_SAMPLES {
         return Ok(TickMetrics::from_samples(&pred.samples)?);
     }
-    let (mean, std) = (f64::from(pred.mean), f64::from(pred.std));
-    let (cov, cov_saturated) = coefficient_of_variation(mean, std);
-    Ok(TickMetrics {
-        mean,
-        std,
-        cov,
-        cov_saturated,
-        odd_count: 0,
-    })
+    Ok(TickMetrics::from_mean_std(
+        f64::from(pred.mean),
+        f64::from(pred.std),
+    ))
 }
