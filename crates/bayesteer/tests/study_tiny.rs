@@ -149,6 +149,15 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
         "tracks = [\"longmere\"]\ncontrollers = [\"bnn-alone\"]\n[models.bnn]\nfile = {:?}\n",
         model.display().to_string()
     );
+    // The same model in a file written before calibrations were stored.
+    let old_model = dir.path().join("old.safetensors");
+    let (m, mut meta) = bayesteer_bnn::Model::load(&model).unwrap();
+    meta.calibration = None;
+    m.save(&old_model, &meta, false).unwrap();
+    let with_old_file = with_file.replace(
+        &format!("{:?}", model.display().to_string()),
+        &format!("{:?}", old_model.display().to_string()),
+    );
     let cases = [
         (
             with_file.replace("controllers =", "scenarios = [\"icy\"]\ncontrollers ="),
@@ -170,10 +179,15 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
             format!("{with_file}[sensor]\nrange = 150.0\n"),
             "sensor configuration",
         ),
+        // The file was calibrated with the study's 10 samples per tick; the
+        // default 30 would compare another statistic.
         (
-            format!("{with_file}[controller_defs.mine]\nmodel = \"bnn\"\ntrigger = \"calibrated\"\nestimator = \"moments\"\n")
-                .replace("[\"bnn-alone\"]", "[\"mine\"]"),
-            "`moments` estimator needs a model the study trains",
+            with_file.replace("[\"bnn-alone\"]", "[\"bnn-std\"]"),
+            "calibrated with 10 samples per tick",
+        ),
+        (
+            with_old_file.replace("[\"bnn-alone\"]", "[\"recommended\"]"),
+            "no stored calibration",
         ),
         (
             format!("{with_file}[scenario_defs]\nbroken = [\"fault:nan:99@1\"]\n")

@@ -286,10 +286,17 @@ mod tests {
         bail!("no calibration")
     }
 
-    /// Resolves every `calibrated:ALPHA` to `std:T`, T = `f(estimator) * alpha / 0.01`.
+    /// Resolves every `calibrated:ALPHA` to `std:T`, T = `f(estimator)` at
+    /// alpha 0.01 and in proportion to alpha otherwise.
     fn fixed(f: fn(Estimator) -> f64) -> impl Fn(&str, &Trigger, Estimator) -> Result<Trigger> {
         move |_, t, e| {
-            t.resolve_calibrated(&mut |alpha| Ok::<_, anyhow::Error>(f(e) * alpha / 0.01))
+            t.resolve_calibrated(&mut |alpha| {
+                Ok::<_, anyhow::Error>(if alpha == 0.01 {
+                    f(e)
+                } else {
+                    f(e) * alpha / 0.01
+                })
+            })
         }
     }
 
