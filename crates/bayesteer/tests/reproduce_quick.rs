@@ -73,8 +73,39 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         serde_json::from_str(&std::fs::read_to_string(a.join("results.json")).unwrap()).unwrap();
     assert_eq!(
         rows.len(),
-        tests.len() * 4,
+        tests.len() * 5,
         "a row per track and controller"
+    );
+    // `recommended` is listed with its model file and its trigger, planned
+    // and resolved from the BNN's stored calibration: the same threshold as
+    // bnn-std's (the same alpha, model and samples).
+    for t in &tests {
+        let row = |c: &str| {
+            rows.iter()
+                .find(|r| {
+                    r["controller"] == c && r["folder"].as_str().unwrap().contains(t.as_str())
+                })
+                .unwrap_or_else(|| panic!("no {c} row on {t}"))
+        };
+        let (rec, std) = (row("recommended"), row("bnn-std"));
+        assert_eq!(rec["model_file"], "models/bnn.safetensors", "{rec}");
+        assert_eq!(rec["trigger_planned"], "calibrated:0.01", "{rec}");
+        assert!(
+            rec["trigger"].as_str().unwrap().starts_with("std:"),
+            "{rec}"
+        );
+        assert_eq!(rec["trigger"], std["trigger"], "{rec} {std}");
+        assert_eq!(row("dnn-alone")["model_file"], "models/dnn.safetensors");
+    }
+    let rec_plan = plan["controllers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "recommended")
+        .unwrap();
+    assert_eq!(
+        rec_plan["settings"]["hand_back"], "agree:0.05:0.01",
+        "{rec_plan}"
     );
     let readme = std::fs::read_to_string(a.join("README.md")).unwrap();
     for row in &rows {
