@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from bayesteer.types import (
+    ControllerSettings,
     DaggerIteration,
     DriveReport,
     LateralInfo,
@@ -49,6 +50,7 @@ __all__ = [
     "eval",
     "list_tracks",
     "read_dataset",
+    "recommended_controller",
     "reproduce",
     "study",
     "takeover_check",
@@ -367,6 +369,7 @@ def train(
     hidden: Sequence[int] | None = None,
     config: dict[str, Any] | None = None,
     force: bool = False,
+    calibration_samples: int = 30,
     **kwargs: Any,
 ) -> dict[str, Any]: ...
 
@@ -404,9 +407,16 @@ class Supervisor:
 
 # Drive ----------------------------------------------------------------------
 
+def recommended_controller() -> ControllerSettings:
+    """The settings ``controller="recommended"`` applies (crates/bayesteer/src/recommended.rs)."""
+
 def drive(
     model: Model | str | os.PathLike[str], **kwargs: Any
-) -> tuple[DriveReport, TickLog]: ...
+) -> tuple[DriveReport, TickLog]:
+    """Drive ``model``; keyword arguments are DriveJob fields, or ``controller="recommended"``
+    instead of ``supervisor``, ``estimator`` and ``safety``. A ``calibrated[:ALPHA]`` trigger
+    reads the model's stored calibration (``ModelError`` without one, ``ConfigError`` for a bad
+    alpha or another sample count)."""
 def reproduce(
     out: str | os.PathLike[str],
     *,

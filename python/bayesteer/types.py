@@ -12,8 +12,11 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "Calibration",
+    "ControllerSettings",
     "CrashInfo",
     "DriveReport",
+    "EstimatorCalibration",
     "HandoverEvent",
     "LapEvent",
     "LateralInfo",
@@ -284,6 +287,8 @@ class ResultRow(TypedDict):
     track: str
     controller: str
     trigger: str
+    trigger_planned: str
+    model_file: str
     completed: bool
     crashed_at_s: float | None
     handovers: int
@@ -295,6 +300,38 @@ class ResultRow(TypedDict):
     paper: str
     matched: bool | None
     folder: str
+
+
+class EstimatorCalibration(TypedDict):
+    """One estimator's entry of a :class:`Calibration`."""
+
+    estimator: Literal["mc", "moments"]
+    samples: int
+    sorted: list[float]
+
+
+class Calibration(TypedDict):
+    """``Model.metadata["calibration"]``: the std the supervisor compares,
+    sorted, on the validation split, per estimator; what ``calibrated[:ALPHA]``
+    triggers read (``None`` for a DNN and for files written before it)."""
+
+    signal: str
+    val_rows: int
+    seed: int
+    estimators: list[EstimatorCalibration]
+
+
+class ControllerSettings(TypedDict):
+    """What a named controller sets in a drive
+    (:func:`bayesteer.recommended_controller`)."""
+
+    estimator: Literal["mc", "moments"]
+    trigger: str
+    on_ticks: int
+    off_ticks: int
+    hand_back: str
+    min_manual_ticks: int
+    safety: Literal["pid", "mpc"]
 
 
 class DaggerIteration(TypedDict):

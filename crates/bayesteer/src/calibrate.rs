@@ -24,6 +24,7 @@
 use anyhow::{Context, Result};
 use bayesteer_bnn::{
     BnnError, Calibration, Estimator, EstimatorCalibration, Kind, Model, ModelMetadata, Prediction,
+    TrainConfig,
 };
 use bayesteer_supervisor::Trigger;
 
@@ -126,6 +127,28 @@ pub fn measure(
         seed,
         estimators: entries,
     }))
+}
+
+/// [`measure`] on the validation split `bayesteer_bnn::train` made under
+/// `config` of `inputs[rows, n_inputs]`, with the draws of
+/// [`calibration_seed`]: what a freshly trained model stores.
+pub fn measure_on_validation(
+    model: &Model,
+    inputs: &[f32],
+    n_inputs: usize,
+    config: &TrainConfig,
+    samples: usize,
+) -> Result<Option<Calibration>> {
+    let rows = inputs.len() / n_inputs.max(1);
+    let val_rows = bayesteer_bnn::validation_rows(rows, config)?;
+    measure(
+        model,
+        inputs,
+        n_inputs,
+        &val_rows,
+        samples,
+        calibration_seed(config.seed),
+    )
 }
 
 /// `trigger` with every `calibrated:ALPHA` replaced by `std:T` from the

@@ -89,14 +89,12 @@ pub fn train(
         on_epoch,
     )
     .context("training")?;
-    let val_rows = bayesteer_bnn::validation_rows(data.rows(), &job.config)?;
-    let calibration = crate::calibrate::measure(
+    let calibration = crate::calibrate::measure_on_validation(
         &model,
         &data.inputs,
         data.n_inputs,
-        &val_rows,
+        &job.config,
         job.calibration_samples,
-        crate::calibrate::calibration_seed(job.config.seed),
     )
     .context("calibrating the trained model")?;
     let mut meta = ModelMetadata::from_training(&job.config, &history, data.sensor.clone());

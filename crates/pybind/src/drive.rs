@@ -49,7 +49,7 @@ pub(crate) fn job_and_model(
     model: &Bound<'_, PyAny>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<(DriveJob, Arc<Model>, ModelMetadata)> {
-    let kwargs = kwargs.map(PyDict::copy).transpose()?;
+    let kwargs = kwargs.map(|k| k.copy()).transpose()?;
     let mut controller = None;
     if let Some(k) = &kwargs
         && let Some(c) = k.get_item("controller")?
@@ -93,6 +93,14 @@ pub(crate) fn job_and_model(
     let (net, meta) = model.py().detach(|| Model::load(&path)).py()?;
     job.model = path;
     Ok((job, Arc::new(net), meta))
+}
+
+/// The settings of the project's recommended controller (the ones
+/// `controller="recommended"` applies): `estimator`, `trigger`,
+/// `on_ticks`, `off_ticks`, `hand_back`, `min_manual_ticks`, `safety`.
+#[pyfunction]
+pub fn recommended_controller(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    json::to_py(py, &bayesteer::recommended::recommended())
 }
 
 /// Drives `model` (a `Model` or a model file path) with the supervisor

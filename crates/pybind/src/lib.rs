@@ -53,6 +53,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<supervisor::PySupervisor>()?;
     m.add_function(wrap_pyfunction!(drive::drive, m)?)?;
     m.add_function(wrap_pyfunction!(drive::eval, m)?)?;
+    m.add_function(wrap_pyfunction!(drive::recommended_controller, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(study::study, m)?)?;
     m.add_class::<session::PyDriveSession>()?;

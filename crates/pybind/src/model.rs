@@ -124,10 +124,22 @@ impl PyModel {
             Some(s) => json::to_value(s, "sensor_config")?,
             None => serde_json::Value::Null,
         };
-        let (model, history) = py
-            .detach(|| bayesteer_bnn::train(&x, cols, &y, kind, &sizes, &cfg, &mut |_| true))
+        // Trained, then calibrated for `calibrated` triggers as `train` does.
+        let (model, history, calibration) = py
+            .detach(|| -> anyhow::Result<_> {
+                let (m, h) = bayesteer_bnn::train(&x, cols, &y, kind, &sizes, &cfg, &mut |_| true)?;
+                let c = bayesteer::calibrate::measure_on_validation(
+                    &m,
+                    &x,
+                    cols,
+                    &cfg,
+                    bayesteer::drive::DEFAULT_SAMPLES,
+                )?;
+                Ok((m, h, c))
+            })
             .py()?;
-        let meta = ModelMetadata::from_training(&cfg, &history, sensor);
+        let mut meta = ModelMetadata::from_training(&cfg, &history, sensor);
+        meta.calibration = calibration;
         Ok(PyModel {
             model: Arc::new(model),
             meta,

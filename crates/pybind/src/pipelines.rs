@@ -150,13 +150,17 @@ pub fn read_dataset<'py>(
     Ok(d)
 }
 
+// The signature's literal default (pyo3 shows a path as `...` to Python)
+// is the drives' sample count.
+const _: () = assert!(bayesteer::drive::DEFAULT_SAMPLES == 30);
+
 /// Trains a model on dataset files and writes it to `out` with its loss
 /// CSV, PNG and resolved job beside it. `config` and the keyword arguments
 /// are `TrainConfig` fields; `calibration_samples` is the MC sample count
 /// of the stored calibration of `calibrated` triggers (the drives'). Returns
 /// the output paths, rows and history.
 #[pyfunction]
-#[pyo3(signature = (datasets, out, *, kind="bnn", hidden=None, config=None, force=false, calibration_samples=bayesteer::drive::DEFAULT_SAMPLES, **kwargs))]
+#[pyo3(signature = (datasets, out, *, kind="bnn", hidden=None, config=None, force=false, calibration_samples=30, **kwargs))]
 #[allow(clippy::too_many_arguments)]
 pub fn train<'py>(
     py: Python<'py>,
