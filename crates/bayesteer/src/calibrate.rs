@@ -3,8 +3,9 @@
 //! - [`measure`]: after training, `train` predicts every calibration row
 //!   of the validation split (the split [`bayesteer_bnn::train`] made, from
 //!   the same seed) with each estimator the model kind has and records the
-//!   signal the supervisor compares, [`TickMetrics`]`.std` as the drive
-//!   computes it ([`crate::drive`]'s `tick_metrics`, the same function):
+//!   signal the supervisor compares, `std` of the
+//!   [`bayesteer_supervisor::TickMetrics`] the drive computes
+//!   ([`crate::drive`]'s `tick_metrics`, the same function):
 //!   the **population** std of the MC samples (BNN and dropout with `mc`,
 //!   the ensemble's members), the propagated std for `moments`. The model
 //!   file keeps it sorted ([`bayesteer_bnn::Calibration`] says why a sorted
