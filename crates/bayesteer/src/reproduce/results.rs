@@ -355,8 +355,10 @@ pub fn write_results(
         md,
         "\nControllers: `bnn-cov` is the paper's supervisor (|CoV| = |100 std / mean| > 3 for 50 \
          ticks); `bnn-std` is ours (std above the calibrated threshold, sound where the mean steer \
-         is near zero, where CoV explodes); `bnn-alone` and `dnn-alone` drive without a \
-         supervisor. Off track: simulated time with |trackPos| > 1.\n"
+         is near zero, where CoV explodes); `recommended` is the project's recommended controller \
+         (crates/bayesteer/src/recommended.rs: its estimator, trigger, hand-back rule and least \
+         manual time); `bnn-alone` and `dnn-alone` drive without a supervisor. Off track: \
+         simulated time with |trackPos| > 1.\n"
     );
     let _ = writeln!(md, "## The paper's claims\n");
     md.push_str(&claims_table(&verdicts));
