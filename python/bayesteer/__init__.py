@@ -48,6 +48,7 @@ from bayesteer._core import (
     eval,
     list_tracks,
     read_dataset,
+    recommended_controller,
     takeover_check,
     train,
 )
@@ -85,6 +86,7 @@ __all__ = [
     "eval",
     "list_tracks",
     "read_dataset",
+    "recommended_controller",
     "study",
     "takeover_check",
     "train",

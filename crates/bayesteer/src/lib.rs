@@ -16,6 +16,7 @@ pub mod train;
 
 /// The version of bayesteer written into every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+pub mod calibrate;
 pub mod collect;
 pub mod dagger;
 pub mod drive;
@@ -24,6 +25,7 @@ pub mod expert;
 pub mod lateral;
 pub mod overrides;
 pub mod parallel;
+pub mod recommended;
 pub mod reproduce;
 pub mod scene;
 pub mod study;
