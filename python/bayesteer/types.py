@@ -400,6 +400,9 @@ class TakeoverDriver(TypedDict):
     network_states: int
     fallbacks: int
     failed_states: list[int]
+    beyond_grip_states: int
+    recovered_within_grip: int
+    recovered_within_grip_fraction: float
 
 
 class TakeoverSummary(TypedDict):

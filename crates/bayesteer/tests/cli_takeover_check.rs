@@ -92,6 +92,17 @@ fn the_summary_agrees_with_its_states_and_a_state_rerun_by_hand() {
             .map(|v| v.as_u64().unwrap() as usize)
             .collect();
         assert_eq!(failed, listed, "{name}");
+        // Beyond grip, and the recovered share of the rest, from the rows.
+        let beyond = mine.iter().filter(|r| r[17] == "true").count();
+        assert_eq!(d["beyond_grip_states"].as_u64().unwrap() as usize, beyond);
+        let within_ok = mine
+            .iter()
+            .filter(|r| r[17] == "false" && r[10] == "true")
+            .count();
+        assert_eq!(
+            d["recovered_within_grip"].as_u64().unwrap() as usize,
+            within_ok
+        );
         assert!(a.join(format!("figures/recovered_{name}.png")).is_file());
     }
     assert_eq!(summary["states"], drivers[0]["states"]);

@@ -156,6 +156,8 @@ pub fn takeover_check(job: &TakeoverCheckJob, say: &mut dyn FnMut(&str)) -> Resu
     ));
     let drive = states::network_drive(job, &model, &meta, &world)?;
     let list = states::takeover_states(job, &world, &drive.points);
+    let grip = world.car.tire_friction * track.friction() * bayesteer_sim::car::GRAVITY;
+    let beyond: Vec<bool> = list.iter().map(|s| s.beyond_grip(&track, grip)).collect();
     say(&format!(
         "{} takeover states ({} along the network's {:.0} m, {} perturbed)",
         list.len(),
@@ -178,8 +180,8 @@ pub fn takeover_check(job: &TakeoverCheckJob, say: &mut dyn FnMut(&str)) -> Resu
         ));
         recoveries.push(done);
     }
-    let summary = report::summarise(job, &track, &drive, &list, &recoveries);
-    report::write(job, &track, &summary, &list, &recoveries)?;
+    let summary = report::summarise(job, &track, &drive, &list, &beyond, &recoveries);
+    report::write(job, &track, &summary, &list, &beyond, &recoveries)?;
     Ok(TakeoverCheck {
         summary,
         states: list,

@@ -36,6 +36,16 @@ pub struct DriverSummary {
     pub fallbacks: u64,
     /// Index (states.csv's `state`) of every state it did not recover.
     pub failed_states: Vec<usize>,
+    /// States beyond any driver's grip (`TakeoverState::beyond_grip`):
+    /// heading for an edge too fast to stop in the room left.
+    #[serde(default)]
+    pub beyond_grip_states: usize,
+    /// Of the states within grip, recovered.
+    #[serde(default)]
+    pub recovered_within_grip: usize,
+    /// `recovered_within_grip / (states - beyond_grip_states)`.
+    #[serde(default)]
+    pub recovered_within_grip_fraction: f64,
 }
 
 /// summary.json.
@@ -73,6 +83,7 @@ pub fn summarise(
     track: &Track,
     drive: &NetworkDrive,
     states: &[TakeoverState],
+    beyond: &[bool],
     recoveries: &[Vec<Recovery>],
 ) -> TakeoverSummary {
     let drivers: Vec<DriverSummary> = job
@@ -87,7 +98,20 @@ pub fn summarise(
                 .filter(|(s, _)| s.origin == Origin::Network)
                 .map(|(_, r)| r.recovered)
                 .collect();
+            let within = beyond.iter().filter(|b| !**b).count();
+            let within_ok = rs
+                .iter()
+                .zip(beyond)
+                .filter(|(r, b)| r.recovered && !**b)
+                .count();
             DriverSummary {
+                beyond_grip_states: beyond.len() - within,
+                recovered_within_grip: within_ok,
+                recovered_within_grip_fraction: if within == 0 {
+                    0.0
+                } else {
+                    within_ok as f64 / within as f64
+                },
                 driver: kind.to_string(),
                 states: rs.len(),
                 recovered,
@@ -128,22 +152,23 @@ fn opt(v: Option<f64>) -> String {
 pub fn states_csv(
     job: &TakeoverCheckJob,
     states: &[TakeoverState],
+    beyond: &[bool],
     rs: &[Vec<Recovery>],
 ) -> String {
     let mut s = String::from(
         "state,driver,origin,s_m,track_pos,heading_error_rad,speed_mps,lateral_speed_mps,\
          yaw_rate_radps,steer,recovered,crashed,fail_s_m,fail_after_s,max_abs_track_pos,\
-         min_speed_mps,fallbacks\n",
+         min_speed_mps,fallbacks,beyond_grip\n",
     );
     for (kind, rs) in job.drivers.iter().zip(rs) {
-        for (i, (st, r)) in states.iter().zip(rs).enumerate() {
+        for (i, ((st, r), b)) in states.iter().zip(rs).zip(beyond).enumerate() {
             let origin = match st.origin {
                 Origin::Network => "network",
                 Origin::Perturbed => "perturbed",
             };
             let _ = writeln!(
                 s,
-                "{i},{kind},{origin},{:.3},{:.4},{:.4},{:.3},{:.3},{:.4},{:.4},{},{},{},{},{:.4},{:.3},{}",
+                "{i},{kind},{origin},{:.3},{:.4},{:.4},{:.3},{:.3},{:.4},{:.4},{},{},{},{},{:.4},{:.3},{},{b}",
                 st.s_m,
                 st.track_pos,
                 st.heading_error_rad,
@@ -192,12 +217,13 @@ pub fn write(
     track: &Track,
     summary: &TakeoverSummary,
     states: &[TakeoverState],
+    beyond: &[bool],
     rs: &[Vec<Recovery>],
 ) -> Result<()> {
     std::fs::create_dir_all(job.out.join("figures"))?;
     write_atomic(
         &job.out.join("states.csv"),
-        states_csv(job, states, rs).as_bytes(),
+        states_csv(job, states, beyond, rs).as_bytes(),
     )?;
     for (d, r) in summary.drivers.iter().zip(rs) {
         let bins = recovered_by_stretch(track, states, r);

@@ -165,6 +165,36 @@ impl TakeoverState {
         0.5 * self.track_pos * track.width()
     }
 
+    /// Whether no driver could keep the car on the main track from this
+    /// state: the car's velocity towards the edge it heads for, `v_n = v
+    /// sin(psi)` (`psi` the heading error plus the sideslip `v_y / v`),
+    /// cannot be brought to zero within the room to that edge even with
+    /// all of the grip `grip_mps2` (mu g, m/s^2) pushing against it from
+    /// the first instant, plus the help of the curve when the edge is its
+    /// inside (the track turning towards the car at `v^2 |kappa|`):
+    /// `v_n^2 / (2 (mu g + help)) > room`. A necessary condition only (it
+    /// ignores the time the steering and the tyres take to build the
+    /// force), so a state it flags is beyond any driver, and one it does not
+    /// flag may still be.
+    pub fn beyond_grip(&self, track: &Track, grip_mps2: f64) -> bool {
+        let v = self.speed_mps.abs().max(1e-6);
+        let psi = self.heading_error_rad + (self.lateral_speed_mps / v).atan();
+        let v_n = v * psi.sin();
+        if v_n.abs() < 1e-9 {
+            return false;
+        }
+        let side = v_n.signum();
+        let half = 0.5 * track.width();
+        let room = half - self.lateral_m(track) * side;
+        let kappa = track.curvature_at(self.s_m);
+        let help = if kappa * side > 0.0 {
+            v * v * kappa.abs()
+        } else {
+            0.0
+        };
+        v_n * v_n / (2.0 * (grip_mps2 + help)) > room
+    }
+
     /// The state's body-frame velocity.
     pub fn velocity(&self) -> BodyVelocity {
         BodyVelocity {
@@ -172,5 +202,42 @@ impl TakeoverState {
             v: self.lateral_speed_mps,
             r: self.yaw_rate_radps,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bayesteer_sim::track::catalog::load_track;
+
+    fn state(track_pos: f64, heading: f64, speed: f64) -> TakeoverState {
+        TakeoverState {
+            origin: Origin::Perturbed,
+            s_m: 20.0,
+            track_pos,
+            heading_error_rad: heading,
+            speed_mps: speed,
+            lateral_speed_mps: 0.0,
+            yaw_rate_radps: 0.0,
+            steer: 0.0,
+        }
+    }
+
+    #[test]
+    fn beyond_grip_is_heading_for_a_near_edge_too_fast() {
+        // oakfield's start straight; grip 1.6 g.
+        let track = load_track("oakfield").unwrap();
+        let grip = 1.6 * 9.81;
+        // Near the right edge, heading for it at 36 m/s: 9.8 m/s towards an
+        // edge 2.6 m away needs 3.1 m at 1.6 g.
+        assert!(state(-0.57, -0.275, 36.3).beyond_grip(&track, grip));
+        // The same heading away from that edge, or slowly: within grip.
+        assert!(!state(-0.57, 0.275, 36.3).beyond_grip(&track, grip));
+        assert!(!state(-0.57, -0.275, 15.0).beyond_grip(&track, grip));
+        // On the centreline and aligned: within grip.
+        assert!(!state(0.0, 0.0, 40.0).beyond_grip(&track, grip));
+        // Less grip, more states beyond it.
+        assert!(state(-0.3, -0.2, 36.0).beyond_grip(&track, 0.2 * grip));
+        assert!(!state(-0.3, -0.2, 36.0).beyond_grip(&track, grip));
     }
 }
