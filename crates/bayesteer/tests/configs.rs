@@ -51,6 +51,7 @@ fn every_config_file_is_covered() {
             "collect-forza.toml",
             "study-default.toml",
             "study-quick.toml",
+            "study-takeover.toml",
             "sweep-cov.toml",
             "train-paper.toml"
         ]
@@ -59,7 +60,11 @@ fn every_config_file_is_covered() {
 
 #[test]
 fn study_configs_parse_and_validate() {
-    for name in ["study-default.toml", "study-quick.toml"] {
+    for name in [
+        "study-default.toml",
+        "study-quick.toml",
+        "study-takeover.toml",
+    ] {
         let c = bayesteer::study::config::StudyConfig::from_toml(&read(name), name).unwrap();
         c.validate().unwrap_or_else(|e| panic!("{name}: {e:#}"));
     }
