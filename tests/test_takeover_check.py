@@ -30,6 +30,10 @@ def test_the_summary_counts_what_states_csv_holds(model: str, tmp_path) -> None:
         assert len(mine) == d["states"] > 0
         assert sum(r["recovered"] == "true" for r in mine) == d["recovered"]
         assert d["recovered_fraction"] == pytest.approx(d["recovered"] / d["states"])
+        beyond = [r["beyond_grip"] == "true" for r in mine]
+        assert sum(beyond) == d["beyond_grip_states"]
+        assert d["recovered_within_grip"] == sum(
+            r["recovered"] == "true" and not b for r, b in zip(mine, beyond, strict=True))
     assert s["states"] == s["drivers"][0]["states"]
     with pytest.raises(bayesteer.BayesteerError, match="--force"):
         bayesteer.takeover_check(model, "oakfield", out=out)
