@@ -42,6 +42,7 @@ mod car_drivers;
 mod longitudinal;
 mod mpc;
 mod mpc_model;
+mod mpc_params;
 mod mpc_qp;
 mod pid;
 mod takeover;
