@@ -50,6 +50,7 @@ fn every_config_file_is_covered() {
         [
             "collect-forza.toml",
             "study-default.toml",
+            "study-faults.toml",
             "study-quick.toml",
             "study-takeover.toml",
             "sweep-cov.toml",
@@ -62,6 +63,7 @@ fn every_config_file_is_covered() {
 fn study_configs_parse_and_validate() {
     for name in [
         "study-default.toml",
+        "study-faults.toml",
         "study-quick.toml",
         "study-takeover.toml",
     ] {
@@ -78,7 +80,16 @@ fn sweep_config_parses_and_validates() {
     let c = reproduce::SweepConfig::load(std::path::Path::new(p)).unwrap();
     let s = c.settings();
     assert!(s[0].is_today(), "the baseline is today's setting");
-    assert!(s[1..].iter().all(|x| !x.is_today()));
+    // Other settings with today's choices differ only in their epochs: the
+    // grid holds reproduce's budget (150) beside the baseline's, and data
+    // from every tick.
+    assert!(
+        s[1..]
+            .iter()
+            .all(|x| !x.is_today() || x.epochs != s[0].epochs)
+    );
+    assert!(s.iter().any(|x| x.is_today() && x.epochs == 150));
+    assert!(s.iter().any(|x| x.every == 1));
     assert_eq!(c.train_track, reproduce::PAPER_TRAIN);
     assert_eq!(c.test_tracks, reproduce::PAPER_TESTS);
 }

@@ -192,6 +192,9 @@ fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_by
         for key in ["claims_cov3", "claims_cov300"] {
             assert_eq!(s[key]["judged"], 2, "{key}");
             assert_eq!(s[key]["matched"], 0, "{key}: no drive completed");
+            // E-Track 4's claim is about the network alone; Wheel 2's the trigger decides.
+            assert_eq!(s[key]["alone_judged"], 1, "{key}");
+            assert_eq!(s[key]["alone_matched"], 0, "{key}");
         }
         let g = &r["setting"];
         let line = format!(
@@ -213,6 +216,14 @@ fn a_tiny_sweep_writes_tables_that_agree_with_its_drives_and_repeats_byte_for_by
         assert!(f(&s["val_nll"]) <= f(&s["val_loss"]) + 1e-12);
     }
     assert!(readme.contains("## The answer"));
+    // The answer keeps the claims the trigger decides apart from the one about the network
+    // alone, which matches whatever the trigger does.
+    assert!(
+        readme.contains("Of the claims the trigger decides")
+            && readme.contains("none of the 1 matched under any setting")
+            && readme.contains("matched in 0 of the 2 settings that judged it"),
+        "{readme}"
+    );
     assert!(readme.contains("`bayesteer reproduce --sweep sweep.toml --seed 2`"));
     sweep(&b, 1);
     for file in OUTPUTS {

@@ -10,24 +10,11 @@ use bayesteer::study::cell::{failure_path, record_failure, result_path};
 use bayesteer::study::store::{finish, load};
 use bayesteer::study::{CellSpec, StudyConfig, StudyJob, prepare, run_cell_in, study};
 
-const TINY: &str = r#"
-tracks = ["longmere"]
-scenarios = ["nominal"]
-controllers = ["bnn-std", "bnn-alone"]
-repeats = 2
-time_limit_s = 4.0
-samples = 10
-log_every = 50
+mod study_common;
 
-[models.bnn.train]
-kind = "bnn"
-track = "oakfield"
-speeds_mph = [50.0]
-every = 40
-hidden = [16, 8]
-epochs = 3
-patience = 0
-"#;
+fn tiny() -> String {
+    study_common::tiny(r#""longmere""#, r#""bnn-std", "bnn-alone""#, 4.0)
+}
 
 const FILES: [&str; 5] = [
     "drive.mcap",
@@ -39,7 +26,7 @@ const FILES: [&str; 5] = [
 
 fn job(out: &Path, resume: bool) -> StudyJob {
     StudyJob {
-        config: StudyConfig::from_toml(TINY, "tiny").unwrap(),
+        config: StudyConfig::from_toml(&tiny(), "tiny").unwrap(),
         out: out.to_path_buf(),
         jobs: 2,
         force: false,

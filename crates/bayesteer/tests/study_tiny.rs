@@ -8,24 +8,15 @@ use std::path::{Path, PathBuf};
 
 use bayesteer::study::{StudyConfig, StudyJob, study};
 
-const TINY: &str = r#"
-tracks = ["longmere", "adder-pass"]
-scenarios = ["nominal"]
-controllers = ["bnn-cov", "bnn-alone"]
-repeats = 2
-time_limit_s = 6.0
-samples = 10
-log_every = 50
+mod study_common;
 
-[models.bnn.train]
-kind = "bnn"
-track = "oakfield"
-speeds_mph = [50.0]
-every = 40
-hidden = [16, 8]
-epochs = 3
-patience = 0
-"#;
+fn tiny() -> String {
+    study_common::tiny(
+        r#""longmere", "adder-pass""#,
+        r#""bnn-cov", "bnn-alone""#,
+        6.0,
+    )
+}
 
 fn run(config: &StudyConfig, out: &Path, jobs: usize, resume: bool) -> anyhow::Result<usize> {
     let job = StudyJob {
@@ -50,7 +41,7 @@ fn json(p: PathBuf) -> serde_json::Value {
 fn a_tiny_study_is_consistent_repeatable_and_resumable() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    let config = StudyConfig::from_toml(TINY, "tiny").unwrap();
+    let config = StudyConfig::from_toml(&tiny(), "tiny").unwrap();
     assert_eq!(run(&config, &a, 2, false).unwrap(), 8);
 
     // The table against the cells' own report.json.
@@ -213,7 +204,7 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
 fn a_fault_scenario_hands_over_at_once_under_every_estimator_and_rule() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("s");
-    let text = TINY
+    let text = tiny()
         .replace("[\"longmere\", \"adder-pass\"]", "[\"longmere\"]")
         .replace("[\"nominal\"]", "[\"nan-at-2\"]")
         .replace(

@@ -26,6 +26,34 @@ fn names(results: &[SweepResult], pick: impl Fn(usize) -> bool) -> Vec<String> {
         .collect()
 }
 
+/// Which of the matched claims the trigger decided: the claims about the
+/// network alone (E-Track 4's) match whatever the trigger does, so a
+/// count of matched claims alone would credit the trigger with them.
+fn split_claims(
+    results: &[SweepResult],
+    summaries: &[SettingSummary],
+    f: fn(&SettingSummary) -> ClaimCount,
+) -> String {
+    let (tm, tn) = summaries
+        .iter()
+        .map(|s| f(s).by_trigger())
+        .fold((0, 0), |(m, n), (a, b)| (m.max(a), n.max(b)));
+    let at = names(results, |i| f(&summaries[i]).by_trigger().0 == tm);
+    let alone = summaries.iter().filter(|s| f(s).alone_matched > 0).count();
+    let alone_judged = summaries.iter().filter(|s| f(s).alone_judged > 0).count();
+    let decided = if tm == 0 {
+        format!("none of the {tn} matched under any setting")
+    } else {
+        format!("at most {tm} of {tn} matched ({})", at.join(", "))
+    };
+    format!(
+        "Of the claims the trigger decides (Wheel 2's one handover at a hairpin, Spring's \
+         handovers at hairpins) {decided}; the claim about the network alone (E-Track 4: a \
+         clean lap without intervention, whatever the trigger) matched in {alone} of the \
+         {alone_judged} settings that judged it."
+    )
+}
+
 /// A value and the name of the setting it came from.
 type Extreme<'a> = (f64, &'a str);
 
@@ -231,8 +259,9 @@ fn answer(md: &mut String, results: &[SweepResult], summaries: &[SettingSummary]
         let _ = writeln!(
             md,
             "**The paper's trigger (`{t3}`) reproduces the paper's claims under no setting of this \
-             grid**: at most {m3} of {n3} claims matched ({}).",
-            at3.join(", ")
+             grid**: at most {m3} of {n3} claims matched ({}). {}",
+            at3.join(", "),
+            split_claims(results, summaries, |s| s.claims_cov3)
         );
     } else {
         let _ = writeln!(
@@ -321,13 +350,14 @@ fn answer(md: &mut String, results: &[SweepResult], summaries: &[SettingSummary]
     let _ = writeln!(
         md,
         "**Without the factor 100 (`{t300}`, |std / mean| > 3)** the claims matched {} \
-         (at most {m300} of {n300}: {}).{}",
+         (at most {m300} of {n300}: {}). {}{}",
         if all300.is_empty() {
             "under no setting".to_string()
         } else {
             format!("in full under {}", all300.join(", "))
         },
         at300.join(", "),
+        split_claims(results, summaries, |s| s.claims_cov300),
         match (
             range(results, summaries, |s| s.autonomy_tests_cov300),
             range(results, summaries, |s| s.tests.straight.cov_over_300),

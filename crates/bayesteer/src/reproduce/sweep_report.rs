@@ -26,19 +26,33 @@ use super::sweep_stats::{COV_LIMIT, DriveStats, PartStats, pool};
 use crate::figures::drive_timeseries;
 use crate::outputs::write_atomic;
 
-/// Claims matched of those judged.
+/// Claims matched of those judged, and of them those about the network
+/// alone (E-Track 4's: the trigger does not decide them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct ClaimCount {
     /// Matched.
     pub matched: usize,
     /// Judged.
     pub judged: usize,
+    /// Matched among the claims about the network alone.
+    pub alone_matched: usize,
+    /// Judged among the claims about the network alone.
+    pub alone_judged: usize,
 }
 
 impl ClaimCount {
     /// Whether every judged claim matched (and one was judged).
     pub fn all(self) -> bool {
         self.judged > 0 && self.matched == self.judged
+    }
+
+    /// The claims the trigger decides (Wheel 2's and Spring's handovers):
+    /// matched and judged.
+    pub fn by_trigger(self) -> (usize, usize) {
+        (
+            self.matched - self.alone_matched,
+            self.judged - self.alone_judged,
+        )
     }
 }
 
@@ -80,6 +94,8 @@ pub fn claims_matched(config: &SweepConfig, r: &SweepResult, trigger: &str) -> R
     let mut c = ClaimCount {
         matched: 0,
         judged: 0,
+        alone_matched: 0,
+        alone_judged: 0,
     };
     for track in &config.test_tracks {
         let claim = claim_for(track, None);
@@ -92,9 +108,12 @@ pub fn claims_matched(config: &SweepConfig, r: &SweepResult, trigger: &str) -> R
             continue;
         };
         let t = load_track(track)?;
+        let alone = by == ALONE;
         c.judged += 1;
+        c.alone_judged += usize::from(alone);
         if drive_matches(claim, &d.report, &t, &hairpins(&t)) == Some(true) {
             c.matched += 1;
+            c.alone_matched += usize::from(alone);
         }
     }
     Ok(c)
@@ -302,7 +321,10 @@ pub fn write_sweep(
     }
     if !results.is_empty() {
         let b = best(&summaries);
-        let today = results.iter().position(|r| r.setting.is_today());
+        // Today's choices; of several epoch counts the longest (reproduce trains 150 epochs).
+        let today = (0..results.len())
+            .filter(|&i| results[i].setting.is_today())
+            .max_by_key(|&i| results[i].setting.epochs);
         let track = config
             .test_tracks
             .iter()
