@@ -184,6 +184,10 @@ pub enum BnnError {
         /// What is wrong.
         reason: String,
     },
+    /// A warm start from a model that does not fit the data or the
+    /// configuration (inputs, member count).
+    #[error("cannot warm-start from the given model: {0}")]
+    WarmStart(String),
     /// A `calibrated` trigger was asked of a model without the stored
     /// calibration it needs.
     #[error("{model}: no stored calibration for the `{estimator}` estimator: {reason}")]

@@ -56,4 +56,4 @@ pub use novelty::{Novelty, NoveltyParams, NoveltyScore, RIDGE as NOVELTY_RIDGE};
 pub use predict::Predictor;
 pub use prediction::{Estimator, Prediction, Signals};
 pub use standardise::Standardiser;
-pub use train::{train, validation_rows};
+pub use train::{train, train_from, validation_rows};

@@ -11,6 +11,11 @@
 //! noise (re-seeded each epoch: the same draws every epoch), the novelty
 //! subsample; per ensemble member init, shuffling, noise and bootstrap come
 //! from the member's seed ([`member_seed`]).
+//!
+//! A warm start ([`train_from`]) begins at a trained model's parameters
+//! instead of the init stream, and keeps that model's standardisation so
+//! the network it starts from computes the same function as the model did;
+//! everything else (split, shuffling, noise, Adam from zero) is as above.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
@@ -129,6 +134,74 @@ pub fn train(
     config: &TrainConfig,
     on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
 ) -> Result<(Model, History)> {
+    train_impl(
+        inputs,
+        n_inputs,
+        targets,
+        kind,
+        layer_sizes,
+        config,
+        None,
+        on_epoch,
+    )
+}
+
+/// Trains on `inputs[rows, n_inputs]` and `targets[rows]` like [`train`],
+/// starting from `start`'s parameters (a warm start) instead of a fresh
+/// init: the kind and the layer sizes are `start`'s, and so is the input
+/// standardisation (refitting it would change the function the start
+/// weights compute). A BNN starts from its means and posterior stds (and
+/// its noise std when `config.learn_noise`), an ensemble's member `m` from
+/// member `m` (so `config.members` must equal `start.members()`).
+///
+/// Errors: `start` has another number of inputs than `n_inputs`, or
+/// another member count; every error of [`train`].
+pub fn train_from(
+    inputs: &[f32],
+    n_inputs: usize,
+    targets: &[f32],
+    start: &Model,
+    config: &TrainConfig,
+    on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
+) -> Result<(Model, History)> {
+    if start.n_inputs() != n_inputs {
+        return Err(BnnError::WarmStart(format!(
+            "the model takes {} inputs, the data have {n_inputs}",
+            start.n_inputs()
+        )));
+    }
+    if start.kind() == Kind::Ensemble && start.members() != config.members {
+        return Err(BnnError::WarmStart(format!(
+            "the model has {} ensemble members, the configuration asks for {} (`members`)",
+            start.members(),
+            config.members
+        )));
+    }
+    let sizes = start.layer_sizes().to_vec();
+    train_impl(
+        inputs,
+        n_inputs,
+        targets,
+        start.kind(),
+        &sizes,
+        config,
+        Some(start),
+        on_epoch,
+    )
+}
+
+/// [`train`] and [`train_from`]: a fresh init when `start` is `None`.
+#[allow(clippy::too_many_arguments)]
+fn train_impl(
+    inputs: &[f32],
+    n_inputs: usize,
+    targets: &[f32],
+    kind: Kind,
+    layer_sizes: &[usize],
+    config: &TrainConfig,
+    start: Option<&Model>,
+    on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
+) -> Result<(Model, History)> {
     config.validate_for(kind)?;
     let layout = ParamLayout::new(kind, layer_sizes, config.learn_noise)?;
     if layer_sizes[0] != n_inputs {
@@ -143,7 +216,10 @@ pub fn train(
         config.val_fraction,
         &mut stream(config.seed, STREAM_SPLIT),
     )?;
-    let standardiser = Standardiser::fit(inputs, n_inputs, &sp.train);
+    let standardiser = match start {
+        Some(m) => m.standardiser.clone(),
+        None => Standardiser::fit(inputs, n_inputs, &sp.train),
+    };
     let (x_tr, y_tr) = gather(inputs, n_inputs, targets, &sp.train, &standardiser);
     let (x_va, y_va) = gather(inputs, n_inputs, targets, &sp.val, &standardiser);
     let novelty = Novelty::fit(
@@ -164,14 +240,34 @@ pub fn train(
         Kind::Dropout => (1, Dropout::new(config.dropout_rate).rate() as f32),
         Kind::Bnn | Kind::Dnn => (1, 0.0),
     };
+    // the start parameters of member m, in `layout` (noise parameter included)
+    let start_params = |m: usize| -> Option<Vec<f32>> {
+        start.map(|model| {
+            let len = model.layout.len;
+            let mut p = model.params[m * len..(m + 1) * len].to_vec();
+            if layout.noise.is_some() {
+                p.push(model.noise_std.max(f32::MIN_POSITIVE).ln());
+            }
+            p
+        })
+    };
     let (params, history, noise_std) = if kind == Kind::Ensemble {
-        let fitted = train_members(&layout, &data, config, on_epoch)?;
+        let starts: Vec<Option<Vec<f32>>> = (0..members).map(start_params).collect();
+        let fitted = train_members(&layout, &data, config, &starts, on_epoch)?;
         let params: Vec<f32> = fitted.iter().flat_map(|f| f.params.clone()).collect();
         let mut history = fitted[0].history.clone();
         history.members = fitted.into_iter().map(|f| f.history).collect();
         (params, history, 0.0)
     } else {
-        let f = fit(&layout, &data, config, config.seed, false, on_epoch)?;
+        let f = fit(
+            &layout,
+            &data,
+            config,
+            config.seed,
+            false,
+            start_params(0).as_deref(),
+            on_epoch,
+        )?;
         (f.params, f.history, f.noise_std)
     };
     let mut model = Model::from_parts(
@@ -189,11 +285,13 @@ pub fn train(
 }
 
 /// Trains the ensemble's members, `workers` at a time (each single
-/// threaded), relaying their epochs to `on_epoch` on this thread.
+/// threaded), relaying their epochs to `on_epoch` on this thread; member
+/// `m` starts from `starts[m]` when given.
 fn train_members(
     layout: &ParamLayout,
     data: &Prepared,
     config: &TrainConfig,
+    starts: &[Option<Vec<f32>>],
     on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
 ) -> Result<Vec<Fitted>> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -218,7 +316,10 @@ fn train_members(
                                 let _ = tx.send(*e);
                                 !stop.load(Ordering::Relaxed)
                             };
-                            (m, fit(layout, data, cfg, seed, cfg.bootstrap, &mut relay))
+                            let from = starts[m].as_deref();
+                            let fitted =
+                                fit(layout, data, cfg, seed, cfg.bootstrap, from, &mut relay);
+                            (m, fitted)
                         })
                         .collect::<Vec<_>>()
                 })
@@ -240,13 +341,16 @@ fn train_members(
 }
 
 /// Trains one network from `seed` (init, shuffling, noise; the bootstrap
-/// resample of the training split when `bootstrap`).
+/// resample of the training split when `bootstrap`), starting from `start`
+/// (in `layout`) instead of the init stream when given.
+#[allow(clippy::too_many_arguments)]
 fn fit(
     layout: &ParamLayout,
     data: &Prepared,
     config: &TrainConfig,
     seed: u64,
     bootstrap: bool,
+    start: Option<&[f32]>,
     on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
 ) -> Result<Fitted> {
     let kind = layout.kind;
@@ -269,11 +373,15 @@ fn fit(
     };
     let (n_train, n_val) = (y_tr.len(), y_va.len());
 
-    let mut params: Vec<f32> = layout.init(
-        &mut stream(seed, STREAM_INIT),
-        config.posterior_std_init,
-        config.noise_std,
-    );
+    let mut params: Vec<f32> = match start {
+        Some(p) => p.to_vec(),
+        None => layout.init(
+            &mut stream(seed, STREAM_INIT),
+            config.posterior_std_init,
+            config.noise_std,
+        ),
+    };
+    debug_assert_eq!(params.len(), layout.len);
     let batch = config.batch_size.min(n_train);
     let mut engine = Engine::<f32>::new(layout.clone(), batch, config.threads);
     let mut adam = Adam::new(
