@@ -155,6 +155,16 @@ def test_dagger_from_python_aggregates_and_refuses_bad_options(tmp_path) -> None
     assert rows[0]["beta"] == 1.0 and rows[1]["beta"] == 0.5
     assert rows[1]["rows"] == rows[0]["new_rows"] + rows[1]["new_rows"]
     assert (tmp_path / "d" / "dagger.csv").is_file()
+    # warm_start: iteration 1 begins at iteration 0's weights, so its first
+    # epoch's validation loss is far below that of a fresh init
+    warm = bayesteer.dagger(tmp_path / "w", **small, warm_start=True)
+    assert [r["iteration"] for r in warm] == [0, 1]
+
+    def first_val_loss(folder: str) -> float:
+        lines = (tmp_path / folder / "iter-1" / "model.loss.csv").read_text().splitlines()
+        return float(lines[1].split(",")[2])
+
+    assert first_val_loss("w") < first_val_loss("d")
     with pytest.raises(bayesteer.BayesteerError, match="iterations"):
         bayesteer.dagger(tmp_path / "e", **{**small, "iterations": 0})
     with pytest.raises(bayesteer.ConfigError, match="unknown field"):

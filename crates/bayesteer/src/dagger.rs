@@ -16,7 +16,8 @@
 //! |trackPos| and mean MC std of that iteration's network. Everything goes
 //! under the output folder: `iter-<i>/data.mcap` (with the iteration and
 //! beta in its metadata), `iter-<i>/model.safetensors` with its loss
-//! curves, `dagger.csv`, `dagger.json` and the resolved `job.json`. An
+//! curves, `dagger.csv`, `dagger.json` and the resolved `job.json`. With
+//! `warm_start` each retraining begins at the previous iteration's weights. An
 //! iteration's files are complete before the next one starts, so a failure
 //! later loses none of them.
 
@@ -24,7 +25,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{EpochStats, Kind, TrainConfig};
+use bayesteer_bnn::{EpochStats, History, Kind, TrainConfig};
 use bayesteer_supervisor::{SupervisorConfig, Trigger};
 use serde::{Deserialize, Serialize};
 
@@ -32,7 +33,7 @@ use crate::collect::{CollectJob, Learner, collect_with};
 use crate::drive::{DriveJob, drive_model};
 use crate::outputs::{check_free, write_atomic};
 use crate::tables::{Column, csv};
-use crate::train::{TrainJob, load_model, train};
+use crate::train::{TrainJob, load_model, train_warm};
 
 /// What to run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -56,6 +57,9 @@ pub struct DaggerJob {
     pub hidden: Vec<usize>,
     /// Training settings (the same every iteration, seed included).
     pub train: TrainConfig,
+    /// Iteration `i >= 1` starts from iteration `i - 1`'s weights (and its
+    /// input standardisation) instead of a fresh init.
+    pub warm_start: bool,
     /// MC samples of the network's steering per tick (BNN; a DNN takes 1).
     pub samples: usize,
     /// Cruise speed of the evaluation drives, mph.
@@ -82,6 +86,7 @@ impl Default for DaggerJob {
                 prior_std: 0.1,
                 ..TrainConfig::default()
             },
+            warm_start: false,
             samples: 30,
             eval_speed_mph: 60.0,
             out: PathBuf::from("models/dagger"),
@@ -124,6 +129,9 @@ pub struct DaggerOutcome {
     pub rows: Vec<IterationRow>,
     /// `dagger.csv`.
     pub csv: PathBuf,
+    /// Each iteration's training history (also in `iter-<i>/model.loss.csv`).
+    #[serde(skip)]
+    pub histories: Vec<History>,
 }
 
 impl DaggerJob {
@@ -140,6 +148,13 @@ impl DaggerJob {
 
     /// Checks every option before anything runs, naming the bad one.
     pub fn validate(&self) -> Result<()> {
+        self.validate_options()?;
+        self.collect.load_tracks()?;
+        Ok(())
+    }
+
+    /// [`DaggerJob::validate`] without reading the track files.
+    pub fn validate_options(&self) -> Result<()> {
         if self.iterations == 0 {
             bail!("iterations must be at least 1 (iteration 0 is plain imitation)");
         }
@@ -168,8 +183,7 @@ impl DaggerJob {
             bail!("eval_speed_mph {} is out of range", self.eval_speed_mph);
         }
         self.collect.validate()?;
-        self.train.validate().context("train")?;
-        self.collect.load_tracks()?;
+        self.train.validate_for(self.kind).context("train")?;
         Ok(())
     }
 
@@ -192,6 +206,7 @@ pub fn dagger(job: &DaggerJob, say: &mut dyn FnMut(&str)) -> Result<DaggerOutcom
     write_atomic(&job_file, serde_json::to_string_pretty(job)?.as_bytes())?;
     let mut datasets: Vec<PathBuf> = Vec::new();
     let mut rows: Vec<IterationRow> = Vec::new();
+    let mut histories: Vec<History> = Vec::new();
     let mut total_rows = 0u64;
     let mut previous: Option<PathBuf> = None;
     for i in 0..job.iterations {
@@ -248,7 +263,11 @@ pub fn dagger(job: &DaggerJob, say: &mut dyn FnMut(&str)) -> Result<DaggerOutcom
             force: job.force,
             calibration_samples: job.samples,
         };
-        let trained = train(&tj, &mut |_: &EpochStats| true)?;
+        let start = match (&previous, job.warm_start) {
+            (Some(p), true) => Some(load_model(p)?.0),
+            _ => None,
+        };
+        let trained = train_warm(&tj, start.as_ref(), &mut |_: &EpochStats| true)?;
         let row = evaluate(job, i, beta, &model_path)?;
         rows.push(IterationRow {
             new_rows: collected.samples,
@@ -257,6 +276,7 @@ pub fn dagger(job: &DaggerJob, say: &mut dyn FnMut(&str)) -> Result<DaggerOutcom
             dataset: data,
             ..row
         });
+        histories.push(trained.history);
         let last = &rows[rows.len() - 1];
         say(&format!(
             "iteration {i}: val loss {:.5}, laps {}/{}, mean |trackPos| {:.3}, mean std {:.4}",
@@ -270,7 +290,11 @@ pub fn dagger(job: &DaggerJob, say: &mut dyn FnMut(&str)) -> Result<DaggerOutcom
         previous = Some(model_path);
     }
     write_atomic(&summary, serde_json::to_string_pretty(&rows)?.as_bytes())?;
-    Ok(DaggerOutcome { rows, csv })
+    Ok(DaggerOutcome {
+        rows,
+        csv,
+        histories,
+    })
 }
 
 /// Drives the model of iteration `i` alone on every training track (as

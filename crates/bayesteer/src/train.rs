@@ -66,6 +66,30 @@ pub fn train(
     job: &TrainJob,
     on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
 ) -> Result<TrainOutcome> {
+    train_warm(job, None, on_epoch)
+}
+
+/// Runs a training job like [`train`], starting from `start`'s weights and
+/// standardisation when given ([`bayesteer_bnn::train_from`]); `start` must
+/// be of the job's kind and hidden sizes.
+pub fn train_warm(
+    job: &TrainJob,
+    start: Option<&Model>,
+    on_epoch: &mut dyn FnMut(&EpochStats) -> bool,
+) -> Result<TrainOutcome> {
+    if let Some(m) = start {
+        let sizes = m.layer_sizes();
+        if m.kind() != job.kind || sizes[1..sizes.len() - 1] != job.hidden[..] {
+            bail!(
+                "warm start: the start model is a {} of hidden sizes {:?}, the job trains a {} \
+                 of hidden sizes {:?}",
+                m.kind(),
+                &sizes[1..sizes.len() - 1],
+                job.kind,
+                job.hidden
+            );
+        }
+    }
     if job.datasets.is_empty() {
         bail!("no dataset files given");
     }
@@ -79,15 +103,25 @@ pub fn train(
     let mut sizes = vec![data.n_inputs];
     sizes.extend(&job.hidden);
     sizes.push(1);
-    let (model, history) = bayesteer_bnn::train(
-        &data.inputs,
-        data.n_inputs,
-        &data.targets,
-        job.kind,
-        &sizes,
-        &job.config,
-        on_epoch,
-    )
+    let (model, history) = match start {
+        None => bayesteer_bnn::train(
+            &data.inputs,
+            data.n_inputs,
+            &data.targets,
+            job.kind,
+            &sizes,
+            &job.config,
+            on_epoch,
+        ),
+        Some(m) => bayesteer_bnn::train_from(
+            &data.inputs,
+            data.n_inputs,
+            &data.targets,
+            m,
+            &job.config,
+            on_epoch,
+        ),
+    }
     .context("training")?;
     let calibration = crate::calibrate::measure_on_validation(
         &model,

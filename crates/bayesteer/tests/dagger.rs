@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use bayesteer::collect::{CollectJob, Learner, collect, collect_with};
-use bayesteer::dagger::{DaggerJob, dagger};
-use bayesteer_bnn::{Kind, TrainConfig};
+use bayesteer::dagger::{DaggerJob, IterationRow, dagger};
+use bayesteer_bnn::{Kind, Model, TrainConfig};
 use bayesteer_log::read_dataset;
 
 /// One lap of oakfield at 50 mph, every 20th tick.
@@ -181,5 +181,56 @@ fn bad_options_are_refused_by_name_before_anything_runs() {
         let e = format!("{:#}", dagger(&job, &mut |_| {}).unwrap_err());
         assert!(e.contains(says), "expected {says:?} in {e}");
         assert!(!out.exists(), "{says}: nothing may be written");
+    }
+}
+
+/// The first epoch's validation loss of iteration `i` (its loss.csv).
+fn first_val_loss(out: &Path, i: u32) -> f64 {
+    let csv = std::fs::read_to_string(out.join(format!("iter-{i}/model.loss.csv"))).unwrap();
+    let line = csv.lines().nth(1).expect("an epoch");
+    line.split(',').nth(2).unwrap().parse().unwrap()
+}
+
+#[test]
+fn a_warm_started_iteration_begins_where_the_previous_one_ended() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = |name: &str, warm_start: bool| DaggerJob {
+        warm_start,
+        kind: Kind::Bnn,
+        samples: 4,
+        train: TrainConfig {
+            epochs: 20,
+            patience: 0,
+            prior_std: 0.1,
+            ..TrainConfig::default()
+        },
+        ..small_job(&dir.path().join(name), 2)
+    };
+    let warm = dagger(&job("warm", true), &mut |_| {}).unwrap();
+    dagger(&job("fresh", false), &mut |_| {}).unwrap();
+    let best0 = warm.rows[0].val_loss;
+    let warm1 = first_val_loss(&dir.path().join("warm"), 1);
+    let fresh1 = first_val_loss(&dir.path().join("fresh"), 1);
+    // Iteration 1 starts at iteration 0's fit (its validation split holds
+    // the new, harder states too), far below where a fresh init starts.
+    assert!(
+        warm1 - best0 < 0.25 * (fresh1 - best0),
+        "iteration 0 best {best0}, iteration 1 first epoch: warm {warm1}, fresh {fresh1}"
+    );
+    // Same seed, the same model: every parameter and metadata entry (the
+    // safetensors header's key order is not fixed, so not the file bytes).
+    let again = dagger(&job("again", true), &mut |_| {}).unwrap();
+    let strip = |r: &IterationRow| IterationRow {
+        model: Default::default(),
+        dataset: Default::default(),
+        ..r.clone()
+    };
+    for (a, b) in warm.rows.iter().zip(&again.rows) {
+        let (ma, mb) = (
+            Model::load(&a.model).unwrap(),
+            Model::load(&b.model).unwrap(),
+        );
+        assert!(ma == mb, "iteration {}: the models differ", a.iteration);
+        assert_eq!(strip(a), strip(b));
     }
 }

@@ -74,7 +74,8 @@ pub fn collect<'py>(
 /// arguments are `DaggerJob` fields: `collect` (a dict of `CollectJob`
 /// fields: `track`, `speeds_mph`, `width_scales`, `mirror`, `every`, ...),
 /// `iterations`, `beta_decay`, `beta`, `kind`, `hidden`, `train` (a dict of
-/// `TrainConfig` fields), `samples`, `eval_speed_mph`. Returns one dict per
+/// `TrainConfig` fields), `warm_start` (iteration i > 0 starts from
+/// iteration i-1's weights), `samples`, `eval_speed_mph`. Returns one dict per
 /// iteration (the rows of `dagger.csv`).
 #[pyfunction]
 #[pyo3(signature = (out, *, force=false, **kwargs))]

@@ -8,18 +8,9 @@ use bayesteer::collect::CollectJob;
 use bayesteer::dagger::{DaggerJob, dagger};
 use bayesteer::expert::ExpertKind;
 use bayesteer_bnn::{Kind, PAPER_HIDDEN};
-use clap::{Args, ValueEnum};
+use clap::Args;
 
 use super::{Context, read_toml};
-
-/// Model kinds DAgger trains.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum KindArg {
-    /// The mean-field Gaussian Bayesian network.
-    Bnn,
-    /// Its deterministic twin.
-    Dnn,
-}
 
 /// Arguments of `bayesteer dagger`.
 #[derive(Debug, Args)]
@@ -37,9 +28,13 @@ pub struct DaggerArgs {
     /// instead of the decay.
     #[arg(long, value_delimiter = ',')]
     beta: Option<Vec<f64>>,
-    /// Which network.
-    #[arg(long, value_enum, default_value = "bnn")]
-    kind: KindArg,
+    /// Which network: bnn, dnn, dropout or ensemble (as `bayesteer train`).
+    #[arg(long, default_value = "bnn")]
+    kind: Kind,
+    /// Iteration i > 0 starts training from iteration i-1's weights
+    /// instead of a fresh init.
+    #[arg(long)]
+    warm_start: bool,
     /// Hidden layer sizes, comma separated (the paper's by default).
     #[arg(long, value_delimiter = ',')]
     hidden: Option<Vec<usize>>,
@@ -65,7 +60,7 @@ pub struct DaggerArgs {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// A TOML file with a whole DaggerJob; flags are not applied on top.
-    #[arg(long, conflicts_with_all = ["track", "iterations", "beta_decay", "beta", "kind", "hidden", "speeds", "width_scale", "mirror", "every", "driver", "epochs", "seed"])]
+    #[arg(long, conflicts_with_all = ["track", "iterations", "beta_decay", "beta", "kind", "warm_start", "hidden", "speeds", "width_scale", "mirror", "every", "driver", "epochs", "seed"])]
     config: Option<PathBuf>,
     /// The output folder.
     #[arg(long)]
@@ -96,10 +91,8 @@ impl DaggerArgs {
                     iterations: self.iterations,
                     beta_decay: self.beta_decay,
                     beta: self.beta.clone(),
-                    kind: match self.kind {
-                        KindArg::Bnn => Kind::Bnn,
-                        KindArg::Dnn => Kind::Dnn,
-                    },
+                    kind: self.kind,
+                    warm_start: self.warm_start,
                     hidden: self.hidden.clone().unwrap_or_else(|| PAPER_HIDDEN.to_vec()),
                     ..defaults
                 };
