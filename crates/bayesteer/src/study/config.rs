@@ -6,14 +6,17 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use anyhow::{Result, bail};
-use bayesteer_bnn::Kind;
+use anyhow::{Context, Result, bail};
+use bayesteer_bnn::{Kind, TrainConfig};
 use bayesteer_sim::lidar::LidarParams;
+use bayesteer_sim::world::WorldParams;
 use bayesteer_supervisor::COV_CAP;
 use serde::{Deserialize, Serialize};
 
 use super::controller::ControllerDef;
 use super::scenario::Shift;
+use crate::collect::CollectJob;
+use crate::dagger::DaggerJob;
 
 /// The built-in default study (`configs/study-default.toml`).
 pub const DEFAULT_TOML: &str = include_str!("../../../../configs/study-default.toml");
@@ -110,14 +113,127 @@ impl Default for StudyConfig {
     }
 }
 
-/// Where a model comes from: a file, or trained by the study.
+/// Where a model comes from: a file, trained by the study on the expert's
+/// laps, or trained by the study with DAgger. Exactly one of the three.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSource {
     /// An existing model file (relative to the working folder).
     pub file: Option<PathBuf>,
-    /// Train it before the cells run (into `<out>/models/NAME.safetensors`).
+    /// Train it before the cells run (into `<out>/models/NAME.safetensors`,
+    /// its data beside it as `NAME.data.mcap`).
     pub train: Option<TrainSource>,
+    /// Train it with DAgger ([`crate::dagger`]) before the cells run: the
+    /// last iteration's network becomes `<out>/models/NAME.safetensors`,
+    /// every iteration's data, model and `dagger.csv` stay in
+    /// `<out>/models/NAME.dagger/`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dagger: Option<DaggerSource>,
+}
+
+/// A model the study trains with DAgger: the fields of [`TrainSource`]
+/// (the training settings, the same every iteration), then the DAgger
+/// schedule. `track` may list several tracks, comma separated, none of
+/// them a test track of the study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DaggerSource {
+    /// `bnn`, `dnn`, `dropout` or `ensemble`.
+    pub kind: Kind,
+    /// Networks of an ensemble (default: the library's, 5).
+    pub members: Option<usize>,
+    /// Dropout rate of a `dropout` model (default: the library's, 0.1).
+    pub dropout_rate: Option<f64>,
+    /// Training track(s), comma separated (never a study's test track).
+    pub track: String,
+    /// Expert cruise speeds, mph, one lap each per track and iteration.
+    pub speeds_mph: Vec<f64>,
+    /// Record every this many ticks.
+    pub every: u32,
+    /// Hidden layer sizes.
+    pub hidden: Vec<usize>,
+    /// Epochs at most, per iteration.
+    pub epochs: usize,
+    /// Early-stopping patience, epochs (0: none).
+    pub patience: usize,
+    /// Iterations in all, at least 1 (iteration 0 is plain imitation).
+    pub iterations: u32,
+    /// The expert's share of the ticks at iteration `i >= 1` is
+    /// `beta_decay^i`, in [0, 1].
+    pub beta_decay: f64,
+    /// The expert's share per iteration after the first instead of the
+    /// decay, one value in [0, 1] each.
+    pub beta: Option<Vec<f64>>,
+    /// Iteration `i >= 1` starts from iteration `i - 1`'s weights instead
+    /// of a fresh init.
+    pub warm_start: bool,
+}
+
+impl Default for DaggerSource {
+    fn default() -> Self {
+        let t = TrainSource::default();
+        let d = DaggerJob::default();
+        DaggerSource {
+            kind: t.kind,
+            members: t.members,
+            dropout_rate: t.dropout_rate,
+            track: t.track,
+            speeds_mph: t.speeds_mph,
+            every: t.every,
+            hidden: t.hidden,
+            epochs: t.epochs,
+            patience: t.patience,
+            iterations: d.iterations,
+            beta_decay: d.beta_decay,
+            beta: d.beta,
+            warm_start: d.warm_start,
+        }
+    }
+}
+
+impl DaggerSource {
+    /// Its training fields as a [`TrainSource`].
+    pub fn train_source(&self) -> TrainSource {
+        TrainSource {
+            kind: self.kind,
+            members: self.members,
+            dropout_rate: self.dropout_rate,
+            track: self.track.clone(),
+            speeds_mph: self.speeds_mph.clone(),
+            every: self.every,
+            hidden: self.hidden.clone(),
+            epochs: self.epochs,
+            patience: self.patience,
+        }
+    }
+
+    /// The DAgger job of the study: `seed` for the laps, the mixing and the
+    /// training, the study's `world` (sensor), its MC `samples` (also the
+    /// stored calibration's), into the folder `out`.
+    pub fn job(&self, seed: u64, world: WorldParams, samples: usize, out: PathBuf) -> DaggerJob {
+        let defaults = DaggerJob::default();
+        DaggerJob {
+            collect: CollectJob {
+                track: self.track.clone(),
+                speeds_mph: self.speeds_mph.clone(),
+                every: self.every,
+                seed,
+                world,
+                ..defaults.collect.clone()
+            },
+            iterations: self.iterations,
+            beta_decay: self.beta_decay,
+            beta: self.beta.clone(),
+            kind: self.kind,
+            hidden: self.hidden.clone(),
+            train: self.train_source().train_config(seed),
+            warm_start: self.warm_start,
+            samples,
+            out,
+            force: true,
+            ..defaults
+        }
+    }
 }
 
 /// A model the study trains: an expert's laps on one track, then training.
@@ -156,6 +272,72 @@ impl Default for TrainSource {
             hidden: bayesteer_bnn::PAPER_HIDDEN.to_vec(),
             epochs: 150,
             patience: 15,
+        }
+    }
+}
+
+impl TrainSource {
+    /// The training tracks: `track` split at commas.
+    pub fn tracks(&self) -> Vec<&str> {
+        self.track.split(',').map(str::trim).collect()
+    }
+
+    /// The training settings of a study's model from `seed` (the paper's
+    /// prior std 0.1, two threads; results do not depend on them).
+    pub fn train_config(&self, seed: u64) -> TrainConfig {
+        let defaults = TrainConfig::default();
+        TrainConfig {
+            epochs: self.epochs,
+            patience: self.patience,
+            prior_std: 0.1,
+            seed,
+            members: self.members.unwrap_or(defaults.members),
+            dropout_rate: self.dropout_rate.unwrap_or(defaults.dropout_rate),
+            threads: 2,
+            ..defaults
+        }
+    }
+
+    /// Checks the fields, naming them under `field` (`models.NAME.train`).
+    fn check(&self, field: &str) -> Result<()> {
+        if self.speeds_mph.is_empty() {
+            bail!("{field}.speeds_mph: no speed");
+        }
+        for &v in &self.speeds_mph {
+            finite(&format!("{field}.speeds_mph"), v)?;
+        }
+        if self.every == 0 || self.epochs == 0 {
+            bail!("{field}: every and epochs must be at least 1");
+        }
+        if self.members == Some(0) {
+            bail!("{field}.members: must be at least 1");
+        }
+        if let Some(r) = self.dropout_rate
+            && !(0.0..1.0).contains(&r)
+        {
+            bail!("{field}.dropout_rate: {r} is outside [0, 1)");
+        }
+        Ok(())
+    }
+}
+
+impl ModelSource {
+    /// The training fields of a model the study trains (`train` or
+    /// `dagger`), none for a file.
+    pub fn trained(&self) -> Option<TrainSource> {
+        match (&self.train, &self.dagger) {
+            (Some(t), _) => Some(t.clone()),
+            (None, Some(d)) => Some(d.train_source()),
+            (None, None) => None,
+        }
+    }
+
+    /// `train` or `dagger`: the table name of its training fields.
+    pub fn trained_field(&self) -> &'static str {
+        if self.dagger.is_some() {
+            "dagger"
+        } else {
+            "train"
         }
     }
 }
@@ -236,29 +418,19 @@ impl StudyConfig {
             bail!("log_every: must be at least 1");
         }
         for (name, m) in &self.models {
-            match (&m.file, &m.train) {
-                (Some(_), Some(_)) => bail!("models.{name}: give `file` or `train`, not both"),
-                (None, None) => bail!("models.{name}: give `file` or `train`"),
-                _ => {}
+            let given = [m.file.is_some(), m.train.is_some(), m.dagger.is_some()];
+            match given.iter().filter(|g| **g).count() {
+                1 => {}
+                0 => bail!("models.{name}: give `file`, `train` or `dagger`"),
+                _ => bail!("models.{name}: give only one of `file`, `train` and `dagger`"),
             }
-            if let Some(t) = &m.train {
-                if t.speeds_mph.is_empty() {
-                    bail!("models.{name}.train.speeds_mph: no speed");
-                }
-                for &v in &t.speeds_mph {
-                    finite(&format!("models.{name}.train.speeds_mph"), v)?;
-                }
-                if t.every == 0 || t.epochs == 0 {
-                    bail!("models.{name}.train: every and epochs must be at least 1");
-                }
-                if t.members == Some(0) {
-                    bail!("models.{name}.train.members: must be at least 1");
-                }
-                if let Some(r) = t.dropout_rate
-                    && !(0.0..1.0).contains(&r)
-                {
-                    bail!("models.{name}.train.dropout_rate: {r} is outside [0, 1)");
-                }
+            if let Some(t) = m.trained() {
+                t.check(&format!("models.{name}.{}", m.trained_field()))?;
+            }
+            if let Some(d) = &m.dagger {
+                d.job(0, WorldParams::default(), self.samples, PathBuf::new())
+                    .validate_options()
+                    .with_context(|| format!("models.{name}.dagger"))?;
             }
         }
         for &t in &self.sweep.cov {

@@ -10,7 +10,8 @@
 //!   on);
 //! - [`cell`]: one drive as a pure function of a JSON-serialisable spec;
 //! - [`runner`]: the checks before anything runs, the models, the cells'
-//!   specs; [`local`]: the local threads (the Ray runner is
+//!   specs; [`models`]: training the models the study trains itself
+//!   (`train` and `dagger`); [`local`]: the local threads (the Ray runner is
 //!   `python/bayesteer/study/`);
 //! - [`store`]: the study folder's finished and failed cells (resume,
 //!   across runners) and the merge and report every runner ends with;
@@ -26,6 +27,7 @@ pub mod figures;
 pub mod grid;
 pub mod local;
 pub mod metrics;
+pub mod models;
 pub mod report;
 pub mod runner;
 pub mod scenario;

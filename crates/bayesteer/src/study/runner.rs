@@ -1,28 +1,27 @@
 //! What every runner does before the first cell: checks the whole study,
-//! prepares its folder, trains the models it must train and expands the
-//! grid into [`CellSpec`]s ([`prepare`]). The local threads are in
-//! [`super::local`], the finished cells and the report in
-//! [`super::store`].
+//! prepares its folder, trains the models it must train
+//! ([`super::models`]) and expands the grid into [`CellSpec`]s
+//! ([`prepare`]). The local threads are in [`super::local`], the finished
+//! cells and the report in [`super::store`].
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{EpochStats, Estimator, ModelMetadata, TrainConfig};
+use bayesteer_bnn::{Estimator, ModelMetadata};
 use bayesteer_sim::lidar::LidarParams;
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_supervisor::Trigger;
 use serde::{Deserialize, Serialize};
 
 use super::cell::{CellResult, CellSpec, digest};
-use super::config::{ModelSource, StudyConfig};
+use super::config::StudyConfig;
 use super::controller::{self, Controller};
 use super::grid::Grid;
+use super::models;
 use super::scenario::{self, Scenario};
 use super::table::StudyTable;
-use crate::collect::{CollectJob, collect};
 use crate::outputs::write_atomic;
-use crate::train::{TrainJob, train};
 
 /// The alone trace keeps every this many ticks (20 ms).
 const TRACE_EVERY: u32 = 10;
@@ -124,85 +123,6 @@ fn prepare_folder(job: &StudyJob) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))
 }
 
-/// Trains a model of the study into `<out>/models/` (reused when resuming
-/// and already there).
-fn train_model(
-    job: &StudyJob,
-    name: &str,
-    src: &ModelSource,
-    say: &mut dyn FnMut(&str),
-) -> Result<PathBuf> {
-    let Some(t) = &src.train else {
-        return Ok(src.file.clone().unwrap_or_default());
-    };
-    let dir = job.out.join("models");
-    let file = dir.join(format!("{name}.safetensors"));
-    let data = dir.join(format!("{name}.data.mcap"));
-    if job.resume && file.is_file() && data.is_file() {
-        return Ok(file);
-    }
-    std::fs::create_dir_all(&dir)?;
-    let seed = job.config.seed;
-    say(&format!(
-        "models.{name}: PID on {} at {:?} mph",
-        t.track, t.speeds_mph
-    ));
-    let mut world = bayesteer_sim::world::WorldParams::default();
-    if let Some(s) = &job.config.sensor {
-        world.lidar = s.clone();
-    }
-    let collected = collect(
-        &CollectJob {
-            track: t.track.clone(),
-            speeds_mph: t.speeds_mph.clone(),
-            every: t.every,
-            seed,
-            world,
-            out: data.clone(),
-            force: true,
-            ..CollectJob::default()
-        },
-        &mut |_| {},
-    )
-    .with_context(|| format!("models.{name}: collecting"))?;
-    if let Some(r) = collected.runs.iter().find(|r| r.crash_s.is_some()) {
-        bail!(
-            "models.{name}: the expert crashed on {} at {} mph; the data would be unusable",
-            t.track,
-            r.speed_mph
-        );
-    }
-    say(&format!(
-        "models.{name}: training a {} on {} rows",
-        t.kind.as_str(),
-        collected.samples
-    ));
-    let defaults = TrainConfig::default();
-    train(
-        &TrainJob {
-            datasets: vec![data.clone()],
-            kind: t.kind,
-            hidden: t.hidden.clone(),
-            config: TrainConfig {
-                epochs: t.epochs,
-                patience: t.patience,
-                prior_std: 0.1,
-                seed,
-                members: t.members.unwrap_or(defaults.members),
-                dropout_rate: t.dropout_rate.unwrap_or(defaults.dropout_rate),
-                threads: 2,
-                ..defaults
-            },
-            out: file.clone(),
-            force: true,
-            calibration_samples: job.config.samples,
-        },
-        &mut |_: &EpochStats| true,
-    )
-    .with_context(|| format!("models.{name}: training"))?;
-    Ok(file)
-}
-
 /// [`crate::calibrate::resolve_trigger`] for models.NAME, its file named
 /// in the error.
 fn resolve_calibrated(
@@ -290,10 +210,13 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
         used.push(first.clone());
     }
     for (name, src) in &c.models {
-        if let Some(t) = &src.train
-            && let Some((test, _)) = tracks.iter().find(|(spec, _)| spec == &t.track)
-        {
-            bail!("models.{name}.train.track: `{test}` is also a test track of this study");
+        let Some(t) = src.trained() else { continue };
+        let own = t.tracks();
+        if let Some((test, _)) = tracks.iter().find(|(spec, _)| own.contains(&spec.as_str())) {
+            bail!(
+                "models.{name}.{}.track: `{test}` is also a test track of this study",
+                src.trained_field()
+            );
         }
     }
     let mut models = Vec::new();
@@ -301,7 +224,7 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
     let mut loaded = Vec::new();
     for name in &used {
         let src = &c.models[name];
-        let file = train_model(job, name, src, say)?;
+        let file = models::model_file(job, name, src, say)?;
         let bytes = std::fs::read(&file)
             .with_context(|| format!("models.{name}: cannot read {}", file.display()))?;
         let (model, meta) = bayesteer_bnn::Model::from_bytes(&bytes, &file)
