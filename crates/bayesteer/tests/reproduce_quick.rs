@@ -47,6 +47,8 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         "models/bnn.safetensors",
         "models/dnn.safetensors",
         "models/bnn.loss.csv",
+        "models/dagger.safetensors",
+        "models/dagger/dagger.csv",
         "figures/loss.png",
     ] {
         assert!(a.join(f).is_file(), "{f} missing");
@@ -73,7 +75,7 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         serde_json::from_str(&std::fs::read_to_string(a.join("results.json")).unwrap()).unwrap();
     assert_eq!(
         rows.len(),
-        tests.len() * 5,
+        tests.len() * 7,
         "a row per track and controller"
     );
     // `recommended` is listed with its model file and its trigger, planned
@@ -96,7 +98,21 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         );
         assert_eq!(rec["trigger"], std["trigger"], "{rec} {std}");
         assert_eq!(row("dnn-alone")["model_file"], "models/dnn.safetensors");
+        // The DAgger BNN, alone and under the recommended controller, with
+        // its own file and calibration, trained on the same track only.
+        for c in ["dagger-alone", "dagger-recommended"] {
+            assert_eq!(row(c)["model_file"], "models/dagger.safetensors", "{c}");
+            assert_eq!(row(c)["train_tracks"], rec["train_tracks"], "{c}");
+        }
+        assert_eq!(
+            rec["train_tracks"],
+            serde_json::json!([plan["train_track"]])
+        );
+        let dagger_rec = row("dagger-recommended");
+        assert_eq!(dagger_rec["trigger_planned"], "calibrated:0.01");
+        assert!(dagger_rec["trigger"].as_str().unwrap().starts_with("std:"));
     }
+    assert_eq!(plan["dagger"]["iterations"], 1, "quick: one iteration");
     let rec_plan = plan["controllers"]
         .as_array()
         .unwrap()
@@ -108,6 +124,18 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         "{rec_plan}"
     );
     let readme = std::fs::read_to_string(a.join("README.md")).unwrap();
+    // The models table names each model's file and training tracks.
+    for (name, file) in [
+        ("bnn", "models/bnn.safetensors"),
+        ("dnn", "models/dnn.safetensors"),
+        ("dagger", "models/dagger.safetensors"),
+    ] {
+        let line = readme
+            .lines()
+            .find(|l| l.starts_with(&format!("| {name} |")))
+            .unwrap_or_else(|| panic!("no model row {name} in the README"));
+        assert!(line.contains(&format!("`{file}`")), "{line}");
+    }
     for row in &rows {
         let folder = a.join(row["folder"].as_str().unwrap());
         let report: serde_json::Value =

@@ -1,14 +1,16 @@
 //! `bayesteer reproduce`: the paper's experiment end to end, in one folder.
 //!
 //! 1. collect: the PID expert laps the training track at several speeds;
-//! 2. train: the BNN and its DNN twin on that dataset;
+//! 2. train: the BNN and its DNN twin on that dataset, and a BNN by DAgger
+//!    on the same track ([`crate::dagger`], `models/dagger/`: the expert
+//!    labels the states the network visits);
 //! 3. calibrate: training stores the BNN's calibration in its model file
 //!    (the supervisor's std on the validation split, [`crate::calibrate`]);
 //!    `calibrated:0.01` resolves against it, as every drive does;
 //! 4. drive every test track with each controller (the paper's CoV
 //!    supervisor, our calibrated std supervisor, the project's
-//!    `recommended` controller, the BNN alone, the DNN alone), a worker
-//!    per core;
+//!    `recommended` controller, the BNN alone, the DNN alone, the DAgger
+//!    BNN alone and with the `recommended` controller), a worker per core;
 //! 5. write README.md (the table beside what the paper reports, matched or
 //!    not), results.csv / results.json, figures/, and plan.json with the
 //!    resolved configuration and seeds.
@@ -16,6 +18,7 @@
 //! Every number in the folder comes from this run.
 
 mod claims;
+mod models;
 mod odd;
 mod plan;
 mod results;
@@ -29,8 +32,12 @@ mod sweep_stats;
 pub use claims::{
     Claim, HAIRPIN_LEAD_M, Verdict, claim_for, drive_matches, hairpin_at, judge, summary,
 };
+pub use models::ModelSummary;
 pub use odd::{gaussian_odd_fraction, odd_fraction};
-pub use plan::{ControllerPlan, PAPER_TESTS, PAPER_TRAIN, Plan, TrackSet, plan};
+pub use plan::{
+    ControllerPlan, DAGGER_MODEL, DAGGER_RECOMMENDED, DaggerPlan, PAPER_TESTS, PAPER_TRAIN, Plan,
+    TrackSet, plan,
+};
 pub use results::{ResultRow, verdicts, write_results};
 pub use sweep::{
     ALONE, Design, SWEEP_TRIGGERS, Setting, SweepConfig, SweepDrive, SweepGrid, SweepResult, sweep,
@@ -43,7 +50,7 @@ pub use sweep_stats::{
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{EpochStats, Kind, Model, ModelMetadata};
+use bayesteer_bnn::{EpochStats, Kind};
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_supervisor::{SupervisorConfig, Trigger};
 use serde::Serialize;
@@ -55,6 +62,7 @@ use crate::figures::{MapColouring, drive_map, drive_timeseries, loss_curves};
 use crate::outputs::write_atomic;
 use crate::parallel::parallel_map;
 use crate::train::{TrainJob, train};
+use models::{TrainedModel, train_dagger};
 
 /// What to run.
 #[derive(Debug, Clone)]
@@ -161,21 +169,21 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
             outcome.history.epochs_run(),
             outcome.history.best_val_loss
         ));
-        let (model, meta) = crate::train::load_model(&tj.out)?;
-        models.push((kind, tj.out.clone(), model, meta, outcome.history));
+        models.push(TrainedModel::load(name, tj.out.clone(), outcome.history)?);
     }
+    models.push(train_dagger(&plan, out, job.force, say)?);
     std::fs::create_dir_all(out.join("figures"))?;
     let curves: Vec<(&str, &bayesteer_bnn::History)> =
-        models.iter().map(|m| (m.0.as_str(), &m.4)).collect();
+        models.iter().map(|m| (m.name, &m.history)).collect();
     loss_curves(&curves).save_png(&out.join("figures/loss.png"))?;
 
     let threshold = match crate::calibrate::resolve_trigger(
         &Trigger::Calibrated {
             alpha: plan.calibration_alpha,
         },
-        &models[0].2,
-        &models[0].3,
-        &models[0].1.display().to_string(),
+        &models[0].model,
+        &models[0].meta,
+        &models[0].path.display().to_string(),
         bayesteer_bnn::Estimator::Mc,
         plan.samples,
     )? {
@@ -202,12 +210,11 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
         job.repeats
     ));
     let results = parallel_map(&tasks, job.jobs, |_, (track, c, k)| {
-        let (_, path, model, meta, _) = if c.model == "dnn" {
-            &models[1]
-        } else {
-            &models[0]
-        };
-        run_one(&plan, out, track, c, *k, path, model, meta)
+        let m = models
+            .iter()
+            .find(|m| m.name == c.model)
+            .with_context(|| format!("controller {}: no model `{}`", c.name, c.model))?;
+        run_one(&plan, out, track, c, *k, m)
             .with_context(|| format!("driving {track} with {}", c.name))
     });
     for ((track, c, k), r) in tasks.iter().zip(&results) {
@@ -226,9 +233,8 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
         }
     }
     let done = results.into_iter().collect::<Result<Vec<_>>>()?;
-    let histories: Vec<(&str, &bayesteer_bnn::History)> =
-        models.iter().map(|m| (m.0.as_str(), &m.4)).collect();
-    write_results(out, &plan, &done, &histories, threshold, collected.samples)?;
+    let trained: Vec<ModelSummary> = models.iter().map(|m| m.summary(out)).collect();
+    write_results(out, &plan, &done, &trained, threshold, collected.samples)?;
     say(&format!("wrote {}", out.join("README.md").display()));
     Ok(done)
 }
@@ -246,17 +252,15 @@ fn prepare_folder(out: &Path, force: bool) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))
 }
 
-#[allow(clippy::too_many_arguments)]
 fn run_one(
     plan: &Plan,
     out: &Path,
     track: &str,
     c: &ControllerPlan,
     repeat: u32,
-    model_path: &Path,
-    model: &Model,
-    meta: &ModelMetadata,
+    trained: &TrainedModel,
 ) -> Result<DriveResult> {
+    let (model_path, model, meta) = (&trained.path, &trained.model, &trained.meta);
     let planned: Trigger = c.trigger.parse()?;
     let (seed, folder) = if repeat == 0 {
         (

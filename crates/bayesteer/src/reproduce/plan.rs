@@ -47,6 +47,12 @@ pub const PAPER_TESTS: [&str; 4] = [
     "torcs:spring",
 ];
 
+/// The DAgger BNN's name: its controllers' `model`, its file
+/// `models/dagger.safetensors`.
+pub const DAGGER_MODEL: &str = "dagger";
+/// The recommended controller on the DAgger BNN.
+pub const DAGGER_RECOMMENDED: &str = "dagger-recommended";
+
 /// One controller of the comparison.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControllerPlan {
@@ -54,7 +60,7 @@ pub struct ControllerPlan {
     pub name: String,
     /// What it is, for the table.
     pub label: String,
-    /// `bnn` or `dnn`.
+    /// `bnn`, `dnn` or `dagger` (the DAgger BNN).
     pub model: String,
     /// The trigger (`never`: the network alone). `calibrated:ALPHA` is
     /// resolved against the model file's stored calibration when the drive
@@ -65,6 +71,19 @@ pub struct ControllerPlan {
     /// driver replace the plan's defaults.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settings: Option<ControllerSettings>,
+}
+
+/// How `reproduce` trains its DAgger BNN ([`crate::dagger`]): on the
+/// training track, from the plan's laps and training settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DaggerPlan {
+    /// Iterations in all (iteration 0 is the pure imitation).
+    pub iterations: u32,
+    /// The expert's share of the ticks at iteration `i >= 1`:
+    /// `beta_decay^i`.
+    pub beta_decay: f64,
+    /// Each iteration starts from the previous one's weights.
+    pub warm_start: bool,
 }
 
 /// The resolved experiment.
@@ -84,8 +103,11 @@ pub struct Plan {
     pub every: u32,
     /// Hidden layers of both networks.
     pub hidden: Vec<usize>,
-    /// Training settings of both networks.
+    /// Training settings of both networks (and of every DAgger
+    /// iteration).
     pub train: TrainConfig,
+    /// The DAgger BNN's schedule.
+    pub dagger: DaggerPlan,
     /// Controllers driven on every test track.
     pub controllers: Vec<ControllerPlan>,
     /// MC samples per tick.
@@ -169,7 +191,7 @@ pub fn plan(set: TrackSet, quick: bool, seed: u64) -> Result<Plan> {
         ),
         ControllerPlan {
             trigger: recommended.trigger.to_string(),
-            settings: Some(recommended),
+            settings: Some(recommended.clone()),
             ..c(
                 crate::recommended::NAME,
                 "BNN + the project's recommended controller",
@@ -179,6 +201,17 @@ pub fn plan(set: TrackSet, quick: bool, seed: u64) -> Result<Plan> {
         },
         c("bnn-alone", "BNN alone", "bnn", "never"),
         c("dnn-alone", "DNN alone", "dnn", "never"),
+        ControllerPlan {
+            trigger: recommended.trigger.to_string(),
+            settings: Some(recommended.clone()),
+            ..c(
+                DAGGER_RECOMMENDED,
+                "DAgger BNN + the project's recommended controller",
+                DAGGER_MODEL,
+                "",
+            )
+        },
+        c("dagger-alone", "DAgger BNN alone", DAGGER_MODEL, "never"),
     ];
     // A prior std of 0.1 fits these small steering targets far better than
     // 1.0 (measured: validation loss -3.1 against -0.8 per row after 80
@@ -214,6 +247,11 @@ pub fn plan(set: TrackSet, quick: bool, seed: u64) -> Result<Plan> {
         every: if quick { 20 } else { 5 },
         hidden: PAPER_HIDDEN.to_vec(),
         train,
+        dagger: DaggerPlan {
+            iterations: if quick { 1 } else { 5 },
+            beta_decay: 0.5,
+            warm_start: true,
+        },
         controllers,
         samples: if quick { 10 } else { 30 },
         hysteresis: 50,

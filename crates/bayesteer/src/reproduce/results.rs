@@ -8,12 +8,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::Result;
-use bayesteer_bnn::History;
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::track::hairpin::hairpins;
 use serde::Serialize;
 
 use super::claims::{Claim, Verdict, claim_for, drive_matches, judge, summary};
+use super::models::ModelSummary;
 use super::odd::{gaussian_odd_fraction, odd_fraction};
 use super::{DriveResult, Plan};
 use crate::outputs::write_atomic;
@@ -33,6 +33,8 @@ pub struct ResultRow {
     pub trigger_planned: String,
     /// The model file driven, relative to the results folder.
     pub model_file: String,
+    /// The tracks of that model's training data.
+    pub train_tracks: Vec<String>,
     /// Lap completed.
     pub completed: bool,
     /// Crash position, m (none: no crash).
@@ -74,7 +76,7 @@ fn plan_claim(plan: &Plan, track: &str) -> Claim {
     claim_for(track, role)
 }
 
-fn rows(plan: &Plan, results: &[DriveResult]) -> Result<Vec<ResultRow>> {
+fn rows(plan: &Plan, results: &[DriveResult], models: &[ModelSummary]) -> Result<Vec<ResultRow>> {
     let mut out = Vec::new();
     for r in results {
         let claim = plan_claim(plan, &r.track);
@@ -93,6 +95,11 @@ fn rows(plan: &Plan, results: &[DriveResult]) -> Result<Vec<ResultRow>> {
             trigger: r.trigger.clone(),
             trigger_planned: r.controller.trigger.clone(),
             model_file: r.model_file.clone(),
+            train_tracks: models
+                .iter()
+                .find(|m| m.file == r.model_file)
+                .map(|m| m.train_tracks.clone())
+                .unwrap_or_default(),
             completed: rep.completed,
             crashed_at_s: rep.crash.map(|c| c.s),
             handovers: rep.handover_count,
@@ -246,17 +253,28 @@ const RESULT_COLUMNS: [Column<ResultRow>; 14] = [
     }),
 ];
 
+const MODEL_COLUMNS: [Column<ModelSummary>; 6] = [
+    ("model", |m| m.name.clone()),
+    ("kind", |m| m.kind.clone()),
+    ("file", |m| format!("`{}`", m.file)),
+    ("training tracks", |m| m.train_tracks.join(", ")),
+    ("training", |m| m.training.clone()),
+    ("epochs, best validation loss", |m| {
+        format!("{}, {:.5}", m.epochs_run, m.best_val_loss)
+    }),
+];
+
 /// Writes README.md, results.csv, results.json, claims.json and
 /// reports.json into `out`.
 pub fn write_results(
     out: &Path,
     plan: &Plan,
     results: &[DriveResult],
-    histories: &[(&str, &History)],
+    models: &[ModelSummary],
     threshold: f64,
     samples: u64,
 ) -> Result<()> {
-    let rows = rows(plan, results)?;
+    let rows = rows(plan, results, models)?;
     let verdicts = verdicts(plan, results)?;
     write_atomic(&out.join("results.csv"), results_csv(&rows).as_bytes())?;
     write_atomic(
@@ -338,17 +356,12 @@ pub fn write_results(
         threshold,
         100.0 * (1.0 - plan.calibration_alpha)
     );
-    for (name, h) in histories {
-        let _ = writeln!(
-            md,
-            "- {}: {} epochs ({:?}), best epoch {}, validation loss {:.5}",
-            name.to_uppercase(),
-            h.epochs_run(),
-            h.stop,
-            h.best_epoch,
-            h.best_val_loss
-        );
-    }
+    let _ = writeln!(
+        md,
+        "## Models\n\nThe tracks each model saw are read from its model file (the tracks of its \
+         training data); none of them is a test track.\n"
+    );
+    markdown(&mut md, &MODEL_COLUMNS, models);
     let _ = writeln!(md, "\n## Results\n");
     markdown(&mut md, &RESULT_COLUMNS, &rows);
     let _ = writeln!(
@@ -357,8 +370,10 @@ pub fn write_results(
          ticks); `bnn-std` is ours (std above the calibrated threshold, sound where the mean steer \
          is near zero, where CoV explodes); `recommended` is the project's recommended controller \
          (crates/bayesteer/src/recommended.rs: its estimator, trigger, hand-back rule and least \
-         manual time); `bnn-alone` and `dnn-alone` drive without a supervisor. Off track: \
-         simulated time with |trackPos| > 1.\n"
+         manual time); `bnn-alone` and `dnn-alone` drive without a supervisor; `dagger-alone` \
+         and `dagger-recommended` are the DAgger BNN alone and under the recommended \
+         controller (calibrated on its own validation split). Off track: simulated time with \
+         |trackPos| > 1.\n"
     );
     let _ = writeln!(md, "## The paper's claims\n");
     md.push_str(&claims_table(&verdicts));
