@@ -3,7 +3,7 @@
 
 use bayesteer::collect::CollectJob;
 use bayesteer::reproduce::{self, TrackSet};
-use bayesteer_bnn::TrainConfig;
+use bayesteer_bnn::{Kind, TrainConfig};
 
 fn read(name: &str) -> String {
     let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/");
@@ -49,6 +49,7 @@ fn every_config_file_is_covered() {
         names,
         [
             "collect-forza.toml",
+            "study-dagger.toml",
             "study-default.toml",
             "study-faults.toml",
             "study-quick.toml",
@@ -62,6 +63,7 @@ fn every_config_file_is_covered() {
 #[test]
 fn study_configs_parse_and_validate() {
     for name in [
+        "study-dagger.toml",
         "study-default.toml",
         "study-faults.toml",
         "study-quick.toml",
@@ -69,6 +71,44 @@ fn study_configs_parse_and_validate() {
     ] {
         let c = bayesteer::study::config::StudyConfig::from_toml(&read(name), name).unwrap();
         c.validate().unwrap_or_else(|e| panic!("{name}: {e:#}"));
+    }
+}
+
+/// The DAgger study compares the pure-imitation BNN and a DAgger BNN, both
+/// trained on Forza only, alone and calibrated, on test tracks only, at
+/// 60, 70 and 80 mph.
+#[test]
+fn dagger_study_compares_the_two_bnns_on_the_test_grid() {
+    use bayesteer::study::{Grid, StudyConfig};
+    let c = StudyConfig::from_toml(&read("study-dagger.toml"), "study-dagger.toml").unwrap();
+    let plain = c.models["bnn"].train.as_ref().unwrap();
+    let dagger = c.models["dagger"].dagger.as_ref().unwrap();
+    assert_eq!((plain.kind, dagger.kind), (Kind::Bnn, Kind::Bnn));
+    assert_eq!(
+        (plain.track.as_str(), dagger.track.as_str()),
+        ("torcs:forza", "torcs:forza")
+    );
+    assert!(dagger.iterations >= 2);
+    assert!(
+        c.tracks.iter().all(|t| Grid::of(t) == Grid::Test),
+        "{:?}",
+        c.tracks
+    );
+    for t in reproduce::PAPER_TESTS {
+        assert!(c.tracks.iter().any(|x| x == t), "{t}");
+    }
+    assert_eq!(c.scenarios, ["nominal", "fast", "faster"]);
+    for (name, model, calibrated) in [
+        ("dagger-alone", "dagger", false),
+        ("dagger-std", "dagger", true),
+    ] {
+        let d = &c.controller_defs[name];
+        assert_eq!(d.model.as_deref(), Some(model));
+        assert_eq!(d.trigger.starts_with("calibrated"), calibrated, "{name}");
+        assert!(c.controllers.iter().any(|k| k == name));
+    }
+    for builtin in ["bnn-alone", "bnn-std"] {
+        assert!(c.controllers.iter().any(|k| k == builtin));
     }
 }
 
@@ -92,4 +132,70 @@ fn sweep_config_parses_and_validates() {
     assert!(s.iter().any(|x| x.every == 1));
     assert_eq!(c.train_track, reproduce::PAPER_TRAIN);
     assert_eq!(c.test_tracks, reproduce::PAPER_TESTS);
+}
+
+/// The README's table of the tracks each shipped model saw, built from
+/// reproduce's plans and the study configs: what the README must say.
+fn seen_tracks_table() -> String {
+    use bayesteer::study::StudyConfig;
+    let mut md = String::from(
+        "| where | model | kind | trained by | training tracks |\n|---|---|---|---|---|\n",
+    );
+    for (set, flag) in [(TrackSet::Torcs, "torcs"), (TrackSet::Project, "project")] {
+        let plan = reproduce::plan(set, false, 0).unwrap();
+        let iterations = plan.dagger.iterations;
+        for (model, kind, how) in [
+            ("bnn", "bnn", "imitation".to_string()),
+            ("dnn", "dnn", "imitation".to_string()),
+            ("dagger", "bnn", format!("DAgger, {iterations} iterations")),
+        ] {
+            md.push_str(&format!(
+                "| `reproduce --tracks {flag}` | {model} | {kind} | {how} | {} |\n",
+                plan.train_track
+            ));
+        }
+    }
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs");
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("study-"))
+        .collect();
+    names.sort();
+    for name in names {
+        let c = StudyConfig::from_toml(&read(&name), &name).unwrap();
+        for (model, src) in &c.models {
+            let (kind, how, tracks) = match (&src.train, &src.dagger) {
+                (Some(t), _) => (t.kind, "imitation".to_string(), t.track.clone()),
+                (None, Some(d)) => (
+                    d.kind,
+                    format!("DAgger, {} iterations", d.iterations),
+                    d.track.clone(),
+                ),
+                (None, None) => continue,
+            };
+            md.push_str(&format!(
+                "| `configs/{name}` | {model} | {kind} | {how} | {} |\n",
+                tracks.replace(',', ", ")
+            ));
+        }
+    }
+    md
+}
+
+/// The README says which tracks each model saw, generated from the plans
+/// and configs (this test prints the table to paste when they change).
+#[test]
+fn readme_says_which_tracks_each_model_saw() {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md");
+    let readme = std::fs::read_to_string(p).unwrap();
+    let (start, end) = ("<!-- seen-tracks: start -->\n", "<!-- seen-tracks: end -->");
+    let a = readme.find(start).expect("the README's seen-tracks marker") + start.len();
+    let b = readme[a..].find(end).expect("the end marker") + a;
+    let want = seen_tracks_table();
+    assert_eq!(
+        &readme[a..b],
+        want,
+        "README.md's table of training tracks is out of date; paste:\n{want}"
+    );
 }
