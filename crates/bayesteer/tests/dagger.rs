@@ -211,6 +211,7 @@ fn a_warm_started_iteration_begins_where_the_previous_one_ended() {
     let best0 = warm.rows[0].val_loss;
     let warm1 = first_val_loss(&dir.path().join("warm"), 1);
     let fresh1 = first_val_loss(&dir.path().join("fresh"), 1);
+    eprintln!("iteration 0 best {best0}, iteration 1 first epoch: warm {warm1}, fresh {fresh1}");
     // Iteration 1 starts at iteration 0's fit (its validation split holds
     // the new, harder states too), far below where a fresh init starts.
     assert!(

@@ -8,15 +8,10 @@ use std::path::Path;
 
 use bayesteer::study::{StudyConfig, StudyJob, study};
 
-const TINY: &str = r#"
-tracks = ["longmere"]
-scenarios = ["nominal"]
-controllers = ["dagger-alone", "dagger-std"]
-repeats = 1
-time_limit_s = 6.0
-samples = 10
-log_every = 50
+mod study_common;
 
+/// The DAgger model and the controllers on it.
+const DAGGER: &str = r#"
 [models.dagger.dagger]
 kind = "bnn"
 track = "oakfield"
@@ -37,6 +32,19 @@ model = "dagger"
 trigger = "calibrated"
 "#;
 
+/// The shared tiny study on longmere with the two DAgger controllers, one
+/// repeat, and `dagger` as the DAgger model's section (the study's `bnn`
+/// model is used by no controller, so never trained).
+fn tiny_with(dagger: &str) -> String {
+    study_common::tiny("\"longmere\"", "\"dagger-alone\", \"dagger-std\"", 6.0)
+        .replace("repeats = 2", "repeats = 1")
+        + dagger
+}
+
+fn tiny() -> String {
+    tiny_with(DAGGER)
+}
+
 fn run(text: &str, out: &Path, resume: bool) -> anyhow::Result<usize> {
     let job = StudyJob {
         config: StudyConfig::from_toml(text, "tiny-dagger")?,
@@ -56,7 +64,7 @@ fn bytes(p: &Path) -> Vec<u8> {
 fn a_study_trains_its_dagger_model_drives_with_it_and_reuses_it() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    assert_eq!(run(TINY, &a, false).unwrap(), 2);
+    assert_eq!(run(&tiny(), &a, false).unwrap(), 2);
     let model = a.join("models/dagger.safetensors");
     let folder = a.join("models/dagger.dagger");
     // The last iteration's network is the study's model.
@@ -84,14 +92,14 @@ fn a_study_trains_its_dagger_model_drives_with_it_and_reuses_it() {
 
     // Same seed, the same model (parameters and metadata; the safetensors
     // header's key order is not fixed).
-    assert_eq!(run(TINY, &b, false).unwrap(), 2);
+    assert_eq!(run(&tiny(), &b, false).unwrap(), 2);
     let load = |p: &Path| bayesteer_bnn::Model::load(p).unwrap();
     assert!(load(&model) == load(&b.join("models/dagger.safetensors")));
     assert_eq!(bytes(&a.join("results.csv")), bytes(&b.join("results.csv")));
 
     // Resuming reuses the trained model (its file is not written again).
     let before = std::fs::metadata(&model).unwrap().modified().unwrap();
-    assert_eq!(run(TINY, &a, true).unwrap(), 0);
+    assert_eq!(run(&tiny(), &a, true).unwrap(), 0);
     assert_eq!(
         std::fs::metadata(&model).unwrap().modified().unwrap(),
         before
@@ -103,30 +111,30 @@ fn bad_dagger_models_are_refused_by_name_before_anything_runs() {
     let dir = tempfile::tempdir().unwrap();
     let cases = [
         (
-            TINY.replace("track = \"oakfield\"", "track = \"oakfield,longmere\""),
+            tiny_with(&DAGGER.replace("track = \"oakfield\"", "track = \"oakfield,longmere\"")),
             "models.dagger.dagger.track: `longmere` is also a test track",
         ),
         (
-            TINY.replace("warm_start = true", "warm_start = true\nwarm_stat = true"),
+            tiny_with(&DAGGER.replace("warm_start = true", "warm_start = true\nwarm_stat = true")),
             "warm_stat",
         ),
         (
-            TINY.replace("iterations = 2", "iterations = 0"),
+            tiny_with(&DAGGER.replace("iterations = 2", "iterations = 0")),
             "iterations must be at least 1",
         ),
         (
-            TINY.replace("iterations = 2", "iterations = 2\nbeta = [1.5]"),
+            tiny_with(&DAGGER.replace("iterations = 2", "iterations = 2\nbeta = [1.5]")),
             "beta must be in [0, 1]",
         ),
         (
-            TINY.replace("epochs = 3", "epochs = 0"),
+            tiny_with(&DAGGER.replace("epochs = 3", "epochs = 0")),
             "models.dagger.dagger",
         ),
         (
-            TINY.replace(
+            tiny_with(&DAGGER.replace(
                 "[models.dagger.dagger]",
                 "[models.dagger]\nfile = \"m.safetensors\"\n[models.dagger.dagger]",
-            ),
+            )),
             "only one of `file`, `train` and `dagger`",
         ),
     ];
