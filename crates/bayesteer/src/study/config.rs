@@ -134,7 +134,9 @@ pub struct ModelSource {
 /// A model the study trains with DAgger: the fields of [`TrainSource`]
 /// (the training settings, the same every iteration), then the DAgger
 /// schedule. `track` may list several tracks, comma separated, none of
-/// them a test track of the study.
+/// them a test track of the study. (The training fields are repeated, not
+/// a flattened `TrainSource`: serde cannot refuse unknown fields of a
+/// flattened struct.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DaggerSource {
