@@ -34,6 +34,7 @@ mod dataset;
 mod history;
 mod model;
 mod model_file;
+mod model_header;
 mod packed_kernels;
 mod packed_moments;
 mod predict;

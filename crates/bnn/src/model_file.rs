@@ -230,6 +230,7 @@ impl Model {
             );
         }
         let bytes = safetensors::serialize(views, Some(header)).map_err(|e| ser(e.to_string()))?;
+        let bytes = crate::model_header::canonical(&bytes).map_err(ser)?;
         let dir = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
             _ => Path::new("."),

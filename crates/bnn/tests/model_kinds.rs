@@ -1,7 +1,7 @@
 //! Model files of every kind: round trip, the official layout of the
 //! ensemble's and dropout's tensors, a file of one kind loaded as another
 //! is a clear error, and a truncated or corrupted file of each kind is
-//! refused without a panic.
+//! refused without a panic; the same model saved twice is the same bytes.
 
 mod common;
 
@@ -44,6 +44,23 @@ fn saved(kind: Kind, dir: &Path) -> (Model, std::path::PathBuf) {
     let path = dir.join(format!("{kind}.safetensors"));
     m.save(&path, &meta(), false).unwrap();
     (m, path)
+}
+
+#[test]
+fn the_same_model_saved_again_is_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    for kind in Kind::ALL {
+        let (m, path) = saved(kind, dir.path());
+        let first = std::fs::read(&path).unwrap();
+        for i in 0..4 {
+            let again = dir.path().join(format!("{kind}-{i}.safetensors"));
+            m.save(&again, &meta(), false).unwrap();
+            assert!(
+                std::fs::read(&again).unwrap() == first,
+                "{kind}: save {i} differs"
+            );
+        }
+    }
 }
 
 #[test]
