@@ -9,7 +9,8 @@ supervisor hands the wheel to a safety driver when the network is unsure.
   :class:`Supervisor`, :func:`drive`, :class:`DriveSession` (a drive tick by
   tick), :func:`eval`, :mod:`bayesteer.study` (a grid of drives, on threads
   or as Ray tasks; callable as ``bayesteer.study(config, out=...)``) and
-  :mod:`bayesteer.reproduce` (the paper's experiment).
+  :mod:`bayesteer.reproduce` (the paper's experiment), :func:`animate` (a
+  drive log to an animated GIF).
 - The Gymnasium environment ``bayesteer/Lateral-v0``:
   :class:`~bayesteer.env.LateralEnv` and its native vectorised form
   :class:`~bayesteer.vector_env.LateralVectorEnv`, sharing the arguments of
@@ -42,6 +43,7 @@ from bayesteer._core import (
     TrackError,
     World,
     __version__,
+    animate,
     collect,
     dagger,
     drive,
@@ -80,6 +82,7 @@ __all__ = [
     "TrackError",
     "World",
     "__version__",
+    "animate",
     "collect",
     "dagger",
     "drive",

@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from bayesteer.types import (
+    AnimateSummary,
     ControllerSettings,
     DaggerIteration,
     DriveReport,
@@ -44,6 +45,7 @@ __all__ = [
     "World",
     "WorldBatch",
     "__version__",
+    "animate",
     "collect",
     "dagger",
     "drive",
@@ -427,6 +429,24 @@ def drive(
     instead of ``supervisor``, ``estimator`` and ``safety``. A ``calibrated[:ALPHA]`` trigger
     reads the model's stored calibration (``ModelError`` without one, ``ConfigError`` for a bad
     alpha or another sample count)."""
+def animate(
+    log: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    *,
+    from_s: float | None = None,
+    to_s: float | None = None,
+    fps: float = 10.0,
+    speedup: float = 1.0,
+    width: int = 960,
+    history_s: float = 10.0,
+    jobs: int = 0,
+    force: bool = False,
+) -> AnimateSummary:
+    """Animate the drive log ``log`` (``drive.mcap``) as the GIF ``out``: the map with the car,
+    its rays and the line coloured by who drove, beside the network's statistics scrolling.
+    ``DatasetError`` for a file that is not a drive log; a cut-off log is drawn up to the cut
+    (``truncated`` says where)."""
+
 def reproduce(
     out: str | os.PathLike[str],
     *,

@@ -12,6 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "AnimateSummary",
     "Calibration",
     "ControllerSettings",
     "CrashInfo",
@@ -403,6 +404,20 @@ class TakeoverDriver(TypedDict):
     beyond_grip_states: int
     recovered_within_grip: int
     recovered_within_grip_fraction: float
+
+
+class AnimateSummary(TypedDict):
+    """:func:`bayesteer.animate`'s result: the GIF written, its frames and
+    size, the drive time animated, and how the log is cut off (``None``
+    for a complete log)."""
+
+    out: str
+    frames: int
+    width: int
+    height: int
+    bytes: int
+    window_s: tuple[float, float]
+    truncated: str | None
 
 
 class TakeoverSummary(TypedDict):

@@ -135,6 +135,12 @@ impl EvalOutcome {
 /// Checks the tracks, runs the drives and writes the table (a row per
 /// track, failed drives included); rows come back in track order.
 pub fn eval(job: &EvalJob) -> Result<EvalOutcome> {
+    eval_with_progress(job, &|_| {})
+}
+
+/// [`eval`], calling `on_drive(track)` (from the worker thread) as each
+/// track's drive ends.
+pub fn eval_with_progress(job: &EvalJob, on_drive: &(dyn Fn(&str) + Sync)) -> Result<EvalOutcome> {
     if job.tracks.is_empty() {
         bail!("no tracks given");
     }
@@ -163,10 +169,12 @@ pub fn eval(job: &EvalJob) -> Result<EvalOutcome> {
         dj.track = track.clone();
         dj.out = job.out.as_ref().map(|o| o.join(track_folder(track)));
         // A panic is a bug, but it fails this row, not the others.
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             drive_model(&dj, &model, &meta, &mut |_| {}).map(|o| o.report)
         }))
-        .unwrap_or_else(|p| Err(anyhow!("the drive panicked: {}", panic_text(&p))))
+        .unwrap_or_else(|p| Err(anyhow!("the drive panicked: {}", panic_text(&p))));
+        on_drive(track);
+        r
     });
     let rows = job
         .tracks

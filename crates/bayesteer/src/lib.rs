@@ -3,12 +3,15 @@
 //! The pipelines that compose the simulator, the network and the supervisor:
 //! `collect` (expert laps to a dataset), `train` (dataset to a model file),
 //! `drive` (a model, a track and a supervisor to a log and a report) and
-//! `eval` (drive over many tracks), `dagger` (imitation on the states the
+//! `eval` (drive over many tracks), `animate` (a drive log to an animated
+//! GIF), `dagger` (imitation on the states the
 //! network visits), and the lateral task of the Gymnasium envs
 //! ([`lateral`]). The `bayesteer` binary is a thin clap
 //! front end over them.
 
 pub mod plot;
+
+pub mod animate;
 
 pub mod figures;
 pub mod outputs;

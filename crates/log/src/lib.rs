@@ -65,6 +65,7 @@ pub use channels::{
 pub use dataset::{Dataset, FileRows, read_dataset};
 pub use error::{LogError, Result};
 pub use metadata::{FORMAT, LogKind, LogMetadata, METADATA_NAME};
+pub use reader::{End as LogEnd, Event as LogEvent, walk as walk_log};
 pub use recover::{Truncation, read_dataset_recover};
 pub use scene::TrackLine;
 pub use schemas::SchemaDef;

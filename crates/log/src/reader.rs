@@ -3,6 +3,10 @@
 //! middle (a killed writer) is reported with the byte where the last
 //! complete record ends.
 //!
+//! Public as [`crate::walk_log`] for readers of other kinds of log (the
+//! `bayesteer` crate's drive log reader); datasets use it through
+//! [`crate::read_dataset`].
+//!
 //! Built on the mcap crate's sans-io [`LinearReader`] (chunks emitted whole
 //! and read with [`mcap::read::ChunkReader`], which checks their CRC; the
 //! data and summary section CRCs are checked too). Any byte sequence gives
@@ -19,7 +23,7 @@ use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use crate::error::{LogError, Result};
 
 /// One thing found in the file.
-pub(crate) enum Event<'a> {
+pub enum Event<'a> {
     /// A metadata record.
     Metadata {
         /// Its name.
@@ -42,7 +46,7 @@ pub(crate) enum Event<'a> {
 
 /// How the walk ended.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) enum End {
+pub enum End {
     /// Read to the end magic; all CRCs matched.
     Complete,
     /// The file stops being readable at `valid_up_to`.
@@ -83,7 +87,7 @@ impl Channels {
 /// Walks the MCAP file at `path`, calling `visit` for each metadata record
 /// and message in file order. Errors from `visit` stop the walk and are
 /// returned; damage to the file ends it with [`End::Cut`].
-pub(crate) fn walk(path: &Path, mut visit: impl FnMut(Event<'_>) -> Result<()>) -> Result<End> {
+pub fn walk(path: &Path, mut visit: impl FnMut(Event<'_>) -> Result<()>) -> Result<End> {
     let io = |e: std::io::Error| LogError::Io {
         path: path.to_path_buf(),
         source: e,

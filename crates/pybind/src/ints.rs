@@ -81,6 +81,7 @@ int_args! {
     seed: u64 = "seed" in 0, max_of!(u64);
     jobs: usize = "jobs" in 0, max_of!(usize);
     repeats: u32 = "repeats" in 0, max_of!(u32);
+    width: u32 = "width" in 0, max_of!(u32);
     samples: usize = "n" in 1, crate::model::MAX_SAMPLES as i128;
     worlds: usize = "n" in 0, max_of!(usize);
     ticks: usize = "n" in 0, MAX_TICKS as i128;

@@ -15,8 +15,10 @@
 //! `read_dataset`, `train`), [`supervisor`] (`Supervisor`), [`drive`]
 //! (`drive`, `eval`: reports and per-tick logs), [`session`] (`DriveSession`,
 //! a drive tick by tick), [`study`] (`study`: a grid of drives and its table),
-//! [`study_cells`] (a study's stages for the Ray runner in Python).
+//! [`study_cells`] (a study's stages for the Ray runner in Python),
+//! [`animate`] (`animate`: a drive log to a GIF).
 
+pub mod animate;
 pub mod arrays;
 pub mod batch;
 pub mod drive;
@@ -60,6 +62,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(drive::eval, m)?)?;
     m.add_function(wrap_pyfunction!(drive::recommended_controller, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::reproduce, m)?)?;
+    m.add_function(wrap_pyfunction!(animate::animate, m)?)?;
     m.add_function(wrap_pyfunction!(study::study, m)?)?;
     m.add_function(wrap_pyfunction!(study_cells::study_prepare, m)?)?;
     m.add_function(wrap_pyfunction!(study_cells::study_cell, m)?)?;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use bayesteer::drive::{DriveJob, drive};
-use bayesteer::eval::{EvalJob, check_tracks, eval, table_markdown};
+use bayesteer::eval::{EvalJob, check_tracks, eval_with_progress, table_markdown};
 use bayesteer::expert::ExpertKind;
 use bayesteer_bnn::Estimator;
 use bayesteer_sim::lidar::{LidarParams, SensorFault};
@@ -171,6 +171,7 @@ impl DriveArgs {
             "{prefix} [{bar:30}] {percent:>3}% {msg} ({elapsed})",
         );
         pb.set_prefix(self.track.clone());
+        progress::stage(ctx, &format!("drive: driving {}", self.track));
         let outcome = drive(&job, &mut |p| {
             pb.set_position((p.fraction * 1000.0) as u64);
             pb.set_message(format!(
@@ -205,14 +206,31 @@ pub struct EvalArgs {
 
 impl EvalArgs {
     /// Runs the command.
-    pub fn run(self, _ctx: &Context) -> anyhow::Result<()> {
+    pub fn run(self, ctx: &Context) -> anyhow::Result<()> {
         let base = self.settings.job(String::new(), None)?;
-        let outcome = eval(&EvalJob {
-            base,
-            tracks: self.tracks.clone(),
-            out: Some(self.out.clone()),
-            jobs: self.jobs,
-        })?;
+        let n = self.tracks.len();
+        let pb = progress::bar(
+            ctx,
+            n as u64,
+            "eval [{bar:30}] {pos}/{len} drives, last: {msg} ({elapsed})",
+        );
+        progress::stage(ctx, &format!("eval: driving {n} tracks"));
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let outcome = eval_with_progress(
+            &EvalJob {
+                base,
+                tracks: self.tracks.clone(),
+                out: Some(self.out.clone()),
+                jobs: self.jobs,
+            },
+            &|track| {
+                let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+                pb.set_message(track.to_string());
+                pb.inc(1);
+                progress::stage(ctx, &format!("eval: drove {track} ({k} of {n})"));
+            },
+        )?;
+        pb.finish_and_clear();
         for w in &outcome.warnings {
             tracing::warn!("{w}");
         }

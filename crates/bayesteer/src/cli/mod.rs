@@ -4,6 +4,7 @@
 //! Adding a command is one variant in [`Command`] (with its doc comment as
 //! the help text) and one file holding its `XxxArgs` and `run`.
 
+mod animate;
 mod collect;
 mod dagger;
 mod drive;
@@ -56,6 +57,9 @@ enum Command {
     Drive(drive::DriveArgs),
     /// Drive a model over many tracks in parallel and write one table.
     Eval(drive::EvalArgs),
+    /// Animate a drive log as a GIF: the map with the car, its rays and
+    /// the line coloured by who drove, beside the network's statistics.
+    Animate(animate::AnimateArgs),
     /// Run the paper's experiment end to end: collect, train the BNN and the
     /// DNN, drive the test tracks with and without the supervisor, and write
     /// the table and figures.
@@ -86,6 +90,7 @@ impl Command {
             Command::Dagger(args) => args.run(ctx),
             Command::Drive(args) => args.run(ctx),
             Command::Eval(args) => args.run(ctx),
+            Command::Animate(args) => args.run(ctx),
             Command::Reproduce(args) => args.run(ctx),
             Command::Study(args) => args.run(ctx),
             Command::TakeoverCheck(args) => args.run(ctx),

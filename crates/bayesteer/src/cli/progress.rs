@@ -1,5 +1,8 @@
-//! Progress bars for long commands (hidden with `-q` or when stderr is not
-//! a terminal).
+//! Progress for long commands: a bar on a terminal's stderr; when stderr
+//! is not a terminal (a log file, a pipe, CI) one line per stage instead;
+//! nothing with `-q`.
+
+use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -15,4 +18,71 @@ pub fn bar(ctx: &Context, len: u64, template: &str) -> ProgressBar {
         pb.set_style(style.progress_chars("=> "));
     }
     pb
+}
+
+/// Says on stderr that a stage starts (or ended), as one line, where no
+/// bar shows it: stderr is not a terminal and `-q` was not given.
+pub fn stage(ctx: &Context, text: &str) {
+    if !ctx.quiet && !std::io::stderr().is_terminal() {
+        eprintln!("{text}");
+    }
+}
+
+/// The stages of a long command that reports itself line by line
+/// (reproduce, study): on a terminal the lines scroll above a spinner that
+/// shows the current stage and the time spent; elsewhere each line is
+/// printed with the time; with `-q` nothing.
+pub struct Stages {
+    pb: Option<ProgressBar>,
+    quiet: bool,
+    start: std::time::Instant,
+}
+
+impl Stages {
+    /// Stages of command `name`.
+    pub fn new(ctx: &Context, name: &str) -> Stages {
+        let pb = (!ctx.quiet && std::io::stderr().is_terminal()).then(|| {
+            let pb = ProgressBar::new_spinner();
+            if let Ok(style) = ProgressStyle::with_template("{spinner} {prefix} [{elapsed}] {msg}")
+            {
+                pb.set_style(style);
+            }
+            pb.set_prefix(name.to_string());
+            pb.enable_steady_tick(std::time::Duration::from_millis(200));
+            pb
+        });
+        Stages {
+            pb,
+            quiet: ctx.quiet,
+            start: std::time::Instant::now(),
+        }
+    }
+
+    /// Reports one stage.
+    pub fn line(&self, text: &str) {
+        if self.quiet {
+            return;
+        }
+        let line = format!("[{:>7.1} s] {text}", self.start.elapsed().as_secs_f64());
+        match &self.pb {
+            Some(pb) => {
+                pb.println(&line);
+                pb.set_message(text.to_string());
+            }
+            None => eprintln!("{line}"),
+        }
+    }
+
+    /// Seconds since the command started.
+    pub fn elapsed_s(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+}
+
+impl Drop for Stages {
+    fn drop(&mut self) {
+        if let Some(pb) = &self.pb {
+            pb.finish_and_clear();
+        }
+    }
 }

@@ -8,7 +8,7 @@ use anyhow::bail;
 use bayesteer::reproduce::{ReproduceJob, SweepConfig, TrackSet, reproduce, sweep};
 use clap::Args;
 
-use super::Context;
+use super::{Context, progress};
 
 /// Arguments of `bayesteer reproduce`.
 #[derive(Debug, Args)]
@@ -47,12 +47,8 @@ pub struct ReproduceArgs {
 impl ReproduceArgs {
     /// Runs the command.
     pub fn run(self, ctx: &Context) -> anyhow::Result<()> {
-        let start = std::time::Instant::now();
-        let mut say = |line: &str| {
-            if !ctx.quiet {
-                eprintln!("[{:>6.1} s] {line}", start.elapsed().as_secs_f64());
-            }
-        };
+        let stages = progress::Stages::new(ctx, "reproduce");
+        let mut say = |line: &str| stages.line(line);
         if let Some(path) = &self.sweep {
             if self.quick || self.tracks.is_some() {
                 bail!(

@@ -9,7 +9,7 @@ use bayesteer::study::config::{DEFAULT_TOML, QUICK_TOML};
 use bayesteer::study::{StudyConfig, StudyJob, study};
 use clap::Args;
 
-use super::Context;
+use super::{Context, progress};
 
 /// Arguments of `bayesteer study`.
 #[derive(Debug, Args)]
@@ -60,19 +60,15 @@ impl StudyArgs {
             force: self.force,
             resume: self.resume,
         };
-        let start = std::time::Instant::now();
-        let quiet = ctx.quiet;
-        let outcome = study(&job, &mut |line| {
-            if !quiet {
-                eprintln!("[{:>7.1} s] {line}", start.elapsed().as_secs_f64());
-            }
-        })?;
-        if !quiet {
+        let stages = progress::Stages::new(ctx, "study");
+        let outcome = study(&job, &mut |line| stages.line(line))?;
+        let elapsed = stages.elapsed_s();
+        drop(stages);
+        if !ctx.quiet {
             eprintln!(
-                "{} cells ({} run now) in {:.1} s",
+                "{} cells ({} run now) in {elapsed:.1} s",
                 outcome.cells.len(),
                 outcome.ran,
-                start.elapsed().as_secs_f64()
             );
         }
         println!("results in {}", self.out.join("README.md").display());

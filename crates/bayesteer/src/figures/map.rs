@@ -62,7 +62,19 @@ pub(crate) struct MapProjection {
     top: f64,
 }
 
+/// The mark of a handover on a map: a safety-driver dot with a white
+/// centre at pixel (`x`, `y`).
+pub(crate) fn handover_marker(c: &mut Canvas, x: f32, y: f32) {
+    c.dot(x, y, 5.0, Rgb::SAFETY);
+    c.dot(x, y, 2.0, Rgb::WHITE);
+}
+
 impl MapProjection {
+    /// Pixels per metre.
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
     /// The pixel of track point (x, y).
     pub fn px(&self, x: f64, y: f64) -> (f32, f32) {
         (
@@ -131,6 +143,39 @@ impl MapFrame {
         }
         f.legend_y = f.canvas.height() - (0.65 * legend) as f32;
         f
+    }
+
+    /// The legend of a map coloured by who drove: the network's and the
+    /// safety driver's colours and the handover marker.
+    pub fn driver_legend(&mut self) {
+        let (c, ly) = (&mut self.canvas, self.legend_y);
+        c.line((20.0, ly), (45.0, ly), Rgb::NETWORK, 3.0);
+        c.text(
+            50.0,
+            ly,
+            "network",
+            TextSize::Small,
+            Anchor::Left,
+            Rgb::BLACK,
+        );
+        c.line((120.0, ly), (145.0, ly), Rgb::SAFETY, 3.0);
+        c.text(
+            150.0,
+            ly,
+            "safety driver",
+            TextSize::Small,
+            Anchor::Left,
+            Rgb::BLACK,
+        );
+        handover_marker(c, 255.0, ly);
+        c.text(
+            265.0,
+            ly,
+            "handover",
+            TextSize::Small,
+            Anchor::Left,
+            Rgb::BLACK,
+        );
     }
 
     /// A colour scale in the legend: `colour` from 0 to 1, named `label`,
@@ -210,7 +255,6 @@ pub fn drive_map(
 ) -> Canvas {
     let mut frame = MapFrame::new(track, size);
     let proj = frame.proj;
-    let ly = frame.legend_y;
     let px = |x: f64, y: f64| proj.px(x, y);
     let c = &mut frame.canvas;
     let max_std = ticks.std.iter().cloned().fold(0.0f64, f64::max).max(1e-12);
@@ -234,44 +278,13 @@ pub fn drive_map(
         for i in 1..ticks.len() {
             if ticks.manual[i] && !ticks.manual[i - 1] {
                 let (x, y) = px(ticks.x[i], ticks.y[i]);
-                c.dot(x, y, 5.0, Rgb::SAFETY);
-                c.dot(x, y, 2.0, Rgb::WHITE);
+                handover_marker(c, x, y);
             }
         }
     }
     frame.finish(track, title);
-    let c = &mut frame.canvas;
     match colouring {
-        MapColouring::Driver => {
-            c.line((20.0, ly), (45.0, ly), Rgb::NETWORK, 3.0);
-            c.text(
-                50.0,
-                ly,
-                "network",
-                TextSize::Small,
-                Anchor::Left,
-                Rgb::BLACK,
-            );
-            c.line((120.0, ly), (145.0, ly), Rgb::SAFETY, 3.0);
-            c.text(
-                150.0,
-                ly,
-                "safety driver",
-                TextSize::Small,
-                Anchor::Left,
-                Rgb::BLACK,
-            );
-            c.dot(255.0, ly, 5.0, Rgb::SAFETY);
-            c.dot(255.0, ly, 2.0, Rgb::WHITE);
-            c.text(
-                265.0,
-                ly,
-                "handover",
-                TextSize::Small,
-                Anchor::Left,
-                Rgb::BLACK,
-            );
-        }
+        MapColouring::Driver => frame.driver_legend(),
         MapColouring::Std => frame.gradient_legend(
             viridis,
             "MC std of the steering",

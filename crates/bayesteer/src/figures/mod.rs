@@ -13,6 +13,8 @@ pub mod track_render;
 
 pub use loss::loss_curves;
 pub use map::{MapColouring, drive_map};
+pub(crate) use map::{MapFrame, MapProjection, handover_marker};
 pub use recovery_map::recovery_map;
 pub use timeseries::drive_timeseries;
+pub(crate) use timeseries::manual_bands;
 pub use track_render::{RenderParams, render_png, render_png_bytes};

@@ -8,6 +8,35 @@ use crate::plot::{Band, Canvas, Chart, HLine, Rgb, Series, column};
 /// CoV is drawn clipped to this magnitude (it is unbounded near a zero mean).
 const COV_CLIP: f64 = 50.0;
 
+/// The stretches where `manual` holds, as bands of the x values `x` (one
+/// per point), shaded in the safety driver's colour.
+pub(crate) fn manual_bands(x: &[f64], manual: &[bool]) -> Vec<Band> {
+    let mut bands = Vec::new();
+    let mut start: Option<f64> = None;
+    for (&xk, &m) in x.iter().zip(manual) {
+        match (m, start) {
+            (true, None) => start = Some(xk),
+            (false, Some(s0)) => {
+                bands.push(Band {
+                    x0: s0,
+                    x1: xk,
+                    color: Rgb::SAFETY,
+                });
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let (Some(s0), Some(&last)) = (start, x.last()) {
+        bands.push(Band {
+            x0: s0,
+            x1: last,
+            color: Rgb::SAFETY,
+        });
+    }
+    bands
+}
+
 /// Five stacked panels against s; `cov_threshold` draws +-threshold lines
 /// when the trigger is the paper's.
 pub fn drive_timeseries(ticks: &TickLog, title: &str, cov_threshold: Option<f64>) -> Canvas {
@@ -27,29 +56,8 @@ pub fn drive_timeseries(ticks: &TickLog, title: &str, cov_threshold: Option<f64>
         }
         x.push(acc);
     }
-    let mut bands = Vec::new();
-    let mut start: Option<f64> = None;
-    for (k, &i) in idx.iter().enumerate() {
-        match (ticks.manual[i], start) {
-            (true, None) => start = Some(x[k]),
-            (false, Some(s0)) => {
-                bands.push(Band {
-                    x0: s0,
-                    x1: x[k],
-                    color: Rgb::SAFETY,
-                });
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let (Some(s0), Some(&last)) = (start, x.last()) {
-        bands.push(Band {
-            x0: s0,
-            x1: last,
-            color: Rgb::SAFETY,
-        });
-    }
+    let manual: Vec<bool> = idx.iter().map(|&i| ticks.manual[i]).collect();
+    let bands = manual_bands(&x, &manual);
     let panel = |title: &str, y_label: &str, series: Vec<Series>, hlines: Vec<HLine>| Chart {
         title: title.into(),
         x_label: "distance along the track, m (shaded: safety driver)".into(),

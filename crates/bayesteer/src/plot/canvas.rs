@@ -14,7 +14,7 @@ use tiny_skia::{
 };
 
 /// An opaque colour.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Rgb(pub u8, pub u8, pub u8);
 
 impl Rgb {
@@ -97,6 +97,7 @@ impl Default for LineStyle {
 }
 
 /// A white canvas of a fixed size in pixels.
+#[derive(Clone)]
 pub struct Canvas {
     pixmap: Pixmap,
 }
@@ -129,6 +130,34 @@ impl Canvas {
                 p.alpha() == 255 && (p.red(), p.green(), p.blue()) == (color.0, color.1, color.2)
             })
             .count()
+    }
+
+    /// The colour of pixel (`x`, `y`) (the canvas is opaque: every drawing
+    /// blends onto its white or filled background); `None` outside it.
+    pub fn pixel(&self, x: u32, y: u32) -> Option<Rgb> {
+        let p = self.pixmap.pixel(x, y)?;
+        Some(Rgb(p.red(), p.green(), p.blue()))
+    }
+
+    /// Every pixel's colour, row by row from the top left.
+    pub fn pixels(&self) -> impl Iterator<Item = Rgb> + '_ {
+        self.pixmap
+            .pixels()
+            .iter()
+            .map(|p| Rgb(p.red(), p.green(), p.blue()))
+    }
+
+    /// Copies `other` onto this canvas with its top left corner at
+    /// (`x`, `y`), px; what falls outside is cut off.
+    pub fn paste(&mut self, other: &Canvas, x: i32, y: i32) {
+        self.pixmap.draw_pixmap(
+            x,
+            y,
+            other.pixmap.as_ref(),
+            &tiny_skia::PixmapPaint::default(),
+            Transform::identity(),
+            None,
+        );
     }
 
     fn paint(color: Rgb, alpha: u8) -> Paint<'static> {
