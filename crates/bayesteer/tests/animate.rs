@@ -411,6 +411,32 @@ fn the_command_refuses_bad_input_without_a_panic() {
         "{text}"
     );
     cli_common::fails(&["animate", &log, "--out", out], &["already exists"]);
+    // Progress: a line per stage on a stderr that is no terminal (here a
+    // pipe), nothing with -q; stdout the same either way.
+    let run = |quiet: bool| {
+        let mut c = cli_common::bin();
+        c.args([
+            "animate", &log, "--out", out, "--from", "1", "--to", "1.5", "--force",
+        ]);
+        if quiet {
+            c.arg("-q");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success());
+        (
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (loud_out, loud_err) = run(false);
+    let (quiet_out, quiet_err) = run(true);
+    assert!(
+        loud_err.contains("animate: reading") && loud_err.contains("animate: drawing 6 frames"),
+        "{loud_err}"
+    );
+    assert_eq!(quiet_err, "");
+    let words = |s: &str| s.split(" in ").next().unwrap_or("").to_string();
+    assert_eq!(words(&loud_out), words(&quiet_out));
 }
 
 /// A two-tick dataset log, as `bayesteer collect` writes them.
