@@ -20,7 +20,7 @@ def drive_log(tmp_path_factory) -> Path:
     bayesteer.train(data, model, kind="bnn", hidden=[8], epochs=1, seed=0)
     run = base / "run"
     report, _ = bayesteer.drive(model, track="oakfield", time_limit_s=1.5, samples=5,
-                                out=run, supervisor={"trigger": "std:0", "on_ticks": 50})
+                                out=str(run), supervisor={"trigger": "std:0", "on_ticks": 50})
     assert report["handover_count"] == 1
     return run / "drive.mcap"
 
