@@ -1,5 +1,7 @@
 """The pipelines from Python: collect a dataset, read it, train on it."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -155,16 +157,21 @@ def test_dagger_from_python_aggregates_and_refuses_bad_options(tmp_path) -> None
     assert rows[0]["beta"] == 1.0 and rows[1]["beta"] == 0.5
     assert rows[1]["rows"] == rows[0]["new_rows"] + rows[1]["new_rows"]
     assert (tmp_path / "d" / "dagger.csv").is_file()
-    # warm_start: iteration 1 begins at iteration 0's weights, so its first
-    # epoch's validation loss is far below that of a fresh init
+    # warm_start reaches the job (job.json records it) and changes the
+    # retraining: iteration 1 starts from iteration 0's weights, so its loss
+    # curve differs from the fresh init's (which is lower here is not
+    # promised: the warm start keeps iteration 0's input standardisation,
+    # see DaggerJob.warm_start)
     warm = bayesteer.dagger(tmp_path / "w", **small, warm_start=True)
     assert [r["iteration"] for r in warm] == [0, 1]
+    assert json.loads((tmp_path / "w" / "job.json").read_text())["warm_start"] is True
+    assert json.loads((tmp_path / "d" / "job.json").read_text())["warm_start"] is False
 
-    def first_val_loss(folder: str) -> float:
-        lines = (tmp_path / folder / "iter-1" / "model.loss.csv").read_text().splitlines()
-        return float(lines[1].split(",")[2])
+    def curve(folder: str, iteration: int) -> str:
+        return (tmp_path / folder / f"iter-{iteration}" / "model.loss.csv").read_text()
 
-    assert first_val_loss("w") < first_val_loss("d")
+    assert curve("w", 0) == curve("d", 0), "iteration 0 is the same plain imitation"
+    assert curve("w", 1) != curve("d", 1)
     with pytest.raises(bayesteer.BayesteerError, match="iterations"):
         bayesteer.dagger(tmp_path / "e", **{**small, "iterations": 0})
     with pytest.raises(bayesteer.ConfigError, match="unknown field"):

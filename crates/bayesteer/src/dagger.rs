@@ -58,7 +58,11 @@ pub struct DaggerJob {
     /// Training settings (the same every iteration, seed included).
     pub train: TrainConfig,
     /// Iteration `i >= 1` starts from iteration `i - 1`'s weights (and its
-    /// input standardisation) instead of a fresh init.
+    /// input standardisation) instead of a fresh init. Known limit: the
+    /// standardisation is iteration 0's, so when the network visited states
+    /// far outside the expert's (a weak iteration 0), the first epochs start
+    /// far above a fresh init's loss (measured: a 5-epoch DNN on oakfield,
+    /// iteration 1's first validation loss 180.5 warm against 1.28 fresh).
     pub warm_start: bool,
     /// MC samples of the network's steering per tick (BNN; a DNN takes 1).
     pub samples: usize,
