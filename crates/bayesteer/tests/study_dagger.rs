@@ -10,27 +10,16 @@ use bayesteer::study::{StudyConfig, StudyJob, study};
 
 mod study_common;
 
-/// The DAgger model and the controllers on it.
-const DAGGER: &str = r#"
-[models.dagger.dagger]
-kind = "bnn"
-track = "oakfield"
-speeds_mph = [50.0]
-every = 40
-hidden = [16, 8]
-epochs = 3
-patience = 0
-iterations = 2
-warm_start = true
-
-[controller_defs.dagger-alone]
-model = "dagger"
-trigger = "never"
-
-[controller_defs.dagger-std]
-model = "dagger"
-trigger = "calibrated"
-"#;
+/// The DAgger model (the tiny model's fields, two warm-started iterations)
+/// and the controllers on it.
+fn dagger_section() -> String {
+    format!(
+        "\n[models.dagger.dagger]\n{}iterations = 2\nwarm_start = true\n\n\
+         [controller_defs.dagger-alone]\nmodel = \"dagger\"\ntrigger = \"never\"\n\n\
+         [controller_defs.dagger-std]\nmodel = \"dagger\"\ntrigger = \"calibrated\"\n",
+        study_common::TINY_MODEL_FIELDS
+    )
+}
 
 /// The shared tiny study on longmere with the two DAgger controllers, one
 /// repeat, and `dagger` as the DAgger model's section (the study's `bnn`
@@ -42,7 +31,7 @@ fn tiny_with(dagger: &str) -> String {
 }
 
 fn tiny() -> String {
-    tiny_with(DAGGER)
+    tiny_with(&dagger_section())
 }
 
 fn run(text: &str, out: &Path, resume: bool) -> anyhow::Result<usize> {
@@ -111,27 +100,32 @@ fn bad_dagger_models_are_refused_by_name_before_anything_runs() {
     let dir = tempfile::tempdir().unwrap();
     let cases = [
         (
-            tiny_with(&DAGGER.replace("track = \"oakfield\"", "track = \"oakfield,longmere\"")),
+            tiny_with(
+                &dagger_section().replace("track = \"oakfield\"", "track = \"oakfield,longmere\""),
+            ),
             "models.dagger.dagger.track: `longmere` is also a test track",
         ),
         (
-            tiny_with(&DAGGER.replace("warm_start = true", "warm_start = true\nwarm_stat = true")),
+            tiny_with(
+                &dagger_section()
+                    .replace("warm_start = true", "warm_start = true\nwarm_stat = true"),
+            ),
             "warm_stat",
         ),
         (
-            tiny_with(&DAGGER.replace("iterations = 2", "iterations = 0")),
+            tiny_with(&dagger_section().replace("iterations = 2", "iterations = 0")),
             "iterations must be at least 1",
         ),
         (
-            tiny_with(&DAGGER.replace("iterations = 2", "iterations = 2\nbeta = [1.5]")),
+            tiny_with(&dagger_section().replace("iterations = 2", "iterations = 2\nbeta = [1.5]")),
             "beta must be in [0, 1]",
         ),
         (
-            tiny_with(&DAGGER.replace("epochs = 3", "epochs = 0")),
+            tiny_with(&dagger_section().replace("epochs = 3", "epochs = 0")),
             "models.dagger.dagger",
         ),
         (
-            tiny_with(&DAGGER.replace(
+            tiny_with(&dagger_section().replace(
                 "[models.dagger.dagger]",
                 "[models.dagger]\nfile = \"m.safetensors\"\n[models.dagger.dagger]",
             )),
