@@ -159,9 +159,9 @@ def test_dagger_from_python_aggregates_and_refuses_bad_options(tmp_path) -> None
     assert (tmp_path / "d" / "dagger.csv").is_file()
     # warm_start reaches the job (job.json records it) and changes the
     # retraining: iteration 1 starts from iteration 0's weights, so its loss
-    # curve differs from the fresh init's (which is lower here is not
-    # promised: the warm start keeps iteration 0's input standardisation,
-    # see DaggerJob.warm_start)
+    # curve differs from the fresh init's (which is lower is not promised:
+    # a weak iteration 0 is a worse start than a fresh init, see
+    # DaggerJob.warm_start)
     warm = bayesteer.dagger(tmp_path / "w", **small, warm_start=True)
     assert [r["iteration"] for r in warm] == [0, 1]
     assert json.loads((tmp_path / "w" / "job.json").read_text())["warm_start"] is True

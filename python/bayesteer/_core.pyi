@@ -382,6 +382,7 @@ def train(
     config: dict[str, Any] | None = None,
     force: bool = False,
     calibration_samples: int = 30,
+    resume: bool = False,
     **kwargs: Any,
 ) -> dict[str, Any]: ...
 

@@ -57,12 +57,14 @@ pub struct DaggerJob {
     pub hidden: Vec<usize>,
     /// Training settings (the same every iteration, seed included).
     pub train: TrainConfig,
-    /// Iteration `i >= 1` starts from iteration `i - 1`'s weights (and its
-    /// input standardisation) instead of a fresh init. Known limit: the
-    /// standardisation is iteration 0's, so when the network visited states
-    /// far outside the expert's (a weak iteration 0), the first epochs start
-    /// far above a fresh init's loss (measured: a 5-epoch DNN on oakfield,
-    /// iteration 1's first validation loss 180.5 warm against 1.28 fresh).
+    /// Iteration `i >= 1` starts from iteration `i - 1`'s function instead
+    /// of a fresh init: its weights re-expressed on the aggregate's input
+    /// standardisation ([`bayesteer_bnn::train_from`]). A start is only as
+    /// good as that function on the states the network visited: a weak
+    /// iteration 0 starts above a fresh init (measured: a 5-epoch DNN of 16
+    /// hidden units on oakfield, iteration 1's first validation loss 1.65
+    /// warm against 0.43 fresh; 180.5 warm when the start kept iteration
+    /// 0's standardisation).
     pub warm_start: bool,
     /// MC samples of the network's steering per tick (BNN; a DNN takes 1).
     pub samples: usize,
@@ -266,6 +268,7 @@ pub fn dagger(job: &DaggerJob, say: &mut dyn FnMut(&str)) -> Result<DaggerOutcom
             out: model_path.clone(),
             force: job.force,
             calibration_samples: job.samples,
+            resume: false,
         };
         let start = match (&previous, job.warm_start) {
             (Some(p), true) => Some(load_model(p)?.0),

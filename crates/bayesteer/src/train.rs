@@ -1,12 +1,14 @@
 //! The `train` pipeline: dataset files to a model file, with the loss
 //! history (CSV and PNG) and the resolved configuration beside it. The
 //! model file also stores the calibration of the `calibrated` trigger
-//! ([`crate::calibrate`]), measured on the validation split.
+//! ([`crate::calibrate`]), measured on the validation split. Training
+//! checkpoints every epoch into [`checkpoint_dir`], so a killed run resumes
+//! (`resume`) to the same model.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{EpochStats, History, Kind, Model, ModelMetadata, TrainConfig};
+use bayesteer_bnn::{Checkpointing, EpochStats, History, Kind, Model, ModelMetadata, TrainConfig};
 use bayesteer_log::read_dataset;
 use serde::Serialize;
 
@@ -30,8 +32,14 @@ pub struct TrainJob {
     /// MC samples per tick of the stored calibration (the drives' count,
     /// [`crate::drive::DEFAULT_SAMPLES`], unless they will use another).
     pub calibration_samples: usize,
-    /// Replace existing outputs.
+    /// Replace existing outputs (and start over where an interrupted run
+    /// left a checkpoint, unless `resume`).
     pub force: bool,
+    /// Continue the interrupted training of this job from the checkpoint
+    /// it left ([`checkpoint_dir`]); the same model as an uninterrupted
+    /// run. Not recorded in the job file: it does not change the result.
+    #[serde(skip_serializing)]
+    pub resume: bool,
 }
 
 /// What a training run produced.
@@ -58,6 +66,14 @@ pub fn side_files(out: &Path) -> (PathBuf, PathBuf, PathBuf) {
         sibling(out, "loss.png"),
         sibling(out, "train.json"),
     )
+}
+
+/// The folder of per-epoch checkpoints beside the model file `out`
+/// (`models/bnn.safetensors` -> `models/bnn.checkpoint/`): written during
+/// training, removed once every output is in place, so its presence means
+/// an interrupted run.
+pub fn checkpoint_dir(out: &Path) -> PathBuf {
+    sibling(out, "checkpoint")
 }
 
 /// Runs a training job; `on_epoch` sees every epoch and may stop training
@@ -99,29 +115,37 @@ pub fn train_warm(
         job.force,
     )?;
     ensure_parent(&job.out)?;
+    let checkpoint = Checkpointing {
+        dir: checkpoint_dir(&job.out),
+        resume: job.resume,
+    };
+    if checkpoint.dir.exists() && !job.resume {
+        if !job.force {
+            bail!(
+                "{} holds the checkpoint of an interrupted training of {}: pass --resume to \
+                 continue it, or --force to start over",
+                checkpoint.dir.display(),
+                job.out.display()
+            );
+        }
+        std::fs::remove_dir_all(&checkpoint.dir)
+            .with_context(|| format!("cannot remove {}", checkpoint.dir.display()))?;
+    }
     let data = read_dataset(&job.datasets).context("reading the training data")?;
     let mut sizes = vec![data.n_inputs];
     sizes.extend(&job.hidden);
     sizes.push(1);
-    let (model, history) = match start {
-        None => bayesteer_bnn::train(
-            &data.inputs,
-            data.n_inputs,
-            &data.targets,
-            job.kind,
-            &sizes,
-            &job.config,
-            on_epoch,
-        ),
-        Some(m) => bayesteer_bnn::train_from(
-            &data.inputs,
-            data.n_inputs,
-            &data.targets,
-            m,
-            &job.config,
-            on_epoch,
-        ),
-    }
+    let (model, history) = bayesteer_bnn::train_checkpointed(
+        &data.inputs,
+        data.n_inputs,
+        &data.targets,
+        job.kind,
+        &sizes,
+        &job.config,
+        start,
+        &checkpoint,
+        on_epoch,
+    )
     .context("training")?;
     let calibration = crate::calibrate::measure_on_validation(
         &model,
@@ -147,6 +171,8 @@ pub fn train_warm(
         .save_png(&png)
         .with_context(|| format!("writing {}", png.display()))?;
     write_atomic(&job_path, serde_json::to_string_pretty(job)?.as_bytes())?;
+    std::fs::remove_dir_all(&checkpoint.dir)
+        .with_context(|| format!("cannot remove {}", checkpoint.dir.display()))?;
     Ok(TrainOutcome {
         model: job.out.clone(),
         csv,

@@ -36,6 +36,8 @@ pub(crate) struct Adam<T> {
 }
 
 impl<T: Real> Adam<T> {
+    /// Fresh Adam over `n` parameters.
+    #[cfg(test)]
     pub fn new(p: AdamParams, n: usize) -> Self {
         Adam {
             p,
@@ -43,6 +45,17 @@ impl<T: Real> Adam<T> {
             v: vec![T::ZERO; n],
             t: 0,
         }
+    }
+
+    /// Adam continuing from saved moments `m`, `v` after `t` steps (of
+    /// [`Adam::moments`]).
+    pub fn resume(p: AdamParams, m: Vec<T>, v: Vec<T>, t: i32) -> Self {
+        Adam { p, m, v, t }
+    }
+
+    /// Copies of the moments and the step count, to resume from.
+    pub fn moments(&self) -> (Vec<T>, Vec<T>, i32) {
+        (self.m.clone(), self.v.clone(), self.t)
     }
 
     /// One step: `params -= lr * m_hat / (sqrt(v_hat) + eps)`.

@@ -184,6 +184,15 @@ pub enum BnnError {
         /// What is wrong.
         reason: String,
     },
+    /// A training checkpoint that cannot be used: damaged, or written by a
+    /// run on other data or settings.
+    #[error("training checkpoint {path}: {reason}")]
+    Checkpoint {
+        /// The checkpoint file.
+        path: std::path::PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// A warm start from a model that does not fit the data or the
     /// configuration (inputs, member count).
     #[error("cannot warm-start from the given model: {0}")]

@@ -10,9 +10,11 @@
 
 mod activation;
 mod calibration;
+mod checkpoint;
 mod dropout;
 mod elbo;
 mod error;
+mod fit;
 mod gemm;
 mod layer_bayes;
 mod layer_dense;
@@ -23,6 +25,7 @@ mod normal_stream;
 mod novelty;
 mod parallel;
 mod real;
+mod restandardise;
 
 pub use calibration::{Calibration, EstimatorCalibration};
 pub use error::{BnnError, Result};
@@ -48,6 +51,7 @@ mod simd;
 mod standardise;
 mod train;
 
+pub use checkpoint::Checkpointing;
 pub use config::TrainConfig;
 pub use dataset::check_dataset;
 pub use history::{EpochStats, History, StopReason};
@@ -57,4 +61,4 @@ pub use novelty::{Novelty, NoveltyParams, NoveltyScore, RIDGE as NOVELTY_RIDGE};
 pub use predict::Predictor;
 pub use prediction::{Estimator, Prediction, Signals};
 pub use standardise::Standardiser;
-pub use train::{train, train_from, validation_rows};
+pub use train::{train, train_checkpointed, train_from, validation_rows};

@@ -1,11 +1,12 @@
 //! Warm starts (`train_from`): training resumes from a trained model's
-//! weights and standardisation for every kind, same seed gives the same
+//! function for every kind, on the new data's standardisation (the first
+//! layer re-expressed, `Model::restandardised`), same seed gives the same
 //! bytes, and a model that does not fit the data or the configuration is a
 //! clear error.
 
 mod common;
 
-use bayesteer_bnn::{BnnError, History, Kind, Model, TrainConfig, train, train_from};
+use bayesteer_bnn::{BnnError, History, Kind, Model, Standardiser, TrainConfig, train, train_from};
 
 const SIZES: [usize; 4] = [4, 16, 8, 1];
 
@@ -68,12 +69,132 @@ fn a_warm_start_begins_at_the_start_models_validation_loss_for_every_kind() {
 }
 
 #[test]
-fn a_warm_start_keeps_the_start_models_standardisation_and_shape() {
+fn a_warm_start_standardises_on_its_own_data_and_keeps_the_shape() {
     let (start, _) = fresh(Kind::Bnn, 300, 5);
-    let (m, _) = warm(&start, 450, 2, 1e-2);
-    assert_eq!(m.standardiser(), start.standardiser());
+    // inputs shifted and stretched: a DAgger aggregate far from round 0's
+    let (x, y) = common::multi_data(450, 4);
+    let x: Vec<f32> = x.iter().map(|v| 3.0 * v + 20.0).collect();
+    let cfg = config(Kind::Bnn, 2, 1e-2);
+    let (m, _) = train_from(&x, 4, &y, &start, &cfg, &mut |_| true).unwrap();
+    let (f, _) = train(&x, 4, &y, Kind::Bnn, &SIZES, &cfg, &mut |_| true).unwrap();
+    assert_eq!(
+        m.standardiser(),
+        f.standardiser(),
+        "a fresh start's standardisation"
+    );
+    assert_ne!(m.standardiser(), start.standardiser());
     assert_eq!(m.layer_sizes(), start.layer_sizes());
     assert_eq!(m.kind(), Kind::Bnn);
+    assert!(
+        m.novelty_stats().is_some(),
+        "novelty refitted on the new data"
+    );
+}
+
+/// A standardisation far from `m`'s: means moved by 2 and stds x 1.7.
+fn moved(m: &Model) -> Standardiser {
+    let s = m.standardiser();
+    Standardiser {
+        mean: s.mean.iter().map(|v| v + 2.0).collect(),
+        std: s.std.iter().map(|v| v * 1.7).collect(),
+    }
+}
+
+const QUERIES: [[f32; 4]; 3] = [
+    [5.5, 4.0, 6.0, 3.0],
+    [2.0, 8.0, 5.0, 5.0],
+    [7.5, 7.5, 2.5, 4.0],
+];
+
+#[test]
+fn a_restandardised_deterministic_model_computes_the_same_function() {
+    for kind in [Kind::Dnn, Kind::Dropout, Kind::Ensemble] {
+        let (m, _) = fresh(kind, 300, 20);
+        let r = m.restandardised(&moved(&m)).unwrap();
+        assert_eq!(r.standardiser(), &moved(&m));
+        for q in QUERIES {
+            let (a, b) = (m.predict(&q, 16, 4).unwrap(), r.predict(&q, 16, 4).unwrap());
+            // dropout: the same masks from the same seed
+            for (u, v) in a.samples.iter().zip(&b.samples) {
+                assert!(
+                    (u - v).abs() <= 1e-4 * u.abs().max(1.0),
+                    "{kind} at {q:?}: {u} vs {v}"
+                );
+            }
+            assert!(
+                (a.mean - b.mean).abs() <= 1e-4 * a.mean.abs().max(1.0),
+                "{kind}"
+            );
+        }
+        // onto its own standardisation: the model itself
+        let same = m.restandardised(m.standardiser()).unwrap();
+        let q = &QUERIES[0];
+        assert_eq!(same.predict(q, 1, 4).unwrap(), m.predict(q, 1, 4).unwrap());
+    }
+}
+
+/// `m`'s standardisation with means moved by `shift` of a std and stds
+/// scaled by `scale`.
+fn shifted(m: &Model, shift: f32, scale: f32) -> Standardiser {
+    let s = m.standardiser();
+    Standardiser {
+        mean: s
+            .mean
+            .iter()
+            .zip(&s.std)
+            .map(|(v, sd)| v + shift * sd)
+            .collect(),
+        std: s.std.iter().map(|v| v * scale).collect(),
+    }
+}
+
+#[test]
+fn a_restandardised_bnn_keeps_its_predictive_mean_and_about_its_spread() {
+    // the mean pre-activations are exact; the spread loses the weights'
+    // correlation with the folded bias (see restandardise.rs), a loss that
+    // grows with the shift: within 10 % for a shift of a quarter std, 45 %
+    // for a whole std with stds x 1.7, on inputs across the data's range
+    let (m, _) = fresh(Kind::Bnn, 300, 20);
+    let n = 4000;
+    for (shift, scale, spread) in [(0.25, 1.1, 0.10), (1.0, 1.7, 0.45)] {
+        let r = m.restandardised(&shifted(&m, shift, scale)).unwrap();
+        for q in QUERIES {
+            let (a, b) = (m.predict(&q, n, 4).unwrap(), r.predict(&q, n, 5).unwrap());
+            let se = (a.std.powi(2) / n as f32 * 2.0).sqrt();
+            assert!(
+                (a.mean - b.mean).abs() <= 0.1 * a.std + 4.0 * se,
+                "shift {shift} at {q:?}: mean {} vs {} (std {})",
+                a.mean,
+                b.mean,
+                a.std
+            );
+            let ratio = b.std / a.std;
+            assert!(
+                (1.0 / (1.0 + spread)..1.0 + spread).contains(&ratio),
+                "shift {shift} at {q:?}: std {} vs {}",
+                a.std,
+                b.std
+            );
+        }
+    }
+}
+
+#[test]
+fn a_bad_standardisation_is_a_clear_error() {
+    let (m, _) = fresh(Kind::Dnn, 300, 2);
+    let short = Standardiser {
+        mean: vec![0.0; 3],
+        std: vec![1.0; 3],
+    };
+    let e = m.restandardised(&short).unwrap_err();
+    assert!(
+        e.to_string().contains("3 columns") && e.to_string().contains("4 inputs"),
+        "{e}"
+    );
+    let mut zero = moved(&m);
+    zero.std[2] = 0.0;
+    let e = m.restandardised(&zero).unwrap_err();
+    assert!(e.to_string().contains("column 2"), "{e}");
 }
 
 #[test]

@@ -158,10 +158,11 @@ const _: () = assert!(bayesteer::drive::DEFAULT_SAMPLES == 30);
 /// Trains a model on dataset files and writes it to `out` with its loss
 /// CSV, PNG and resolved job beside it. `config` and the keyword arguments
 /// are `TrainConfig` fields; `calibration_samples` is the MC sample count
-/// of the stored calibration of `calibrated` triggers (the drives'). Returns
-/// the output paths, rows and history.
+/// of the stored calibration of `calibrated` triggers (the drives');
+/// `resume` continues an interrupted training from the checkpoint it left
+/// beside `out`. Returns the output paths, rows and history.
 #[pyfunction]
-#[pyo3(signature = (datasets, out, *, kind="bnn", hidden=None, config=None, force=false, calibration_samples=30, **kwargs))]
+#[pyo3(signature = (datasets, out, *, kind="bnn", hidden=None, config=None, force=false, calibration_samples=30, resume=false, **kwargs))]
 #[allow(clippy::too_many_arguments)]
 pub fn train<'py>(
     py: Python<'py>,
@@ -172,6 +173,7 @@ pub fn train<'py>(
     config: Option<&Bound<'py, PyAny>>,
     force: bool,
     calibration_samples: usize,
+    resume: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut layers = Vec::new();
@@ -189,6 +191,7 @@ pub fn train<'py>(
         out,
         force,
         calibration_samples,
+        resume,
     };
     let o = py
         .detach(|| bayesteer::train::train(&job, &mut |_| true))

@@ -81,6 +81,11 @@ pub struct TrainArgs {
     /// Replace existing outputs.
     #[arg(long)]
     force: bool,
+    /// Continue an interrupted training from the checkpoint it left beside
+    /// the model (OUT's stem + `.checkpoint/`, written after every epoch):
+    /// the same model as a run never stopped.
+    #[arg(long)]
+    resume: bool,
 }
 
 impl TrainArgs {
@@ -108,6 +113,7 @@ impl TrainArgs {
             out: self.out.clone(),
             force: self.force,
             calibration_samples: self.calibration_samples,
+            resume: self.resume,
         };
         let pb = progress::bar(
             ctx,

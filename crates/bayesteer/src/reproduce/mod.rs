@@ -161,6 +161,7 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
             out: out.join(format!("models/{name}.safetensors")),
             force: job.force,
             calibration_samples: plan.samples,
+            resume: false,
         };
         let outcome = train(&tj, &mut |_: &EpochStats| true)?;
         say(&format!(

@@ -412,6 +412,7 @@ pub fn sweep(
                 out: model_path.clone(),
                 force,
                 calibration_samples: config.samples,
+                resume: false,
             },
             &mut |_: &EpochStats| true,
         )?;

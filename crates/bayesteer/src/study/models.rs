@@ -96,6 +96,7 @@ fn train_model(
             out: file.clone(),
             force: true,
             calibration_samples: job.config.samples,
+            resume: false,
         },
         &mut |_: &EpochStats| true,
     )
