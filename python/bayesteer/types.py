@@ -260,6 +260,9 @@ class DriveReport(TypedDict):
     odd_total: int
     safety_fallbacks: int
     cov_saturated_ticks: int
+    # the network alone (trigger never, unreadable_scan "hold"): ticks whose
+    # impossible scan made it hold its last command
+    held_command_ticks: NotRequired[int]
 
 
 class TickLog(TypedDict):
@@ -387,6 +390,9 @@ class StudyRow(TypedDict):
     lead_median_s: float | None
     lead_p10_s: float | None
     unneeded_handovers_per_km: float | None
+    detected: Rate | None
+    detection_median_s: float | None
+    detection_max_s: float | None
     curves: NotRequired[dict[str, SweepCurve]]
 
 

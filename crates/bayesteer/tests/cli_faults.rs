@@ -1,6 +1,8 @@
 //! Broken sensors and failing tracks through the real binary: a NaN beam
-//! hands over on its own tick, bad fault specs are refused, and `eval`
-//! names tracks that do not load and keeps the rows of drives that fail.
+//! hands over on its own tick, the network alone holds its last command
+//! through it (or fails when told to), bad fault specs are refused, and
+//! `eval` names tracks that do not load and keeps the rows of drives that
+//! fail.
 
 mod cli_common;
 
@@ -61,6 +63,104 @@ fn a_nan_beam_hands_over_on_its_first_tick_with_reason_sensor() {
         "manual from the fault's first tick on"
     );
     assert_eq!(first["start_tick"], k as u64);
+}
+
+/// Column `name` of a ticks.csv, as text.
+fn column(csv: &str, name: &str) -> Vec<String> {
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let c = header.iter().position(|h| *h == name).unwrap();
+    csv.lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(c).unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn the_network_alone_holds_its_last_command_through_an_unreadable_scan() {
+    drive_ok(
+        "dnn.safetensors",
+        &[
+            "--trigger",
+            "never",
+            "--time-limit",
+            "2",
+            "--fault",
+            "nan:9@1",
+            "--out",
+            &path("alone_nan9"),
+        ],
+    );
+    let dir = fixture().root.join("alone_nan9");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let csv = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
+    let time: Vec<f64> = column(&csv, "time_s")
+        .iter()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let steer = column(&csv, "steer");
+    let std = column(&csv, "std");
+    let k = time.iter().position(|&t| t >= 1.0).unwrap();
+    let held = (time.len() - k) as u64;
+    assert!(held > 100, "{held} ticks after the fault");
+    assert_eq!(report["held_command_ticks"], held, "{report}");
+    assert_eq!(report["handover_count"], 0, "{report}");
+    assert!(
+        steer[k..].iter().all(|v| *v == steer[k - 1]),
+        "the command before the fault is held"
+    );
+    assert_ne!(
+        steer[k - 1],
+        steer[0],
+        "the network steered before the fault"
+    );
+    assert!(
+        std[k..].iter().all(|v| v == "NaN"),
+        "held ticks measured nothing"
+    );
+    assert!(std[k - 1] != "NaN");
+    // a clean drive of the network alone counts none; a supervised one has
+    // no such field (it hands over)
+    drive_ok(
+        "dnn.safetensors",
+        &[
+            "--trigger",
+            "never",
+            "--time-limit",
+            "1",
+            "--out",
+            &path("alone_clean"),
+        ],
+    );
+    let clean: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(fixture().root.join("alone_clean/report.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(clean["held_command_ticks"], 0, "{clean}");
+    drive_ok(
+        "bnn.safetensors",
+        &[
+            "--trigger",
+            "std:100",
+            "--samples",
+            "5",
+            "--time-limit",
+            "1.5",
+            "--fault",
+            "nan:9@1",
+            "--out",
+            &path("supervised_nan9"),
+        ],
+    );
+    let supervised: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(fixture().root.join("supervised_nan9/report.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(
+        supervised.get("held_command_ticks").is_none(),
+        "{supervised}"
+    );
+    assert_eq!(supervised["handover_count"], 1, "{supervised}");
 }
 
 #[test]
@@ -125,7 +225,8 @@ fn eval_names_every_track_that_does_not_load_before_driving() {
 
 #[test]
 fn eval_keeps_every_row_when_drives_fail_and_exits_non_zero() {
-    // The network alone cannot read a NaN: both drives fail at 0.5 s.
+    // Told to fail on an unreadable scan, the network alone fails both
+    // drives at 0.5 s.
     fails(
         &[
             "eval",
@@ -139,6 +240,8 @@ fn eval_keeps_every_row_when_drives_fail_and_exits_non_zero() {
             "2",
             "--fault",
             "nan:3@0.5",
+            "--unreadable-scan",
+            "error",
             "--out",
             &path("eval_fail"),
         ],

@@ -198,8 +198,9 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
 
 /// A fault scenario, the moments estimator and the agree hand-back rule in
 /// one study: the impossible scan hands over on the fault's first tick
-/// (reason `sensor`), and the controllers' estimator and rule reach the
-/// drives (results.json and each drive's report say so).
+/// (reason `sensor`; the table's detection delay 0), the network alone
+/// holds its command through it, and the controllers' estimator and rule
+/// reach the drives (results.json and each drive's report say so).
 #[test]
 fn a_fault_scenario_hands_over_at_once_under_every_estimator_and_rule() {
     let dir = tempfile::tempdir().unwrap();
@@ -209,13 +210,39 @@ fn a_fault_scenario_hands_over_at_once_under_every_estimator_and_rule() {
         .replace("[\"nominal\"]", "[\"nan-at-2\"]")
         .replace(
             "[\"bnn-cov\", \"bnn-alone\"]",
-            "[\"bnn-moments-std\", \"bnn-std-agree\"]",
+            "[\"bnn-moments-std\", \"bnn-std-agree\", \"bnn-alone\"]",
         )
         .replace("repeats = 2", "repeats = 1")
         + "[scenario_defs]\nnan-at-2 = [\"fault:nan:9@2\"]\n";
     let config = StudyConfig::from_toml(&text, "fault").unwrap();
-    assert_eq!(run(&config, &out, 2, false).unwrap(), 2);
+    assert_eq!(run(&config, &out, 2, false).unwrap(), 3);
     let results = json(out.join("results.json"));
+    // the table's detection: the supervised rows detected 1 of 1 with no
+    // delay; the network alone has none, and held its command instead
+    let rows = results["table"]["rows"].as_array().unwrap();
+    for row in rows {
+        let name = row["controller"].as_str().unwrap();
+        if name == "bnn-alone" {
+            assert!(row["detected"].is_null(), "{row}");
+        } else {
+            assert_eq!(row["detected"]["rate"], 1.0, "{row}");
+            assert_eq!(row["detection_max_s"], 0.0, "{row}");
+        }
+    }
+    let csv = read(out.join("results.csv"));
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with("detection_median_s,detection_max_s")
+    );
+    let alone = json(out.join("cells/nan-at-2/longmere/bnn-alone/r0/report.json"));
+    let ticks = alone["ticks"].as_u64().unwrap();
+    assert_eq!(
+        alone["held_command_ticks"],
+        ticks.saturating_sub(1000),
+        "{alone}"
+    );
     let ctl = results["controllers"].as_array().unwrap();
     assert_eq!(ctl[0]["estimator"], "moments");
     assert_eq!(ctl[1]["hand_back"], "agree:0.05:0.01");

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use bayesteer::drive::{DriveJob, drive};
+use bayesteer::drive::{DriveJob, UnreadableScan, drive};
 use bayesteer::eval::{EvalJob, check_tracks, eval_with_progress, table_markdown};
 use bayesteer::expert::ExpertKind;
 use bayesteer_bnn::Estimator;
@@ -95,6 +95,13 @@ pub struct DriveSettings {
     /// dropout:200ms:all@10.
     #[arg(long = "fault", value_name = "SPEC")]
     faults: Vec<SensorFault>,
+    /// With `--trigger never` (no supervisor), what the network does with a
+    /// scan no working sensor gives (NaN, inf, beyond the range, missing):
+    /// `hold` its last command (counted in report.json's
+    /// `held_command_ticks`) or `error` (the drive fails). A supervisor
+    /// always hands over.
+    #[arg(long, default_value = "hold", value_name = "hold|error")]
+    unreadable_scan: UnreadableScan,
     /// Replace existing outputs.
     #[arg(long)]
     force: bool,
@@ -127,6 +134,7 @@ impl DriveSettings {
             seed: self.seed,
             lidar,
             faults: self.faults.clone(),
+            unreadable_scan: self.unreadable_scan,
             out,
             log_every: self.log_every,
             force: self.force,

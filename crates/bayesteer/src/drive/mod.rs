@@ -9,6 +9,7 @@ mod report;
 mod session;
 mod tick_inputs;
 mod ticks;
+mod unreadable;
 
 pub use records::{
     HANDOVER, HandoverRecord, UNCERTAINTY, UncertaintyRecord, write_handover, write_uncertainty,
@@ -19,6 +20,7 @@ pub use report::{CrashInfo, DriveReport};
 pub use session::{DriveSession, TickStatus};
 pub(crate) use tick_inputs::tick_metrics;
 pub use ticks::TickLog;
+pub use unreadable::UnreadableScan;
 
 use std::path::{Path, PathBuf};
 
@@ -106,6 +108,12 @@ pub struct DriveJob {
     /// consulted (the `expert` row of a study: the ceiling).
     #[serde(default)]
     pub safety_only: bool,
+    /// With no supervisor (trigger `never`), what the network does with an
+    /// impossible scan (non-finite, beyond the range, missing): hold its
+    /// last command (the default; counted in the report's
+    /// `held_command_ticks`) or fail the drive. A supervisor hands over.
+    #[serde(default, skip_serializing_if = "UnreadableScan::is_hold")]
+    pub unreadable_scan: UnreadableScan,
 }
 
 /// The car's state at the start of a drive, relative to the centreline at
@@ -186,6 +194,7 @@ impl Default for DriveJob {
             start: None,
             lidar_noise_std: None,
             safety_only: false,
+            unreadable_scan: UnreadableScan::Hold,
         }
     }
 }

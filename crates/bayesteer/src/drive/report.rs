@@ -102,6 +102,12 @@ pub struct DriveReport {
     /// the CoV is beyond any `cov` threshold (which must be below the cap).
     #[serde(default)]
     pub cov_saturated_ticks: u64,
+    /// The network alone (trigger `never`, `unreadable_scan` hold): ticks
+    /// whose scan no working sensor gives, on which the network was not
+    /// asked and its last command was held. Absent under a supervisor
+    /// (which hands over instead) and when such a scan fails the drive.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub held_command_ticks: Option<u64>,
 }
 
 impl DriveReport {
@@ -137,6 +143,12 @@ impl DriveReport {
             (
                 "off track".into(),
                 format!("{:.2} s", self.off_track_time_s),
+            ),
+            (
+                "held commands".into(),
+                self.held_command_ticks.map_or("-".into(), |n| {
+                    format!("{n} ticks (unreadable scan, network alone)")
+                }),
             ),
             (
                 "distance".into(),
@@ -223,6 +235,7 @@ pub(crate) fn clean_lap_report() -> DriveReport {
         odd_total: 0,
         safety_fallbacks: 0,
         cov_saturated_ticks: 0,
+        held_command_ticks: None,
     }
 }
 

@@ -23,7 +23,9 @@ use bayesteer_supervisor::{
 
 use super::records::{HandoverRecord, UncertaintyRecord, write_handover, write_uncertainty};
 use super::tick_inputs::{HAND_BACK_LOOKAHEAD_M, max_curvature_ahead, tick_metrics};
-use super::{CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog};
+use super::{
+    CrashInfo, DriveJob, DriveOutcome, DriveProgress, DriveReport, TickLog, UnreadableScan,
+};
 use super::{DriveFiles, model_lidar};
 use crate::collect::MAX_SPEED_MPH;
 use crate::expert::make_driver;
@@ -76,8 +78,14 @@ pub struct DriveSession {
     faults: FaultInjector,
     /// The scan before the faults (kept only when there are faults).
     clean_scan: Vec<f32>,
-    /// The scan check, `None` for the network alone (trigger `never`).
+    /// The scan check (`None` when the network is never consulted).
     health: Option<SensorHealth>,
+    /// A supervisor watches (the trigger is not `never`).
+    supervised: bool,
+    /// The predictor has predicted at least once (there is a command to hold).
+    predicted: bool,
+    /// Network alone: ticks whose impossible scan made it hold its command.
+    held_ticks: u64,
     dt_ns: u64,
     time_limit_s: f64,
     /// The distance of the laps asked for, m.
@@ -185,11 +193,12 @@ impl DriveSession {
             lidar.noise,
             job.seed ^ FAULT_SEED,
         )?;
-        let health = if job.supervisor.trigger == Trigger::Never {
+        let health = if job.safety_only {
             None
         } else {
             Some(SensorHealth::new(lidar.beams(), lidar.plausible_max())?)
         };
+        let supervised = job.supervisor.trigger != Trigger::Never;
         let track = load_track(&job.track)?;
         let mut params = job.world.clone();
         params.lidar = lidar.clone();
@@ -265,6 +274,9 @@ impl DriveSession {
             faults,
             clean_scan: Vec::new(),
             health,
+            supervised,
+            predicted: false,
+            held_ticks: 0,
             dt_ns: (params.dt * 1e9).round() as u64,
             time_limit_s: job.effective_time_limit_s(track.length()),
             goal_distance_m: f64::from(job.laps) * track.length(),
@@ -329,15 +341,19 @@ impl DriveSession {
             self.clean_scan.extend_from_slice(obs.scan);
             self.faults.apply(t, &mut self.scan);
         }
-        let bad_scan = if self.job.safety_only {
-            None
-        } else {
-            self.health.and_then(|h| h.check(&self.scan))
-        };
-        let out = if let Some(fault) = bad_scan {
+        let bad_scan = self.health.and_then(|h| h.check(&self.scan));
+        // the network alone, handed an impossible scan: not asked, its last
+        // command held (UnreadableScan::Hold)
+        let hold = bad_scan.is_some()
+            && !self.supervised
+            && self.job.unreadable_scan == UnreadableScan::Hold;
+        if hold {
+            self.held_ticks += 1;
+        }
+        let out = if let Some(fault) = bad_scan.filter(|_| self.supervised) {
             self.supervisor.sensor_fault(tick, s, fault)?
         } else {
-            let m = if self.job.safety_only {
+            let m = if self.job.safety_only || (hold && !self.predicted) {
                 // The network is not consulted: a zero tick keeps the
                 // supervisor's (never triggered) count of ticks.
                 TickMetrics {
@@ -348,11 +364,15 @@ impl DriveSession {
                     odd_count: 0,
                 }
             } else {
-                self.predictor
-                    .predict_into(&self.scan, self.samples_per_tick, &mut self.prediction)
-                    .with_context(|| {
-                        format!("tick {tick} (t = {t:.3} s): the network cannot read the scan")
-                    })?;
+                if !hold {
+                    self.predictor
+                        .predict_into(&self.scan, self.samples_per_tick, &mut self.prediction)
+                        .with_context(|| {
+                            format!("tick {tick} (t = {t:.3} s): the network cannot read the scan")
+                        })?;
+                    self.predicted = true;
+                }
+                // a held tick repeats the held prediction's metrics
                 tick_metrics(self.model_kind, &self.prediction)?
             };
             let ctx = TickContext {
@@ -414,7 +434,13 @@ impl DriveSession {
         tl.speed.push(v);
         tl.steer.push(steer);
         // A tick whose scan was impossible measured nothing.
-        let unmeasured = |v: f64| if out.sensor.is_some() { f64::NAN } else { v };
+        let unmeasured = |v: f64| {
+            if out.sensor.is_some() || hold {
+                f64::NAN
+            } else {
+                v
+            }
+        };
         tl.mean.push(unmeasured(out.metrics.mean));
         tl.std.push(unmeasured(out.metrics.std));
         tl.cov.push(unmeasured(out.metrics.cov));
@@ -479,7 +505,7 @@ impl DriveSession {
                     odd_total: out.odd_total,
                     mode: self.mode.to_string(),
                 };
-                if out.sensor.is_none() {
+                if out.sensor.is_none() && !hold {
                     write_uncertainty(w, time_ns, &record)?;
                 }
             }
@@ -574,6 +600,10 @@ impl DriveSession {
             odd_total: summary.odd_total,
             safety_fallbacks: self.safety.fallbacks(),
             cov_saturated_ticks: summary.cov_saturated_ticks,
+            held_command_ticks: (!self.supervised
+                && !job.safety_only
+                && job.unreadable_scan == UnreadableScan::Hold)
+                .then_some(self.held_ticks),
         };
         if let (Some(log), Some(f)) = (self.log.take(), &self.files) {
             log.finish()?;

@@ -21,7 +21,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use bayesteer_sim::lidar::LidarParams;
-use bayesteer_supervisor::{COV_CAP, Mode, Supervisor, SupervisorConfig, TickMetrics, Trigger};
+use bayesteer_supervisor::{
+    COV_CAP, Mode, ScanFault, Supervisor, SupervisorConfig, TickMetrics, Trigger,
+};
 use serde::{Deserialize, Serialize};
 
 use super::config::SweepConfig;
@@ -295,7 +297,9 @@ pub fn alone_trace(
     });
     let end = fail.unwrap_or(ticks.len()).min(ticks.len());
     let step = every.max(1) as usize;
-    let picked = (0..end).step_by(step);
+    // ticks whose scan was impossible (the network held its command,
+    // unmeasured: NaN) have no signal to score
+    let picked = (0..end).step_by(step).filter(|&i| ticks.std[i].is_finite());
     let mut points = Vec::new();
     for (family, list) in [("cov", &sweep.cov), ("std", &sweep.std)] {
         for &threshold in list {
@@ -339,14 +343,22 @@ fn replay(
     let (mut auto, mut total) = (0.0, 0.0);
     let mut handed_over = false;
     for i in 0..ticks.len() {
-        let m = TickMetrics {
-            mean: ticks.mean[i],
-            std: ticks.std[i],
-            cov: ticks.cov[i],
-            cov_saturated: ticks.cov[i].abs() >= COV_CAP,
-            odd_count: 0,
+        let (tick, s) = (ticks.tick[i], ticks.s[i]);
+        let out = if ticks.mean[i].is_finite() {
+            let m = TickMetrics {
+                mean: ticks.mean[i],
+                std: ticks.std[i],
+                cov: ticks.cov[i],
+                cov_saturated: ticks.cov[i].abs() >= COV_CAP,
+                odd_count: 0,
+            };
+            sup.tick_metrics(tick, s, m)?
+        } else {
+            // An impossible scan the network alone held its command
+            // through: a supervisor's sensor check hands over. The log
+            // does not say which check failed; the modes do not depend on it.
+            sup.sensor_fault(tick, s, ScanFault::Missing)?
         };
-        let out = sup.tick_metrics(ticks.tick[i], ticks.s[i], m)?;
         let ds = ticks.speed[i].max(0.0);
         total += ds;
         if out.mode == Mode::Autonomous {

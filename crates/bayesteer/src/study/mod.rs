@@ -23,6 +23,7 @@
 pub mod cell;
 pub mod config;
 pub mod controller;
+pub mod detection;
 pub mod figures;
 pub mod grid;
 pub mod local;

@@ -93,7 +93,8 @@ pub fn results_csv(table: &StudyTable) -> String {
     let mut s = String::from(
         "grid,scenario,controller,drives,crash_rate,crash_lo,crash_hi,off_track_rate,off_track_lo,\
          off_track_hi,laps_mean,autonomy_share,handovers_per_km,recall,recall_lo,recall_hi,\
-         lead_median_s,lead_p10_s,unneeded_handovers_per_km\n",
+         lead_median_s,lead_p10_s,unneeded_handovers_per_km,detected,detected_lo,detected_hi,\
+         detection_median_s,detection_max_s\n",
     );
     let r3 = |r: &Option<Rate>| match r {
         Some(r) => format!("{:.4},{:.4},{:.4}", r.rate, r.lo, r.hi),
@@ -102,7 +103,7 @@ pub fn results_csv(table: &StudyTable) -> String {
     for r in &table.rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{:.3},{:.4},{:.4},{},{},{},{}",
+            "{},{},{},{},{},{},{:.3},{:.4},{:.4},{},{},{},{},{},{},{}",
             r.grid,
             r.scenario,
             r.controller,
@@ -117,6 +118,11 @@ pub fn results_csv(table: &StudyTable) -> String {
             r.lead_p10_s.map_or(String::new(), |v| format!("{v:.3}")),
             r.unneeded_handovers_per_km
                 .map_or(String::new(), |v| format!("{v:.4}")),
+            r3(&r.detected),
+            r.detection_median_s
+                .map_or(String::new(), |v| format!("{v:.3}")),
+            r.detection_max_s
+                .map_or(String::new(), |v| format!("{v:.3}")),
         );
     }
     s
@@ -293,7 +299,7 @@ const CONTROLLER_COLUMNS: [Column<Controller>; 8] = [
     ("safety driver", |k| k.safety.to_string()),
 ];
 
-const RESULT_COLUMNS: [Column<Row>; 9] = [
+const RESULT_COLUMNS: [Column<Row>; 10] = [
     ("controller", |r| r.controller.clone()),
     ("crash", |r| rate(&r.crash)),
     ("off track", |r| rate(&r.off_track)),
@@ -305,6 +311,10 @@ const RESULT_COLUMNS: [Column<Row>; 9] = [
         format!("{} / {}", opt(r.lead_median_s, 2), opt(r.lead_p10_s, 2))
     }),
     ("unneeded/km", |r| opt(r.unneeded_handovers_per_km, 3)),
+    ("fault detected (max delay s)", |r| match &r.detected {
+        Some(_) => format!("{} ({})", rate(&r.detected), opt(r.detection_max_s, 3)),
+        None => "-".into(),
+    }),
 ];
 
 const PREDICTION_COLUMNS: [Column<PredictionRow>; 11] = [

@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use super::cell::CellResult;
 use super::controller::Controller;
+use super::detection::detection;
 use super::grid::Grid;
 use super::metrics::{
     Rate, ScoredDrive, auroc, lead_times, quantile, threshold_at_precision, wilson,
@@ -61,6 +62,18 @@ pub struct Row {
     pub lead_p10_s: Option<f64>,
     /// Handovers per km on the drives whose alone twin completed.
     pub unneeded_handovers_per_km: Option<f64>,
+    /// Scenarios with a sensor fault, supervised controllers: of the drives
+    /// still going at the fault's onset, those the safety driver took over
+    /// at or after it ([`detection`](super::detection)).
+    #[serde(default)]
+    pub detected: Option<Rate>,
+    /// Detection delay from the fault's onset to the takeover, s: median
+    /// over the detected drives.
+    #[serde(default)]
+    pub detection_median_s: Option<f64>,
+    /// Detection delay, s: the longest over the detected drives.
+    #[serde(default)]
+    pub detection_max_s: Option<f64>,
 }
 
 /// Failure prediction by one signal at one horizon.
@@ -267,6 +280,12 @@ fn merge_row<'a>(
     let supervised = !ctl.is_alone() && !ctl.is_expert();
     let (mut hits, mut needed, mut leads) = (0u64, 0u64, Vec::new());
     let (mut idle_hand, mut idle_dist, mut idle_cells) = (0usize, 0.0, 0);
+    let detections: Vec<Option<f64>> = mine
+        .iter()
+        .filter(|_| supervised)
+        .filter_map(|c| detection(c))
+        .collect();
+    let delays: Vec<f64> = detections.iter().flatten().copied().collect();
     for c in mine.iter().filter(|_| supervised) {
         let Some(a) = twin(c) else { continue };
         if let Some(crash) = a.report.crash {
@@ -305,6 +324,9 @@ fn merge_row<'a>(
         lead_median_s: quantile(&leads, 0.5),
         lead_p10_s: quantile(&leads, 0.1),
         unneeded_handovers_per_km: (idle_cells > 0).then(|| per_km(idle_hand as f64, idle_dist)),
+        detected: wilson(delays.len() as u64, detections.len() as u64),
+        detection_median_s: quantile(&delays, 0.5),
+        detection_max_s: delays.iter().copied().reduce(f64::max),
     });
     if ctl.is_alone() {
         predict(table, grid, sc, ctl, mine, horizons_s);
