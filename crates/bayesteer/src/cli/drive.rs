@@ -102,6 +102,10 @@ pub struct DriveSettings {
     /// always hands over.
     #[arg(long, default_value = "hold", value_name = "hold|error")]
     unreadable_scan: UnreadableScan,
+    /// Do not keep the per-tick record (no ticks.csv; drive.mcap still logs
+    /// every --log-every-th tick): memory stays flat on drives of hours.
+    #[arg(long)]
+    no_ticks: bool,
     /// Replace existing outputs.
     #[arg(long)]
     force: bool,
@@ -135,6 +139,7 @@ impl DriveSettings {
             lidar,
             faults: self.faults.clone(),
             unreadable_scan: self.unreadable_scan,
+            keep_ticks: !self.no_ticks,
             out,
             log_every: self.log_every,
             force: self.force,

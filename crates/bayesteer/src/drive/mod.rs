@@ -67,7 +67,7 @@ pub struct DriveJob {
     /// Takeover mode: at each handover the safety driver owns the speed
     /// until it has recovered the line (on by default; off, it steers only
     /// and the shared speed controller keeps the cruise).
-    #[serde(default = "takeover_default")]
+    #[serde(default = "yes")]
     pub takeover: bool,
     /// Cruise speed, mph.
     pub cruise_mph: f64,
@@ -114,6 +114,16 @@ pub struct DriveJob {
     /// `held_command_ticks`) or fail the drive. A supervisor hands over.
     #[serde(default, skip_serializing_if = "UnreadableScan::is_hold")]
     pub unreadable_scan: UnreadableScan,
+    /// Keep the per-tick record ([`TickLog`]: ticks.csv, the outcome's
+    /// `ticks`, Python's arrays), about 100 bytes a tick. Off for drives of
+    /// hours, whose memory then stays flat (drive.mcap still logs every
+    /// `log_every`-th tick; no ticks.csv is written).
+    #[serde(default = "yes", skip_serializing_if = "is_yes")]
+    pub keep_ticks: bool,
+}
+
+fn is_yes(v: &bool) -> bool {
+    *v
 }
 
 /// The car's state at the start of a drive, relative to the centreline at
@@ -195,11 +205,13 @@ impl Default for DriveJob {
             lidar_noise_std: None,
             safety_only: false,
             unreadable_scan: UnreadableScan::Hold,
+            keep_ticks: true,
         }
     }
 }
 
-fn takeover_default() -> bool {
+/// `true`: the serde default of the fields that are on unless said.
+fn yes() -> bool {
     true
 }
 

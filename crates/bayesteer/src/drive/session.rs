@@ -424,31 +424,34 @@ impl DriveSession {
             brake,
         };
         let pose = self.world.pose();
-        let tl = &mut self.tick_log;
-        tl.tick.push(tick);
-        tl.time.push(t);
-        tl.s.push(s);
-        tl.x.push(pose.x);
-        tl.y.push(pose.y);
-        tl.track_pos.push(tp);
-        tl.speed.push(v);
-        tl.steer.push(steer);
-        // A tick whose scan was impossible measured nothing.
-        let unmeasured = |v: f64| {
-            if out.sensor.is_some() || hold {
-                f64::NAN
-            } else {
-                v
-            }
-        };
-        tl.mean.push(unmeasured(out.metrics.mean));
-        tl.std.push(unmeasured(out.metrics.std));
-        tl.cov.push(unmeasured(out.metrics.cov));
-        tl.odd_count.push(out.metrics.odd_count);
-        tl.odd_total.push(out.odd_total);
-        tl.triggered.push(out.triggered);
-        tl.manual.push(manual);
-        tl.safety_fallback.push(fell_back);
+        // the per-tick record, unless the job drives too long to keep it
+        if self.job.keep_ticks {
+            let tl = &mut self.tick_log;
+            tl.tick.push(tick);
+            tl.time.push(t);
+            tl.s.push(s);
+            tl.x.push(pose.x);
+            tl.y.push(pose.y);
+            tl.track_pos.push(tp);
+            tl.speed.push(v);
+            tl.steer.push(steer);
+            // A tick whose scan was impossible measured nothing.
+            let unmeasured = |v: f64| {
+                if out.sensor.is_some() || hold {
+                    f64::NAN
+                } else {
+                    v
+                }
+            };
+            tl.mean.push(unmeasured(out.metrics.mean));
+            tl.std.push(unmeasured(out.metrics.std));
+            tl.cov.push(unmeasured(out.metrics.cov));
+            tl.odd_count.push(out.metrics.odd_count);
+            tl.odd_total.push(out.odd_total);
+            tl.triggered.push(out.triggered);
+            tl.manual.push(manual);
+            tl.safety_fallback.push(fell_back);
+        }
         self.abs_track_pos_sum += tp.abs();
         self.max_abs_track_pos = self.max_abs_track_pos.max(tp.abs());
         let time_ns = tick * self.dt_ns;
@@ -608,7 +611,9 @@ impl DriveSession {
         if let (Some(log), Some(f)) = (self.log.take(), &self.files) {
             log.finish()?;
             write_atomic(&f.report, serde_json::to_string_pretty(&report)?.as_bytes())?;
-            write_atomic(&f.ticks, self.tick_log.to_csv().as_bytes())?;
+            if job.keep_ticks {
+                write_atomic(&f.ticks, self.tick_log.to_csv().as_bytes())?;
+            }
             write_atomic(&f.job, serde_json::to_string_pretty(&self.job)?.as_bytes())?;
         }
         Ok(DriveOutcome {
