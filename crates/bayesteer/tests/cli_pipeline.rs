@@ -127,9 +127,9 @@ fn every_estimator_drives_and_the_report_says_what_it_sampled() {
 
 #[test]
 fn same_seed_same_report() {
-    let drive = |out: &str| {
-        drive_ok(
-            "bnn.safetensors",
+    let drive = |out: &str, extra: &[&str]| {
+        let folder = path(out);
+        let args = [
             &[
                 "--samples",
                 "8",
@@ -138,14 +138,29 @@ fn same_seed_same_report() {
                 "--seed",
                 "7",
                 "--out",
-                &path(out),
-            ],
-        );
+                &folder,
+            ][..],
+            extra,
+        ]
+        .concat();
+        drive_ok("bnn.safetensors", &args);
         std::fs::read_to_string(Path::new(&path(out)).join("report.json")).unwrap()
     };
-    let (a, b) = (drive("seed_a"), drive("seed_b"));
-    let strip = |s: &str| s.replace("seed_a", "X").replace("seed_b", "X");
+    let (a, b) = (drive("seed_a", &[]), drive("seed_b", &[]));
+    let strip = |s: &str| {
+        s.replace("seed_a", "X")
+            .replace("seed_b", "X")
+            .replace("seed_c", "X")
+    };
     assert_eq!(strip(&a), strip(&b));
+    // without the per-tick record (drives of hours): the same drive, no
+    // ticks.csv
+    let c = drive("seed_c", &["--no-ticks"]);
+    assert_eq!(strip(&a), strip(&c));
+    let dir = Path::new(&path("seed_c")).to_path_buf();
+    assert!(!dir.join("ticks.csv").exists());
+    assert!(dir.join("drive.mcap").is_file());
+    assert!(Path::new(&path("seed_a")).join("ticks.csv").is_file());
 }
 
 /// The mean |trackPos| `collect` printed for its one run.
