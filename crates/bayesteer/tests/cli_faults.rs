@@ -65,6 +65,12 @@ fn a_nan_beam_hands_over_on_its_first_tick_with_reason_sensor() {
     assert_eq!(first["start_tick"], k as u64);
 }
 
+/// The report.json of the fixture's drive folder `folder`.
+fn report(folder: &str) -> serde_json::Value {
+    let text = std::fs::read_to_string(fixture().root.join(folder).join("report.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
 /// Column `name` of a ticks.csv, as text.
 fn column(csv: &str, name: &str) -> Vec<String> {
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -91,8 +97,7 @@ fn the_network_alone_holds_its_last_command_through_an_unreadable_scan() {
         ],
     );
     let dir = fixture().root.join("alone_nan9");
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let held = report("alone_nan9");
     let csv = std::fs::read_to_string(dir.join("ticks.csv")).unwrap();
     let time: Vec<f64> = column(&csv, "time_s")
         .iter()
@@ -101,10 +106,10 @@ fn the_network_alone_holds_its_last_command_through_an_unreadable_scan() {
     let steer = column(&csv, "steer");
     let std = column(&csv, "std");
     let k = time.iter().position(|&t| t >= 1.0).unwrap();
-    let held = (time.len() - k) as u64;
-    assert!(held > 100, "{held} ticks after the fault");
-    assert_eq!(report["held_command_ticks"], held, "{report}");
-    assert_eq!(report["handover_count"], 0, "{report}");
+    let n = (time.len() - k) as u64;
+    assert!(n > 100, "{n} ticks after the fault");
+    assert_eq!(held["held_command_ticks"], n, "{held}");
+    assert_eq!(held["handover_count"], 0, "{held}");
     assert!(
         steer[k..].iter().all(|v| *v == steer[k - 1]),
         "the command before the fault is held"
@@ -132,10 +137,7 @@ fn the_network_alone_holds_its_last_command_through_an_unreadable_scan() {
             &path("alone_clean"),
         ],
     );
-    let clean: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(fixture().root.join("alone_clean/report.json")).unwrap(),
-    )
-    .unwrap();
+    let clean = report("alone_clean");
     assert_eq!(clean["held_command_ticks"], 0, "{clean}");
     drive_ok(
         "bnn.safetensors",
@@ -152,10 +154,7 @@ fn the_network_alone_holds_its_last_command_through_an_unreadable_scan() {
             &path("supervised_nan9"),
         ],
     );
-    let supervised: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(fixture().root.join("supervised_nan9/report.json")).unwrap(),
-    )
-    .unwrap();
+    let supervised = report("supervised_nan9");
     assert!(
         supervised.get("held_command_ticks").is_none(),
         "{supervised}"
