@@ -53,6 +53,7 @@ fn every_config_file_is_covered() {
             "study-default.toml",
             "study-faults.toml",
             "study-quick.toml",
+            "study-sensor.toml",
             "study-takeover.toml",
             "sweep-cov.toml",
             "train-paper.toml"
@@ -67,6 +68,7 @@ fn study_configs_parse_and_validate() {
         "study-default.toml",
         "study-faults.toml",
         "study-quick.toml",
+        "study-sensor.toml",
         "study-takeover.toml",
     ] {
         let c = bayesteer::study::config::StudyConfig::from_toml(&read(name), name).unwrap();
