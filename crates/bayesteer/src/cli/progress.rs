@@ -30,8 +30,10 @@ pub fn stage(ctx: &Context, text: &str) {
 
 /// The stages of a long command that reports itself line by line
 /// (reproduce, study): on a terminal the lines scroll above a spinner that
-/// shows the current stage and the time spent; elsewhere each line is
-/// printed with the time; with `-q` nothing.
+/// shows the current stage and the time spent, which becomes a counted bar
+/// with the time left once a line begins with a count `[K/N] ` (a finished
+/// drive or cell); elsewhere each line is printed with the time; with `-q`
+/// nothing.
 pub struct Stages {
     pb: Option<ProgressBar>,
     quiet: bool,
@@ -67,7 +69,21 @@ impl Stages {
         match &self.pb {
             Some(pb) => {
                 pb.println(&line);
-                pb.set_message(text.to_string());
+                match count(text) {
+                    Some((k, n, rest)) => {
+                        if pb.length() != Some(n) {
+                            pb.set_length(n);
+                            if let Ok(style) = ProgressStyle::with_template(
+                                "{prefix} [{elapsed}] [{bar:30}] {pos}/{len} (left {eta}) {msg}",
+                            ) {
+                                pb.set_style(style.progress_chars("=> "));
+                            }
+                        }
+                        pb.set_position(k);
+                        pb.set_message(rest.to_string());
+                    }
+                    None => pb.set_message(text.to_string()),
+                }
             }
             None => eprintln!("{line}"),
         }
@@ -79,10 +95,37 @@ impl Stages {
     }
 }
 
+/// `[K/N] rest` as (K, N, rest), K <= N.
+fn count(text: &str) -> Option<(u64, u64, &str)> {
+    let inner = text.strip_prefix('[')?;
+    let (counts, rest) = inner.split_once("] ")?;
+    let (k, n) = counts.split_once('/')?;
+    let (k, n) = (k.parse().ok()?, n.parse().ok()?);
+    (k <= n).then_some((k, n, rest))
+}
+
 impl Drop for Stages {
     fn drop(&mut self) {
         if let Some(pb) = &self.pb {
             pb.finish_and_clear();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::count;
+
+    #[test]
+    fn a_count_prefix_is_read_and_anything_else_is_not() {
+        assert_eq!(
+            count("[3/40] a/b/c: crashed"),
+            Some((3, 40, "a/b/c: crashed"))
+        );
+        assert_eq!(count("[40/40] x"), Some((40, 40, "x")));
+        assert_eq!(count("[41/40] x"), None);
+        assert_eq!(count("[   12.0 s] x"), None);
+        assert_eq!(count("cells: 40 in the grid"), None);
+        assert_eq!(count("[a/b] x"), None);
     }
 }

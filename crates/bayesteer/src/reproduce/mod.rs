@@ -106,7 +106,10 @@ pub struct DriveResult {
 }
 
 /// Runs the experiment; `say` gets one line per stage.
-pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<DriveResult>> {
+pub fn reproduce(
+    job: &ReproduceJob,
+    say: &mut (dyn FnMut(&str) + Send),
+) -> Result<Vec<DriveResult>> {
     if job.repeats == 0 {
         bail!("--repeats must be at least 1");
     }
@@ -210,29 +213,36 @@ pub fn reproduce(job: &ReproduceJob, say: &mut dyn FnMut(&str)) -> Result<Vec<Dr
         plan.controllers.len(),
         job.repeats
     ));
+    // each drive says how it ended as it finishes, counted
+    let told = std::sync::Mutex::new((0usize, &mut *say));
     let results = parallel_map(&tasks, job.jobs, |_, (track, c, k)| {
         let m = models
             .iter()
             .find(|m| m.name == c.model)
             .with_context(|| format!("controller {}: no model `{}`", c.name, c.model))?;
-        run_one(&plan, out, track, c, *k, m)
-            .with_context(|| format!("driving {track} with {}", c.name))
-    });
-    for ((track, c, k), r) in tasks.iter().zip(&results) {
-        if let Ok(r) = r {
-            let end = if r.report.completed {
-                "completed".to_string()
-            } else if let Some(cr) = r.report.crash {
-                format!("crashed at s = {:.0} m", cr.s)
-            } else {
-                "time limit".to_string()
-            };
-            say(&format!(
-                "drive: {track} {} (repeat {k}): {end}, {} handovers",
-                c.name, r.report.handover_count
-            ));
+        let r = run_one(&plan, out, track, c, *k, m)
+            .with_context(|| format!("driving {track} with {}", c.name));
+        let end = match &r {
+            Ok(r) if r.report.completed => "completed".to_string(),
+            Ok(r) => match r.report.crash {
+                Some(cr) => format!("crashed at s = {:.0} m", cr.s),
+                None => "time limit".to_string(),
+            },
+            Err(e) => format!("failed: {e:#}"),
+        };
+        let handovers = r.as_ref().map_or(0, |r| r.report.handover_count);
+        if let Ok(mut t) = told.lock() {
+            t.0 += 1;
+            let line = format!(
+                "[{}/{}] drive: {track} {} (repeat {k}): {end}, {handovers} handovers",
+                t.0,
+                tasks.len(),
+                c.name
+            );
+            (t.1)(&line);
         }
-    }
+        r
+    });
     let done = results.into_iter().collect::<Result<Vec<_>>>()?;
     let trained: Vec<ModelSummary> = models.iter().map(|m| m.summary(out)).collect();
     write_results(out, &plan, &done, &trained, threshold, collected.samples)?;
