@@ -40,6 +40,20 @@ def test_train_from_a_file_writes_the_model(dataset: str, tmp_path) -> None:
         bayesteer.train(dataset, out, kind="dnn", hidden=[16], epochs=1)
 
 
+def test_train_resumes_an_interrupted_run_to_the_same_model(dataset: str, tmp_path) -> None:
+    whole = tmp_path / "whole.safetensors"
+    bayesteer.train(dataset, whole, kind="dnn", hidden=[16], epochs=4, seed=0)
+    # an interrupted run leaves its checkpoint folder: not trained over
+    # without resume; resumed, the same model
+    cut = tmp_path / "cut.safetensors"
+    (tmp_path / "cut.checkpoint").mkdir()
+    with pytest.raises(bayesteer.BayesteerError, match="--resume"):
+        bayesteer.train(dataset, cut, kind="dnn", hidden=[16], epochs=4, seed=0)
+    bayesteer.train(dataset, cut, kind="dnn", hidden=[16], epochs=4, seed=0, resume=True)
+    assert cut.read_bytes() == whole.read_bytes()
+    assert not (tmp_path / "cut.checkpoint").exists()
+
+
 def test_pipeline_errors(tmp_path) -> None:
     with pytest.raises(FileNotFoundError):
         bayesteer.read_dataset(tmp_path / "none.mcap")
