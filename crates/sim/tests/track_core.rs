@@ -134,3 +134,17 @@ fn bad_numbers_name_the_segment() {
     let e = Track::new(spec).unwrap_err().to_string();
     assert!(e.contains("s2") && e.contains("radius"), "{e}");
 }
+
+#[test]
+fn a_track_too_long_to_be_one_is_refused_before_it_is_sampled() {
+    // found by the 100,000-case fuzzing: a damaged length (or an arc of a
+    // million turns) made the loader sample a station per metre until the
+    // machine ran out of memory
+    let mut spec = stadium().spec().clone();
+    spec.segments[2].shape = Shape::Straight { length: 1e12 };
+    let e = Track::new(spec.clone()).unwrap_err().to_string();
+    assert!(e.contains("long") && e.contains("220000"), "{e}");
+    spec.segments[2].shape = arc(Turn::Left, 50.0, 1e7);
+    let e = Track::new(spec).unwrap_err().to_string();
+    assert!(e.contains("is not a track"), "{e}");
+}

@@ -32,6 +32,11 @@ use crate::error::{Result, SimError};
 /// Largest gap between the end and the start of a closed track, m, that
 /// the project's own loader accepts.
 pub const CLOSURE_GAP_TOLERANCE: f64 = 0.5;
+/// The longest centreline a track may have, m: ten times TORCS's Spring
+/// (22 km), the longest circuit of its data. A file claiming more (a
+/// damaged length, an arc of a million turns) is refused instead of
+/// sampled a station per metre until memory runs out.
+pub const MAX_TRACK_LENGTH_M: f64 = 220_000.0;
 /// Largest heading mismatch at the closure of a closed track, degrees.
 pub const CLOSURE_HEADING_TOLERANCE_DEG: f64 = 1.0;
 
@@ -119,8 +124,18 @@ impl Track {
             heading: 0.0,
         };
         let (subs, end) = subsegment::expand(&spec.segments, start);
+        let length: f64 = subs.iter().map(|s| s.length).sum();
+        // refused before a station is sampled every metre of it
+        if !(length <= MAX_TRACK_LENGTH_M) {
+            return Err(SimError::track(
+                &spec.origin,
+                format!(
+                    "the track is {length} m long: more than {MAX_TRACK_LENGTH_M} m (ten times \
+                     the longest circuit raced) is not a track"
+                ),
+            ));
+        }
         let stations = station::sample(&subs, 0.5 * spec.width);
-        let length = subs.iter().map(|s| s.length).sum();
         let dh = (end.heading - start.heading + std::f64::consts::PI)
             .rem_euclid(std::f64::consts::TAU)
             - std::f64::consts::PI;
