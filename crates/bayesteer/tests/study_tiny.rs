@@ -156,6 +156,21 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
         ),
         (with_file.replace("bnn-alone", "bnn-magic"), "bnn-magic"),
         (with_file.replace("\"longmere\"", "\"nowhere\""), "tracks"),
+        // every track that does not load is named, not only the first
+        (
+            with_file.replace(
+                "\"longmere\"",
+                "\"nowhere\", \"longmere\", \"elsewhere.xml\"",
+            ),
+            "2 of 3 do not load",
+        ),
+        (
+            with_file.replace(
+                "\"longmere\"",
+                "\"nowhere\", \"longmere\", \"elsewhere.xml\"",
+            ),
+            "elsewhere.xml",
+        ),
         (
             with_file.replace("\"longmere\"", "\"oakfield\""),
             "training data",

@@ -163,10 +163,22 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
         .iter()
         .map(|s| scenario::resolve(s, &scenario_defs).context("scenarios"))
         .collect::<Result<Vec<_>>>()?;
+    // every track loaded before any cell, each one that does not named
     let mut tracks = Vec::new();
+    let mut unloadable = Vec::new();
     for t in &c.tracks {
-        let track = load_track(t).with_context(|| format!("tracks: `{t}`"))?;
-        tracks.push((t.clone(), track.name().to_string()));
+        match load_track(t) {
+            Ok(track) => tracks.push((t.clone(), track.name().to_string())),
+            Err(e) => unloadable.push(format!("`{t}`: {e}")),
+        }
+    }
+    if !unloadable.is_empty() {
+        anyhow::bail!(
+            "tracks: {} of {} do not load, nothing was driven:\n  {}",
+            unloadable.len(),
+            c.tracks.len(),
+            unloadable.join("\n  ")
+        );
     }
     let controller_defs: Vec<_> = c
         .controller_defs
