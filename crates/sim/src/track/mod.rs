@@ -126,7 +126,7 @@ impl Track {
         let (subs, end) = subsegment::expand(&spec.segments, start);
         let length: f64 = subs.iter().map(|s| s.length).sum();
         // refused before a station is sampled every metre of it
-        if !(length <= MAX_TRACK_LENGTH_M) {
+        if length.is_nan() || length > MAX_TRACK_LENGTH_M {
             return Err(SimError::track(
                 &spec.origin,
                 format!(
