@@ -197,7 +197,11 @@ fn readme(
          track: |trackPos| > 1 at some tick. Autonomy: share of the distance the network drove. \
          Recall: of the drives whose network-alone twin (same model, scenario, track and seed) \
          crashed, those that handed over before the time of that crash; lead time: from the \
-         first handover to it. Unneeded handovers: per km on the drives whose twin completed.\n"
+         first handover to it. Unneeded handovers: per km on the drives whose twin completed. \
+         Fault detected (scenarios with a sensor fault): of the supervised drives still going at \
+         the fault's onset, those the safety driver had the wheel of at or after it, and the \
+         longest delay; a takeover the uncertainty would have made without the fault counts \
+         too, so for a plausible fault compare the same controller without it.\n"
     );
     for (grid, sc) in Grid::ALL
         .iter()
