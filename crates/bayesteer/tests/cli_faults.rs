@@ -43,9 +43,10 @@ fn a_nan_beam_hands_over_on_its_first_tick_with_reason_sensor() {
     );
     assert!(text.contains("handovers"), "{text}");
     let dir = fixture().root.join("nan9");
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let report = report("nan9");
     assert_eq!(report["crashed"], false, "{report}");
+    // it handed over instead of holding the network's command
+    assert!(report.get("held_command_ticks").is_none(), "{report}");
     let first = &report["handovers"][0];
     assert_eq!(first["reason"]["kind"], "sensor", "{report}");
     assert_eq!(first["reason"]["fault"]["fault"], "non_finite", "{report}");
@@ -124,8 +125,8 @@ fn the_network_alone_holds_its_last_command_through_an_unreadable_scan() {
         "held ticks measured nothing"
     );
     assert!(std[k - 1] != "NaN");
-    // a clean drive of the network alone counts none; a supervised one has
-    // no such field (it hands over)
+    // a clean drive of the network alone counts none (a supervised one has
+    // no such field: a_nan_beam_hands_over_on_its_first_tick_with_reason_sensor)
     drive_ok(
         "dnn.safetensors",
         &[
@@ -139,27 +140,6 @@ fn the_network_alone_holds_its_last_command_through_an_unreadable_scan() {
     );
     let clean = report("alone_clean");
     assert_eq!(clean["held_command_ticks"], 0, "{clean}");
-    drive_ok(
-        "bnn.safetensors",
-        &[
-            "--trigger",
-            "std:100",
-            "--samples",
-            "5",
-            "--time-limit",
-            "1.5",
-            "--fault",
-            "nan:9@1",
-            "--out",
-            &path("supervised_nan9"),
-        ],
-    );
-    let supervised = report("supervised_nan9");
-    assert!(
-        supervised.get("held_command_ticks").is_none(),
-        "{supervised}"
-    );
-    assert_eq!(supervised["handover_count"], 1, "{supervised}");
 }
 
 #[test]
