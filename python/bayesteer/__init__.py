@@ -6,6 +6,7 @@ supervisor hands the wheel to a safety driver when the network is unsure.
   Python callable).
 - The pipelines: :func:`collect` (expert laps to a dataset),
   :func:`read_dataset`, :func:`train` and :class:`Model` (BNN or DNN),
+  :func:`train_risk` (a learned failure predictor for ``risk:H`` triggers),
   :class:`Supervisor`, :func:`drive`, :class:`DriveSession` (a drive tick by
   tick), :func:`eval`, :mod:`bayesteer.study` (a grid of drives, on threads
   or as Ray tasks; callable as ``bayesteer.study(config, out=...)``) and
@@ -53,6 +54,7 @@ from bayesteer._core import (
     recommended_controller,
     takeover_check,
     train,
+    train_risk,
 )
 from bayesteer import study
 from bayesteer._lateral import LateralArgs
@@ -93,4 +95,5 @@ __all__ = [
     "study",
     "takeover_check",
     "train",
+    "train_risk",
 ]

@@ -370,6 +370,15 @@ def takeover_check(
 ) -> TakeoverSummary:
     """Hand the network's states (and states around them) to each safety driver; summary.json."""
 
+def train_risk(
+    model: str | os.PathLike[str],
+    *,
+    out: str | os.PathLike[str],
+    force: bool = False,
+    **kwargs: Any,
+) -> dict[str, Any]:
+    """Train a failure predictor for ``model`` on its training tracks; write the model with it to ``out``."""
+
 def read_dataset(
     paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
 ) -> dict[str, Any]: ...
@@ -402,6 +411,7 @@ class Supervisor:
         safety_steer: float | None = None,
         curvature_ahead: float | None = None,
         safety_busy: bool = False,
+        risk: float | None = None,
     ) -> TickOutcome: ...
     def tick_many(
         self, first_tick: int, s: npt.ArrayLike, samples: npt.ArrayLike

@@ -63,7 +63,7 @@ pub fn samples_per_tick(model: &Model, samples: usize) -> usize {
 
 /// The sample count a calibration records for `estimator` (0 for
 /// moments, which draws none).
-fn recorded_samples(model: &Model, estimator: Estimator, samples: usize) -> usize {
+pub fn recorded_samples(model: &Model, estimator: Estimator, samples: usize) -> usize {
     match estimator {
         Estimator::Moments => 0,
         Estimator::Mc => samples_per_tick(model, samples),
@@ -154,8 +154,10 @@ pub fn measure_on_validation(
 
 /// `trigger` with every `calibrated:ALPHA` replaced by `std:T` from the
 /// model's stored calibration for `estimator`, driven with `samples` MC
-/// samples per tick; `model_name` names the model in errors. A trigger
-/// without a `calibrated` part comes back unchanged (whatever the model).
+/// samples per tick, and every `risk:H:ALPHA` by `riskp:P` from its stored
+/// failure predictor ([`crate::risk::resolve_risk`]); `model_name` names the
+/// model in errors. A trigger without such parts comes back unchanged
+/// (whatever the model).
 pub fn resolve_trigger(
     trigger: &Trigger,
     model: &Model,
@@ -164,6 +166,8 @@ pub fn resolve_trigger(
     estimator: Estimator,
     samples: usize,
 ) -> std::result::Result<Trigger, BnnError> {
+    let resolved = crate::risk::resolve_risk(trigger, model, meta, model_name, estimator, samples)?;
+    let trigger = &resolved;
     if !trigger.is_calibrated() {
         return Ok(trigger.clone());
     }

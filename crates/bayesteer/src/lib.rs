@@ -3,7 +3,8 @@
 //! The pipelines that compose the simulator, the network and the supervisor:
 //! `collect` (expert laps to a dataset), `train` (dataset to a model file),
 //! `drive` (a model, a track and a supervisor to a log and a report) and
-//! `eval` (drive over many tracks), `animate` (a drive log to an animated
+//! `eval` (drive over many tracks), `train-risk` (a learned failure
+//! predictor for a model), `animate` (a drive log to an animated
 //! GIF), `dagger` (imitation on the states the
 //! network visits), and the lateral task of the Gymnasium envs
 //! ([`lateral`]). The `bayesteer` binary is a thin clap
@@ -30,6 +31,7 @@ pub mod overrides;
 pub mod parallel;
 pub mod recommended;
 pub mod reproduce;
+pub mod risk;
 pub mod scene;
 pub mod study;
 pub mod tables;

@@ -108,24 +108,32 @@ impl EstimatorCalibration {
     /// floor(alpha n)`, so that `floor(alpha n)` rows lie above it (up to
     /// ties). `alpha` must be in `(0, 1)` and at least `1 / n`.
     pub fn threshold(&self, alpha: f64) -> Result<f64> {
-        let n = self.sorted.len();
-        let bad = |reason: String| BnnError::Calibration {
+        upper_quantile(&self.sorted, alpha).map_err(|reason| BnnError::Calibration {
             estimator: self.estimator.to_string(),
             reason,
-        };
-        if !(alpha.is_finite() && alpha > 0.0 && alpha < 1.0) {
-            return Err(bad(format!("alpha must be in (0, 1), got {alpha}")));
-        }
-        if alpha * (n as f64) < 1.0 {
-            return Err(bad(format!(
-                "alpha {alpha} is below 1 / {n}: the {n} calibration rows cannot tell that \
-                 quantile (choose alpha >= {})",
-                1.0 / n as f64
-            )));
-        }
-        let above = ((alpha * n as f64).floor() as usize).min(n - 1);
-        Ok(self.sorted[n - 1 - above])
+        })
     }
+}
+
+/// The value of ascending `sorted` that a fraction `alpha` of it exceeds:
+/// the order statistic `v[k]`, `k = n - 1 - floor(alpha n)`, so that
+/// `floor(alpha n)` values lie above it (up to ties). `alpha` must be in
+/// `(0, 1)` and at least `1 / n` (the resolution of `n` values); the error
+/// says which.
+pub(crate) fn upper_quantile(sorted: &[f64], alpha: f64) -> std::result::Result<f64, String> {
+    let n = sorted.len();
+    if !(alpha.is_finite() && alpha > 0.0 && alpha < 1.0) {
+        return Err(format!("alpha must be in (0, 1), got {alpha}"));
+    }
+    if alpha * (n as f64) < 1.0 {
+        return Err(format!(
+            "alpha {alpha} is below 1 / {n}: the {n} calibration rows cannot tell that \
+             quantile (choose alpha >= {})",
+            1.0 / n as f64
+        ));
+    }
+    let above = ((alpha * n as f64).floor() as usize).min(n - 1);
+    Ok(sorted[n - 1 - above])
 }
 
 #[cfg(test)]

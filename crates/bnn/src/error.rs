@@ -35,6 +35,20 @@ pub enum BnnError {
         /// The configured validation fraction.
         val_fraction: f64,
     },
+    /// A stored failure predictor cannot answer what was asked.
+    #[error("failure predictor: {reason}")]
+    Risk {
+        /// What is wrong.
+        reason: String,
+    },
+    /// A classifier's settings or data cannot be used.
+    #[error("classifier {field}: {reason}")]
+    Classifier {
+        /// The setting (`classifier.hidden`, ...) or `data`.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A configuration value is out of range.
     #[error("invalid configuration: `{field}` = {value}: {reason}")]
     Config {

@@ -11,6 +11,7 @@
 mod activation;
 mod calibration;
 mod checkpoint;
+mod classifier;
 mod dropout;
 mod elbo;
 mod error;
@@ -26,8 +27,10 @@ mod novelty;
 mod parallel;
 mod real;
 mod restandardise;
+mod risk;
 
 pub use calibration::{Calibration, EstimatorCalibration};
+pub use classifier::{Classifier, ClassifierConfig, ClassifierFit, roc_auc};
 pub use error::{BnnError, Result};
 pub use layout::{Kind, PAPER_HIDDEN, paper_layer_sizes, validate_layer_sizes};
 pub use real::Real;
@@ -60,5 +63,6 @@ pub use model_file::{FORMAT, FORMAT_VERSION, ModelMetadata};
 pub use novelty::{Novelty, NoveltyParams, NoveltyScore, RIDGE as NOVELTY_RIDGE};
 pub use predict::Predictor;
 pub use prediction::{Estimator, Prediction, Signals};
+pub use risk::{FEATURES as RISK_FEATURES, RiskPredictor, RiskRows, RiskScratch};
 pub use standardise::Standardiser;
 pub use train::{train, train_checkpointed, train_from, validation_rows};

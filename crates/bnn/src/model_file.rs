@@ -30,7 +30,8 @@
 //! `program_version`, `train_tracks` (JSON array of track names; optional
 //! on reading), `calibration` (JSON of a [`Calibration`]: the sorted spread
 //! signal on the validation split per estimator, with its sample count and
-//! seed; optional on reading, absent for a DNN). Files written before `members`, `dropout_rate` and
+//! seed; optional on reading, absent for a DNN), `risk` (JSON of a
+//! [`RiskPredictor`]: the learned failure predictor; optional). Files written before `members`, `dropout_rate` and
 //! `novelty` existed hold a `bnn` or `dnn` and load with 1, 0 and no
 //! novelty statistics.
 //!
@@ -52,6 +53,7 @@ use crate::history::History;
 use crate::layout::{Kind, ParamLayout, validate_layer_sizes};
 use crate::model::Model;
 use crate::novelty::{Novelty, RIDGE};
+use crate::risk::RiskPredictor;
 use crate::standardise::Standardiser;
 
 /// The `format` metadata value that marks a bayesteer model.
@@ -85,6 +87,9 @@ pub struct ModelMetadata {
     /// estimator, that `calibrated` triggers read (`None` in files written
     /// before it existed, and for a DNN).
     pub calibration: Option<Calibration>,
+    /// The learned failure predictor `risk` triggers read (`bayesteer
+    /// train-risk`; `None` until one is trained).
+    pub risk: Option<RiskPredictor>,
 }
 
 impl ModelMetadata {
@@ -100,6 +105,7 @@ impl ModelMetadata {
             program_version: env!("CARGO_PKG_VERSION").to_string(),
             train_tracks: Vec::new(),
             calibration: None,
+            risk: None,
         }
     }
 }
@@ -220,6 +226,12 @@ impl Model {
             header.insert(
                 "calibration".into(),
                 serde_json::to_string(c).map_err(|e| ser(e.to_string()))?,
+            );
+        }
+        if let Some(r) = &meta.risk {
+            header.insert(
+                "risk".into(),
+                serde_json::to_string(r).map_err(|e| ser(e.to_string()))?,
             );
         }
         if let Some(nv) = &self.novelty {
@@ -362,7 +374,28 @@ impl Model {
                 }
                 None => None,
             },
+            risk: match md.get("risk") {
+                Some(_) => {
+                    let p: RiskPredictor = r.json("risk")?;
+                    p.validate().map_err(|e| r.bad("risk", e))?;
+                    Some(p)
+                }
+                None => None,
+            },
         };
+        if let Some(p) = &meta.risk
+            && p.classifier.inputs() != RiskPredictor::inputs_for(sizes[0])
+        {
+            return Err(r.bad(
+                "risk",
+                format!(
+                    "the failure predictor reads {} inputs, a model of {} inputs gives {}",
+                    p.classifier.inputs(),
+                    sizes[0],
+                    RiskPredictor::inputs_for(sizes[0])
+                ),
+            ));
+        }
         let layout = ParamLayout::new(kind, &sizes, false)
             .map_err(|e| r.bad("layer_sizes", e.to_string()))?;
         let total = members

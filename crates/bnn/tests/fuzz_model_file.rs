@@ -28,6 +28,7 @@ fn seeds() -> &'static [Vec<u8>; 2] {
             program_version: "fuzz".into(),
             train_tracks: Vec::new(),
             calibration: None,
+            risk: None,
         };
         [Kind::Bnn, Kind::Dnn].map(|kind| {
             let p = dir.path().join(format!("{}.safetensors", kind.as_str()));

@@ -18,6 +18,7 @@ fn meta() -> ModelMetadata {
         program_version: "0.1.0-test".into(),
         train_tracks: vec!["Forza".into()],
         calibration: None,
+        risk: None,
     }
 }
 

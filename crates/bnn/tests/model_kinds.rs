@@ -20,6 +20,7 @@ fn meta() -> ModelMetadata {
         program_version: "test".into(),
         train_tracks: Vec::new(),
         calibration: None,
+        risk: None,
     }
 }
 

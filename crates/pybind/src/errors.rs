@@ -255,6 +255,7 @@ fn sup_kind(e: &SupError, msg: String) -> PyErr {
         | SupError::BadSensor { .. }
         | SupError::ZeroTicks { .. }
         | SupError::UnresolvedCalibrated { .. }
+        | SupError::UnresolvedRisk { .. }
         | SupError::TooFewSamples { .. } => ConfigError::new_err(msg),
         SupError::NonFiniteSample { .. }
         | SupError::InvalidMetric { .. }
@@ -278,9 +279,10 @@ fn bnn_kind(e: &BnnError, msg: String) -> PyErr {
         | BnnError::DatasetShape(_)
         | BnnError::NonFinite { .. }
         | BnnError::TooSmallToSplit { .. } => DatasetError::new_err(msg),
-        BnnError::Config { .. } | BnnError::LayerSizes { .. } | BnnError::Calibration { .. } => {
-            ConfigError::new_err(msg)
-        }
+        BnnError::Config { .. }
+        | BnnError::LayerSizes { .. }
+        | BnnError::Calibration { .. }
+        | BnnError::Classifier { .. } => ConfigError::new_err(msg),
         BnnError::PredictInput(_) => ShapeError::new_err(msg),
         BnnError::Io { path, source } => io_error_msg(path, source, msg),
         BnnError::FileExists { .. } => PyFileExistsError::new_err(msg),

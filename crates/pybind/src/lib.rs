@@ -12,7 +12,7 @@
 //! checked into its range), [`renamed`] (old keywords kept, deprecated), [`batch`] (`WorldBatch`, N worlds
 //! stepped on threads), [`drivers`] (`Driver`: PID, MPC, Python callables),
 //! [`model`] (`Model`: train, predict, files), [`pipelines`] (`collect`,
-//! `read_dataset`, `train`), [`supervisor`] (`Supervisor`), [`drive`]
+//! `read_dataset`, `train`, `train_risk`), [`supervisor`] (`Supervisor`), [`drive`]
 //! (`drive`, `eval`: reports and per-tick logs), [`session`] (`DriveSession`,
 //! a drive tick by tick), [`study`] (`study`: a grid of drives and its table),
 //! [`study_cells`] (a study's stages for the Ray runner in Python),
@@ -57,6 +57,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pipelines::takeover_check, m)?)?;
     m.add_function(wrap_pyfunction!(pipelines::read_dataset, m)?)?;
     m.add_function(wrap_pyfunction!(pipelines::train, m)?)?;
+    m.add_function(wrap_pyfunction!(pipelines::train_risk, m)?)?;
     m.add_class::<supervisor::PySupervisor>()?;
     m.add_function(wrap_pyfunction!(drive::drive, m)?)?;
     m.add_function(wrap_pyfunction!(drive::eval, m)?)?;

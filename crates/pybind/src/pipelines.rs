@@ -123,6 +123,34 @@ pub fn takeover_check<'py>(
     json::to_py(py, &check.summary)
 }
 
+/// `bayesteer train-risk` from Python: the model drives its training
+/// tracks, a failure predictor is trained on the rollouts and written with
+/// the model to `out` (beside it `<out stem>.risk.json`). Keyword arguments
+/// are the fields of `TrainRiskJob` (`tracks`, `horizon_s`, `tolerance`,
+/// `speeds_mph`, `starts`, `beta`, `expert`, `samples`, `estimator`,
+/// `every`, `classifier` (a dict: `hidden`, `epochs`, `batch`, `lr`, `l2`),
+/// `seed`, ...). Returns the summary (`rows`, `auc_test`,
+/// `threshold_at_0_01`, `runs`, ...) as a dict.
+#[pyfunction]
+#[pyo3(signature = (model, *, out, force=false, **kwargs))]
+pub fn train_risk<'py>(
+    py: Python<'py>,
+    model: PathBuf,
+    out: PathBuf,
+    force: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut job: bayesteer::risk::TrainRiskJob =
+        json::with_overrides(kwargs.map(|k| k.as_any()), "TrainRiskJob")?;
+    job.model = model;
+    job.out = out;
+    job.force = force;
+    let summary = py
+        .detach(|| bayesteer::risk::train_risk(&job, &mut |_| {}))
+        .py()?;
+    json::to_py(py, &summary)
+}
+
 /// Reads dataset files into `inputs` `(rows, n_inputs)` and `targets`
 /// `(rows,)` (float32), with the shared `sensor` configuration and the
 /// rows per file.

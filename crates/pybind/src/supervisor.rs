@@ -48,8 +48,9 @@ impl PySupervisor {
     /// `triggered`, `ready`, `mode`, `event`, `odd_total`). The hand-back
     /// rule reads `safety_steer` (the safety driver's last steering),
     /// `curvature_ahead` (1/m) and `safety_busy` (a veto) on manual ticks;
-    /// `agree` needs the first two.
-    #[pyo3(signature = (tick, s, samples, *, safety_steer=None, curvature_ahead=None, safety_busy=false))]
+    /// `agree` needs the first two. `risk` is the failure predictor's
+    /// probability for the tick, which a `riskp:P` trigger needs.
+    #[pyo3(signature = (tick, s, samples, *, safety_steer=None, curvature_ahead=None, safety_busy=false, risk=None))]
     #[allow(clippy::too_many_arguments)]
     fn tick<'py>(
         &mut self,
@@ -60,6 +61,7 @@ impl PySupervisor {
         safety_steer: Option<f64>,
         curvature_ahead: Option<f64>,
         safety_busy: bool,
+        risk: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (v, shape) = f64_array(samples, "samples")?;
         if shape.len() != 1 {
@@ -70,6 +72,7 @@ impl PySupervisor {
             safety_steer,
             curvature_ahead,
             safety_busy,
+            risk,
         };
         let out = self.inner.tick_with(tick, s, metrics, &ctx).py()?;
         json::to_py(py, &out)

@@ -48,12 +48,17 @@ impl Default for SupervisorConfig {
 
 impl SupervisorConfig {
     /// Checks the trigger's and the rule's parameters, that the trigger
-    /// holds no unresolved `calibrated` part (see
-    /// [`Trigger::resolve_calibrated`]) and that both tick counts are >= 1.
+    /// holds no unresolved `calibrated` or `risk` part (see
+    /// [`Trigger::resolve_calibrated`], [`Trigger::resolve_risk`]) and that both tick counts are >= 1.
     pub fn validate(&self) -> Result<()> {
         self.trigger.validate()?;
         if self.trigger.is_calibrated() {
             return Err(SupervisorError::UnresolvedCalibrated {
+                trigger: self.trigger.to_string(),
+            });
+        }
+        if self.trigger.is_risk() {
+            return Err(SupervisorError::UnresolvedRisk {
                 trigger: self.trigger.to_string(),
             });
         }

@@ -56,6 +56,17 @@ pub enum SupervisorError {
         /// The trigger as written.
         trigger: String,
     },
+    /// A `risk` trigger reached a supervisor without being resolved against
+    /// a model's stored failure predictor.
+    #[error(
+        "trigger {trigger:?}: `risk` needs a model's stored failure predictor (made by \
+         `bayesteer train-risk`) to become a probability threshold; resolve it first \
+         (bayesteer's drive, eval, study and reproduce do, with the model's file)"
+    )]
+    UnresolvedRisk {
+        /// The trigger as written.
+        trigger: String,
+    },
     /// A hysteresis length is zero.
     #[error("{param} must be at least 1 tick, got 0")]
     ZeroTicks {

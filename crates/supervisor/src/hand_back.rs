@@ -68,6 +68,9 @@ pub struct TickContext {
     /// The safety driver is still braking or recovering the line: it vetoes
     /// any hand-back on this tick.
     pub safety_busy: bool,
+    /// The learned failure predictor's probability for this tick, in
+    /// [0, 1]; a `riskp` trigger needs it on every tick.
+    pub risk: Option<f64>,
 }
 
 impl HandBack {
@@ -203,7 +206,7 @@ mod tests {
         TickContext {
             safety_steer: Some(safety),
             curvature_ahead: Some(curvature),
-            safety_busy: false,
+            ..TickContext::default()
         }
     }
 

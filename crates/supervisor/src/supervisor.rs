@@ -28,7 +28,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::SupervisorConfig;
-use crate::error::Result;
+use crate::error::{Result, SupervisorError};
 use crate::hand_back::TickContext;
 use crate::metrics::{Sample, TickMetrics};
 use crate::sensor_health::ScanFault;
@@ -140,7 +140,26 @@ impl Supervisor {
         ctx: &TickContext,
     ) -> Result<TickOutcome> {
         metrics.validate()?;
-        let triggered = self.config.trigger.holds(&metrics);
+        match ctx.risk {
+            Some(p) if !(0.0..=1.0).contains(&p) => {
+                return Err(SupervisorError::BadContext {
+                    field: "risk",
+                    reason: format!("a probability in [0, 1] is needed, got {p}"),
+                });
+            }
+            None if self.config.trigger.needs_risk() => {
+                return Err(SupervisorError::BadContext {
+                    field: "risk",
+                    reason: format!(
+                        "the trigger `{}` compares the failure predictor's probability, and \
+                         the tick has none",
+                        self.config.trigger
+                    ),
+                });
+            }
+            _ => {}
+        }
+        let triggered = self.config.trigger.holds(&metrics, ctx.risk);
         let ready = match self.machine.mode() {
             Mode::Manual if !triggered => Some(self.config.hand_back.ready(metrics.mean, ctx)?),
             Mode::Manual => Some(false),

@@ -194,7 +194,7 @@ proptest! {
         };
         let (s, v) = (Trigger::Std { threshold: a }, Trigger::Cov { threshold: c });
         let any = Trigger::Any(vec![s.clone(), v.clone()]);
-        prop_assert_eq!(any.holds(&m), s.holds(&m) || v.holds(&m));
+        prop_assert_eq!(any.holds(&m, None), s.holds(&m, None) || v.holds(&m, None));
     }
 
     /// Under `agree`, the wheel never goes back unless the last K manual
@@ -223,6 +223,7 @@ proptest! {
                 safety_steer: Some(0.3 + gap),
                 curvature_ahead: Some(curvature),
                 safety_busy: busy,
+                risk: None,
             };
             let mode_before = sup.mode();
             let o = sup.tick_with(t, 0.0, metrics(held), &ctx).unwrap();

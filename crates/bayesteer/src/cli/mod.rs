@@ -14,6 +14,7 @@ mod study;
 mod takeover_check;
 mod tracks;
 mod train;
+mod train_risk;
 
 use std::process::ExitCode;
 
@@ -49,6 +50,9 @@ enum Command {
     Collect(collect::CollectArgs),
     /// Train a BNN (or its DNN twin) on datasets and write a model file.
     Train(train::TrainArgs),
+    /// Train a failure predictor for a model on its training tracks (the
+    /// learned `risk:H` trigger) and write the model with it to a new file.
+    TrainRisk(train_risk::TrainRiskArgs),
     /// Imitation on the states the network visits (DAgger): the network
     /// drives, the expert labels, the network is trained again, N times.
     Dagger(dagger::DaggerArgs),
@@ -87,6 +91,7 @@ impl Command {
             Command::Tracks(args) => args.run(ctx),
             Command::Collect(args) => args.run(ctx),
             Command::Train(args) => args.run(ctx),
+            Command::TrainRisk(args) => args.run(ctx),
             Command::Dagger(args) => args.run(ctx),
             Command::Drive(args) => args.run(ctx),
             Command::Eval(args) => args.run(ctx),

@@ -191,7 +191,7 @@ impl Controller {
         self.model.is_none()
     }
 
-    /// The trigger family (`cov`, `std`, `relstd`) of a supervised
+    /// The trigger family (`cov`, `std`, `relstd`, `any`, `risk`) of a supervised
     /// controller.
     pub fn family(&self) -> Option<&'static str> {
         match self.trigger {
@@ -199,8 +199,10 @@ impl Controller {
             Trigger::Std { .. } => Some("std"),
             Trigger::RelStd { .. } => Some("relstd"),
             Trigger::Any(_) => Some("any"),
+            Trigger::RiskAbove { .. } => Some("risk"),
             // Resolved before a cell sees it; named for completeness.
             Trigger::Calibrated { .. } => Some("calibrated"),
+            Trigger::Risk { .. } => Some("risk"),
             Trigger::Never => None,
         }
     }
@@ -249,7 +251,7 @@ pub fn resolve(
                 .trigger
                 .parse()
                 .map_err(|e| anyhow::anyhow!("controller `{name}`: trigger: {e}"))?;
-            if t.is_calibrated() {
+            if t.is_calibrated() || t.is_risk() {
                 calibrated(m, &t, def.estimator)
                     .map_err(|e| anyhow::anyhow!("controller `{name}`: {e:#}"))?
             } else {

@@ -11,7 +11,9 @@
 use std::collections::BTreeMap;
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{Kind, Model, ModelMetadata, Prediction, Predictor};
+use bayesteer_bnn::{
+    Kind, Model, ModelMetadata, Prediction, Predictor, RiskPredictor, RiskScratch,
+};
 use bayesteer_log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
 use bayesteer_sim::driver::{Action, CarDrivers, Driver, SpeedController, mph};
 use bayesteer_sim::lidar::FaultInjector;
@@ -68,6 +70,8 @@ pub struct DriveSession {
     last_safety_steer: Option<f64>,
     predictor: Predictor,
     prediction: Prediction,
+    /// The failure predictor, when the trigger reads its probability.
+    risk: Option<(RiskPredictor, RiskScratch)>,
     /// Samples asked of the predictor per tick (the ensemble's members, 1
     /// for the DNN).
     samples_per_tick: usize,
@@ -143,6 +147,14 @@ impl DriveSession {
         .with_context(|| format!("trigger `{}`", job.supervisor.trigger))?;
         let job = &resolved;
         job.supervisor.validate()?;
+        let risk = if job.supervisor.trigger.needs_risk() {
+            let name = job.model.display().to_string();
+            let p = crate::risk::predictor_for(model, meta, &name, job.estimator, job.samples)
+                .with_context(|| format!("trigger `{}`", job.supervisor.trigger))?;
+            Some((p.clone(), RiskScratch::default()))
+        } else {
+            None
+        };
         if job.laps == 0 {
             bail!("laps must be at least 1");
         }
@@ -262,6 +274,7 @@ impl DriveSession {
             last_safety_steer: None,
             predictor,
             prediction: Prediction::default(),
+            risk,
             samples_per_tick,
             log,
             files,
@@ -375,7 +388,12 @@ impl DriveSession {
                 // a held tick repeats the held prediction's metrics
                 tick_metrics(self.model_kind, &self.prediction)?
             };
+            let risk = match &mut self.risk {
+                Some((p, scratch)) => Some(p.probability(&self.scan, m.mean, m.std, scratch)?),
+                None => None,
+            };
             let ctx = TickContext {
+                risk,
                 safety_steer: self.last_safety_steer,
                 curvature_ahead: match self.supervisor.config().hand_back {
                     HandBack::Clear => None,

@@ -15,6 +15,18 @@
 //!   knows that threshold: the caller replaces the trigger with
 //!   [`Trigger::resolve_calibrated`] before building a supervisor, which
 //!   refuses an unresolved one. ALPHA is in (0, 1).
+//! - `risk:H[:ALPHA]` (ALPHA = [`DEFAULT_ALPHA`] when left out): a learned
+//!   failure predictor's probability that within H seconds the network
+//!   steers away from the expert or leaves the track, compared with the
+//!   threshold it passes on a fraction ALPHA of the held-out ticks it was
+//!   trained with (`bayesteer train-risk` stores the predictor in the
+//!   model file). Like `calibrated`, the caller resolves it
+//!   ([`Trigger::resolve_risk`]) into `riskp:P` before building a
+//!   supervisor; H must be the horizon the stored predictor was trained
+//!   for. H is finite and > 0.
+//! - `riskp:P`: holds when the tick's risk probability
+//!   ([`crate::TickContext::risk`]) is above P, in [0, 1); a supervisor
+//!   with it refuses a tick whose context holds no risk.
 //! - `never`: never holds; the supervisor monitors and never hands over.
 //! - `any(A,B,...)`: holds when any of the triggers in it holds (at least
 //!   two; they may nest), e.g. `any(std:0.02,cov:50)`.
@@ -29,11 +41,8 @@
 //! [`COV_CAP`] so that a saturated CoV always counts as beyond them; the
 //! `relstd` floor must be positive (a zero floor would bring back the CoV
 //! problem). [`Display`](std::fmt::Display) writes the string
-//! [`FromStr`] reads, with the shortest decimal that reads
+//! [`FromStr`](std::str::FromStr) reads, with the shortest decimal that reads
 //! back to the same number; serde uses the same string.
-
-use std::fmt;
-use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
@@ -77,6 +86,21 @@ pub enum Trigger {
         /// (0, 1).
         alpha: f64,
     },
+    /// `risk:H:ALPHA`: the learned failure predictor for horizon `H`
+    /// above its threshold for `alpha`; must be resolved
+    /// ([`Trigger::resolve_risk`]) into [`Trigger::RiskAbove`] before a
+    /// supervisor uses it.
+    Risk {
+        /// The predictor's horizon, s; > 0.
+        horizon_s: f64,
+        /// Target share of held-out ticks beyond the threshold; in (0, 1).
+        alpha: f64,
+    },
+    /// `riskp:P`: the tick's risk probability above `threshold`.
+    RiskAbove {
+        /// Probability threshold, in [0, 1).
+        threshold: f64,
+    },
     /// `never`: monitors, never hands over.
     Never,
     /// `any(A,B,...)`: holds when any part holds; two parts or more.
@@ -93,14 +117,59 @@ impl Default for Trigger {
 }
 
 impl Trigger {
-    /// Whether the trigger holds for one tick's metrics.
-    pub fn holds(&self, m: &TickMetrics) -> bool {
+    /// Whether the trigger holds for one tick's metrics and, for `riskp`,
+    /// its risk probability (`None`: no predictor ran, and `riskp` does not
+    /// hold; the supervisor refuses such a tick, see
+    /// [`Trigger::needs_risk`]).
+    pub fn holds(&self, m: &TickMetrics, risk: Option<f64>) -> bool {
         match *self {
             Trigger::Cov { threshold } => m.cov.abs() > threshold,
             Trigger::Std { threshold } => m.std > threshold,
             Trigger::RelStd { ratio, floor } => m.std > ratio * m.mean.abs().max(floor),
-            Trigger::Calibrated { .. } | Trigger::Never => false,
-            Trigger::Any(ref parts) => parts.iter().any(|t| t.holds(m)),
+            Trigger::RiskAbove { threshold } => risk.is_some_and(|p| p > threshold),
+            Trigger::Calibrated { .. } | Trigger::Risk { .. } | Trigger::Never => false,
+            Trigger::Any(ref parts) => parts.iter().any(|t| t.holds(m, risk)),
+        }
+    }
+
+    /// This trigger with every `risk:H:ALPHA` in it replaced by `riskp:P`,
+    /// `P = threshold(H, ALPHA)` (the caller's lookup in a model's stored
+    /// predictor); the lookup's error is returned as is.
+    pub fn resolve_risk<E>(
+        &self,
+        threshold: &mut dyn FnMut(f64, f64) -> std::result::Result<f64, E>,
+    ) -> std::result::Result<Trigger, E> {
+        Ok(match self {
+            Trigger::Risk { horizon_s, alpha } => Trigger::RiskAbove {
+                threshold: threshold(*horizon_s, *alpha)?,
+            },
+            Trigger::Any(parts) => Trigger::Any(
+                parts
+                    .iter()
+                    .map(|p| p.resolve_risk(threshold))
+                    .collect::<std::result::Result<_, E>>()?,
+            ),
+            other => other.clone(),
+        })
+    }
+
+    /// Whether an unresolved `risk` part is still in it.
+    pub fn is_risk(&self) -> bool {
+        self.any_part(&|p| matches!(p, Trigger::Risk { .. }))
+    }
+
+    /// Whether a part reads the tick's risk probability (`riskp`): the
+    /// caller must then run the predictor on every tick.
+    /// Allocates nothing (the supervisor asks on every tick).
+    pub fn needs_risk(&self) -> bool {
+        self.any_part(&|p| matches!(p, Trigger::RiskAbove { .. }))
+    }
+
+    /// Whether `f` holds for a simple part, without collecting the parts.
+    fn any_part(&self, f: &dyn Fn(&Trigger) -> bool) -> bool {
+        match self {
+            Trigger::Any(parts) => parts.iter().any(|p| p.any_part(f)),
+            simple => f(simple),
         }
     }
 
@@ -171,6 +240,22 @@ impl Trigger {
                     )));
                 }
             }
+            Trigger::Risk { horizon_s, alpha } => {
+                check_value("horizon", horizon_s, Bound::Positive).map_err(bad)?;
+                if !(alpha.is_finite() && alpha > 0.0 && alpha < 1.0) {
+                    return Err(bad(format!(
+                        "alpha must be a number in (0, 1), got {alpha}"
+                    )));
+                }
+            }
+            Trigger::RiskAbove { threshold } => {
+                check_value("threshold", threshold, Bound::NonNegative).map_err(bad)?;
+                if threshold >= 1.0 {
+                    return Err(bad(format!(
+                        "a probability threshold must be below 1, got {threshold}"
+                    )));
+                }
+            }
             Trigger::Never => {}
             Trigger::Any(ref parts) => {
                 if parts.len() < 2 {
@@ -188,42 +273,15 @@ impl Trigger {
     }
 }
 
-/// Splits the inside of `any(...)` at its top-level commas; `None` when
-/// the parentheses do not balance.
-fn split_top_level(inner: &str) -> Option<Vec<&str>> {
-    let mut parts = Vec::new();
-    let (mut depth, mut start) = (0_i32, 0);
-    for (i, c) in inner.char_indices() {
-        match c {
-            '(' => depth += 1,
-            ')' => {
-                depth -= 1;
-                if depth < 0 {
-                    return None;
-                }
-            }
-            ',' if depth == 0 => {
-                parts.push(&inner[start..i]);
-                start = i + 1;
-            }
-            _ => {}
-        }
-    }
-    (depth == 0).then(|| {
-        parts.push(&inner[start..]);
-        parts
-    })
-}
-
 /// The lower bound a parameter must respect.
 #[derive(Clone, Copy)]
-enum Bound {
+pub(crate) enum Bound {
     NonNegative,
     Positive,
 }
 
 /// Checks one finite, bounded parameter; the error text names it.
-fn check_value(name: &str, v: f64, bound: Bound) -> std::result::Result<(), String> {
+pub(crate) fn check_value(name: &str, v: f64, bound: Bound) -> std::result::Result<(), String> {
     if !v.is_finite() {
         return Err(format!("{name} must be a finite number, got {v}"));
     }
@@ -234,144 +292,7 @@ fn check_value(name: &str, v: f64, bound: Bound) -> std::result::Result<(), Stri
     }
 }
 
-/// Parses one parameter text; the error text names it and the expected form.
-fn parse_value(name: &str, text: &str, form: &str) -> std::result::Result<f64, String> {
-    if text.is_empty() {
-        return Err(format!("{name} is missing; expected {form}"));
-    }
-    text.parse::<f64>()
-        .map_err(|_| format!("{name} {text:?} is not a number; expected {form}"))
-}
-
-impl FromStr for Trigger {
-    type Err = SupervisorError;
-
-    fn from_str(input: &str) -> Result<Self> {
-        let trimmed = input.trim();
-        if let Some(rest) = trimmed.strip_prefix("any(") {
-            let bad = |reason: String| SupervisorError::BadTrigger {
-                input: input.to_string(),
-                reason,
-            };
-            let inner = rest
-                .strip_suffix(')')
-                .ok_or_else(|| bad("any(...) must end with ')'".into()))?;
-            let texts = split_top_level(inner)
-                .ok_or_else(|| bad("unbalanced parentheses in any(...)".into()))?;
-            let parts = texts
-                .into_iter()
-                .map(str::parse)
-                .collect::<Result<Vec<Trigger>>>()?;
-            let trigger = Trigger::Any(parts);
-            trigger.validate()?;
-            return Ok(trigger);
-        }
-        let mut parts = trimmed.split(':');
-        let name = parts.next().unwrap_or_default();
-        let args: Vec<&str> = parts.collect();
-        let bad = |reason: String| SupervisorError::BadTrigger {
-            input: input.to_string(),
-            reason,
-        };
-        let arity = |form: &str, n: usize| -> Result<()> {
-            if args.len() == n {
-                Ok(())
-            } else {
-                Err(bad(format!(
-                    "expected {form} ({n} parameter{}), got {}",
-                    if n == 1 { "" } else { "s" },
-                    args.len()
-                )))
-            }
-        };
-        let trigger = match name {
-            "cov" if args.is_empty() => Trigger::default(),
-            "cov" => {
-                let form = "cov:THRESHOLD, e.g. cov:3";
-                arity(form, 1)?;
-                Trigger::Cov {
-                    threshold: parse_value("threshold", args[0], form).map_err(bad)?,
-                }
-            }
-            "std" => {
-                let form = "std:THRESHOLD, e.g. std:0.05";
-                arity(form, 1)?;
-                Trigger::Std {
-                    threshold: parse_value("threshold", args[0], form).map_err(bad)?,
-                }
-            }
-            "relstd" => {
-                let form = "relstd:RATIO:FLOOR, e.g. relstd:0.03:0.02";
-                arity(form, 2)?;
-                Trigger::RelStd {
-                    ratio: parse_value("ratio", args[0], form).map_err(bad)?,
-                    floor: parse_value("floor", args[1], form).map_err(bad)?,
-                }
-            }
-            "calibrated" if args.is_empty() => Trigger::Calibrated {
-                alpha: DEFAULT_ALPHA,
-            },
-            "calibrated" => {
-                let form = "calibrated[:ALPHA], e.g. calibrated:0.01";
-                arity(form, 1)?;
-                Trigger::Calibrated {
-                    alpha: parse_value("alpha", args[0], form).map_err(bad)?,
-                }
-            }
-            "never" => {
-                arity("never", 0)?;
-                Trigger::Never
-            }
-            _ => {
-                return Err(SupervisorError::UnknownTrigger {
-                    input: input.to_string(),
-                    name: name.to_string(),
-                });
-            }
-        };
-        trigger.validate().map_err(|e| match e {
-            SupervisorError::BadTrigger { reason, .. } => bad(reason),
-            other => other,
-        })?;
-        Ok(trigger)
-    }
-}
-
-impl fmt::Display for Trigger {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Trigger::Cov { threshold } => write!(f, "cov:{threshold}"),
-            Trigger::Std { threshold } => write!(f, "std:{threshold}"),
-            Trigger::RelStd { ratio, floor } => write!(f, "relstd:{ratio}:{floor}"),
-            Trigger::Calibrated { alpha } => write!(f, "calibrated:{alpha}"),
-            Trigger::Never => write!(f, "never"),
-            Trigger::Any(parts) => {
-                f.write_str("any(")?;
-                for (i, p) in parts.iter().enumerate() {
-                    if i > 0 {
-                        f.write_str(",")?;
-                    }
-                    write!(f, "{p}")?;
-                }
-                f.write_str(")")
-            }
-        }
-    }
-}
-
-impl TryFrom<String> for Trigger {
-    type Error = SupervisorError;
-
-    fn try_from(s: String) -> Result<Self> {
-        s.parse()
-    }
-}
-
-impl From<Trigger> for String {
-    fn from(t: Trigger) -> Self {
-        t.to_string()
-    }
-}
+mod text;
 
 #[cfg(test)]
 mod tests {
@@ -384,31 +305,31 @@ mod tests {
     #[test]
     fn cov_rule_is_symmetric_in_the_sign_of_the_mean() {
         let t = Trigger::default();
-        assert!(t.holds(&m(-0.1, 0.0031))); // cov = -3.1
-        assert!(t.holds(&m(0.1, 0.0031)));
-        assert!(!t.holds(&m(-0.1, 0.0029)));
-        assert!(!t.holds(&m(100.0, 3.0))); // exactly 3 is not beyond 3
+        assert!(t.holds(&m(-0.1, 0.0031), None)); // cov = -3.1
+        assert!(t.holds(&m(0.1, 0.0031), None));
+        assert!(!t.holds(&m(-0.1, 0.0029), None));
+        assert!(!t.holds(&m(100.0, 3.0), None)); // exactly 3 is not beyond 3
     }
 
     #[test]
     fn relstd_is_cov_away_from_zero_and_absolute_near_it() {
         let t: Trigger = "relstd:0.03:0.02".parse().unwrap();
         // |mean| = 0.5 >= floor: std > 0.015, i.e. |cov| > 3.
-        assert!(t.holds(&m(-0.5, 0.016)));
-        assert!(!t.holds(&m(-0.5, 0.014)));
+        assert!(t.holds(&m(-0.5, 0.016), None));
+        assert!(!t.holds(&m(-0.5, 0.014), None));
         // mean 0: std > 0.03 * 0.02 = 0.0006, where cov:3 fires on any spread.
-        assert!(!t.holds(&m(0.0, 0.0005)));
-        assert!(Trigger::default().holds(&m(0.0, 0.0005)));
-        assert!(t.holds(&m(0.0, 0.0007)));
+        assert!(!t.holds(&m(0.0, 0.0005), None));
+        assert!(Trigger::default().holds(&m(0.0, 0.0005), None));
+        assert!(t.holds(&m(0.0, 0.0007), None));
     }
 
     #[test]
     fn any_holds_when_either_part_holds_and_round_trips() {
         let t: Trigger = "any(std:0.02,cov:50)".parse().unwrap();
         assert_eq!(t.to_string(), "any(std:0.02,cov:50)");
-        assert!(t.holds(&m(0.0, 0.03))); // std fires
-        assert!(!t.holds(&m(0.1, 0.01))); // cov 10 % < 50, std 0.01 < 0.02
-        assert!(t.holds(&m(0.001, 0.01))); // cov = 1000 % fires, std does not
+        assert!(t.holds(&m(0.0, 0.03), None)); // std fires
+        assert!(!t.holds(&m(0.1, 0.01), None)); // cov 10 % < 50, std 0.01 < 0.02
+        assert!(t.holds(&m(0.001, 0.01), None)); // cov = 1000 % fires, std does not
         let nested: Trigger = "any(never,any(std:1,relstd:0.03:0.02))".parse().unwrap();
         assert_eq!(nested.parts().len(), 3);
         assert_eq!(nested.to_string().parse::<Trigger>().unwrap(), nested);
@@ -469,7 +390,87 @@ mod tests {
     }
 
     #[test]
+    fn risk_parses_resolves_and_compares_the_probability() {
+        let t: Trigger = "risk:1.5".parse().unwrap();
+        assert_eq!(
+            t,
+            Trigger::Risk {
+                horizon_s: 1.5,
+                alpha: DEFAULT_ALPHA
+            }
+        );
+        assert_eq!(t.to_string().parse::<Trigger>().unwrap(), t);
+        let any: Trigger = "any(calibrated:0.01,risk:1:0.02)".parse().unwrap();
+        assert!(any.is_risk() && !any.needs_risk());
+        let r = any
+            .resolve_risk(&mut |h, a| Ok::<_, ()>(h * a * 10.0))
+            .unwrap();
+        assert_eq!(r.to_string(), "any(calibrated:0.01,riskp:0.2)");
+        assert!(!r.is_risk() && r.needs_risk());
+        let p: Trigger = "riskp:0.2".parse().unwrap();
+        let quiet = m(0.1, 0.0);
+        assert!(p.holds(&quiet, Some(0.21)));
+        assert!(!p.holds(&quiet, Some(0.2))); // exactly P is not beyond P
+        assert!(!p.holds(&quiet, None));
+        // A supervisor refuses it unresolved.
+        let err = crate::Supervisor::new(crate::SupervisorConfig {
+            trigger: "risk:1".parse().unwrap(),
+            ..Default::default()
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("risk") && err.contains("train-risk"), "{err}");
+        for (s, says) in [
+            ("risk", "HORIZON"),
+            ("risk:0", "horizon"),
+            ("risk:-1", "horizon"),
+            ("risk:inf", "horizon"),
+            ("risk:1:0", "alpha"),
+            ("risk:1:1", "alpha"),
+            ("risk:1:0.1:3", "HORIZON"),
+            ("riskp:1", "below 1"),
+            ("riskp:-0.1", ">= 0"),
+            ("riskp:x", "not a number"),
+        ] {
+            let err = s.parse::<Trigger>().unwrap_err().to_string();
+            assert!(err.contains(says), "{s}: {err}");
+        }
+    }
+
+    /// A supervisor with `riskp` hands over on the risk of the context,
+    /// refuses a tick without one and a probability outside [0, 1].
+    #[test]
+    fn a_risk_supervisor_reads_the_context_and_refuses_ticks_without_risk() {
+        let mut sup = crate::Supervisor::new(crate::SupervisorConfig {
+            trigger: "riskp:0.5".parse().unwrap(),
+            on_ticks: 2,
+            ..Default::default()
+        })
+        .unwrap();
+        let ctx = |p: Option<f64>| crate::TickContext {
+            risk: p,
+            ..Default::default()
+        };
+        let quiet = m(0.1, 0.0);
+        for bad in [None, Some(1.5), Some(f64::NAN)] {
+            let err = sup.tick_with(0, 0.0, quiet, &ctx(bad)).unwrap_err();
+            assert!(err.to_string().contains("risk"), "{bad:?}: {err}");
+        }
+        let modes: Vec<_> = [0.2, 0.6, 0.7, 0.1]
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| {
+                sup.tick_with(i as u64, 0.0, quiet, &ctx(Some(p)))
+                    .unwrap()
+                    .mode
+            })
+            .collect();
+        use crate::Mode::{Autonomous as A, Manual as M};
+        assert_eq!(modes, [A, A, M, M]);
+    }
+
+    #[test]
     fn never_never_holds() {
-        assert!(!Trigger::Never.holds(&m(0.0, 1e9)));
+        assert!(!Trigger::Never.holds(&m(0.0, 1e9), None));
     }
 }

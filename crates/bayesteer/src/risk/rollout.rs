@@ -1,0 +1,199 @@
+//! The rollouts a failure predictor learns from: the network drives the
+//! training tracks (its MC mean steers, the shared speed controller holds
+//! the cruise), from perturbed start states, with random steering nudges
+//! and, if asked, the expert steering a share `beta` of the ticks (the
+//! DAgger mixing); the expert is asked on every tick what it would steer.
+//! A tick is *bad* when the network's steering differs from the expert's by
+//! more than the tolerance or the car is off the track (|trackPos| > 1) or
+//! crashes; a recorded tick is *positive* when a bad tick follows within
+//! the horizon (itself included).
+//!
+//! Every recorded tick also carries its block, 2 s of one run, so that the
+//! split into training, validation and test ticks keeps neighbouring
+//! (nearly equal) ticks on the same side.
+
+use anyhow::{Context, Result};
+use bayesteer_bnn::{Model, ModelMetadata, Prediction, RiskPredictor};
+use bayesteer_sim::driver::{Action, CarDrivers, mph};
+use bayesteer_sim::track::catalog::load_track;
+use bayesteer_sim::world::World;
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+
+use super::TrainRiskJob;
+use crate::calibrate::samples_per_tick;
+use crate::collect::START_SPEED_MPS;
+use crate::drive::{model_lidar, tick_metrics};
+use crate::expert::make_driver;
+
+/// Simulated seconds per split block.
+pub const BLOCK_S: f64 = 2.0;
+
+/// Mixed into the job's seed for the nudges' and the mixing's draws.
+const ROLLOUT_SEED: u64 = 0x715c_0000_0000_0001;
+
+/// One run's outcome.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct RunInfo {
+    /// Track name.
+    pub track: String,
+    /// Cruise speed, mph.
+    pub speed_mph: f64,
+    /// Start offset, m, and heading error, rad.
+    pub start: (f64, f64),
+    /// Ticks driven.
+    pub ticks: u64,
+    /// Ticks recorded.
+    pub rows: usize,
+    /// Bad ticks (steering off the expert's, off the track).
+    pub bad_ticks: u64,
+    /// Where the car crashed, m of arc length, if it did.
+    pub crash_s: Option<f64>,
+}
+
+/// The recorded ticks of every run.
+#[derive(Debug, Default)]
+pub struct Rollouts {
+    /// Inputs of the predictor, `inputs` per row.
+    pub features: Vec<f64>,
+    /// Inputs per row.
+    pub inputs: usize,
+    /// Positive rows.
+    pub labels: Vec<bool>,
+    /// The split block of each row (unique over all runs).
+    pub blocks: Vec<u32>,
+    /// The runs.
+    pub runs: Vec<RunInfo>,
+}
+
+/// Drives every run of `job` with `model`; `on_run(i, n)` before run `i`.
+pub fn rollouts(
+    job: &TrainRiskJob,
+    model: &Model,
+    meta: &ModelMetadata,
+    tracks: &[String],
+    on_run: &mut dyn FnMut(usize, usize),
+) -> Result<Rollouts> {
+    let lidar = model_lidar(meta, &job.model)?;
+    let mut params = job.world.clone();
+    params.lidar = lidar.clone();
+    params.seed = job.seed;
+    let samples = samples_per_tick(model, job.samples);
+    let mut predictor = model
+        .predictor_with(job.seed, job.estimator)
+        .with_context(|| format!("{}", job.model.display()))?;
+    predictor.reserve(1, samples);
+    let mut prediction = Prediction::default();
+    let mut rng = StdRng::seed_from_u64(job.seed ^ ROLLOUT_SEED);
+    let dt = params.dt;
+    let horizon_ticks = (job.horizon_s / dt).round().max(0.0) as usize;
+    let block_ticks = (BLOCK_S / dt).round().max(1.0) as u64;
+    let mut out = Rollouts {
+        inputs: RiskPredictor::inputs_for(lidar.beams()),
+        ..Rollouts::default()
+    };
+    let runs: Vec<(&String, f64, (f64, f64))> = tracks
+        .iter()
+        .flat_map(|t| {
+            job.speeds_mph
+                .iter()
+                .flat_map(move |&v| job.starts.iter().map(move |&s| (t, v, s)))
+        })
+        .collect();
+    let mut block: u32 = 0;
+    let mut row = Vec::new();
+    for (run, &(track_name, speed_mph, (offset, heading))) in runs.iter().enumerate() {
+        on_run(run, runs.len());
+        let track = load_track(track_name)?;
+        let mut world = World::new(track, params.clone()).context("building the world")?;
+        world.reseed(job.seed.wrapping_add(run as u64));
+        let cruise = mph(speed_mph);
+        world
+            .reset(0.0, offset, heading, cruise.min(START_SPEED_MPS))
+            .with_context(|| format!("starting run {} at {offset} m, {heading} rad", run + 1))?;
+        let mut expert = make_driver(job.expert, &params.car, cruise)?;
+        let mut speed = CarDrivers::for_car(&params.car, cruise).speed_controller()?;
+        let limit = job.time_per_lap_s * f64::from(job.laps);
+        let mut bad: Vec<bool> = Vec::new();
+        let mut recorded: Vec<usize> = Vec::new(); // tick of each recorded row
+        let first_row = out.labels.len();
+        let mut next_nudge = job.nudge_interval_m * rng.random_range(0.5..1.5);
+        let mut nudge: Option<(f64, f64)> = None; // (end time, steer offset)
+        let mut crash_s = None;
+        let mut tick: u64 = 0;
+        while world.laps() < job.laps && world.time() < limit {
+            let obs = world.observation();
+            predictor
+                .predict_into(obs.scan, samples, &mut prediction)
+                .with_context(|| format!("run {}, tick {tick}: predicting", run + 1))?;
+            let m = tick_metrics(model.kind(), &prediction)?;
+            let net = m.mean.clamp(-1.0, 1.0);
+            let expert_action = expert.act(&obs);
+            bad.push(
+                (net - expert_action.steer).abs() > job.tolerance || obs.track_pos.abs() > 1.0,
+            );
+            if tick.is_multiple_of(u64::from(job.every)) {
+                RiskPredictor::features(obs.scan, m.mean, m.std, &mut row);
+                out.features.extend_from_slice(&row);
+                out.blocks.push(block + (tick / block_ticks) as u32);
+                recorded.push(tick as usize);
+            }
+            let t = obs.time;
+            let (throttle, brake) = speed.longitudinal(&obs);
+            let mut steer = if job.beta > 0.0 && rng.random::<f64>() < job.beta {
+                expert_action.steer
+            } else {
+                net
+            };
+            if job.nudge_interval_m > 0.0 && nudge.is_none() && world.progress() >= next_nudge {
+                let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+                nudge = Some((
+                    t + job.nudge_s,
+                    sign * rng.random_range(0.3..1.0) * job.nudge_steer,
+                ));
+                next_nudge += job.nudge_interval_m * rng.random_range(0.5..1.5);
+            }
+            if let Some((end, off)) = nudge {
+                if t < end {
+                    steer = (steer + off).clamp(-1.0, 1.0);
+                } else {
+                    nudge = None;
+                }
+            }
+            tick += 1;
+            let ev = world.step(Action {
+                steer,
+                throttle,
+                brake,
+            })?;
+            if let Some(c) = ev.crash {
+                crash_s = Some(c.s);
+                if let Some(last) = bad.last_mut() {
+                    *last = true;
+                }
+                break;
+            }
+        }
+        // positive: a bad tick at k .. k + horizon
+        let mut next_bad = vec![usize::MAX; bad.len() + 1];
+        for k in (0..bad.len()).rev() {
+            next_bad[k] = if bad[k] { k } else { next_bad[k + 1] };
+        }
+        out.labels.extend(
+            recorded
+                .iter()
+                .map(|&k| next_bad[k] != usize::MAX && next_bad[k] - k <= horizon_ticks),
+        );
+        block += (tick / block_ticks) as u32 + 1;
+        out.runs.push(RunInfo {
+            track: world.track().name().to_string(),
+            speed_mph,
+            start: (offset, heading),
+            ticks: tick,
+            rows: out.labels.len() - first_row,
+            bad_ticks: bad.iter().filter(|&&b| b).count() as u64,
+            crash_s,
+        });
+    }
+    Ok(out)
+}

@@ -1,0 +1,205 @@
+//! The learned failure predictor end to end: `train-risk` rolls the
+//! network out on its training track, the classifier it stores ranks the
+//! held-out ticks above chance, a drive with `risk:H[:ALPHA]` resolves it
+//! to the probability threshold of the stored validation ticks, and what
+//! cannot be answered is refused naming the problem.
+
+mod cli_common;
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use bayesteer_bnn::{Model, RiskScratch};
+use cli_common::{drive_fails, fails, ok, path};
+
+/// The fixture's BNN with a predictor, trained once: 45 mph on oakfield
+/// (the model's training track), the default five starts. The fixture's
+/// network is trained for 3 epochs only and leaves the expert's steering
+/// by 0.1 nearly everywhere: a tolerance of 0.3 and a horizon of 0.5 s
+/// leave ticks of both classes.
+fn risk_model() -> &'static str {
+    static DONE: OnceLock<String> = OnceLock::new();
+    DONE.get_or_init(|| {
+        let out = path("bnn-risk.safetensors");
+        let text = ok(&[
+            "train-risk",
+            "--model",
+            &path("bnn.safetensors"),
+            "--out",
+            &out,
+            "--speeds",
+            "45",
+            "--every",
+            "10",
+            "--epochs",
+            "15",
+            "--tolerance",
+            "0.3",
+            "--horizon",
+            "0.5",
+        ]);
+        assert!(text.contains("test AUC"), "{text}");
+        out
+    })
+}
+
+#[test]
+fn the_predictor_beats_chance_on_held_out_ticks_and_drives() {
+    let file = risk_model();
+    let (model, meta) = Model::load(Path::new(file)).unwrap();
+    let p = meta.risk.as_ref().expect("the file holds the predictor");
+    assert_eq!(
+        p.tracks,
+        ["oakfield"],
+        "rollouts on the training track only"
+    );
+    assert!(
+        p.rows.positive_share > 0.0 && p.rows.positive_share < 1.0,
+        "{:?}",
+        p.rows
+    );
+    let auc = p.auc_test.expect("both classes among the test ticks");
+    assert!(auc > 0.6, "test AUC {auc}: no better than chance");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path("bnn-risk.risk.json")).unwrap())
+            .unwrap();
+    assert_eq!(report["auc_test"].as_f64(), Some(auc));
+    assert!(!report["runs"].as_array().unwrap().is_empty());
+    // The network itself is untouched: the same tensors, the same
+    // prediction.
+    let (orig, _) = Model::load(Path::new(&path("bnn.safetensors"))).unwrap();
+    let x = vec![10.0f32; model.n_inputs()];
+    let a = orig
+        .predictor_with(3, Default::default())
+        .unwrap()
+        .predict(&x, 10)
+        .unwrap();
+    let b = model
+        .predictor_with(3, Default::default())
+        .unwrap()
+        .predict(&x, 10)
+        .unwrap();
+    assert_eq!(a.samples, b.samples);
+    // A probability for any scan, in [0, 1].
+    let pr = p
+        .probability(&x, 0.1, 0.01, &mut RiskScratch::default())
+        .unwrap();
+    assert!((0.0..=1.0).contains(&pr), "{pr}");
+
+    let out = path("risk-drive");
+    ok(&[
+        "drive",
+        "--model",
+        file,
+        "--track",
+        "longmere",
+        "--trigger",
+        "risk:0.5:0.05",
+        "--time-limit",
+        "20",
+        "--out",
+        &out,
+    ]);
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(&out).join("report.json")).unwrap(),
+    )
+    .unwrap();
+    let want = format!("riskp:{}", p.threshold(0.05).unwrap());
+    assert_eq!(report["trigger"], want, "{report}");
+    assert!(report["ticks"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn risk_refuses_what_it_cannot_answer() {
+    let file = risk_model();
+    // No predictor in the file.
+    drive_fails(
+        "bnn.safetensors",
+        &[
+            "--trigger",
+            "risk:1",
+            "--time-limit",
+            "1",
+            "--out",
+            &path("x1"),
+        ],
+        &["holds no failure predictor", "train-risk"],
+    );
+    drive_fails(
+        "bnn.safetensors",
+        &[
+            "--trigger",
+            "any(std:0.5,riskp:0.5)",
+            "--time-limit",
+            "1",
+            "--out",
+            &path("x2"),
+        ],
+        &["holds no failure predictor"],
+    );
+    let out = path("x3");
+    let drive = |args: &[&str], needles: &[&str]| {
+        let all = [
+            &[
+                "drive",
+                "--model",
+                file,
+                "--track",
+                "longmere",
+                "--time-limit",
+                "1",
+                "--out",
+                &out,
+            ],
+            args,
+        ]
+        .concat();
+        fails(&all, needles);
+    };
+    drive(&["--trigger", "risk:2"], &["looks 0.5 s ahead", "risk:0.5"]);
+    drive(
+        &["--trigger", "risk:0.5", "--samples", "10"],
+        &["30 samples", "10"],
+    );
+    drive(
+        &["--trigger", "risk:0.5", "--estimator", "moments"],
+        &["`mc`", "`moments`"],
+    );
+    drive(&["--trigger", "risk:0.5:0.00001"], &["alpha", "below 1 /"]);
+    drive(&["--trigger", "risk:0"], &["horizon"]);
+    // train-risk: the model itself as output, an existing output, bad
+    // settings, a missing model.
+    let model = path("bnn.safetensors");
+    fails(
+        &["train-risk", "--model", &model, "--out", &model],
+        &["is the model itself"],
+    );
+    fails(
+        &["train-risk", "--model", &model, "--out", file],
+        &["bnn-risk.safetensors", "already exists"],
+    );
+    let fresh = path("never-written.safetensors");
+    for (args, says) in [
+        (&["--horizon", "0"][..], "horizon_s"),
+        (&["--tolerance=-1"][..], "tolerance"),
+        (&["--beta", "1"][..], "beta"),
+        (&["--speeds", "500"][..], "speeds_mph"),
+        (&["--epochs", "0"][..], "classifier.epochs"),
+    ] {
+        fails(
+            &[&["train-risk", "--model", &model, "--out", &fresh], args].concat(),
+            &[says],
+        );
+    }
+    fails(
+        &[
+            "train-risk",
+            "--model",
+            &path("nope.safetensors"),
+            "--out",
+            &fresh,
+        ],
+        &["nope.safetensors"],
+    );
+    assert!(!Path::new(&fresh).exists(), "a failed run writes nothing");
+}
