@@ -15,14 +15,14 @@ import bayesteer
 def models(tmp_path_factory) -> dict[str, Path]:
     d = tmp_path_factory.mktemp("risk")
     data = d / "d.mcap"
-    bayesteer.collect(data, track="oakfield", speeds_mph=[30.0], laps=1,
+    bayesteer.collect(data, track="oakfield", speeds_mph=[45.0], laps=1,
                       driver="pid", every=10, seed=1)
     bnn = d / "bnn.safetensors"
-    bayesteer.train(data, bnn, kind="bnn", hidden=[16], epochs=2, seed=0,
+    bayesteer.train(data, bnn, kind="bnn", hidden=[32, 16], epochs=3, seed=0,
                     calibration_samples=10)
     risky = d / "bnn-risk.safetensors"
     summary = bayesteer.train_risk(
-        bnn, out=risky, speeds_mph=[30.0], starts=[[0.0, 0.0], [1.0, 0.0]],
+        bnn, out=risky, speeds_mph=[45.0], starts=[[0.0, 0.0], [1.5, 0.0], [-1.5, 0.0]],
         samples=10, every=10, tolerance=0.3, horizon_s=0.5,
         classifier={"epochs": 10})
     return {"bnn": bnn, "risk": risky, "summary": summary}
@@ -32,7 +32,7 @@ def test_train_risk_stores_a_predictor_that_ranks_above_chance(models) -> None:
     s = models["summary"]
     assert s["auc_test"] > 0.6, s["auc_test"]
     assert 0.0 < s["rows"]["positive_share"] < 1.0
-    assert len(s["runs"]) == 2 and all(r["track"] == "oakfield" for r in s["runs"])
+    assert len(s["runs"]) == 3 and all(r["track"] == "oakfield" for r in s["runs"])
     meta = bayesteer.Model.load(models["risk"]).metadata
     assert meta["risk"]["horizon_s"] == 0.5 and meta["risk"]["samples"] == 10
     # Still a safetensors file the official reader opens.

@@ -473,7 +473,13 @@ mod tests {
         let x = [0.0, 1.0, 2.0, 3.0];
         let y = [false, true, false, true];
         let cfg = ClassifierConfig::default();
-        type Case<'a> = (&'a [bool], &'a [usize], &'a [usize], ClassifierConfig, &'a str);
+        type Case<'a> = (
+            &'a [bool],
+            &'a [usize],
+            &'a [usize],
+            ClassifierConfig,
+            &'a str,
+        );
         let cases: [Case; 5] = [
             (&y, &[0, 2], &[1], cfg, "one class"),
             (&y, &[], &[1], cfg, "non-empty"),

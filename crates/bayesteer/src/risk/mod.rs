@@ -54,8 +54,10 @@ pub struct TrainRiskJob {
     /// Seconds ahead a failure makes a tick positive, > 0.
     pub horizon_s: f64,
     /// Steering difference from the expert that counts as a failure, > 0
-    /// (normalised steering, -1..1).
+    /// (normalised steering, -1..1), averaged over `smooth_s`.
     pub tolerance: f64,
+    /// Seconds the steering difference is averaged over, > 0.
+    pub smooth_s: f64,
     /// Cruise speeds, mph, one set of runs each.
     pub speeds_mph: Vec<f64>,
     /// Start states `[offset m, heading error rad]`, one run each per
@@ -103,6 +105,7 @@ impl Default for TrainRiskJob {
             tracks: Vec::new(),
             horizon_s: 1.0,
             tolerance: 0.1,
+            smooth_s: 0.1,
             speeds_mph: vec![60.0, 70.0, 80.0],
             starts: vec![(0.0, 0.0), (1.5, 0.0), (-1.5, 0.0), (0.0, 0.1), (0.0, -0.1)],
             laps: 1,
@@ -158,6 +161,7 @@ impl TrainRiskJob {
         };
         positive("horizon_s", self.horizon_s)?;
         positive("tolerance", self.tolerance)?;
+        positive("smooth_s", self.smooth_s)?;
         positive("time_per_lap_s", self.time_per_lap_s)?;
         positive("nudge_s", self.nudge_s)?;
         if !(self.nudge_interval_m.is_finite() && self.nudge_interval_m >= 0.0) {

@@ -3,10 +3,14 @@
 //! the cruise), from perturbed start states, with random steering nudges
 //! and, if asked, the expert steering a share `beta` of the ticks (the
 //! DAgger mixing); the expert is asked on every tick what it would steer.
-//! A tick is *bad* when the network's steering differs from the expert's by
-//! more than the tolerance or the car is off the track (|trackPos| > 1) or
-//! crashes; a recorded tick is *positive* when a bad tick follows within
-//! the horizon (itself included).
+//! A tick is *bad* when the network's steering, averaged over the last
+//! `smooth_s` seconds, differs from the expert's by more than the
+//! tolerance (a steering that disagrees for a moment is not a failure: the
+//! expert's own command is jittery, and any single-tick disagreement
+//! within a horizon of hundreds of ticks is near certain), or the car is
+//! off the track (|trackPos| > 1) or crashes; a recorded tick is
+//! *positive* when a bad tick follows within the horizon (itself
+//! included).
 //!
 //! Every recorded tick also carries its block, 2 s of one run, so that the
 //! split into training, validation and test ticks keeps neighbouring
@@ -47,6 +51,10 @@ pub struct RunInfo {
     pub rows: usize,
     /// Bad ticks (steering off the expert's, off the track).
     pub bad_ticks: u64,
+    /// Mean over the ticks of |network steer - expert steer|.
+    pub mean_abs_deviation: f64,
+    /// Its 90th percentile.
+    pub p90_abs_deviation: f64,
     /// Where the car crashed, m of arc length, if it did.
     pub crash_s: Option<f64>,
 }
@@ -114,7 +122,8 @@ pub fn rollouts(
         let mut expert = make_driver(job.expert, &params.car, cruise)?;
         let mut speed = CarDrivers::for_car(&params.car, cruise).speed_controller()?;
         let limit = job.time_per_lap_s * f64::from(job.laps);
-        let mut bad: Vec<bool> = Vec::new();
+        let mut deviation: Vec<f64> = Vec::new();
+        let mut off: Vec<bool> = Vec::new();
         let mut recorded: Vec<usize> = Vec::new(); // tick of each recorded row
         let first_row = out.labels.len();
         let mut next_nudge = job.nudge_interval_m * rng.random_range(0.5..1.5);
@@ -129,9 +138,8 @@ pub fn rollouts(
             let m = tick_metrics(model.kind(), &prediction)?;
             let net = m.mean.clamp(-1.0, 1.0);
             let expert_action = expert.act(&obs);
-            bad.push(
-                (net - expert_action.steer).abs() > job.tolerance || obs.track_pos.abs() > 1.0,
-            );
+            deviation.push((net - expert_action.steer).abs());
+            off.push(obs.track_pos.abs() > 1.0);
             if tick.is_multiple_of(u64::from(job.every)) {
                 RiskPredictor::features(obs.scan, m.mean, m.std, &mut row);
                 out.features.extend_from_slice(&row);
@@ -168,12 +176,14 @@ pub fn rollouts(
             })?;
             if let Some(c) = ev.crash {
                 crash_s = Some(c.s);
-                if let Some(last) = bad.last_mut() {
+                if let Some(last) = off.last_mut() {
                     *last = true;
                 }
                 break;
             }
         }
+        let window = ((job.smooth_s / dt).round() as usize).max(1);
+        let bad = bad_ticks(&deviation, &off, window, job.tolerance);
         // positive: a bad tick at k .. k + horizon
         let mut next_bad = vec![usize::MAX; bad.len() + 1];
         for k in (0..bad.len()).rev() {
@@ -192,8 +202,49 @@ pub fn rollouts(
             ticks: tick,
             rows: out.labels.len() - first_row,
             bad_ticks: bad.iter().filter(|&&b| b).count() as u64,
+            mean_abs_deviation: deviation.iter().sum::<f64>() / deviation.len().max(1) as f64,
+            p90_abs_deviation: {
+                let mut d = deviation.clone();
+                d.sort_by(f64::total_cmp);
+                d.get(d.len() * 9 / 10).copied().unwrap_or(0.0)
+            },
             crash_s,
         });
     }
     Ok(out)
+}
+
+/// Tick `k` is bad when the mean of `deviation` over the `window` ticks
+/// ending at `k` (fewer at the start) exceeds `tolerance`, or `off[k]`.
+fn bad_ticks(deviation: &[f64], off: &[bool], window: usize, tolerance: f64) -> Vec<bool> {
+    let mut sum = 0.0;
+    (0..deviation.len())
+        .map(|k| {
+            sum += deviation[k];
+            if k >= window {
+                sum -= deviation[k - window];
+            }
+            let n = (k + 1).min(window) as f64;
+            sum / n > tolerance || off[k]
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bad_ticks;
+
+    #[test]
+    fn a_moment_of_disagreement_is_not_bad_a_lasting_one_is() {
+        let mut dev = vec![0.0; 20];
+        dev[5] = 1.0; // one tick off by 1: mean over 4 ticks 0.25
+        for d in &mut dev[12..18] {
+            *d = 0.5;
+        }
+        let mut off = vec![false; 20];
+        off[19] = true;
+        let bad = bad_ticks(&dev, &off, 4, 0.3);
+        let at: Vec<usize> = (0..20).filter(|&k| bad[k]).collect();
+        assert_eq!(at, [14, 15, 16, 17, 18, 19]);
+    }
 }

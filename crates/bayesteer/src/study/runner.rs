@@ -272,6 +272,16 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
                     file.display()
                 );
             }
+            // The failure predictor's rollouts are training data too.
+            if let Some(r) = &meta.risk
+                && r.tracks.contains(display)
+            {
+                bail!(
+                    "tracks: `{spec}` is in the rollouts models.{name}'s failure predictor was \
+                     trained on ({}); a study must not test on its training tracks",
+                    file.display()
+                );
+            }
         }
         // The thresholds the `calibrated` controllers resolve to, for the
         // report (the controllers resolve through the same function below).
