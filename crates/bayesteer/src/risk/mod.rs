@@ -104,7 +104,7 @@ impl Default for TrainRiskJob {
             force: false,
             tracks: Vec::new(),
             horizon_s: 1.0,
-            tolerance: 0.1,
+            tolerance: 0.25,
             smooth_s: 0.1,
             speeds_mph: vec![60.0, 70.0, 80.0],
             starts: vec![(0.0, 0.0), (1.5, 0.0), (-1.5, 0.0), (0.0, 0.1), (0.0, -0.1)],
