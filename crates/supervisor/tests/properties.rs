@@ -197,6 +197,25 @@ proptest! {
         prop_assert_eq!(any.holds(&m, None), s.holds(&m, None) || v.holds(&m, None));
     }
 
+    /// `riskp:P` holds exactly when the tick's risk is above P, and `any`
+    /// with a spread rule fires when either does; the strings round-trip.
+    #[test]
+    fn risk_fires_exactly_above_its_threshold(
+        mean in -1.0f64..1.0, std in 0.0f64..0.2, a in 0.0f64..0.2,
+        p in 0.0f64..0.999, risk in 0.0f64..=1.0,
+    ) {
+        let m = TickMetrics::from_mean_std(mean, std);
+        let r = Trigger::RiskAbove { threshold: p };
+        prop_assert_eq!(r.holds(&m, Some(risk)), risk > p);
+        prop_assert!(!r.holds(&m, None));
+        let s = Trigger::Std { threshold: a };
+        let any = Trigger::Any(vec![s.clone(), r.clone()]);
+        prop_assert_eq!(any.holds(&m, Some(risk)), s.holds(&m, None) || risk > p);
+        prop_assert_eq!(any.to_string().parse::<Trigger>().unwrap(), any);
+        let unresolved = Trigger::Risk { horizon_s: 0.5 + a, alpha: 0.001 + p / 2.0 };
+        prop_assert_eq!(unresolved.to_string().parse::<Trigger>().unwrap(), unresolved);
+    }
+
     /// Under `agree`, the wheel never goes back unless the last K manual
     /// ticks were all clear, agreeing within the tolerance, on a straight
     /// enough road and not vetoed, and the safety driver drove at least the
