@@ -5,10 +5,10 @@ BayesteerError subclass naming the problem."""
 
 from pathlib import Path
 
+import bayesteer
+import numpy as np
 import pytest
 from safetensors import safe_open
-
-import bayesteer
 
 
 @pytest.fixture(scope="module")
@@ -41,12 +41,20 @@ def test_train_risk_stores_a_predictor_that_ranks_above_chance(models) -> None:
 
 
 def test_a_risk_drive_resolves_the_stored_threshold(models) -> None:
-    report, _ = bayesteer.drive(models["risk"], track="longmere", time_limit_s=1.0,
-                                samples=10, cruise_mph=30.0,
-                                supervisor={"trigger": "risk:0.5:0.1"})
+    report, ticks = bayesteer.drive(models["risk"], track="longmere", time_limit_s=1.0,
+                                    samples=10, cruise_mph=30.0,
+                                    supervisor={"trigger": "risk:0.5:0.1", "on_ticks": 1})
     values = bayesteer.Model.load(models["risk"]).metadata["risk"]["sorted_val"]
     n = len(values)
-    assert float(report["trigger"].removeprefix("riskp:")) == values[n - 1 - int(0.1 * n)]
+    threshold = float(report["trigger"].removeprefix("riskp:"))
+    assert threshold == values[n - 1 - int(0.1 * n)]
+    # every tick's probability is logged, and the trigger held exactly above it
+    risk = ticks["risk"]
+    assert len(risk) == report["ticks"] and ((risk >= 0) & (risk <= 1)).all()
+    assert (ticks["triggered"] == (risk > threshold)).all()
+    _, ticks = bayesteer.drive(models["risk"], track="longmere", time_limit_s=0.1,
+                                   samples=10, cruise_mph=30.0)
+    assert np.isnan(ticks["risk"]).all()
 
 
 def test_the_supervisor_reads_the_risk_of_a_tick() -> None:

@@ -61,6 +61,7 @@ __all__ = [
     "study_prepare",
     "takeover_check",
     "train",
+    "train_risk",
 ]
 
 __version__: str

@@ -279,6 +279,8 @@ class TickLog(TypedDict):
     mean: _F64
     std: _F64
     cov: _F64
+    #: the failure predictor's probability (NaN unless a ``risk`` trigger)
+    risk: _F64
     odd_count: npt.NDArray[np.uint32]
     odd_total: npt.NDArray[np.uint64]
     triggered: _Bool

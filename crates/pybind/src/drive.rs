@@ -32,6 +32,7 @@ pub(crate) fn ticks_dict(py: Python<'_>, t: TickLog) -> PyResult<Bound<'_, PyDic
         ("mean", t.mean),
         ("std", t.std),
         ("cov", t.cov),
+        ("risk", t.risk),
     ] {
         d.set_item(k, v.into_pyarray(py))?;
     }

@@ -42,6 +42,10 @@ pub struct UncertaintyRecord {
     /// Coefficient of variation, 100 * std / mean (signed); `null` in the
     /// log where not finite.
     pub cov: f64,
+    /// The failure predictor's probability; left out of the message when
+    /// the trigger reads none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub risk: Option<f64>,
     /// Samples farther than 2 std from the mean at this tick.
     pub odd_count: u32,
     /// Running total of odd counts.
@@ -104,12 +108,13 @@ mod tests {
     #[test]
     fn non_finite_cov_is_null_and_follows_the_schema() {
         let schema = schema(UNCERTAINTY.schema);
-        for cov in [3.5, f64::NAN, f64::INFINITY] {
+        for (cov, risk) in [(3.5, None), (f64::NAN, Some(0.25)), (f64::INFINITY, None)] {
             let u = UncertaintyRecord {
                 tick: 2,
                 mean: 0.1,
                 std: 0.35,
                 cov,
+                risk,
                 odd_count: 2,
                 odd_total: 4,
                 mode: "autonomous".into(),
@@ -117,6 +122,7 @@ mod tests {
             let v = serde_json::to_value(&u).unwrap();
             assert_eq!(v["cov"].is_null(), !cov.is_finite(), "{v}");
             assert_eq!(v["mean"], 0.1);
+            assert_eq!(v.get("risk").and_then(Value::as_f64), risk, "{v}");
             let errors = schema_violations(&schema, &v, "/uncertainty");
             assert!(errors.is_empty(), "{errors:#?}");
         }

@@ -31,6 +31,9 @@ pub struct TickLog {
     pub std: Vec<f64>,
     /// Coefficient of variation, 100 * std / mean (capped near mean = 0).
     pub cov: Vec<f64>,
+    /// The failure predictor's probability (NaN when the trigger reads
+    /// none, or the scan was impossible).
+    pub risk: Vec<f64>,
     /// Odd count of the tick.
     pub odd_count: Vec<u32>,
     /// Running total of odd counts.
@@ -58,11 +61,11 @@ impl TickLog {
     /// Writes the columns as CSV.
     pub fn to_csv(&self) -> String {
         let mut out = String::from(
-            "tick,time_s,s,x,y,track_pos,speed_mps,steer,mean,std,cov,odd_count,odd_total,triggered,manual,safety_fallback\n",
+            "tick,time_s,s,x,y,track_pos,speed_mps,steer,mean,std,cov,risk,odd_count,odd_total,triggered,manual,safety_fallback\n",
         );
         for i in 0..self.len() {
             out.push_str(&format!(
-                "{},{:.3},{:.3},{:.3},{:.3},{:.5},{:.3},{:.5},{:.6},{:.6},{:.3},{},{},{},{},{}\n",
+                "{},{:.3},{:.3},{:.3},{:.3},{:.5},{:.3},{:.5},{:.6},{:.6},{:.3},{:.5},{},{},{},{},{}\n",
                 self.tick[i],
                 self.time[i],
                 self.s[i],
@@ -74,6 +77,7 @@ impl TickLog {
                 self.mean[i],
                 self.std[i],
                 self.cov[i],
+                self.risk[i],
                 self.odd_count[i],
                 self.odd_total[i],
                 u8::from(self.triggered[i]),

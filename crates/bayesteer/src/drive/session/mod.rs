@@ -363,6 +363,7 @@ impl DriveSession {
         if hold {
             self.held_ticks += 1;
         }
+        let mut tick_risk = None;
         let out = if let Some(fault) = bad_scan.filter(|_| self.supervised) {
             self.supervisor.sensor_fault(tick, s, fault)?
         } else {
@@ -392,6 +393,7 @@ impl DriveSession {
                 Some((p, scratch)) => Some(p.probability(&self.scan, m.mean, m.std, scratch)?),
                 None => None,
             };
+            tick_risk = risk;
             let ctx = TickContext {
                 risk,
                 safety_steer: self.last_safety_steer,
@@ -464,6 +466,7 @@ impl DriveSession {
             tl.mean.push(unmeasured(out.metrics.mean));
             tl.std.push(unmeasured(out.metrics.std));
             tl.cov.push(unmeasured(out.metrics.cov));
+            tl.risk.push(tick_risk.map_or(f64::NAN, unmeasured));
             tl.odd_count.push(out.metrics.odd_count);
             tl.odd_total.push(out.odd_total);
             tl.triggered.push(out.triggered);
@@ -522,6 +525,7 @@ impl DriveSession {
                     mean: out.metrics.mean,
                     std: out.metrics.std,
                     cov: out.metrics.cov,
+                    risk: tick_risk,
                     odd_count: out.metrics.odd_count,
                     odd_total: out.odd_total,
                     mode: self.mode.to_string(),
