@@ -53,6 +53,8 @@ fn every_config_file_is_covered() {
             "study-default.toml",
             "study-faults.toml",
             "study-quick.toml",
+            "study-risk-tracks.toml",
+            "study-risk.toml",
             "study-sensor.toml",
             "study-takeover.toml",
             "sweep-cov.toml",
@@ -68,6 +70,8 @@ fn study_configs_parse_and_validate() {
         "study-default.toml",
         "study-faults.toml",
         "study-quick.toml",
+        "study-risk-tracks.toml",
+        "study-risk.toml",
         "study-sensor.toml",
         "study-takeover.toml",
     ] {
