@@ -10,8 +10,13 @@
 //! `calibrated:0.01` (the model's stored calibration: hand over on about 1
 //! % of in-distribution ticks), the paper's 50 ticks on and off, the
 //! `agree:0.05:0.01` hand-back and at least 500 ticks (1 s) manual, the MPC
-//! safety driver. They are a priori choices, not yet chosen on the study's
-//! validation rows.
+//! safety driver. Against the learned `risk:1:0.01` trigger and
+//! `any(calibrated:0.01,risk:1:0.01)` on the validation rows of
+//! docs/study-risk (the ovals and the project's tracks, 80 mph, with and
+//! without dead beams) it crashed in no drive, as did `any` (whose std
+//! part decides: the same handovers); the risk trigger kept far more
+//! autonomy but crashed in every dead-beam drive of its validation grid.
+//! The other values are still a priori.
 
 use anyhow::{Result, bail};
 use bayesteer_bnn::Estimator;
