@@ -1,6 +1,6 @@
 //! The `train-risk` pipeline: a learned failure predictor for a trained
 //! model, the SafeDAgger / LazyDAgger idea with ThriftyDAgger's threshold
-//! rule. The network drives its training tracks ([`rollout`]); every
+//! rule. The network drives its training tracks (the `rollout` module); every
 //! recorded tick is labelled by whether, within the horizon, the network's
 //! steering leaves the expert's by more than the tolerance or the car
 //! leaves the track; a small classifier ([`bayesteer_bnn::Classifier`])
