@@ -203,3 +203,68 @@ fn risk_refuses_what_it_cannot_answer() {
     );
     assert!(!Path::new(&fresh).exists(), "a failed run writes nothing");
 }
+
+/// A DNN has no spread, but a failure predictor reads its scan: it is
+/// supervised by `risk` and still refused any spread trigger.
+#[test]
+fn a_dnn_is_supervised_by_its_failure_predictor() {
+    let out = path("dnn-risk.safetensors");
+    ok(&[
+        "train-risk",
+        "--model",
+        &path("dnn.safetensors"),
+        "--out",
+        &out,
+        "--speeds",
+        "45",
+        "--every",
+        "10",
+        "--epochs",
+        "10",
+        "--tolerance",
+        "0.3",
+        "--horizon",
+        "0.5",
+    ]);
+    let (_, meta) = Model::load(Path::new(&out)).unwrap();
+    let p = meta.risk.expect("the DNN's file holds a predictor");
+    assert_eq!(p.samples, 1, "a DNN gives one sample per tick");
+    let drive = path("dnn-risk-drive");
+    ok(&[
+        "drive",
+        "--model",
+        &out,
+        "--track",
+        "longmere",
+        "--trigger",
+        "risk:0.5:0.1",
+        "--time-limit",
+        "5",
+        "--out",
+        &drive,
+    ]);
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(&drive).join("report.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        report["trigger"],
+        format!("riskp:{}", p.threshold(0.1).unwrap())
+    );
+    fails(
+        &[
+            "drive",
+            "--model",
+            &out,
+            "--track",
+            "longmere",
+            "--trigger",
+            "any(std:0.1,risk:0.5:0.1)",
+            "--time-limit",
+            "1",
+            "--out",
+            &path("dnn-x"),
+        ],
+        &["a DNN has no uncertainty", "risk:H"],
+    );
+}

@@ -127,7 +127,7 @@ pub(crate) fn upper_quantile(sorted: &[f64], alpha: f64) -> std::result::Result<
     }
     if alpha * (n as f64) < 1.0 {
         return Err(format!(
-            "alpha {alpha} is below 1 / {n}: the {n} calibration rows cannot tell that \
+            "alpha {alpha} is below 1 / {n}: the {n} rows it was calibrated on cannot tell that \
              quantile (choose alpha >= {})",
             1.0 / n as f64
         ));

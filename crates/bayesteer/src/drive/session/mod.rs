@@ -171,9 +171,18 @@ impl DriveSession {
         let moments = job.estimator == bayesteer_bnn::Estimator::Moments;
         if model.kind() != Kind::Dnn && !moments {
             check_sample_count(samples_per_tick)?;
-        } else if model.kind() == Kind::Dnn && job.supervisor.trigger != Trigger::Never {
+        } else if model.kind() == Kind::Dnn
+            && !job
+                .supervisor
+                .trigger
+                .parts()
+                .iter()
+                .all(|p| matches!(p, Trigger::Never | Trigger::RiskAbove { .. }))
+        {
+            // A failure predictor reads the scan, so it can watch a DNN.
             bail!(
-                "a DNN has no uncertainty to watch: drive it with --trigger never (got {})",
+                "a DNN has no uncertainty to watch: drive it with --trigger never, or with a \
+                 failure predictor's risk:H (bayesteer train-risk) (got {})",
                 job.supervisor.trigger
             );
         }
