@@ -37,7 +37,6 @@ pub(crate) struct Adam<T> {
 
 impl<T: Real> Adam<T> {
     /// Fresh Adam over `n` parameters.
-    #[cfg(test)]
     pub fn new(p: AdamParams, n: usize) -> Self {
         Adam {
             p,

@@ -234,14 +234,12 @@ impl Classifier {
             b2: 0.0,
         };
         let mut params = c.flatten();
-        let mut adam = Adam::resume(
+        let mut adam = Adam::new(
             AdamParams {
                 lr: config.lr,
                 ..AdamParams::default()
             },
-            vec![0.0; params.len()],
-            vec![0.0; params.len()],
-            0,
+            params.len(),
         );
         let mut order = train.to_vec();
         let mut grad = vec![0.0; params.len()];

@@ -161,9 +161,9 @@ pub fn rollouts(
                 ));
                 next_nudge += job.nudge_interval_m * rng.random_range(0.5..1.5);
             }
-            if let Some((end, off)) = nudge {
+            if let Some((end, offset)) = nudge {
                 if t < end {
-                    steer = (steer + off).clamp(-1.0, 1.0);
+                    steer = (steer + offset).clamp(-1.0, 1.0);
                 } else {
                     nudge = None;
                 }

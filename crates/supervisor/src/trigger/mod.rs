@@ -139,17 +139,11 @@ impl Trigger {
         &self,
         threshold: &mut dyn FnMut(f64, f64) -> std::result::Result<f64, E>,
     ) -> std::result::Result<Trigger, E> {
-        Ok(match self {
-            Trigger::Risk { horizon_s, alpha } => Trigger::RiskAbove {
-                threshold: threshold(*horizon_s, *alpha)?,
-            },
-            Trigger::Any(parts) => Trigger::Any(
-                parts
-                    .iter()
-                    .map(|p| p.resolve_risk(threshold))
-                    .collect::<std::result::Result<_, E>>()?,
-            ),
-            other => other.clone(),
+        self.map_simple(&mut |t| match *t {
+            Trigger::Risk { horizon_s, alpha } => Ok(Some(Trigger::RiskAbove {
+                threshold: threshold(horizon_s, alpha)?,
+            })),
+            _ => Ok(None),
         })
     }
 
@@ -180,25 +174,35 @@ impl Trigger {
         &self,
         threshold: &mut dyn FnMut(f64) -> std::result::Result<f64, E>,
     ) -> std::result::Result<Trigger, E> {
-        Ok(match self {
-            Trigger::Calibrated { alpha } => Trigger::Std {
-                threshold: threshold(*alpha)?,
-            },
-            Trigger::Any(parts) => Trigger::Any(
+        self.map_simple(&mut |t| match *t {
+            Trigger::Calibrated { alpha } => Ok(Some(Trigger::Std {
+                threshold: threshold(alpha)?,
+            })),
+            _ => Ok(None),
+        })
+    }
+
+    /// This trigger with each simple part `f` maps to `Some` replaced by
+    /// it (the others kept), the combinations rebuilt around them; the
+    /// first error is returned as is.
+    fn map_simple<E>(
+        &self,
+        f: &mut dyn FnMut(&Trigger) -> std::result::Result<Option<Trigger>, E>,
+    ) -> std::result::Result<Trigger, E> {
+        match self {
+            Trigger::Any(parts) => Ok(Trigger::Any(
                 parts
                     .iter()
-                    .map(|p| p.resolve_calibrated(threshold))
+                    .map(|p| p.map_simple(f))
                     .collect::<std::result::Result<_, E>>()?,
-            ),
-            other => other.clone(),
-        })
+            )),
+            simple => Ok(f(simple)?.unwrap_or_else(|| simple.clone())),
+        }
     }
 
     /// Whether a `calibrated` part is still in it.
     pub fn is_calibrated(&self) -> bool {
-        self.parts()
-            .iter()
-            .any(|p| matches!(p, Trigger::Calibrated { .. }))
+        self.any_part(&|p| matches!(p, Trigger::Calibrated { .. }))
     }
 
     /// The simple triggers this one is made of, in order (itself when it is
