@@ -13,7 +13,9 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use bayesteer_log::{CommandRecord, LogKind, LogMetadata, LogParams, LogWriter, TickRecord};
+use bayesteer_log::{
+    CommandRecord, LogEncoding, LogKind, LogMetadata, LogParams, LogWriter, TickRecord,
+};
 use bayesteer_sim::driver::{CarDrivers, mph};
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_sim::track::{Track, TrackVariant};
@@ -94,6 +96,10 @@ pub struct CollectJob {
     pub time_per_lap_s: f64,
     /// The dataset file.
     pub out: PathBuf,
+    /// How the dataset encodes its messages: `protobuf` (compact, the
+    /// default) or `json`.
+    #[serde(default)]
+    pub log_encoding: LogEncoding,
     /// Replace an existing file.
     pub force: bool,
 }
@@ -114,6 +120,7 @@ impl Default for CollectJob {
             world: WorldParams::default(),
             time_per_lap_s: 900.0,
             out: PathBuf::from("data/dataset.mcap"),
+            log_encoding: LogEncoding::default(),
             force: false,
         }
     }
@@ -323,7 +330,11 @@ pub fn collect_with(
         program_version: crate::VERSION.to_string(),
         extra: meta_extra,
     };
-    let mut log = LogWriter::create(&job.out, &meta, job.force, &LogParams::default())?;
+    let params = LogParams {
+        encoding: job.log_encoding,
+        ..LogParams::default()
+    };
+    let mut log = LogWriter::create(&job.out, &meta, job.force, &params)?;
     log.write_track(&track_lines(&tracks[0]))?;
     let angles: Vec<f32> = job
         .world

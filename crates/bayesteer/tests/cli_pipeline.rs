@@ -393,6 +393,8 @@ fn drive_refuses_bad_input() {
     );
 }
 
+/// In JSON (the protobuf form of the same channels is checked against these
+/// schemas by tests/test_mcap_logs.py).
 #[test]
 fn a_drive_log_carries_the_drive_channels_with_their_schemas() {
     let out = path("logged");
@@ -405,6 +407,8 @@ fn a_drive_log_carries_the_drive_channels_with_their_schemas() {
             "6",
             "--seed",
             "7",
+            "--log-encoding",
+            "json",
             "--out",
             &out,
         ],

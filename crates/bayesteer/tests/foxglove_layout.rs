@@ -6,6 +6,11 @@
 //! schema; a state transition: a field of it). A layout that names a topic,
 //! a field or a frame the drive does not write shows an empty panel in
 //! Foxglove without an error, so the check is here.
+//!
+//! The drive is logged as JSON, whose schemas name the fields; a protobuf
+//! log (the default) has the same channels, schema names and field names
+//! (tests/test_mcap_logs.py decodes both encodings of one drive and finds
+//! the same messages), so the layout draws either.
 
 mod synthetic_model;
 
@@ -114,6 +119,7 @@ fn drive_log() -> &'static DriveLog {
             samples: 5,
             time_limit_s: Some(1.0),
             out: Some(out.clone()),
+            log_encoding: bayesteer_log::LogEncoding::Json,
             ..DriveJob::default()
         };
         let (model, meta) = synthetic_bnn(128, &[19, 8, 1]);

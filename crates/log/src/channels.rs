@@ -2,13 +2,15 @@
 //! channel (`bayesteer.Command`).
 //!
 //! The records are plain data: the pipelines fill them in; the
-//! [`crate::LogWriter`] serialises them as JSON. A non-finite float
+//! [`crate::LogWriter`] serialises them as JSON or protobuf. A non-finite float
 //! serialises as `null` (serde_json's rule); the writer refuses that for a
 //! [`CommandRecord`]. Other channels (a drive's uncertainty and handovers)
 //! are a [`Topic`] of their writer's making.
 
 use serde::{Deserialize, Serialize};
 
+use crate::encoding::{LogMessage, ProtoField, ProtoType, encode_prost};
+use crate::error::Result;
 use crate::schemas::{self, SchemaDef};
 
 /// A topic: its name and the schema of its messages.
@@ -61,30 +63,61 @@ pub const TRACK_FRAME: &str = "track";
 pub const CAR_FRAME: &str = "car";
 
 /// `bayesteer.Command`: what the driver commanded at one tick and the state
-/// it saw.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+/// it saw. Its protobuf form is the message of [`COMMAND_FIELDS`] (the
+/// `prost` tags below are that table's numbers).
+#[derive(Clone, PartialEq, Serialize, Deserialize, prost::Message)]
 #[serde(deny_unknown_fields)]
 pub struct CommandRecord {
     /// Control tick index.
+    #[prost(uint64, tag = "1")]
     pub tick: u64,
     /// Steering command in [-1, 1], +1 full left.
+    #[prost(double, tag = "2")]
     pub steer: f64,
     /// Throttle in [0, 1].
+    #[prost(double, tag = "3")]
     pub throttle: f64,
     /// Brake in [0, 1].
+    #[prost(double, tag = "4")]
     pub brake: f64,
     /// Forward speed, m/s.
+    #[prost(double, tag = "5")]
     pub speed: f64,
     /// SCR trackPos: 0 on the centreline, +1 at the left edge.
+    #[prost(double, tag = "6")]
     pub track_pos: f64,
     /// SCR angle: track tangent heading minus car yaw, rad.
+    #[prost(double, tag = "7")]
     pub angle: f64,
     /// Arc length along the centreline, m.
+    #[prost(double, tag = "8")]
     pub s: f64,
     /// Speed the longitudinal controller aims for, m/s.
+    #[prost(double, tag = "9")]
     pub target_speed: f64,
     /// Name of the driver that gave the command, e.g. `pid`.
+    #[prost(string, tag = "10")]
     pub driver: String,
+}
+
+/// The protobuf fields of `bayesteer.Command` ([`CommandRecord`]).
+pub const COMMAND_FIELDS: [ProtoField; 10] = [
+    ProtoField::new("tick", 1, ProtoType::Uint64),
+    ProtoField::new("steer", 2, ProtoType::Double),
+    ProtoField::new("throttle", 3, ProtoType::Double),
+    ProtoField::new("brake", 4, ProtoType::Double),
+    ProtoField::new("speed", 5, ProtoType::Double),
+    ProtoField::new("track_pos", 6, ProtoType::Double),
+    ProtoField::new("angle", 7, ProtoType::Double),
+    ProtoField::new("s", 8, ProtoType::Double),
+    ProtoField::new("target_speed", 9, ProtoType::Double),
+    ProtoField::new("driver", 10, ProtoType::String),
+];
+
+impl LogMessage for CommandRecord {
+    fn encode_protobuf(&self, buf: &mut Vec<u8>) -> Result<()> {
+        encode_prost(self, buf)
+    }
 }
 
 impl CommandRecord {
@@ -118,6 +151,27 @@ impl CommandRecord {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_command_table_describes_its_protobuf_bytes() {
+        let c = CommandRecord {
+            tick: 1,
+            steer: 0.1,
+            throttle: 0.2,
+            brake: 0.3,
+            speed: 4.0,
+            track_pos: 0.5,
+            angle: 0.6,
+            s: 7.0,
+            target_speed: 8.0,
+            driver: "pid".into(),
+        };
+        let mut buf = Vec::new();
+        c.encode_protobuf(&mut buf).unwrap();
+        crate::encoding::check_table(&COMMAND_FIELDS, &buf).unwrap();
+        let back = <CommandRecord as prost::Message>::decode(&buf[..]).unwrap();
+        assert_eq!(back, c);
+    }
 
     #[test]
     fn invalid_command_fields_are_named() {

@@ -18,7 +18,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::channels;
+use crate::channels::{self, CommandRecord};
+use crate::decode;
+use crate::encoding::LogEncoding;
 use crate::error::{LogError, Result};
 use crate::metadata::{LogKind, LogMetadata, METADATA_NAME};
 use crate::reader::{End, Event, walk};
@@ -67,11 +69,6 @@ pub(crate) struct FileSamples {
     pub(crate) inputs: Vec<f32>,
     pub(crate) targets: Vec<f32>,
     pub(crate) truncation: Option<Truncation>,
-}
-
-#[derive(Deserialize)]
-struct ScanIn {
-    ranges: Vec<f32>,
 }
 
 #[derive(Deserialize)]
@@ -190,6 +187,7 @@ pub(crate) fn read_file(path: &Path, recover: bool) -> Result<FileSamples> {
             Event::Message {
                 topic,
                 schema,
+                encoding,
                 log_time,
                 data,
             } => {
@@ -212,27 +210,31 @@ pub(crate) fn read_file(path: &Path, recover: bool) -> Result<FileSamples> {
                         "channel {topic} has schema `{schema}`, expected `{want}`"
                     )));
                 }
-                let bad = |e: serde_json::Error| {
-                    err(format!("{topic} message at t = {:.6} s: {e}", secs(t)))
-                };
+                let bad = |e: String| err(format!("{topic} message at t = {:.6} s: {e}", secs(t)));
+                let encoding = decode::encoding_of(encoding).map_err(bad)?;
                 if topic == channels::SCAN.name {
-                    let scan: ScanIn = serde_json::from_slice(data).map_err(bad)?;
-                    let n = *n_inputs.get_or_insert(scan.ranges.len());
-                    if scan.ranges.len() != n || n == 0 {
+                    let ranges = decode::scan_ranges(encoding, data).map_err(bad)?;
+                    let n = *n_inputs.get_or_insert(ranges.len());
+                    if ranges.len() != n || n == 0 {
                         return Err(err(format!(
                             "/scan at t = {:.6} s has {} ranges, earlier scans {n}",
                             secs(t),
-                            scan.ranges.len()
+                            ranges.len()
                         )));
                     }
                     if let Some(steer) = steers.remove(&t) {
-                        pair(&mut samples, t, scan.ranges, steer, &err)?;
-                    } else if scans.insert(t, scan.ranges).is_some() {
+                        pair(&mut samples, t, ranges, steer, &err)?;
+                    } else if scans.insert(t, ranges).is_some() {
                         return Err(err(format!("two /scan messages at t = {:.6} s", secs(t))));
                     }
                 } else {
-                    let cmd: SteerIn = serde_json::from_slice(data).map_err(bad)?;
-                    let steer = cmd.steer as f32;
+                    let steer = match encoding {
+                        LogEncoding::Json => decode::json::<SteerIn>(data).map(|c| c.steer),
+                        LogEncoding::Protobuf => {
+                            decode::prost_message::<CommandRecord>(data).map(|c| c.steer)
+                        }
+                    }
+                    .map_err(bad)? as f32;
                     if !(-1.0..=1.0).contains(&steer) {
                         return Err(err(format!(
                             "/command at t = {:.6} s has steer {steer}, outside [-1, 1]",

@@ -1,18 +1,22 @@
 //! # bayesteer-log
 //!
-//! MCAP logs with Foxglove schemas (JSON encoding): datasets and drive
-//! logs, and the dataset reader. The crate knows records, not the rules
+//! MCAP logs with Foxglove schemas, in protobuf (the default) or JSON:
+//! datasets and drive logs, and the dataset reader. The crate knows records, not the rules
 //! that make them: it depends on no other bayesteer crate, and the records
 //! in the supervisor's language (uncertainty, handovers) are defined and
 //! registered by the code that writes them, through
 //! [`LogWriter::write_message`] with their own [`Topic`].
 //!
 //! `bayesteer collect` writes a *dataset* log, `bayesteer drive` a *drive*
-//! log; both are MCAP files (uncompressed chunks, indexed, with a summary)
-//! that Foxglove opens and any MCAP reader reads. Every channel has schema
-//! encoding `jsonschema` and message encoding `json`; log times are
-//! simulated time in ns since the start of the run, and message timestamps
-//! are the same time as `{sec, nsec}`.
+//! log; both are MCAP files (LZ4-compressed chunks, indexed, with a summary)
+//! that Foxglove opens and any MCAP reader reads. A log's channels all have
+//! one [`LogEncoding`]: `protobuf` (schema encoding `protobuf`, Foxglove's
+//! official descriptors for its types, [`encoding::descriptor_set`] for
+//! ours; the compact one, see the README for measured sizes) or `json`
+//! (schema encoding `jsonschema`). The readers ([`read_dataset`],
+//! [`decode`]) read both. Log times are simulated time in ns since the
+//! start of the run, and message timestamps are the same time as
+//! `{sec, nsec}`.
 //!
 //! # Topics
 //!
@@ -49,8 +53,11 @@
 mod channels;
 mod chunk_check;
 mod dataset;
+pub mod decode;
+pub mod encoding;
 pub mod error;
 pub mod foxglove;
+mod foxglove_proto;
 mod metadata;
 mod reader;
 mod recover;
@@ -60,14 +67,16 @@ mod validate;
 mod writer;
 
 pub use channels::{
-    CAR_FRAME, COMMAND, CommandRecord, LOG, RAYS, SCAN, TF, TRACK, TRACK_FRAME, Topic,
+    CAR_FRAME, COMMAND, COMMAND_FIELDS, CommandRecord, LOG, RAYS, SCAN, TF, TRACK, TRACK_FRAME,
+    Topic,
 };
 pub use dataset::{Dataset, FileRows, read_dataset};
+pub use encoding::{LogEncoding, LogMessage, ProtoField, ProtoType};
 pub use error::{LogError, Result};
 pub use metadata::{FORMAT, LogKind, LogMetadata, METADATA_NAME};
 pub use reader::{End as LogEnd, Event as LogEvent, walk as walk_log};
 pub use recover::{Truncation, read_dataset_recover};
 pub use scene::TrackLine;
-pub use schemas::SchemaDef;
+pub use schemas::{ProtoSchema, SchemaDef};
 pub use validate::schema_violations;
 pub use writer::{LogParams, LogSummary, LogWriter, TickRecord, partial_path};

@@ -37,6 +37,8 @@ pub enum Event<'a> {
         topic: &'a str,
         /// Schema name of its channel (`""` without schema).
         schema: &'a str,
+        /// Message encoding of its channel (`json`, `protobuf`, ...).
+        encoding: &'a str,
         /// Log time, ns.
         log_time: u64,
         /// The message bytes.
@@ -65,8 +67,8 @@ pub enum End {
 #[derive(Default)]
 struct Channels {
     schemas: HashMap<u16, String>,
-    /// channel id -> (topic, schema name)
-    channels: HashMap<u16, (String, String)>,
+    /// channel id -> (topic, schema name, message encoding)
+    channels: HashMap<u16, (String, String, String)>,
 }
 
 impl Channels {
@@ -77,7 +79,8 @@ impl Channels {
             }
             Record::Channel(c) => {
                 let schema = self.schemas.get(&c.schema_id).cloned().unwrap_or_default();
-                self.channels.insert(c.id, (c.topic.clone(), schema));
+                self.channels
+                    .insert(c.id, (c.topic.clone(), schema, c.message_encoding.clone()));
             }
             _ => {}
         }
@@ -203,7 +206,7 @@ fn take_record(
             }
         }
         Record::Message { header, data } => {
-            let Some((topic, schema)) = channels.channels.get(&header.channel_id) else {
+            let Some((topic, schema, encoding)) = channels.channels.get(&header.channel_id) else {
                 return Ok(Err(format!(
                     "message {} on unknown channel {}",
                     header.sequence, header.channel_id
@@ -212,6 +215,7 @@ fn take_record(
             visit(Event::Message {
                 topic,
                 schema,
+                encoding,
                 log_time: header.log_time,
                 data: &data,
             })?;

@@ -2,8 +2,6 @@
 //! (edges, walls, centreline), each a `LinePrimitive` line strip or loop in
 //! frame `track`.
 
-use serde::Serialize;
-
 use crate::channels::TRACK_FRAME;
 use crate::error::{LogError, Result};
 use crate::foxglove::{
@@ -25,8 +23,11 @@ pub struct TrackLine {
     pub closed: bool,
 }
 
-/// Serialises the `/track` scene for `lines` into `buf` as JSON.
-pub(crate) fn write_track_scene(buf: &mut Vec<u8>, lines: &[TrackLine]) -> Result<()> {
+/// Builds the `/track` scene for `lines` (checked) and hands it to `emit`.
+pub(crate) fn with_track_scene(
+    lines: &[TrackLine],
+    emit: impl FnOnce(&SceneUpdate<'_>) -> Result<()>,
+) -> Result<()> {
     for (i, line) in lines.iter().enumerate() {
         let what = format!("TrackLine[{i}] `{}`", line.name);
         if line.points.len() < 2 {
@@ -104,16 +105,10 @@ pub(crate) fn write_track_scene(buf: &mut Vec<u8>, lines: &[TrackLine]) -> Resul
             models: [],
         })
         .collect();
-    let scene = SceneUpdate {
+    emit(&SceneUpdate {
         deletions: [],
         entities: &entities,
-    };
-    serialize(buf, &scene)
-}
-
-fn serialize<T: Serialize>(buf: &mut Vec<u8>, value: &T) -> Result<()> {
-    serde_json::to_writer(buf, value)
-        .map_err(|e| LogError::param("/track scene", format!("cannot serialise: {e}")))
+    })
 }
 
 #[cfg(test)]
@@ -130,11 +125,18 @@ mod tests {
         }
     }
 
+    fn json(lines: &[TrackLine]) -> Result<serde_json::Value> {
+        let mut v = serde_json::Value::Null;
+        with_track_scene(lines, |scene| {
+            v = serde_json::to_value(scene).unwrap();
+            Ok(())
+        })?;
+        Ok(v)
+    }
+
     #[test]
     fn one_entity_per_line() {
-        let mut buf = Vec::new();
-        write_track_scene(&mut buf, &[line("a"), line("b")]).unwrap();
-        let v: serde_json::Value = serde_json::from_slice(&buf).unwrap();
+        let v = json(&[line("a"), line("b")]).unwrap();
         assert_eq!(v["entities"].as_array().unwrap().len(), 2);
         assert_eq!(v["entities"][1]["id"], "b");
         assert_eq!(v["entities"][0]["lines"][0]["type"], 1);
@@ -145,9 +147,9 @@ mod tests {
     fn bad_lines_are_named() {
         let mut short = line("short");
         short.points.truncate(1);
-        let e = write_track_scene(&mut Vec::new(), &[short]).unwrap_err();
+        let e = json(&[short]).unwrap_err();
         assert!(e.to_string().contains("`short`"), "{e}");
-        let e = write_track_scene(&mut Vec::new(), &[line("x"), line("x")]).unwrap_err();
+        let e = json(&[line("x"), line("x")]).unwrap_err();
         assert!(e.to_string().contains("twice"), "{e}");
     }
 }

@@ -8,46 +8,97 @@
 //! transform or a 3D scene when its schema name is the schema's `title`.
 //! The `bayesteer.Command` schema is the project's own.
 //!
-//! All channels use schema encoding `jsonschema` and message encoding `json`.
+//! In a JSON log a channel's schema is the JSON Schema text; in a protobuf
+//! log ([`crate::LogEncoding`]) the descriptor of [`SchemaDef::proto`]:
+//! Foxglove's official one (the `foxglove` crate's) or one built from a
+//! record's field table.
 
-/// Schema encoding of every channel (MCAP well-known value).
-pub const SCHEMA_ENCODING: &str = "jsonschema";
-/// Message encoding of every channel (MCAP well-known value).
-pub const MESSAGE_ENCODING: &str = "json";
+use std::borrow::Cow;
 
-/// A channel schema: its name (the JSON Schema `title`) and its text.
+use foxglove::Encode;
+use foxglove::messages as fg;
+
+use crate::encoding::{LogEncoding, ProtoField, descriptor_set};
+
+/// A channel schema: its name (the JSON Schema `title`, the protobuf
+/// message's full name), its JSON Schema text and its protobuf descriptor.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SchemaDef {
     /// Schema name written to the MCAP schema record, e.g. `foxglove.LaserScan`.
     pub name: &'static str,
     /// The JSON Schema text.
     pub text: &'static str,
+    /// The protobuf form of the message.
+    pub proto: ProtoSchema,
+}
+
+/// Where a schema's protobuf descriptor comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProtoSchema {
+    /// A Foxglove message type: the official descriptor the `foxglove`
+    /// crate carries for the schema's name.
+    Official,
+    /// One of bayesteer's records: a proto3 message with these fields.
+    Fields(&'static [ProtoField]),
+}
+
+impl SchemaDef {
+    /// The schema record's data in `encoding`: the JSON Schema text or the
+    /// serialised `FileDescriptorSet`.
+    pub fn data(&self, encoding: LogEncoding) -> Cow<'static, [u8]> {
+        match (encoding, self.proto) {
+            (LogEncoding::Json, _) => Cow::Borrowed(self.text.as_bytes()),
+            (LogEncoding::Protobuf, ProtoSchema::Official) => {
+                official(self.name).map_or(Cow::Borrowed(&[][..]), |s| s.data)
+            }
+            (LogEncoding::Protobuf, ProtoSchema::Fields(fields)) => {
+                Cow::Owned(descriptor_set(self.name, fields))
+            }
+        }
+    }
+}
+
+/// The `foxglove` crate's schema of the Foxglove message type `name` (the
+/// ones bayesteer writes).
+fn official(name: &str) -> Option<foxglove::Schema> {
+    match name {
+        "foxglove.LaserScan" => fg::LaserScan::get_schema(),
+        "foxglove.FrameTransform" => fg::FrameTransform::get_schema(),
+        "foxglove.SceneUpdate" => fg::SceneUpdate::get_schema(),
+        "foxglove.Log" => fg::Log::get_schema(),
+        _ => None,
+    }
 }
 
 /// `foxglove.LaserScan` (official, MIT, @foxglove/schemas 2.1.0).
 pub const LASER_SCAN: SchemaDef = SchemaDef {
     name: "foxglove.LaserScan",
     text: include_str!("schemas/LaserScan.json"),
+    proto: ProtoSchema::Official,
 };
 /// `foxglove.FrameTransform` (official, MIT, @foxglove/schemas 2.1.0).
 pub const FRAME_TRANSFORM: SchemaDef = SchemaDef {
     name: "foxglove.FrameTransform",
     text: include_str!("schemas/FrameTransform.json"),
+    proto: ProtoSchema::Official,
 };
 /// `foxglove.SceneUpdate` (official, MIT, @foxglove/schemas 2.1.0).
 pub const SCENE_UPDATE: SchemaDef = SchemaDef {
     name: "foxglove.SceneUpdate",
     text: include_str!("schemas/SceneUpdate.json"),
+    proto: ProtoSchema::Official,
 };
 /// `foxglove.Log` (official, MIT, @foxglove/schemas 2.1.0).
 pub const LOG: SchemaDef = SchemaDef {
     name: "foxglove.Log",
     text: include_str!("schemas/Log.json"),
+    proto: ProtoSchema::Official,
 };
 /// `bayesteer.Command`: the driver's command and state per tick.
 pub const COMMAND: SchemaDef = SchemaDef {
     name: "bayesteer.Command",
     text: include_str!("schemas/bayesteer.Command.json"),
+    proto: ProtoSchema::Fields(&crate::channels::COMMAND_FIELDS),
 };
 
 /// The official Foxglove schemas we embed, with the file name they have in
@@ -65,6 +116,19 @@ pub const ALL: [SchemaDef; 5] = [LASER_SCAN, FRAME_TRANSFORM, SCENE_UPDATE, LOG,
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_descriptor_holds_the_message_of_its_name() {
+        for def in ALL {
+            let data = def.data(LogEncoding::Protobuf);
+            let names = crate::encoding::described_messages(&data).expect(def.name);
+            assert!(
+                names.iter().any(|n| n == def.name),
+                "{}: {names:?}",
+                def.name
+            );
+        }
+    }
 
     #[test]
     fn every_schema_is_json_titled_with_its_name() {

@@ -15,17 +15,16 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use mcap::records::{MessageHeader, Metadata};
-use serde::Serialize;
 
 use crate::channels::{self, CommandRecord, Topic};
+use crate::encoding::{LogEncoding, LogMessage};
 use crate::error::{LogError, Result};
 use crate::foxglove::{
     Color, FrameTransform, LaserScan, LinePrimitive, LineType, Log, LogLevel, Point3, Pose,
     Quaternion, SceneEntity, SceneUpdate, Time, Vector3,
 };
 use crate::metadata::{LogMetadata, METADATA_NAME};
-use crate::scene::{TrackLine, write_track_scene};
-use crate::schemas::{MESSAGE_ENCODING, SCHEMA_ENCODING};
+use crate::scene::{TrackLine, with_track_scene};
 
 /// The MCAP header's `library` field. The writer was part of bayesteer-sim
 /// when the log format was fixed; the name stays so that a log is byte for
@@ -47,6 +46,8 @@ pub struct LogParams {
     /// Compress chunks with LZ4 (JSON shrinks several times; Foxglove and
     /// the Python `mcap` reader read it).
     pub compress: bool,
+    /// How messages are encoded: protobuf (compact, the default) or JSON.
+    pub encoding: LogEncoding,
 }
 
 impl Default for LogParams {
@@ -56,6 +57,7 @@ impl Default for LogParams {
             rays_every: 10,
             buffer_bytes: 1 << 20,
             compress: true,
+            encoding: LogEncoding::default(),
         }
     }
 }
@@ -211,12 +213,7 @@ impl LogWriter {
 
     /// Writes the track's lines to `/track` at t = 0.
     pub fn write_track(&mut self, lines: &[TrackLine]) -> Result<()> {
-        let mut buf = std::mem::take(&mut self.buf);
-        buf.clear();
-        let res = write_track_scene(&mut buf, lines)
-            .and_then(|()| self.write_raw(channels::TRACK, 0, &buf));
-        self.buf = buf;
-        res
+        with_track_scene(lines, |scene| self.write_message(channels::TRACK, 0, scene))
     }
 
     /// Writes one tick: `/scan`, `/tf`, `/command` (and `/rays` every
@@ -311,13 +308,13 @@ impl LogWriter {
         self.write_message(channels::LOG, time_ns, &log)
     }
 
-    /// Writes any serialisable message as JSON on `topic` at `time_ns`: the
-    /// channel (and its schema) is registered on first use, so a caller
-    /// adds a channel of its own by naming a [`Topic`] with its
-    /// [`SchemaDef`](crate::SchemaDef). The message must follow the topic's
-    /// schema; a topic name is registered once, with the schema it first
-    /// came with.
-    pub fn write_message<T: Serialize + ?Sized>(
+    /// Writes a message on `topic` at `time_ns`, in the log's
+    /// [`LogParams::encoding`]: the channel (and its schema) is registered
+    /// on first use, so a caller adds a channel of its own by naming a
+    /// [`Topic`] with its [`SchemaDef`](crate::SchemaDef). The message must
+    /// follow the topic's schema; a topic name is registered once, with the
+    /// schema it first came with.
+    pub fn write_message<T: LogMessage + ?Sized>(
         &mut self,
         topic: Topic,
         time_ns: u64,
@@ -325,10 +322,16 @@ impl LogWriter {
     ) -> Result<()> {
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
-        let res = serde_json::to_writer(&mut buf, message)
+        let encoded = match self.params.encoding {
+            LogEncoding::Json => {
+                serde_json::to_writer(&mut buf, message).map_err(|e| e.to_string())
+            }
+            LogEncoding::Protobuf => message.encode_protobuf(&mut buf).map_err(|e| e.to_string()),
+        };
+        let res = encoded
             .map_err(|e| LogError::Log {
                 path: self.partial.clone(),
-                message: format!("cannot serialise a {} message: {e}", topic.name),
+                message: format!("cannot encode a {} message: {e}", topic.name),
             })
             .and_then(|()| self.write_raw(topic, time_ns, &buf));
         self.buf = buf;
@@ -463,15 +466,21 @@ impl LogWriter {
             return Err(failed(&self.partial));
         };
         let partial = &self.partial;
+        let encoding = self.params.encoding;
         let schema = mcap
             .add_schema(
                 topic.schema.name,
-                SCHEMA_ENCODING,
-                topic.schema.text.as_bytes(),
+                encoding.schema_encoding(),
+                &topic.schema.data(encoding),
             )
             .map_err(|e| mcap_error(partial, e))?;
         let id = mcap
-            .add_channel(schema, topic.name, MESSAGE_ENCODING, &Default::default())
+            .add_channel(
+                schema,
+                topic.name,
+                encoding.message_encoding(),
+                &Default::default(),
+            )
             .map_err(|e| mcap_error(partial, e))?;
         self.channels.push((topic, id));
         Ok(id)

@@ -9,8 +9,10 @@ mod common;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use bayesteer_log::encoding::{LogMessage, described_messages, encode_prost};
 use bayesteer_log::{
-    LogKind, LogParams, LogWriter, SchemaDef, Topic, foxglove::LogLevel, schema_violations, schemas,
+    LogEncoding, LogKind, LogParams, LogWriter, ProtoField, ProtoSchema, ProtoType, SchemaDef,
+    Topic, foxglove::LogLevel, schema_violations, schemas,
 };
 use common::{metadata, sensor, write_ticks};
 use serde_json::Value;
@@ -53,23 +55,37 @@ const READING: Topic = Topic {
             "required": ["tick", "value"],
             "properties": {"tick": {"type": "integer", "minimum": 0},
                            "value": {"type": ["number", "null"]}}}"#,
+        proto: ProtoSchema::Fields(&READING_FIELDS),
     },
 };
 
-#[derive(serde::Serialize)]
+const READING_FIELDS: [ProtoField; 2] = [
+    ProtoField::new("tick", 1, ProtoType::Uint64),
+    ProtoField::new("value", 2, ProtoType::Double),
+];
+
+#[derive(serde::Serialize, Clone, PartialEq, prost::Message)]
 struct Reading {
+    #[prost(uint64, tag = "1")]
     tick: u64,
+    #[prost(double, tag = "2")]
     value: f64,
 }
 
-#[test]
-fn every_message_follows_its_channel_schema() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("drive.mcap");
+impl LogMessage for Reading {
+    fn encode_protobuf(&self, buf: &mut Vec<u8>) -> bayesteer_log::Result<()> {
+        encode_prost(self, buf)
+    }
+}
+
+/// Writes every kind of message bayesteer logs (and one channel of the
+/// caller's own) to `path` in `encoding`.
+fn write_every_channel(path: &Path, encoding: LogEncoding) {
     let mut w = drive_writer(
-        &path,
+        path,
         &LogParams {
             rays_every: 3,
+            encoding,
             ..Default::default()
         },
     );
@@ -93,33 +109,98 @@ fn every_message_follows_its_channel_schema() {
     w.write_log(5_000_000, LogLevel::Warning, "drive", "off track")
         .unwrap();
     w.finish().unwrap();
+}
 
-    let bytes = std::fs::read(&path).unwrap();
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    let topics: BTreeMap<String, String> = summary
+const EXPECTED_TOPICS: [(&str, &str); 7] = [
+    ("/command", "bayesteer.Command"),
+    ("/log", "foxglove.Log"),
+    ("/rays", "foxglove.SceneUpdate"),
+    ("/reading", "test.Reading"),
+    ("/scan", "foxglove.LaserScan"),
+    ("/tf", "foxglove.FrameTransform"),
+    ("/track", "foxglove.SceneUpdate"),
+];
+
+/// Topic -> schema name of the log, checking every channel's encodings.
+fn topics(summary: &mcap::Summary, encoding: LogEncoding) -> BTreeMap<String, String> {
+    summary
         .channels
         .values()
         .map(|c| {
             let schema = c.schema.as_ref().unwrap();
-            assert_eq!(schema.encoding, "jsonschema");
-            assert_eq!(c.message_encoding, "json");
+            assert_eq!(schema.encoding, encoding.schema_encoding());
+            assert_eq!(c.message_encoding, encoding.message_encoding());
             (c.topic.clone(), schema.name.clone())
         })
-        .collect();
-    let expect = [
-        ("/command", "bayesteer.Command"),
-        ("/log", "foxglove.Log"),
-        ("/rays", "foxglove.SceneUpdate"),
-        ("/reading", "test.Reading"),
-        ("/scan", "foxglove.LaserScan"),
-        ("/tf", "foxglove.FrameTransform"),
-        ("/track", "foxglove.SceneUpdate"),
-    ];
-    let want: BTreeMap<String, String> = expect
+        .collect()
+}
+
+fn expected_topics() -> BTreeMap<String, String> {
+    EXPECTED_TOPICS
         .iter()
         .map(|(a, b)| (a.to_string(), b.to_string()))
-        .collect();
-    assert_eq!(topics, want);
+        .collect()
+}
+
+#[test]
+fn a_protobuf_log_carries_descriptors_and_decodable_messages() {
+    use prost::Message as _;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("drive.mcap");
+    write_every_channel(&path, LogEncoding::Protobuf);
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    assert_eq!(topics(&summary, LogEncoding::Protobuf), expected_topics());
+    for c in summary.channels.values() {
+        let schema = c.schema.as_ref().unwrap();
+        let names = described_messages(&schema.data).unwrap();
+        assert!(names.contains(&schema.name), "{}: {names:?}", c.topic);
+    }
+    let mut scans = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        match m.channel.topic.as_str() {
+            "/scan" => {
+                let scan = foxglove::messages::LaserScan::decode(&m.data[..]).unwrap();
+                assert_eq!(scan.frame_id, "car");
+                let ts = scan.timestamp.unwrap();
+                let ns = u64::from(ts.sec()) * 1_000_000_000 + u64::from(ts.nsec());
+                assert_eq!(ns, m.log_time, "timestamp is the log time");
+                scans += 1;
+            }
+            "/command" => {
+                bayesteer_log::CommandRecord::decode(&m.data[..]).unwrap();
+            }
+            "/reading" => {
+                let r = Reading::decode(&m.data[..]).unwrap();
+                assert_eq!(
+                    r.value.is_finite(),
+                    r.tick == 0,
+                    "non-finite values kept: {r:?}"
+                );
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(scans, 20);
+    let json = dir.path().join("drive-json.mcap");
+    write_every_channel(&json, LogEncoding::Json);
+    let (small, large) = (
+        bytes.len(),
+        std::fs::metadata(&json).unwrap().len() as usize,
+    );
+    assert!(small < large, "protobuf {small} bytes, json {large} bytes");
+}
+
+#[test]
+fn every_message_follows_its_channel_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("drive.mcap");
+    write_every_channel(&path, LogEncoding::Json);
+
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    assert_eq!(topics(&summary, LogEncoding::Json), expected_topics());
     assert!(
         !summary.chunk_indexes.is_empty(),
         "the log is chunked and indexed"

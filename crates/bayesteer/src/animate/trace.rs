@@ -15,15 +15,16 @@ use std::path::Path;
 
 use anyhow::{Context as _, Result, bail};
 use bayesteer_log::{
-    COMMAND, LogEnd, LogEvent, LogKind, LogMetadata, METADATA_NAME, SCAN, TF, Truncation,
-    partial_path, walk_log,
+    COMMAND, CommandRecord, LogEncoding, LogEnd, LogEvent, LogKind, LogMetadata, METADATA_NAME,
+    SCAN, TF, Truncation, decode, partial_path, walk_log,
 };
 use bayesteer_sim::Track;
 use bayesteer_sim::lidar::LidarParams;
 use bayesteer_sim::track::catalog::load_track;
 use serde::Deserialize;
+use serde::de::DeserializeOwned;
 
-use crate::drive::{HANDOVER, HandoverRecord, UNCERTAINTY};
+use crate::drive::{HANDOVER, HandoverRecord, UNCERTAINTY, UncertaintyRecord};
 
 /// A handover as the animation marks it.
 #[derive(Debug, Clone, PartialEq)]
@@ -109,29 +110,6 @@ impl DriveTrace {
 }
 
 #[derive(Deserialize)]
-struct Vec3 {
-    x: f64,
-    y: f64,
-}
-
-#[derive(Deserialize)]
-struct Quat {
-    z: f64,
-    w: f64,
-}
-
-#[derive(Deserialize)]
-struct TfIn {
-    translation: Vec3,
-    rotation: Quat,
-}
-
-#[derive(Deserialize)]
-struct ScanIn {
-    ranges: Vec<f32>,
-}
-
-#[derive(Deserialize)]
 struct CommandIn {
     tick: u64,
     steer: f64,
@@ -145,6 +123,39 @@ struct UncertaintyIn {
     odd_count: u32,
     odd_total: u64,
     mode: String,
+}
+
+impl From<UncertaintyRecord> for UncertaintyIn {
+    fn from(u: UncertaintyRecord) -> Self {
+        UncertaintyIn {
+            mean: Some(u.mean),
+            std: Some(u.std),
+            cov: Some(u.cov),
+            odd_count: u.odd_count,
+            odd_total: u.odd_total,
+            mode: u.mode,
+        }
+    }
+}
+
+/// A record of a drive log's own channels, from either encoding.
+fn record<J: DeserializeOwned, P: prost::Message + Default + Into<J>>(
+    encoding: LogEncoding,
+    data: &[u8],
+) -> std::result::Result<J, String> {
+    match encoding {
+        LogEncoding::Json => decode::json(data),
+        LogEncoding::Protobuf => decode::prost_message::<P>(data).map(Into::into),
+    }
+}
+
+impl From<CommandRecord> for CommandIn {
+    fn from(c: CommandRecord) -> Self {
+        CommandIn {
+            tick: c.tick,
+            steer: c.steer,
+        }
+    }
 }
 
 /// What one log time has gathered.
@@ -208,6 +219,7 @@ pub fn read_trace(path: &Path) -> Result<DriveTrace> {
             LogEvent::Message {
                 topic,
                 schema,
+                encoding,
                 log_time,
                 data,
             } => {
@@ -232,32 +244,34 @@ pub fn read_trace(path: &Path) -> Result<DriveTrace> {
                         "topic `{topic}` has schema `{schema}`, not `{want}`"
                     )));
                 }
-                let bad = |e: serde_json::Error| {
+                let bad = |e: String| {
                     not_drive(&format!(
                         "the `{topic}` message at log time {log_time} ns cannot be read: {e}"
                     ))
                 };
+                let encoding = decode::encoding_of(encoding).map_err(bad)?;
                 let g = ticks.entry(log_time);
                 match topic {
                     t if t == TF.name => {
-                        let m: TfIn = serde_json::from_slice(data).map_err(bad)?;
-                        // A rotation about +z: (z, w) = (sin(yaw/2), cos(yaw/2)).
-                        let yaw = 2.0 * m.rotation.z.atan2(m.rotation.w);
-                        g.or_default().pose = Some((m.translation.x, m.translation.y, yaw));
+                        g.or_default().pose = Some(decode::car_pose(encoding, data).map_err(bad)?);
                     }
                     t if t == SCAN.name => {
-                        let m: ScanIn = serde_json::from_slice(data).map_err(bad)?;
-                        g.or_default().ranges = Some(m.ranges);
+                        g.or_default().ranges =
+                            Some(decode::scan_ranges(encoding, data).map_err(bad)?);
                     }
                     t if t == COMMAND.name => {
-                        g.or_default().command = Some(serde_json::from_slice(data).map_err(bad)?);
+                        g.or_default().command =
+                            Some(record::<CommandIn, CommandRecord>(encoding, data).map_err(bad)?);
                     }
                     t if t == UNCERTAINTY.name => {
-                        g.or_default().uncertainty =
-                            Some(serde_json::from_slice(data).map_err(bad)?);
+                        g.or_default().uncertainty = Some(
+                            record::<UncertaintyIn, UncertaintyRecord>(encoding, data)
+                                .map_err(bad)?,
+                        );
                     }
                     _ => {
-                        let h: HandoverRecord = serde_json::from_slice(data).map_err(bad)?;
+                        let h = record::<HandoverRecord, HandoverRecord>(encoding, data)
+                            .map_err(bad)?;
                         handovers.push((log_time, h));
                     }
                 }

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 use bayesteer::collect::{CollectJob, PerturbParams, collect};
 use bayesteer::expert::ExpertKind;
+use bayesteer_log::LogEncoding;
 use clap::Args;
 
 use super::{Context, progress, read_toml};
@@ -63,6 +64,10 @@ pub struct CollectArgs {
     /// The dataset file to write (.mcap).
     #[arg(long)]
     out: PathBuf,
+    /// The dataset's message encoding: protobuf (compact; Foxglove's
+    /// official message types) or json. Applies with --config too.
+    #[arg(long, value_name = "protobuf|json")]
+    log_encoding: Option<LogEncoding>,
     /// Replace the output file if it exists.
     #[arg(long)]
     force: bool,
@@ -94,6 +99,9 @@ impl CollectArgs {
         };
         job.out = self.out.clone();
         job.force = self.force;
+        if let Some(e) = self.log_encoding {
+            job.log_encoding = e;
+        }
         let pb = progress::bar(
             ctx,
             1000,

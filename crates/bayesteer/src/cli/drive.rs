@@ -8,6 +8,7 @@ use bayesteer::drive::{DriveJob, UnreadableScan, drive};
 use bayesteer::eval::{EvalJob, check_tracks, eval_with_progress, table_markdown};
 use bayesteer::expert::ExpertKind;
 use bayesteer_bnn::Estimator;
+use bayesteer_log::LogEncoding;
 use bayesteer_sim::lidar::{LidarParams, SensorFault};
 use bayesteer_supervisor::{HandBack, SupervisorConfig, Trigger};
 use clap::Args;
@@ -83,6 +84,10 @@ pub struct DriveSettings {
     /// Write drive.mcap every k-th tick (handover events always).
     #[arg(long, default_value_t = 1)]
     log_every: u32,
+    /// drive.mcap's message encoding: protobuf (compact; Foxglove's
+    /// official message types) or json.
+    #[arg(long, default_value_t = LogEncoding::default(), value_name = "protobuf|json")]
+    log_encoding: LogEncoding,
     /// A sensor configuration (TOML of LidarParams) the drive must use; it
     /// must be the model's (default: the model's).
     #[arg(long)]
@@ -142,6 +147,7 @@ impl DriveSettings {
             keep_ticks: !self.no_ticks,
             out,
             log_every: self.log_every,
+            log_encoding: self.log_encoding,
             force: self.force,
             ..DriveJob::default()
         };

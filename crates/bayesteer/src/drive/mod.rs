@@ -26,6 +26,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use bayesteer_bnn::{Estimator, Model, ModelMetadata};
+use bayesteer_log::LogEncoding;
 use bayesteer_sim::driver::mph;
 use bayesteer_sim::lidar::{LidarParams, SensorFault};
 use bayesteer_sim::world::WorldParams;
@@ -93,6 +94,10 @@ pub struct DriveJob {
     pub write_to: Option<PathBuf>,
     /// Log every this many ticks to drive.mcap (handover events always).
     pub log_every: u32,
+    /// How drive.mcap encodes its messages: `protobuf` (compact, the
+    /// default) or `json`.
+    #[serde(default)]
+    pub log_encoding: LogEncoding,
     /// Replace existing outputs.
     pub force: bool,
     /// Where the car starts (default: on the start line, centred, aligned,
@@ -200,6 +205,7 @@ impl Default for DriveJob {
             out: None,
             write_to: None,
             log_every: 1,
+            log_encoding: LogEncoding::default(),
             force: false,
             start: None,
             lidar_noise_std: None,

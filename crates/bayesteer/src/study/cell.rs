@@ -20,6 +20,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use bayesteer_log::LogEncoding;
 use bayesteer_sim::lidar::LidarParams;
 use bayesteer_supervisor::{
     COV_CAP, Mode, ScanFault, Supervisor, SupervisorConfig, TickMetrics, Trigger,
@@ -63,6 +64,9 @@ pub struct CellSpec {
     pub samples: usize,
     /// drive.mcap gets every this many ticks.
     pub log_every: u32,
+    /// drive.mcap's message encoding.
+    #[serde(default)]
+    pub log_encoding: LogEncoding,
     /// The study's sensor; the model's must equal it.
     pub sensor: LidarParams,
     /// Thresholds of the offline sweep (network-alone cells).
@@ -235,6 +239,7 @@ pub fn run_cell_in(
         out: Some(study_dir.join(&folder)),
         write_to: (write_root != study_dir).then(|| write_root.join(&folder)),
         log_every: spec.log_every,
+        log_encoding: spec.log_encoding,
         force: true,
         safety_only: c.is_expert(),
         ..DriveJob::default()

@@ -8,6 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::{Kind, TrainConfig};
+use bayesteer_log::LogEncoding;
 use bayesteer_sim::lidar::LidarParams;
 use bayesteer_sim::world::WorldParams;
 use bayesteer_supervisor::COV_CAP;
@@ -49,6 +50,9 @@ pub struct StudyConfig {
     pub hysteresis: u32,
     /// Log every this many ticks to each drive.mcap.
     pub log_every: u32,
+    /// How each drive.mcap encodes its messages (`protobuf`, the default,
+    /// or `json`).
+    pub log_encoding: LogEncoding,
     /// The sensor every model must have been trained with (none: the
     /// models must agree with each other).
     pub sensor: Option<LidarParams>,
@@ -102,6 +106,7 @@ impl Default for StudyConfig {
             samples: 30,
             hysteresis: 50,
             log_every: 10,
+            log_encoding: LogEncoding::default(),
             sensor: None,
             models: BTreeMap::new(),
             scenario_defs: BTreeMap::new(),

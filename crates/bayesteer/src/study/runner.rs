@@ -379,6 +379,7 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
                         time_limit_s: c.time_limit_s,
                         samples: c.samples,
                         log_every: c.log_every,
+                        log_encoding: c.log_encoding,
                         sensor: sensor.clone(),
                         sweep: c.sweep.clone(),
                         hysteresis: c.hysteresis,

@@ -470,6 +470,7 @@ mod tests {
             time_limit_s: None,
             samples: 10,
             log_every: 1,
+            log_encoding: Default::default(),
             sensor: Default::default(),
             sweep: SweepConfig::default(),
             hysteresis: 50,

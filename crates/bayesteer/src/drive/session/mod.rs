@@ -255,7 +255,11 @@ impl DriveSession {
                         ("job".to_string(), serde_json::to_string(job)?),
                     ]),
                 };
-                let mut w = LogWriter::create(&f.mcap, &record, job.force, &LogParams::default())?;
+                let params = LogParams {
+                    encoding: job.log_encoding,
+                    ..LogParams::default()
+                };
+                let mut w = LogWriter::create(&f.mcap, &record, job.force, &params)?;
                 w.write_track(&track_lines(&track))?;
                 Some(w)
             }
