@@ -89,7 +89,11 @@ def _messages(path: Path) -> Iterator[Tuple[Any, Any, Any]]:
 
 def _proto_to_dict(message: Any) -> Dict[str, Any]:
     """Every field of a protobuf message, defaults included, as the JSON
-    form has them (enums as numbers, 64-bit integers as numbers)."""
+    form has them (enums as numbers, 64-bit integers as numbers, and
+    google.protobuf.Timestamp / Duration as {sec, nsec}, as Foxglove reads
+    them)."""
+    if message.DESCRIPTOR.full_name in ("google.protobuf.Timestamp", "google.protobuf.Duration"):
+        return {"sec": message.seconds, "nsec": message.nanos}
     out: Dict[str, Any] = {}
     for field in message.DESCRIPTOR.fields:
         if field.has_presence and not field.message_type and not message.HasField(field.name):
