@@ -17,8 +17,9 @@ import json
 import math
 import os
 from collections import Counter
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Dict, Iterator, List, Tuple
+from typing import Any
 
 import pytest
 
@@ -41,7 +42,7 @@ TOPICS = {
 ENCODINGS = {"json": "jsonschema", "protobuf": "protobuf"}
 
 
-def _official_schemas() -> Dict[str, Any]:
+def _official_schemas() -> dict[str, Any]:
     if not SCHEMAS.is_dir():
         if os.environ.get("BAYESTEER_REQUIRE_TORCS") == "1":
             pytest.fail(f"{SCHEMAS} is missing and BAYESTEER_REQUIRE_TORCS=1")
@@ -55,7 +56,7 @@ TICKS: int = 0  # set by the fixture: the samples collect wrote
 
 
 @pytest.fixture(scope="module")
-def logs(tmp_path_factory: pytest.TempPathFactory) -> Dict[str, Path]:
+def logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     """A real dataset in each encoding: the PID expert on the training track
     for 1.2 s, the same seed."""
     global TICKS
@@ -77,24 +78,24 @@ def logs(tmp_path_factory: pytest.TempPathFactory) -> Dict[str, Path]:
 
 
 @pytest.fixture(scope="module", params=list(ENCODINGS))
-def log_path(request: pytest.FixtureRequest, logs: Dict[str, Path]) -> Path:
+def log_path(request: pytest.FixtureRequest, logs: dict[str, Path]) -> Path:
     return logs[request.param]
 
 
-def _messages(path: Path) -> Iterator[Tuple[Any, Any, Any]]:
+def _messages(path: Path) -> Iterator[tuple[Any, Any, Any]]:
     with path.open("rb") as f:
         reader = mcap_reader.make_reader(f, validate_crcs=True)
         yield from reader.iter_messages()
 
 
-def _proto_to_dict(message: Any) -> Dict[str, Any]:
+def _proto_to_dict(message: Any) -> dict[str, Any]:
     """Every field of a protobuf message, defaults included, as the JSON
     form has them (enums as numbers, 64-bit integers as numbers, and
     google.protobuf.Timestamp / Duration as {sec, nsec}, as Foxglove reads
     them)."""
     if message.DESCRIPTOR.full_name in ("google.protobuf.Timestamp", "google.protobuf.Duration"):
         return {"sec": message.seconds, "nsec": message.nanos}
-    out: Dict[str, Any] = {}
+    out: dict[str, Any] = {}
     for field in message.DESCRIPTOR.fields:
         if field.has_presence and not field.message_type and not message.HasField(field.name):
             continue
@@ -111,11 +112,11 @@ def _proto_to_dict(message: Any) -> Dict[str, Any]:
     return out
 
 
-def _decoded(path: Path) -> Iterator[Tuple[Any, Any, Any, Dict[str, Any]]]:
+def _decoded(path: Path) -> Iterator[tuple[Any, Any, Any, dict[str, Any]]]:
     """(schema, channel, message, body) with the body decoded as its
     channel's message encoding says."""
     factory = mcap_protobuf.DecoderFactory()
-    decoders: Dict[int, Any] = {}
+    decoders: dict[int, Any] = {}
     for schema, channel, message in _messages(path):
         if channel.message_encoding == "json":
             body = json.loads(message.data)
@@ -177,7 +178,7 @@ def test_every_message_reads_and_counts_match(log_path: Path) -> None:
 
 def test_foxglove_messages_validate_against_the_official_schemas(log_path: Path) -> None:
     official = _official_schemas()
-    validators: Dict[str, Any] = {}
+    validators: dict[str, Any] = {}
     checked: Counter = Counter()
     for schema, channel, _, body in _decoded(log_path):
         if not schema.name.startswith("foxglove."):
@@ -197,7 +198,7 @@ def test_foxglove_messages_validate_against_the_official_schemas(log_path: Path)
     assert checked["/track"] == 1 and checked["/rays"] > 0
 
 
-def _own_schemas(json_log: Path) -> Dict[str, Any]:
+def _own_schemas(json_log: Path) -> dict[str, Any]:
     """Our own channels' JSON Schemas, as the JSON log embeds them."""
     with json_log.open("rb") as f:
         summary = mcap_reader.make_reader(f).get_summary()
@@ -212,7 +213,7 @@ def _own_schemas(json_log: Path) -> Dict[str, Any]:
 
 
 def test_own_channels_validate_against_their_schema(
-    log_path: Path, logs: Dict[str, Path]
+    log_path: Path, logs: dict[str, Path]
 ) -> None:
     docs = _own_schemas(logs["json"])
     checked = 0
@@ -224,11 +225,11 @@ def test_own_channels_validate_against_their_schema(
     assert checked == TICKS
 
 
-def _bodies(path: Path) -> List[Tuple[str, int, Dict[str, Any]]]:
+def _bodies(path: Path) -> list[tuple[str, int, dict[str, Any]]]:
     return [(c.topic, m.log_time, body) for _, c, m, body in _decoded(path)]
 
 
-def test_both_encodings_carry_the_same_messages(logs: Dict[str, Path]) -> None:
+def test_both_encodings_carry_the_same_messages(logs: dict[str, Path]) -> None:
     a, b = _bodies(logs["json"]), _bodies(logs["protobuf"])
     assert [(t, lt) for t, lt, _ in a] == [(t, lt) for t, lt, _ in b]
     for (topic, log_time, x), (_, _, y) in zip(a, b):
@@ -238,7 +239,7 @@ def test_both_encodings_carry_the_same_messages(logs: Dict[str, Path]) -> None:
 
 
 def test_scans_and_commands_share_log_times(log_path: Path) -> None:
-    times: Dict[str, list] = {"/scan": [], "/command": []}
+    times: dict[str, list] = {"/scan": [], "/command": []}
     for _, channel, message, body in _decoded(log_path):
         if channel.topic in times:
             times[channel.topic].append(message.log_time)
@@ -251,7 +252,7 @@ def test_scans_and_commands_share_log_times(log_path: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def drive_logs(tmp_path_factory: pytest.TempPathFactory) -> Dict[str, Path]:
+def drive_logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     """A 1.5 s supervised drive in each encoding, the same seed: a handover
     after 50 ticks (the trigger holds from the start)."""
     import bayesteer
@@ -274,7 +275,7 @@ def drive_logs(tmp_path_factory: pytest.TempPathFactory) -> Dict[str, Path]:
 
 
 def test_a_drive_log_has_the_same_uncertainty_and_handovers_in_both(
-    drive_logs: Dict[str, Path],
+    drive_logs: dict[str, Path],
 ) -> None:
     docs = _own_schemas(drive_logs["json"])
     assert {"bayesteer.Uncertainty", "bayesteer.Handover"} <= docs.keys()
