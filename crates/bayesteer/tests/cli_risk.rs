@@ -107,6 +107,42 @@ fn the_predictor_beats_chance_on_held_out_ticks_and_drives() {
     let want = format!("riskp:{}", p.threshold(0.05).unwrap());
     assert_eq!(report["trigger"], want, "{report}");
     assert!(report["ticks"].as_u64().unwrap() > 0);
+
+    // `spread`: the std quantile of the rollouts' well-driven validation
+    // ticks, which the file stores sorted; a smaller alpha, a higher std.
+    let spreads = &p.sorted_spread;
+    assert!(!spreads.is_empty() && spreads.windows(2).all(|w| w[0] <= w[1]));
+    assert!(
+        spreads.len() < p.rows.val,
+        "only the ticks with no failure ahead"
+    );
+    let (lo, hi) = (
+        p.spread_threshold(0.5).unwrap(),
+        p.spread_threshold(0.1).unwrap(),
+    );
+    assert!(lo <= hi && hi <= spreads[spreads.len() - 1], "{lo} {hi}");
+    let beyond = spreads.iter().filter(|&&v| v > lo).count() as f64 / spreads.len() as f64;
+    assert!(beyond <= 0.5 + 1.0 / spreads.len() as f64, "{beyond}");
+    let out = path("spread-drive");
+    ok(&[
+        "drive",
+        "--model",
+        file,
+        "--track",
+        "longmere",
+        "--trigger",
+        "any(spread:0.5,risk:0.5:0.05)",
+        "--time-limit",
+        "2",
+        "--out",
+        &out,
+    ]);
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(&out).join("report.json")).unwrap(),
+    )
+    .unwrap();
+    let want = format!("any(std:{lo},riskp:{})", p.threshold(0.05).unwrap());
+    assert_eq!(report["trigger"], want, "{report}");
 }
 
 #[test]

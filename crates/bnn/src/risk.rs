@@ -14,11 +14,14 @@
 //! [`RiskPredictor::features`] builds the row, so the drive and the
 //! training rollouts cannot disagree on it.
 //!
-//! # Threshold
+//! # Thresholds
 //!
 //! As [`crate::Calibration`]: the predictor's probability on every
 //! validation tick of its training rollouts, sorted, answers every `alpha`
-//! with the order statistic a fraction `alpha` of those ticks exceed.
+//! with the order statistic a fraction `alpha` of those ticks exceed. The
+//! estimator's std on the validation ticks where the network drove well
+//! (no failure within the horizon), sorted, answers `spread:ALPHA` the
+//! same way: a spread calibrated on the states the network itself visits.
 
 use serde::{Deserialize, Serialize};
 
@@ -69,6 +72,12 @@ pub struct RiskPredictor {
     pub classifier: Classifier,
     /// Its probability on every validation tick, ascending.
     pub sorted_val: Vec<f64>,
+    /// The estimator's std on every validation tick with no failure
+    /// within the horizon (where the network drove well), ascending: what
+    /// a `spread:ALPHA` trigger's threshold is the quantile of. Empty in
+    /// files written before it was stored.
+    #[serde(default)]
+    pub sorted_spread: Vec<f64>,
     /// Area under the ROC curve on the test ticks (`None` if they held one
     /// class only).
     pub auc_test: Option<f64>,
@@ -131,6 +140,19 @@ impl RiskPredictor {
         upper_quantile(&self.sorted_val, alpha).map_err(|reason| BnnError::Risk { reason })
     }
 
+    /// The std a fraction `alpha` of the well-driven validation ticks
+    /// exceeds (the `spread:ALPHA` threshold).
+    pub fn spread_threshold(&self, alpha: f64) -> Result<f64> {
+        if self.sorted_spread.is_empty() {
+            return Err(BnnError::Risk {
+                reason: "the predictor stores no spreads of its rollouts (it was trained by an \
+                         older bayesteer): run train-risk again"
+                    .into(),
+            });
+        }
+        upper_quantile(&self.sorted_spread, alpha).map_err(|reason| BnnError::Risk { reason })
+    }
+
     /// Checks what a file may hold.
     pub fn validate(&self) -> std::result::Result<(), String> {
         if !(self.horizon_s.is_finite() && self.horizon_s > 0.0) {
@@ -159,6 +181,16 @@ impl RiskPredictor {
         }
         if self.sorted_val.windows(2).any(|w| w[0] > w[1]) {
             return Err("the validation probabilities are not sorted".into());
+        }
+        if self
+            .sorted_spread
+            .iter()
+            .any(|v| !(v.is_finite() && *v >= 0.0))
+        {
+            return Err("a rollout spread is not a number >= 0".into());
+        }
+        if self.sorted_spread.windows(2).any(|w| w[0] > w[1]) {
+            return Err("the rollout spreads are not sorted".into());
         }
         Ok(())
     }

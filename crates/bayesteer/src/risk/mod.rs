@@ -140,6 +140,9 @@ pub struct RiskSummary {
     pub auc_test: Option<f64>,
     /// The threshold of `risk:H:0.01`.
     pub threshold_at_0_01: Option<f64>,
+    /// The std threshold of `spread:0.01` (the 99 % quantile of the std
+    /// where the network drove well on the validation ticks).
+    pub spread_at_0_01: Option<f64>,
     /// Validation loss per epoch and the epoch kept.
     pub val_loss: Vec<f64>,
     /// The epoch kept (0-based).
@@ -291,6 +294,12 @@ pub fn train_risk(job: &TrainRiskJob, say: &mut dyn FnMut(&str)) -> Result<RiskS
     };
     let mut sorted_val = probs(&val);
     sorted_val.sort_by(f64::total_cmp);
+    let mut sorted_spread: Vec<f64> = val
+        .iter()
+        .filter(|&&r| !data.labels[r])
+        .map(|&r| data.spreads[r])
+        .collect();
+    sorted_spread.sort_by(f64::total_cmp);
     let test_labels: Vec<bool> = test.iter().map(|&r| data.labels[r]).collect();
     let auc_test = roc_auc(&probs(&test), &test_labels);
     let predictor = RiskPredictor {
@@ -301,6 +310,7 @@ pub fn train_risk(job: &TrainRiskJob, say: &mut dyn FnMut(&str)) -> Result<RiskS
         features: RISK_FEATURES.to_string(),
         classifier,
         sorted_val,
+        sorted_spread,
         auc_test,
         rows: RiskRows {
             train: train.len(),
@@ -325,6 +335,7 @@ pub fn train_risk(job: &TrainRiskJob, say: &mut dyn FnMut(&str)) -> Result<RiskS
         rows: predictor.rows.clone(),
         auc_test,
         threshold_at_0_01: predictor.threshold(0.01).ok(),
+        spread_at_0_01: predictor.spread_threshold(0.01).ok(),
         val_loss: fit.val_loss.clone(),
         best_epoch: fit.best_epoch,
         runs: data.runs,

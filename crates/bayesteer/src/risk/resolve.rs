@@ -1,5 +1,6 @@
 //! From a trigger string to a drive's failure predictor: `risk:H:ALPHA`
-//! becomes `riskp:P` from the model's stored predictor
+//! becomes `riskp:P` and `spread:ALPHA` becomes `std:T` from the model's
+//! stored predictor
 //! ([`resolve_risk`], which [`crate::calibrate::resolve_trigger`] calls,
 //! so every pipeline resolves through it), and a drive whose trigger reads
 //! the probability takes the predictor ([`predictor_for`]). A model
@@ -44,8 +45,9 @@ pub fn predictor_for<'m>(
 
 /// `trigger` with every `risk:H:ALPHA` replaced by `riskp:P`, P the
 /// probability a fraction ALPHA of the predictor's validation ticks
-/// exceeds; H must be the predictor's horizon. Unchanged without a `risk`
-/// part.
+/// exceeds (H must be the predictor's horizon), and every `spread:ALPHA`
+/// by `std:T`, T the std a fraction ALPHA of its well-driven validation
+/// ticks exceeds. Unchanged without such a part.
 pub fn resolve_risk(
     trigger: &Trigger,
     model: &Model,
@@ -58,6 +60,7 @@ pub fn resolve_risk(
         return Ok(trigger.clone());
     }
     let p = predictor_for(model, meta, model_name, estimator, samples)?;
+    let trigger = trigger.resolve_spread(&mut |alpha| p.spread_threshold(alpha))?;
     trigger.resolve_risk(&mut |horizon, alpha| {
         if (horizon - p.horizon_s).abs() > 1e-9 * p.horizon_s.max(1.0) {
             return Err(BnnError::Risk {

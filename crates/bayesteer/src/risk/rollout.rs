@@ -68,6 +68,8 @@ pub struct Rollouts {
     pub inputs: usize,
     /// Positive rows.
     pub labels: Vec<bool>,
+    /// The estimator's std at each row.
+    pub spreads: Vec<f64>,
     /// The split block of each row (unique over all runs).
     pub blocks: Vec<u32>,
     /// The runs.
@@ -143,6 +145,7 @@ pub fn rollouts(
             if tick.is_multiple_of(u64::from(job.every)) {
                 RiskPredictor::features(obs.scan, m.mean, m.std, &mut row);
                 out.features.extend_from_slice(&row);
+                out.spreads.push(m.std);
                 out.blocks.push(block + (tick / block_ticks) as u32);
                 recorded.push(tick as usize);
             }

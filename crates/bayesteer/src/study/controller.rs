@@ -191,7 +191,7 @@ impl Controller {
         self.model.is_none()
     }
 
-    /// The trigger family (`cov`, `std`, `relstd`, `any`, `risk`) of a supervised
+    /// The trigger family (`cov`, `std`, `relstd`, `any`, `risk`, ...) of a supervised
     /// controller.
     pub fn family(&self) -> Option<&'static str> {
         match self.trigger {
@@ -203,6 +203,7 @@ impl Controller {
             // Resolved before a cell sees it; named for completeness.
             Trigger::Calibrated { .. } => Some("calibrated"),
             Trigger::Risk { .. } => Some("risk"),
+            Trigger::Spread { .. } => Some("spread"),
             Trigger::Never => None,
         }
     }

@@ -24,6 +24,14 @@
 //!   ([`Trigger::resolve_risk`]) into `riskp:P` before building a
 //!   supervisor; H must be the horizon the stored predictor was trained
 //!   for. H is finite and > 0.
+//! - `spread[:ALPHA]` (ALPHA = [`DEFAULT_ALPHA`] when left out): the `std`
+//!   rule with the threshold the (1 - ALPHA) quantile of the network's std
+//!   on the ticks of its own rollouts where it drove well (no failure
+//!   within the predictor's horizon), measured by `bayesteer train-risk`
+//!   and stored with the failure predictor: a spread calibrated on the
+//!   states the network visits on the rollout tracks, where `calibrated`
+//!   uses the expert's states on the training data. Resolved like `risk`
+//!   ([`Trigger::resolve_spread`]) into `std:T`.
 //! - `riskp:P`: holds when the tick's risk probability
 //!   ([`crate::TickContext::risk`]) is above P, in [0, 1); a supervisor
 //!   with it refuses a tick whose context holds no risk.
@@ -96,6 +104,15 @@ pub enum Trigger {
         /// Target share of held-out ticks beyond the threshold; in (0, 1).
         alpha: f64,
     },
+    /// `spread:ALPHA`: `std` above the quantile of the network's std on
+    /// its own rollouts (stored with the failure predictor) for `alpha`;
+    /// must be resolved ([`Trigger::resolve_spread`]) into
+    /// [`Trigger::Std`] before a supervisor uses it.
+    Spread {
+        /// Target share of the rollouts' well-driven ticks beyond the
+        /// threshold; in (0, 1).
+        alpha: f64,
+    },
     /// `riskp:P`: the tick's risk probability above `threshold`.
     RiskAbove {
         /// Probability threshold, in [0, 1).
@@ -127,7 +144,10 @@ impl Trigger {
             Trigger::Std { threshold } => m.std > threshold,
             Trigger::RelStd { ratio, floor } => m.std > ratio * m.mean.abs().max(floor),
             Trigger::RiskAbove { threshold } => risk.is_some_and(|p| p > threshold),
-            Trigger::Calibrated { .. } | Trigger::Risk { .. } | Trigger::Never => false,
+            Trigger::Calibrated { .. }
+            | Trigger::Risk { .. }
+            | Trigger::Spread { .. }
+            | Trigger::Never => false,
             Trigger::Any(ref parts) => parts.iter().any(|t| t.holds(m, risk)),
         }
     }
@@ -147,9 +167,25 @@ impl Trigger {
         })
     }
 
-    /// Whether an unresolved `risk` part is still in it.
+    /// This trigger with every `spread:ALPHA` in it replaced by `std:T`,
+    /// `T = threshold(ALPHA)` (the caller's lookup in the spreads a model's
+    /// failure predictor stores); the lookup's error is returned as is.
+    pub fn resolve_spread<E>(
+        &self,
+        threshold: &mut dyn FnMut(f64) -> std::result::Result<f64, E>,
+    ) -> std::result::Result<Trigger, E> {
+        self.map_simple(&mut |t| match *t {
+            Trigger::Spread { alpha } => Ok(Some(Trigger::Std {
+                threshold: threshold(alpha)?,
+            })),
+            _ => Ok(None),
+        })
+    }
+
+    /// Whether a part still reads the model's stored failure predictor (an
+    /// unresolved `risk` or `spread`).
     pub fn is_risk(&self) -> bool {
-        self.any_part(&|p| matches!(p, Trigger::Risk { .. }))
+        self.any_part(&|p| matches!(p, Trigger::Risk { .. } | Trigger::Spread { .. }))
     }
 
     /// Whether a part reads the tick's risk probability (`riskp`): the
@@ -237,7 +273,7 @@ impl Trigger {
                 check_value("ratio", ratio, Bound::NonNegative).map_err(bad)?;
                 check_value("floor", floor, Bound::Positive).map_err(bad)?;
             }
-            Trigger::Calibrated { alpha } => {
+            Trigger::Calibrated { alpha } | Trigger::Spread { alpha } => {
                 if !(alpha.is_finite() && alpha > 0.0 && alpha < 1.0) {
                     return Err(bad(format!(
                         "alpha must be a number in (0, 1), got {alpha}"
@@ -391,6 +427,39 @@ mod tests {
             let err = s.parse::<Trigger>().unwrap_err().to_string();
             assert!(err.contains("alpha"), "{s}: {err}");
         }
+    }
+
+    #[test]
+    fn spread_parses_reads_the_predictor_and_resolves_to_std() {
+        let t: Trigger = "spread".parse().unwrap();
+        assert_eq!(
+            t,
+            Trigger::Spread {
+                alpha: DEFAULT_ALPHA
+            }
+        );
+        assert_eq!(t.to_string(), "spread:0.01");
+        let any: Trigger = "any(spread:0.001,risk:1)".parse().unwrap();
+        assert!(any.is_risk() && !any.is_calibrated() && !any.needs_risk());
+        let r = any.resolve_spread(&mut |a| Ok::<_, ()>(a * 100.0)).unwrap();
+        assert_eq!(r.to_string(), "any(std:0.1,risk:1:0.01)");
+        assert!(!t.holds(&m(0.0, 9.0), None), "unresolved, it never holds");
+        for (bad, what) in [
+            ("spread:0", "alpha"),
+            ("spread:1", "alpha"),
+            ("spread:1:2", "ALPHA"),
+        ] {
+            let e = bad.parse::<Trigger>().unwrap_err().to_string();
+            assert!(e.contains(what), "{bad}: {e}");
+        }
+        let cfg = crate::SupervisorConfig {
+            trigger: t,
+            ..Default::default()
+        };
+        assert!(
+            crate::Supervisor::new(cfg).is_err(),
+            "unresolved spread refused"
+        );
     }
 
     #[test]

@@ -120,6 +120,16 @@ impl FromStr for Trigger {
                     alpha: parse_value("alpha", args[0], form).map_err(bad)?,
                 }
             }
+            "spread" if args.is_empty() => Trigger::Spread {
+                alpha: DEFAULT_ALPHA,
+            },
+            "spread" => {
+                let form = "spread[:ALPHA], e.g. spread:0.001";
+                arity(form, 1)?;
+                Trigger::Spread {
+                    alpha: parse_value("alpha", args[0], form).map_err(bad)?,
+                }
+            }
             "risk" => {
                 let form = "risk:HORIZON_S[:ALPHA], e.g. risk:1 or risk:1:0.01";
                 if args.is_empty() || args.len() > 2 {
@@ -171,6 +181,7 @@ impl fmt::Display for Trigger {
             Trigger::Calibrated { alpha } => write!(f, "calibrated:{alpha}"),
             Trigger::Risk { horizon_s, alpha } => write!(f, "risk:{horizon_s}:{alpha}"),
             Trigger::RiskAbove { threshold } => write!(f, "riskp:{threshold}"),
+            Trigger::Spread { alpha } => write!(f, "spread:{alpha}"),
             Trigger::Never => write!(f, "never"),
             Trigger::Any(parts) => {
                 f.write_str("any(")?;
