@@ -125,6 +125,18 @@ pub struct DriveJob {
     /// `log_every`-th tick; no ticks.csv is written).
     #[serde(default = "yes", skip_serializing_if = "is_yes")]
     pub keep_ticks: bool,
+    /// ticks.csv keeps every this many ticks, and every tick where the
+    /// driver changes (the outcome's and Python's ticks keep all of them).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub ticks_csv_every: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn is_one(v: &u32) -> bool {
+    *v == 1
 }
 
 fn is_yes(v: &bool) -> bool {
@@ -212,6 +224,7 @@ impl Default for DriveJob {
             safety_only: false,
             unreadable_scan: UnreadableScan::Hold,
             keep_ticks: true,
+            ticks_csv_every: 1,
         }
     }
 }

@@ -60,10 +60,23 @@ impl TickLog {
 
     /// Writes the columns as CSV.
     pub fn to_csv(&self) -> String {
+        self.to_csv_every(1)
+    }
+
+    /// ticks.csv with every `every`-th row, the last row and every row
+    /// where the driver changes (a handover or a hand-back is never thinned
+    /// out); `every` 0 is taken as 1.
+    pub fn to_csv_every(&self, every: usize) -> String {
+        let every = every.max(1);
         let mut out = String::from(
             "tick,time_s,s,x,y,track_pos,speed_mps,steer,mean,std,cov,risk,odd_count,odd_total,triggered,manual,safety_fallback\n",
         );
-        for i in 0..self.len() {
+        let n = self.len();
+        for i in 0..n {
+            let changed = i > 0 && self.manual[i] != self.manual[i - 1];
+            if !(i % every == 0 || i + 1 == n || changed) {
+                continue;
+            }
             out.push_str(&format!(
                 "{},{:.3},{:.3},{:.3},{:.3},{:.5},{:.3},{:.5},{:.6},{:.6},{:.3},{:.5},{},{},{},{},{}\n",
                 self.tick[i],
@@ -86,5 +99,54 @@ impl TickLog {
             ));
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n` ticks, the safety driver at the wheel on ticks `manual`.
+    fn log(n: usize, manual: std::ops::Range<usize>) -> TickLog {
+        let mut t = TickLog::default();
+        for i in 0..n {
+            t.tick.push(i as u64);
+            t.time.push(i as f64 * 0.002);
+            for c in [
+                &mut t.s,
+                &mut t.x,
+                &mut t.y,
+                &mut t.track_pos,
+                &mut t.speed,
+                &mut t.steer,
+                &mut t.mean,
+                &mut t.std,
+                &mut t.cov,
+                &mut t.risk,
+            ] {
+                c.push(0.0);
+            }
+            t.odd_count.push(0);
+            t.odd_total.push(0);
+            t.triggered.push(false);
+            t.manual.push(manual.contains(&i));
+            t.safety_fallback.push(false);
+        }
+        t
+    }
+
+    fn ticks_of(csv: &str) -> Vec<u64> {
+        csv.lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn a_thinned_csv_keeps_every_kth_the_last_and_every_change_of_driver() {
+        let t = log(23, 7..13);
+        assert_eq!(ticks_of(&t.to_csv()), (0..23).collect::<Vec<_>>());
+        assert_eq!(ticks_of(&t.to_csv_every(5)), [0, 5, 7, 10, 13, 15, 20, 22]);
+        assert_eq!(t.to_csv_every(0), t.to_csv());
     }
 }

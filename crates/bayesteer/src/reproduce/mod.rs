@@ -105,6 +105,13 @@ pub struct DriveResult {
     pub folder: String,
 }
 
+/// The rate of each drive's drive.mcap and ticks.csv: every 25th tick
+/// (20 Hz; every 50th with `--quick`), handovers always. The figures are
+/// drawn from every tick, in memory.
+pub fn drive_log_every(quick: bool) -> u32 {
+    if quick { 50 } else { 25 }
+}
+
 /// Runs the experiment; `say` gets one line per stage.
 pub fn reproduce(
     job: &ReproduceJob,
@@ -298,7 +305,8 @@ fn run_one(
         time_limit_s: plan.time_limit_s,
         seed,
         out: Some(out.join(&folder)),
-        log_every: if plan.quick { 10 } else { 5 },
+        log_every: drive_log_every(plan.quick),
+        ticks_csv_every: drive_log_every(plan.quick),
         force: true,
         ..DriveJob::default()
     };

@@ -85,7 +85,8 @@ impl DriveSession {
             log.finish()?;
             write_atomic(&f.report, serde_json::to_string_pretty(&report)?.as_bytes())?;
             if job.keep_ticks {
-                write_atomic(&f.ticks, self.tick_log.to_csv().as_bytes())?;
+                let every = job.ticks_csv_every as usize;
+                write_atomic(&f.ticks, self.tick_log.to_csv_every(every).as_bytes())?;
             }
             write_atomic(&f.job, serde_json::to_string_pretty(&self.job)?.as_bytes())?;
         }

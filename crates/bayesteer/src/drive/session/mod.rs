@@ -162,6 +162,9 @@ impl DriveSession {
         if job.log_every == 0 {
             bail!("log_every must be at least 1");
         }
+        if job.ticks_csv_every == 0 {
+            bail!("ticks_csv_every must be at least 1");
+        }
         if let Some(t) = job.time_limit_s
             && !(t.is_finite() && t > 0.0)
         {
