@@ -31,8 +31,11 @@ pub struct DriveSettings {
     /// std:T (std > T), relstd:R:F (std > R * max(|mean|, F), sound near a
     /// zero mean), calibrated[:ALPHA] (std above the threshold the model's
     /// stored calibration gives: the std exceeds it on a share ALPHA of the
-    /// validation split, default 0.01), never (the network alone) or
-    /// any(A,B,...) (when any of them holds).
+    /// validation split, default 0.01), risk:H[:ALPHA] (the failure
+    /// predictor train-risk stored, for H s ahead), riskp:P,
+    /// spread[:ALPHA] (std above the threshold it exceeds on a share ALPHA
+    /// of the well-driven ticks of train-risk's rollouts), never (the
+    /// network alone) or any(A,B,...) (when any of them holds).
     #[arg(long, default_value = "cov:3")]
     trigger: Trigger,
     /// Consecutive triggered ticks before the safety driver takes over.
