@@ -12,7 +12,8 @@ mod ticks;
 mod unreadable;
 
 pub use records::{
-    HANDOVER, HandoverRecord, UNCERTAINTY, UncertaintyRecord, write_handover, write_uncertainty,
+    HANDOVER, HANDOVER_FIELDS, HandoverRecord, UNCERTAINTY, UNCERTAINTY_FIELDS, UncertaintyRecord,
+    write_handover, write_uncertainty,
 };
 #[cfg(test)]
 pub(crate) use report::clean_lap_report;
