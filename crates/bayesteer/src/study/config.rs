@@ -405,6 +405,9 @@ impl StudyConfig {
                 }
             }
         }
+        for name in self.controllers.iter().chain(self.controller_defs.keys()) {
+            super::controller::check_name(name).context("controllers")?;
+        }
         if self.repeats == 0 {
             bail!("repeats: must be at least 1");
         }
@@ -494,5 +497,14 @@ mod tests {
             let e = c.validate().unwrap_err().to_string();
             assert!(e.contains(field), "{extra}: {e}");
         }
+        // A controller name that cannot be a folder is refused before any
+        // model is trained.
+        let toml = "tracks = ['longmere']\ncontrollers = ['bnn-a0.01']\n\
+                    [controller_defs.'bnn-a0.01']\nmodel = 'bnn'\ntrigger = 'std:0.1'\n";
+        let e = StudyConfig::from_toml(toml, "x")
+            .unwrap()
+            .validate()
+            .unwrap_err();
+        assert!(format!("{e:#}").contains("`bnn-a0.01`"), "{e:#}");
     }
 }

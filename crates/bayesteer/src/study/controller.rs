@@ -209,6 +209,19 @@ impl Controller {
     }
 }
 
+/// A controller name is a folder name of the study: letters, digits, `-`
+/// and `_`.
+pub fn check_name(name: &str) -> Result<()> {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        bail!("controller name `{name}` must be letters, digits, - and _");
+    }
+    Ok(())
+}
+
 /// The definition of `name`: the config's (first) or the built-in one.
 pub fn definition(name: &str, defined: &[(String, ControllerDef)]) -> Result<ControllerDef> {
     let known = builtin();
@@ -238,13 +251,7 @@ pub fn resolve(
     calibrated: &dyn Fn(&str, &Trigger, Estimator) -> Result<Trigger>,
 ) -> Result<Controller> {
     let def = definition(name, defined)?;
-    if name.is_empty()
-        || !name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-    {
-        bail!("controller name `{name}` must be letters, digits, - and _");
-    }
+    check_name(name)?;
     let trigger = match &def.model {
         None => Trigger::Never,
         Some(m) => {
