@@ -86,24 +86,7 @@ fn the_predictor_beats_chance_on_held_out_ticks_and_drives() {
         .unwrap();
     assert!((0.0..=1.0).contains(&pr), "{pr}");
 
-    let out = path("risk-drive");
-    ok(&[
-        "drive",
-        "--model",
-        file,
-        "--track",
-        "longmere",
-        "--trigger",
-        "risk:0.5:0.05",
-        "--time-limit",
-        "20",
-        "--out",
-        &out,
-    ]);
-    let report: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(Path::new(&out).join("report.json")).unwrap(),
-    )
-    .unwrap();
+    let report = drive_report(file, "risk:0.5:0.05", "20", "risk-drive");
     let want = format!("riskp:{}", p.threshold(0.05).unwrap());
     assert_eq!(report["trigger"], want, "{report}");
     assert!(report["ticks"].as_u64().unwrap() > 0);
@@ -123,7 +106,15 @@ fn the_predictor_beats_chance_on_held_out_ticks_and_drives() {
     assert!(lo <= hi && hi <= spreads[spreads.len() - 1], "{lo} {hi}");
     let beyond = spreads.iter().filter(|&&v| v > lo).count() as f64 / spreads.len() as f64;
     assert!(beyond <= 0.5 + 1.0 / spreads.len() as f64, "{beyond}");
-    let out = path("spread-drive");
+    let report = drive_report(file, "any(spread:0.5,risk:0.5:0.05)", "2", "spread-drive");
+    let want = format!("any(std:{lo},riskp:{})", p.threshold(0.05).unwrap());
+    assert_eq!(report["trigger"], want, "{report}");
+}
+
+/// Drives `file` on longmere with `trigger` for `seconds` into the test
+/// folder `name`; its report.json.
+fn drive_report(file: &str, trigger: &str, seconds: &str, name: &str) -> serde_json::Value {
+    let out = path(name);
     ok(&[
         "drive",
         "--model",
@@ -131,18 +122,14 @@ fn the_predictor_beats_chance_on_held_out_ticks_and_drives() {
         "--track",
         "longmere",
         "--trigger",
-        "any(spread:0.5,risk:0.5:0.05)",
+        trigger,
         "--time-limit",
-        "2",
+        seconds,
         "--out",
         &out,
     ]);
-    let report: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(Path::new(&out).join("report.json")).unwrap(),
-    )
-    .unwrap();
-    let want = format!("any(std:{lo},riskp:{})", p.threshold(0.05).unwrap());
-    assert_eq!(report["trigger"], want, "{report}");
+    serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("report.json")).unwrap())
+        .unwrap()
 }
 
 #[test]
