@@ -113,7 +113,8 @@ pub fn recommended_controller(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 /// (`"recommended"`, instead of `supervisor`, `estimator` and `safety`),
 /// `samples`, `laps`, `time_limit_s`, `safety` (`"mpc"` /
 /// `"pid"`), `cruise_mph`, `seed`, `lidar`, `world`, `out` (a folder for
-/// drive.mcap, report.json, ticks.csv, job.json), `log_every`, `force`.
+/// drive.mcap, report.json, ticks.csv, job.json), `log_every`,
+/// `log_encoding` (`"protobuf"`, the default, or `"json"`), `force`.
 /// Returns `(report, ticks)`: the report dict and the per-tick arrays
 /// (`tick`, `time_s`, `s`, `x`, `y`, `track_pos`, `speed_mps`, `steer`, `mean`,
 /// `std`, `cov`, `odd_count`, `odd_total`, `triggered`, `manual`).

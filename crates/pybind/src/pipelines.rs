@@ -52,7 +52,8 @@ fn paths_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<PathBuf>> {
 /// scans and steering are written to `out` (MCAP). The keyword arguments
 /// are `CollectJob` fields (`track`, `speeds_mph`, `laps`, `driver`
 /// (`"pid"`/`"mpc"`), `seed`, `every`, `start_offsets`, `perturb`, `world`,
-/// `time_per_lap_s`); returns the summary as a dict.
+/// `time_per_lap_s`, `log_encoding`: `"protobuf"`, the default, or `"json"`);
+/// returns the summary as a dict.
 #[pyfunction]
 #[pyo3(signature = (out, *, force=false, **kwargs))]
 pub fn collect<'py>(
