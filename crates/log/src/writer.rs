@@ -6,8 +6,10 @@
 //! as a killed process would: cut off after the last flushed chunk, readable
 //! by [`crate::read_dataset_recover`].
 //!
-//! Per tick the writer serialises into one reused buffer, so a tick costs no
-//! allocation beyond the MCAP message index.
+//! Per tick the writer serialises into one reused buffer: in JSON a tick
+//! costs no allocation beyond the MCAP message index; in protobuf each
+//! Foxglove message is first built as the `foxglove` crate's owned type (its
+//! frame names and the scan's ranges copied: a few small allocations).
 
 use std::ffi::OsString;
 use std::fs::File;
