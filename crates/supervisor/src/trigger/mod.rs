@@ -174,12 +174,13 @@ impl Trigger {
         &self,
         threshold: &mut dyn FnMut(f64) -> std::result::Result<f64, E>,
     ) -> std::result::Result<Trigger, E> {
-        self.map_simple(&mut |t| match *t {
-            Trigger::Spread { alpha } => Ok(Some(Trigger::Std {
-                threshold: threshold(alpha)?,
-            })),
-            _ => Ok(None),
-        })
+        self.alpha_parts_to_std(
+            &|t| match *t {
+                Trigger::Spread { alpha } => Some(alpha),
+                _ => None,
+            },
+            threshold,
+        )
     }
 
     /// Whether a part still reads the model's stored failure predictor (an
@@ -210,11 +211,28 @@ impl Trigger {
         &self,
         threshold: &mut dyn FnMut(f64) -> std::result::Result<f64, E>,
     ) -> std::result::Result<Trigger, E> {
-        self.map_simple(&mut |t| match *t {
-            Trigger::Calibrated { alpha } => Ok(Some(Trigger::Std {
+        self.alpha_parts_to_std(
+            &|t| match *t {
+                Trigger::Calibrated { alpha } => Some(alpha),
+                _ => None,
+            },
+            threshold,
+        )
+    }
+
+    /// This trigger with every part whose ALPHA `alpha_of` reads replaced
+    /// by `std:T`, `T = threshold(ALPHA)`: what `calibrated` and `spread`
+    /// share (they differ only in whose std quantile T is).
+    fn alpha_parts_to_std<E>(
+        &self,
+        alpha_of: &dyn Fn(&Trigger) -> Option<f64>,
+        threshold: &mut dyn FnMut(f64) -> std::result::Result<f64, E>,
+    ) -> std::result::Result<Trigger, E> {
+        self.map_simple(&mut |t| match alpha_of(t) {
+            Some(alpha) => Ok(Some(Trigger::Std {
                 threshold: threshold(alpha)?,
             })),
-            _ => Ok(None),
+            None => Ok(None),
         })
     }
 
