@@ -48,11 +48,19 @@ fn run(
     )
 }
 
+/// Copies the checkpoint files of `from` as a kill would leave them. An
+/// ensemble's other members keep training meanwhile: a file listed may be
+/// a temporary one renamed away (or replaced) before it is copied, which
+/// is what a kill at that instant would leave too, so it is skipped.
 fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {
         let e = e.unwrap();
-        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        match std::fs::copy(e.path(), to.join(e.file_name())) {
+            Ok(_) => {}
+            Err(err) if err.kind() == std::io::ErrorKind::NotFound => {}
+            Err(err) => panic!("copying {}: {err}", e.path().display()),
+        }
     }
 }
 
