@@ -20,6 +20,11 @@
 //! `warm_start` each retraining begins at the previous iteration's weights. An
 //! iteration's files are complete before the next one starts, so a failure
 //! later loses none of them.
+//!
+//! Iteration 0 may instead be an imitation run made before ([`DaggerStart`]:
+//! its dataset and the network trained on it alone, e.g. `reproduce`'s BNN):
+//! nothing is collected or trained again, the table's first row is that
+//! network's, and `iter-0/` is not written.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -70,6 +75,9 @@ pub struct DaggerJob {
     pub samples: usize,
     /// Cruise speed of the evaluation drives, mph.
     pub eval_speed_mph: f64,
+    /// Iteration 0 taken from an earlier imitation run instead of collected
+    /// and trained here.
+    pub start: Option<DaggerStart>,
     /// The output folder.
     pub out: PathBuf,
     /// Replace existing outputs.
@@ -95,10 +103,25 @@ impl Default for DaggerJob {
             warm_start: false,
             samples: 30,
             eval_speed_mph: 60.0,
+            start: None,
             out: PathBuf::from("models/dagger"),
             force: false,
         }
     }
+}
+
+/// Iteration 0 made before: the expert's dataset and the network trained on
+/// it alone, of the job's kind and hidden sizes. Used as they are (the
+/// files are read, never copied or changed): they should be what this job's
+/// collect and training would make (`reproduce` passes its own), which is
+/// not checked beyond the kind, the sizes and the tracks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DaggerStart {
+    /// The expert's dataset (MCAP, as `collect` writes it).
+    pub data: PathBuf,
+    /// The network trained on `data` alone.
+    pub model: PathBuf,
 }
 
 /// One row of `dagger.csv`.
@@ -135,9 +158,10 @@ pub struct DaggerOutcome {
     pub rows: Vec<IterationRow>,
     /// `dagger.csv`.
     pub csv: PathBuf,
-    /// Each iteration's training history (also in `iter-<i>/model.loss.csv`).
+    /// Each iteration's training history (also in `iter-<i>/model.loss.csv`),
+    /// `None` for an iteration 0 given as [`DaggerJob::start`].
     #[serde(skip)]
-    pub histories: Vec<History>,
+    pub histories: Vec<Option<History>>,
 }
 
 impl DaggerJob {
@@ -204,18 +228,45 @@ pub fn dagger(job: &DaggerJob, say: &mut dyn FnMut(&str)) -> Result<DaggerOutcom
     let csv = job.out.join("dagger.csv");
     let summary = job.out.join("dagger.json");
     let job_file = job.out.join("job.json");
+    let start = job
+        .start
+        .as_ref()
+        .map(|s| check_start(job, s))
+        .transpose()?;
+    let first = u32::from(start.is_some());
     let mut planned = vec![csv.clone(), summary.clone(), job_file.clone()];
-    planned.extend((0..job.iterations).map(|i| job.iteration_dir(i)));
+    planned.extend((first..job.iterations).map(|i| job.iteration_dir(i)));
     check_free(&planned, job.force)?;
     std::fs::create_dir_all(&job.out)
         .with_context(|| format!("cannot create {}", job.out.display()))?;
     write_atomic(&job_file, serde_json::to_string_pretty(job)?.as_bytes())?;
     let mut datasets: Vec<PathBuf> = Vec::new();
     let mut rows: Vec<IterationRow> = Vec::new();
-    let mut histories: Vec<History> = Vec::new();
+    let mut histories: Vec<Option<History>> = Vec::new();
     let mut total_rows = 0u64;
     let mut previous: Option<PathBuf> = None;
-    for i in 0..job.iterations {
+    if let (Some(given), Some((rows_given, val_loss))) = (&job.start, start) {
+        say(&format!(
+            "iteration 0: {rows_given} rows of {} and its network {}",
+            given.data.display(),
+            given.model.display()
+        ));
+        total_rows = rows_given;
+        datasets.push(given.data.clone());
+        let row = evaluate(job, 0, 1.0, &given.model)?;
+        rows.push(IterationRow {
+            new_rows: rows_given,
+            rows: rows_given,
+            val_loss,
+            dataset: given.data.clone(),
+            ..row
+        });
+        histories.push(None);
+        report(&rows, say);
+        write_atomic(&csv, table_csv(&rows).as_bytes())?;
+        previous = Some(given.model.clone());
+    }
+    for i in first..job.iterations {
         let dir = job.iteration_dir(i);
         std::fs::create_dir_all(&dir)
             .with_context(|| format!("cannot create {}", dir.display()))?;
@@ -283,16 +334,8 @@ pub fn dagger(job: &DaggerJob, say: &mut dyn FnMut(&str)) -> Result<DaggerOutcom
             dataset: data,
             ..row
         });
-        histories.push(trained.history);
-        let last = &rows[rows.len() - 1];
-        say(&format!(
-            "iteration {i}: val loss {:.5}, laps {}/{}, mean |trackPos| {:.3}, mean std {:.4}",
-            last.val_loss,
-            last.laps_completed,
-            last.laps_requested,
-            last.mean_abs_track_pos,
-            last.mean_std
-        ));
+        histories.push(Some(trained.history));
+        report(&rows, say);
         write_atomic(&csv, table_csv(&rows).as_bytes())?;
         previous = Some(model_path);
     }
@@ -302,6 +345,60 @@ pub fn dagger(job: &DaggerJob, say: &mut dyn FnMut(&str)) -> Result<DaggerOutcom
         csv,
         histories,
     })
+}
+
+/// Says how the last iteration's network drove.
+fn report(rows: &[IterationRow], say: &mut dyn FnMut(&str)) {
+    if let Some(last) = rows.last() {
+        say(&format!(
+            "iteration {}: val loss {:.5}, laps {}/{}, mean |trackPos| {:.3}, mean std {:.4}",
+            last.iteration,
+            last.val_loss,
+            last.laps_completed,
+            last.laps_requested,
+            last.mean_abs_track_pos,
+            last.mean_std
+        ));
+    }
+}
+
+/// Checks a given iteration 0 against the job: the model loads, is of the
+/// job's kind and hidden sizes and was trained on the dataset's tracks, and
+/// the dataset reads. Returns (the dataset's rows, the model's best
+/// validation loss).
+fn check_start(job: &DaggerJob, start: &DaggerStart) -> Result<(u64, f64)> {
+    let (model, meta) = load_model(&start.model).context("start.model")?;
+    let sizes = model.layer_sizes();
+    if model.kind() != job.kind || sizes[1..sizes.len() - 1] != job.hidden[..] {
+        bail!(
+            "start.model {} is a {} of hidden sizes {:?}; the job trains a {} of hidden sizes {:?}",
+            start.model.display(),
+            model.kind(),
+            &sizes[1..sizes.len() - 1],
+            job.kind,
+            job.hidden
+        );
+    }
+    let data = bayesteer_log::read_dataset(std::slice::from_ref(&start.data))
+        .with_context(|| format!("start.data {}", start.data.display()))?;
+    // named as `train` names a model's tracks
+    let mut tracks: Vec<String> = Vec::new();
+    for f in &data.rows_per_file {
+        if !tracks.contains(&f.metadata.track) {
+            tracks.push(f.metadata.track.clone());
+        }
+    }
+    if tracks != meta.train_tracks {
+        bail!(
+            "start.model {} was trained on {:?}, start.data {} holds {:?}: give the network \
+             trained on that dataset",
+            start.model.display(),
+            meta.train_tracks,
+            start.data.display(),
+            tracks
+        );
+    }
+    Ok((data.rows() as u64, meta.best_val_loss))
 }
 
 /// Drives the model of iteration `i` alone on every training track (as

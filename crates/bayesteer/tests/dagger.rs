@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use bayesteer::collect::{CollectJob, Learner, collect, collect_with};
-use bayesteer::dagger::{DaggerJob, IterationRow, dagger};
+use bayesteer::dagger::{DaggerJob, DaggerStart, IterationRow, dagger};
 use bayesteer_bnn::{Kind, Model, TrainConfig};
 use bayesteer_log::read_dataset;
 
@@ -234,4 +234,69 @@ fn a_warm_started_iteration_begins_where_the_previous_one_ended() {
         assert!(ma == mb, "iteration {}: the models differ", a.iteration);
         assert_eq!(strip(a), strip(b));
     }
+}
+
+#[test]
+fn an_iteration_0_made_before_gives_the_same_later_iterations_and_is_not_made_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dagger(&small_job(&dir.path().join("whole"), 2), &mut |_| {}).unwrap();
+    let start = DaggerStart {
+        data: whole.rows[0].dataset.clone(),
+        model: whole.rows[0].model.clone(),
+    };
+    let out = dir.path().join("started");
+    let job = DaggerJob {
+        start: Some(start.clone()),
+        ..small_job(&out, 2)
+    };
+    let started = dagger(&job, &mut |_| {}).unwrap();
+    assert!(!out.join("iter-0").exists(), "iteration 0 made again");
+    assert!(started.histories[0].is_none() && started.histories[1].is_some());
+    // its row is the given network's, its files the given ones
+    assert_eq!(started.rows[0].dataset, start.data);
+    assert_eq!(started.rows[0].model, start.model);
+    let strip = |r: &IterationRow| IterationRow {
+        model: Default::default(),
+        dataset: Default::default(),
+        ..r.clone()
+    };
+    for (a, b) in whole.rows.iter().zip(&started.rows) {
+        assert_eq!(strip(a), strip(b));
+    }
+    let (a, b) = (
+        Model::load(&whole.rows[1].model).unwrap(),
+        Model::load(&started.rows[1].model).unwrap(),
+    );
+    assert!(a == b, "iteration 1's network differs");
+
+    // a start of another shape, or a network of other data, is refused by name
+    let other = DaggerJob {
+        hidden: vec![8],
+        start: Some(start.clone()),
+        ..small_job(&dir.path().join("other"), 2)
+    };
+    let e = format!("{:#}", dagger(&other, &mut |_| {}).unwrap_err());
+    assert!(
+        e.contains("start.model") && e.contains("hidden sizes"),
+        "{e}"
+    );
+    let elsewhere = dir.path().join("elsewhere.mcap");
+    collect(
+        &CollectJob {
+            track: "longmere".into(),
+            ..lap(&elsewhere)
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    let mismatched = DaggerJob {
+        start: Some(DaggerStart {
+            data: elsewhere,
+            model: start.model.clone(),
+        }),
+        ..small_job(&dir.path().join("mismatched"), 2)
+    };
+    let e = format!("{:#}", dagger(&mismatched, &mut |_| {}).unwrap_err());
+    assert!(e.contains("trained on") && e.contains("start.data"), "{e}");
+    assert!(!dir.path().join("mismatched").exists());
 }

@@ -76,8 +76,10 @@ pub fn collect<'py>(
 /// fields: `track`, `speeds_mph`, `width_scales`, `mirror`, `every`, ...),
 /// `iterations`, `beta_decay`, `beta`, `kind`, `hidden`, `train` (a dict of
 /// `TrainConfig` fields), `warm_start` (iteration i > 0 starts from
-/// iteration i-1's weights), `samples`, `eval_speed_mph`. Returns one dict per
-/// iteration (the rows of `dagger.csv`).
+/// iteration i-1's weights), `samples`, `eval_speed_mph`, `start` (a dict
+/// `{"data": dataset, "model": network trained on it}`: iteration 0 made
+/// before, not collected or trained again). Returns one dict per iteration
+/// (the rows of `dagger.csv`).
 #[pyfunction]
 #[pyo3(signature = (out, *, force=false, **kwargs))]
 pub fn dagger<'py>(

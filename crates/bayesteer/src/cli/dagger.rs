@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use bayesteer::collect::CollectJob;
-use bayesteer::dagger::{DaggerJob, dagger};
+use bayesteer::dagger::{DaggerJob, DaggerStart, dagger};
 use bayesteer::expert::ExpertKind;
 use bayesteer_bnn::{Kind, PAPER_HIDDEN};
 use clap::Args;
@@ -59,8 +59,16 @@ pub struct DaggerArgs {
     /// Seed of the laps, the mixing and the training.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Iteration 0 made before: the expert's dataset (with --start-model),
+    /// instead of collecting and training it again.
+    #[arg(long, requires = "start_model", value_name = "MCAP")]
+    start_data: Option<PathBuf>,
+    /// The network trained on --start-data alone (its kind and hidden
+    /// sizes those of the job).
+    #[arg(long, requires = "start_data", value_name = "MODEL")]
+    start_model: Option<PathBuf>,
     /// A TOML file with a whole DaggerJob; flags are not applied on top.
-    #[arg(long, conflicts_with_all = ["track", "iterations", "beta_decay", "beta", "kind", "warm_start", "hidden", "speeds", "width_scale", "mirror", "every", "driver", "epochs", "seed"])]
+    #[arg(long, conflicts_with_all = ["track", "iterations", "beta_decay", "beta", "kind", "warm_start", "hidden", "speeds", "width_scale", "mirror", "every", "driver", "epochs", "seed", "start_data", "start_model"])]
     config: Option<PathBuf>,
     /// The output folder.
     #[arg(long)]
@@ -94,6 +102,13 @@ impl DaggerArgs {
                     kind: self.kind,
                     warm_start: self.warm_start,
                     hidden: self.hidden.clone().unwrap_or_else(|| PAPER_HIDDEN.to_vec()),
+                    start: match (&self.start_data, &self.start_model) {
+                        (Some(data), Some(model)) => Some(DaggerStart {
+                            data: data.clone(),
+                            model: model.clone(),
+                        }),
+                        _ => None,
+                    },
                     ..defaults
                 };
                 job.train.seed = self.seed;

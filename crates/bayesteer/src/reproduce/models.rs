@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use super::plan::{DAGGER_MODEL, Plan};
 use crate::collect::CollectJob;
-use crate::dagger::{DaggerJob, dagger};
+use crate::dagger::{DaggerJob, DaggerStart, dagger};
 use crate::outputs::write_atomic;
 use crate::train::load_model;
 
@@ -85,13 +85,18 @@ impl TrainedModel {
 
 /// Trains the DAgger BNN on the plan's training track, laps and training
 /// settings into `<out>/models/dagger/` and copies the last iteration's
-/// network to `<out>/models/dagger.safetensors`.
+/// network to `<out>/models/dagger.safetensors`. Its iteration 0 is the
+/// reproduction's own imitation BNN `bnn` and its dataset `data` (the same
+/// laps and training a DAgger iteration 0 would make), not made again.
+/// Returns the model and the datasets DAgger wrote (iterations 1, 2, ...).
 pub fn train_dagger(
     plan: &Plan,
     out: &Path,
+    data: &Path,
+    bnn: &TrainedModel,
     force: bool,
     say: &mut dyn FnMut(&str),
-) -> Result<TrainedModel> {
+) -> Result<(TrainedModel, Vec<PathBuf>)> {
     let defaults = DaggerJob::default();
     let d = &plan.dagger;
     let job = DaggerJob {
@@ -111,6 +116,10 @@ pub fn train_dagger(
         warm_start: d.warm_start,
         samples: plan.samples,
         eval_speed_mph: plan.cruise_mph,
+        start: Some(DaggerStart {
+            data: data.to_path_buf(),
+            model: bnn.path.clone(),
+        }),
         out: out.join("models").join(DAGGER_MODEL),
         force,
     };
@@ -119,8 +128,13 @@ pub fn train_dagger(
         d.iterations, plan.train_track, d.beta_decay, d.warm_start
     ));
     let outcome = dagger(&job, &mut |line| say(&format!("dagger: {line}")))?;
-    let (Some(last), Some(history)) = (outcome.rows.last(), outcome.histories.last()) else {
+    let Some(last) = outcome.rows.last() else {
         anyhow::bail!("dagger ran no iteration");
+    };
+    // with one iteration the DAgger BNN is the imitation BNN itself
+    let history = match outcome.histories.last() {
+        Some(Some(h)) => h,
+        _ => &bnn.history,
     };
     let path = out
         .join("models")
@@ -129,7 +143,11 @@ pub fn train_dagger(
         .with_context(|| format!("cannot read {}", last.model.display()))?;
     write_atomic(&path, &bytes)?;
     let (model, meta) = load_model(&path)?;
-    Ok(TrainedModel {
+    let written = outcome.rows[1..]
+        .iter()
+        .map(|r| r.dataset.clone())
+        .collect();
+    let trained = TrainedModel {
         name: DAGGER_MODEL,
         path,
         model,
@@ -143,5 +161,6 @@ pub fn train_dagger(
             if d.warm_start { "on" } else { "off" },
             last.rows
         ),
-    })
+    };
+    Ok((trained, written))
 }
