@@ -36,10 +36,26 @@ def run(
     jobs: int = 0,
     force: bool = False,
     verbose: bool = False,
+    repeats: int = 1,
+    keep_datasets: bool = False,
 ) -> list[dict[str, Any]]:
-    """Runs the experiment into ``out`` and returns the rows of its table."""
+    """Runs the experiment into ``out`` and returns the rows of its table.
+
+    ``repeats`` drives each track and controller that many times with
+    different seeds; ``keep_datasets`` keeps the training datasets, which are
+    otherwise removed once every drive has run (the same call makes them
+    again, byte for byte).
+    """
     return _reproduce(
-        out, tracks=tracks, quick=quick, seed=seed, jobs=jobs, force=force, verbose=verbose
+        out,
+        tracks=tracks,
+        quick=quick,
+        seed=seed,
+        jobs=jobs,
+        force=force,
+        verbose=verbose,
+        repeats=repeats,
+        keep_datasets=keep_datasets,
     )
 
 
@@ -52,6 +68,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--jobs", type=int, default=0, help="parallel drives (0: one per core)")
     p.add_argument("--force", action="store_true", help="replace results in a non-empty folder")
+    p.add_argument("--repeats", type=int, default=1, help="drives per track and controller")
+    p.add_argument("--keep-datasets", action="store_true", help="keep the training datasets")
     p.add_argument("-q", "--quiet", action="store_true")
     args = p.parse_args(argv)
     try:
@@ -63,6 +81,8 @@ def main(argv: list[str] | None = None) -> int:
             jobs=args.jobs,
             force=args.force,
             verbose=not args.quiet,
+            repeats=args.repeats,
+            keep_datasets=args.keep_datasets,
         )
     except (BayesteerError, OSError) as e:
         print(f"error: {e}", file=sys.stderr)

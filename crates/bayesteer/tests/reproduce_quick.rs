@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::process::Command;
 
-fn reproduce(out: &Path) {
+fn reproduce(out: &Path, extra: &[&str]) {
     let o = Command::new(env!("CARGO_BIN_EXE_bayesteer"))
         .args([
             "reproduce",
@@ -17,6 +17,7 @@ fn reproduce(out: &Path) {
             "--out",
         ])
         .arg(out)
+        .args(extra)
         .output()
         .expect("the binary runs");
     assert!(
@@ -35,7 +36,7 @@ fn num(v: &serde_json::Value) -> f64 {
 fn quick_reproduction_is_complete_consistent_and_repeatable() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    reproduce(&a);
+    reproduce(&a, &[]);
     for f in [
         "README.md",
         "results.csv",
@@ -43,7 +44,6 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         "claims.json",
         "reports.json",
         "plan.json",
-        "data/train.mcap",
         "models/bnn.safetensors",
         "models/dnn.safetensors",
         "models/bnn.loss.csv",
@@ -222,12 +222,41 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         "{readme}"
     );
     assert!(rows.iter().filter(|r| !r["matched"].is_null()).count() == 3);
-    reproduce(&b);
-    for f in ["results.csv", "claims.json", "reports.json", "README.md"] {
+    // The training data are removed once the drives have run, and the
+    // README says so; --keep-datasets keeps them and changes nothing else.
+    assert!(!a.join("data/train.mcap").exists());
+    let line = |readme: &str| {
+        readme
+            .lines()
+            .find(|l| l.starts_with("- datasets:"))
+            .map(str::to_string)
+            .expect("a datasets line")
+    };
+    assert!(
+        line(&readme).contains("removed") && line(&readme).contains("`data/train.mcap`"),
+        "{}",
+        line(&readme)
+    );
+    reproduce(&b, &["--keep-datasets"]);
+    assert!(b.join("data/train.mcap").is_file());
+    let readme_b = std::fs::read_to_string(b.join("README.md")).unwrap();
+    assert!(line(&readme_b).contains("kept"), "{}", line(&readme_b));
+    for f in ["results.csv", "claims.json", "reports.json"] {
         assert_eq!(
             std::fs::read_to_string(a.join(f)).unwrap(),
             std::fs::read_to_string(b.join(f)).unwrap(),
             "{f} differs between two runs with the same seed"
         );
     }
+    let others = |r: &str| {
+        r.lines()
+            .filter(|l| !l.starts_with("- datasets:"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(
+        others(&readme),
+        others(&readme_b),
+        "README.md differs beyond its datasets line"
+    );
 }

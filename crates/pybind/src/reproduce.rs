@@ -13,9 +13,10 @@ use crate::json;
 /// Runs the experiment into `out` and returns its result rows (as in
 /// `results.json`). `tracks` is `"auto"`, `"torcs"` or `"project"`; `jobs`
 /// 0 means one drive per core; `repeats` drives per track and controller;
-/// `verbose` prints each stage to stderr.
+/// `keep_datasets` keeps the training datasets (removed once every drive
+/// has run otherwise); `verbose` prints each stage to stderr.
 #[pyfunction]
-#[pyo3(signature = (out, *, tracks="auto", quick=false, seed=0, jobs=0, force=false, verbose=false, repeats=1))]
+#[pyo3(signature = (out, *, tracks="auto", quick=false, seed=0, jobs=0, force=false, verbose=false, repeats=1, keep_datasets=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn reproduce<'py>(
     py: Python<'py>,
@@ -27,6 +28,7 @@ pub fn reproduce<'py>(
     force: bool,
     verbose: bool,
     #[pyo3(from_py_with = ints::repeats)] repeats: u32,
+    keep_datasets: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let tracks: TrackSet = tracks
         .parse()
@@ -39,6 +41,7 @@ pub fn reproduce<'py>(
         jobs,
         force,
         repeats,
+        keep_datasets,
     };
     py.detach(|| {
         bayesteer::reproduce::reproduce(&job, &mut |line| {

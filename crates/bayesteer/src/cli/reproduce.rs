@@ -42,6 +42,10 @@ pub struct ReproduceArgs {
     /// seeds (training once); more than one adds rates with 95 % intervals.
     #[arg(long, default_value_t = 1)]
     repeats: u32,
+    /// Keep the training datasets (data/train.mcap, the DAgger iterations'
+    /// data) instead of removing them once every drive has run.
+    #[arg(long)]
+    keep_datasets: bool,
 }
 
 impl ReproduceArgs {
@@ -69,6 +73,7 @@ impl ReproduceArgs {
             jobs: self.jobs,
             force: self.force,
             repeats: self.repeats,
+            keep_datasets: self.keep_datasets,
         };
         reproduce(&job, &mut say)?;
         println!("results in {}", self.out.join("README.md").display());

@@ -84,6 +84,11 @@ pub struct ReproduceJob {
     /// with the plan's seed, the others with the study's repeat seeds);
     /// with more than one the README adds rates with intervals.
     pub repeats: u32,
+    /// Keep the training datasets (`data/train.mcap` and each DAgger
+    /// iteration's `models/dagger/iter-<i>/data.mcap`); by default they are
+    /// removed once every drive has run, since the same command regenerates
+    /// them byte for byte and they are most of the folder.
+    pub keep_datasets: bool,
 }
 
 /// One finished drive of the comparison.
@@ -105,12 +110,13 @@ pub struct DriveResult {
     pub folder: String,
 }
 
-/// The rate of each drive's drive.mcap and ticks.csv: every 25th tick
-/// (20 Hz; every 50th with `--quick`), handovers always. The figures are
-/// drawn from every tick, in memory.
-pub fn drive_log_every(quick: bool) -> u32 {
-    if quick { 50 } else { 25 }
-}
+/// The rate of each drive's drive.mcap and ticks.csv: every 250th tick
+/// (2 Hz), every handover event and (ticks.csv) every change of driver
+/// whatever the rate. The figures are drawn from every tick, in memory; a
+/// drive's job.json, given to `bayesteer drive` with `--log-every 1`,
+/// logs the same drive at every tick. At 20 Hz the demo's 28 drive logs
+/// were 96 MB, most of its folder.
+pub const DRIVE_LOG_EVERY: u32 = 250;
 
 /// Runs the experiment; `say` gets one line per stage.
 pub fn reproduce(
@@ -182,7 +188,8 @@ pub fn reproduce(
         ));
         models.push(TrainedModel::load(name, tj.out.clone(), outcome.history)?);
     }
-    models.push(train_dagger(&plan, out, job.force, say)?);
+    let (dagger, dagger_data) = train_dagger(&plan, out, &data, &models[0], job.force, say)?;
+    models.push(dagger);
     std::fs::create_dir_all(out.join("figures"))?;
     let curves: Vec<(&str, &bayesteer_bnn::History)> =
         models.iter().map(|m| (m.name, &m.history)).collect();
@@ -252,9 +259,65 @@ pub fn reproduce(
     });
     let done = results.into_iter().collect::<Result<Vec<_>>>()?;
     let trained: Vec<ModelSummary> = models.iter().map(|m| m.summary(out)).collect();
-    write_results(out, &plan, &done, &trained, threshold, collected.samples)?;
+    let mut datasets = vec![data];
+    datasets.extend(dagger_data);
+    let datasets = if job.keep_datasets {
+        Datasets::Kept(relative_to(out, &datasets))
+    } else {
+        let bytes = remove_datasets(&datasets)?;
+        say(&format!(
+            "removed the training datasets ({:.0} MB; --keep-datasets keeps them)",
+            bytes as f64 / 1e6
+        ));
+        Datasets::Removed {
+            files: relative_to(out, &datasets),
+            bytes,
+        }
+    };
+    write_results(
+        out,
+        &plan,
+        &done,
+        &trained,
+        threshold,
+        collected.samples,
+        &datasets,
+    )?;
     say(&format!("wrote {}", out.join("README.md").display()));
     Ok(done)
+}
+
+/// What became of the training datasets, for the README.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Datasets {
+    /// Kept: these files, relative to the results folder.
+    Kept(Vec<String>),
+    /// Removed after the drives: these files, of `bytes` in all.
+    Removed {
+        /// The files, relative to the results folder.
+        files: Vec<String>,
+        /// Their size in all.
+        bytes: u64,
+    },
+}
+
+fn relative_to(out: &Path, files: &[PathBuf]) -> Vec<String> {
+    files
+        .iter()
+        .map(|f| f.strip_prefix(out).unwrap_or(f).display().to_string())
+        .collect()
+}
+
+/// Removes the datasets this run wrote; returns their size in all.
+fn remove_datasets(files: &[PathBuf]) -> Result<u64> {
+    let mut bytes = 0;
+    for f in files {
+        bytes += std::fs::metadata(f)
+            .with_context(|| format!("cannot read {}", f.display()))?
+            .len();
+        std::fs::remove_file(f).with_context(|| format!("cannot remove {}", f.display()))?;
+    }
+    Ok(bytes)
 }
 
 fn prepare_folder(out: &Path, force: bool) -> Result<()> {
@@ -305,8 +368,8 @@ fn run_one(
         time_limit_s: plan.time_limit_s,
         seed,
         out: Some(out.join(&folder)),
-        log_every: drive_log_every(plan.quick),
-        ticks_csv_every: drive_log_every(plan.quick),
+        log_every: DRIVE_LOG_EVERY,
+        ticks_csv_every: DRIVE_LOG_EVERY,
         force: true,
         ..DriveJob::default()
     };

@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::claims::{Claim, Verdict, claim_for, drive_matches, judge, summary};
 use super::models::ModelSummary;
 use super::odd::{gaussian_odd_fraction, odd_fraction};
-use super::{DriveResult, Plan};
+use super::{Datasets, DriveResult, Plan};
 use crate::outputs::write_atomic;
 use crate::tables::{Column, csv, markdown};
 
@@ -265,7 +265,8 @@ const MODEL_COLUMNS: [Column<ModelSummary>; 6] = [
 ];
 
 /// Writes README.md, results.csv, results.json, claims.json and
-/// reports.json into `out`.
+/// reports.json into `out`; `datasets` says what became of the training
+/// data.
 pub fn write_results(
     out: &Path,
     plan: &Plan,
@@ -273,6 +274,7 @@ pub fn write_results(
     models: &[ModelSummary],
     threshold: f64,
     samples: u64,
+    datasets: &Datasets,
 ) -> Result<()> {
     let rows = rows(plan, results, models)?;
     let verdicts = verdicts(plan, results)?;
@@ -356,6 +358,17 @@ pub fn write_results(
         threshold,
         100.0 * (1.0 - plan.calibration_alpha)
     );
+    let _ = match datasets {
+        Datasets::Kept(files) => writeln!(md, "- datasets: kept, `{}`\n", files.join("`, `")),
+        Datasets::Removed { files, bytes } => writeln!(
+            md,
+            "- datasets: {} file(s), {:.0} MB (`{}`), removed once every drive had run; \
+             `{command} --keep-datasets` keeps them (the same bytes)\n",
+            files.len(),
+            *bytes as f64 / 1e6,
+            files.join("`, `")
+        ),
+    };
     let _ = writeln!(
         md,
         "## Models\n\nThe tracks each model saw are read from its model file (the tracks of its \
