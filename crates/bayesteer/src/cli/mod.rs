@@ -9,6 +9,7 @@ mod collect;
 mod dagger;
 mod drive;
 mod progress;
+mod replay;
 mod reproduce;
 mod study;
 mod takeover_check;
@@ -61,6 +62,9 @@ enum Command {
     Drive(drive::DriveArgs),
     /// Drive a model over many tracks in parallel and write one table.
     Eval(drive::EvalArgs),
+    /// Drive again as a drive's job.json says (the same drive), e.g. to log
+    /// every tick of a drive reproduce or a study logged sparsely.
+    Replay(replay::ReplayArgs),
     /// Animate a drive log as a GIF: the map with the car, its rays and
     /// the line coloured by who drove, beside the network's statistics.
     Animate(animate::AnimateArgs),
@@ -95,6 +99,7 @@ impl Command {
             Command::Dagger(args) => args.run(ctx),
             Command::Drive(args) => args.run(ctx),
             Command::Eval(args) => args.run(ctx),
+            Command::Replay(args) => args.run(ctx),
             Command::Animate(args) => args.run(ctx),
             Command::Reproduce(args) => args.run(ctx),
             Command::Study(args) => args.run(ctx),
