@@ -15,7 +15,7 @@ def test_module_runs_quick_reproduction(tmp_path: Path) -> None:
     out = tmp_path / "r"
     done = subprocess.run(
         [sys.executable, "-m", "bayesteer.reproduce", "--quick", "--tracks", "project",
-         "--out", str(out), "-q"],
+         "--out", str(out), "--keep-datasets", "-q"],
         capture_output=True, text=True, check=False,
     )
     assert done.returncode == 0, done.stderr
@@ -26,6 +26,8 @@ def test_module_runs_quick_reproduction(tmp_path: Path) -> None:
         assert row["handovers"] == report["handover_count"]
         assert row["completed"] == report["completed"]
     assert (out / "README.md").read_text().startswith("# bayesteer")
+    # the module's --keep-datasets reaches the run: the training data stay
+    assert (out / "data" / "train.mcap").is_file()
 
 
 def test_existing_results_are_not_overwritten(tmp_path: Path) -> None:

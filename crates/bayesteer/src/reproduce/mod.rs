@@ -316,6 +316,11 @@ fn remove_datasets(files: &[PathBuf]) -> Result<u64> {
             .with_context(|| format!("cannot read {}", f.display()))?
             .len();
         std::fs::remove_file(f).with_context(|| format!("cannot remove {}", f.display()))?;
+        // a folder the dataset leaves empty (data/) goes too; one that
+        // holds anything else stays
+        if let Some(dir) = f.parent() {
+            let _ = std::fs::remove_dir(dir);
+        }
     }
     Ok(bytes)
 }
