@@ -61,7 +61,8 @@ def test_a_calibrated_drive_resolves_the_stored_threshold(models) -> None:
 
 def test_the_recommended_controller_drives(models) -> None:
     rec = bayesteer.recommended_controller()
-    assert rec["trigger"] == "calibrated:0.01" and rec["min_manual_ticks"] == 500
+    assert rec["trigger"] == "prefer(any(spread:0.01,risk:1:0.01),calibrated:0.01)"
+    assert rec["min_manual_ticks"] == 500
     with pytest.raises(bayesteer.ConfigError, match="10 samples per tick"):
         # recommended keeps the drive's sample count: this file has 10.
         bayesteer.drive(models["bnn"], track="longmere", time_limit_s=1.0,

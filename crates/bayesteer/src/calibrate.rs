@@ -155,9 +155,11 @@ pub fn measure_on_validation(
 /// `trigger` with every `calibrated:ALPHA` replaced by `std:T` from the
 /// model's stored calibration for `estimator`, driven with `samples` MC
 /// samples per tick, and every `risk:H:ALPHA` by `riskp:P` from its stored
-/// failure predictor ([`crate::risk::resolve_risk`]); `model_name` names the
-/// model in errors. A trigger without such parts comes back unchanged
-/// (whatever the model).
+/// failure predictor ([`crate::risk::resolve_risk`]), after a `prefer(A,B)`
+/// has become A where the file holds what A reads (a predictor for its
+/// `risk` and `spread` parts, a calibration for its `calibrated` ones) and
+/// B elsewhere; `model_name` names the model in errors. A trigger without
+/// such parts comes back unchanged (whatever the model).
 pub fn resolve_trigger(
     trigger: &Trigger,
     model: &Model,
@@ -166,7 +168,11 @@ pub fn resolve_trigger(
     estimator: Estimator,
     samples: usize,
 ) -> std::result::Result<Trigger, BnnError> {
-    let resolved = crate::risk::resolve_risk(trigger, model, meta, model_name, estimator, samples)?;
+    // `prefer(A,B)`: A where the file holds what A reads
+    let chosen = trigger.resolve_prefer(&|a| {
+        (!a.is_risk() || meta.risk.is_some()) && (!a.is_calibrated() || meta.calibration.is_some())
+    });
+    let resolved = crate::risk::resolve_risk(&chosen, model, meta, model_name, estimator, samples)?;
     let trigger = &resolved;
     if !trigger.is_calibrated() {
         return Ok(trigger.clone());

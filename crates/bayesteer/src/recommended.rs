@@ -6,17 +6,28 @@
 //! `recommended` row and Python's `controller="recommended"` all read
 //! [`recommended`], so choosing other values is one edit of that function.
 //!
-//! Its values for now are the study's `bnn-std-agree`: the `mc` estimator,
-//! `calibrated:0.01` (the model's stored calibration: hand over on about 1
-//! % of in-distribution ticks), the paper's 50 ticks on and off, the
-//! `agree:0.05:0.01` hand-back and at least 500 ticks (1 s) manual, the MPC
-//! safety driver. Against the learned `risk:1:0.01` trigger and
-//! `any(calibrated:0.01,risk:1:0.01)` on the validation rows of
-//! docs/study-risk (the ovals and the project's tracks, 80 mph, with and
-//! without dead beams) it crashed in no drive, as did `any` (whose std
-//! part decides: the same handovers); the risk trigger kept far more
-//! autonomy but crashed in every dead-beam drive of its validation grid.
-//! The other values are still a priori.
+//! Its values: the `mc` estimator; the trigger
+//! `prefer(any(spread:0.01,risk:1:0.01),calibrated:0.01)`, i.e. on a model
+//! with a failure predictor (`bayesteer train-risk`) hand over when the
+//! std passes what it passes on 1 % of the well-driven ticks of the
+//! network's own rollouts or the predictor's probability what it passes on
+//! 1 % of its held-out ticks, and on a model without one when the std
+//! passes its stored calibration's 1 % (the expert's states); the paper's
+//! 50 ticks on and off, the `agree:0.05:0.01` hand-back and at least 500
+//! ticks (1 s) manual, the MPC safety driver.
+//!
+//! Chosen on validation rows only. docs/study-risk (the ovals and the
+//! project's tracks, 80 mph, with and without dead beams): `calibrated:0.01`
+//! crashed in no drive but handed whole ovals over (autonomy 0.000); the
+//! risk trigger alone kept the wheel and crashed in every dead-beam drive.
+//! docs/study-spread-ovals (the same grid; the predictor's rollouts on
+//! Forza, the project's tracks and two ovals outside the grid):
+//! `any(spread:0.01,risk:1:0.01)` crashed in none of 16 validation drives,
+//! kept autonomy 1.000 at 80 mph with no handover, and handed over before
+//! every dead-beam crash of the network alone (8 of 8); `spread:0.001`
+//! gave the same rows, and the more cautious 0.01 was kept. With a
+//! predictor whose rollouts never left 11-15 m tracks (docs/study-spread)
+//! the spread handed the ovals over as the calibration does.
 
 use anyhow::{Result, bail};
 use bayesteer_bnn::Estimator;
@@ -41,8 +52,9 @@ pub const NAMES: [&str; 1] = [NAME];
 pub struct ControllerSettings {
     /// How the spread is estimated.
     pub estimator: Estimator,
-    /// When a tick is too uncertain (may be `calibrated:ALPHA`, resolved
-    /// against the model's stored calibration when the drive starts).
+    /// When a tick is too uncertain (may hold `prefer`, `calibrated`,
+    /// `spread` and `risk` parts, resolved against the model's file when
+    /// the drive starts).
     pub trigger: Trigger,
     /// Consecutive triggered ticks before a handover.
     pub on_ticks: u32,
@@ -60,9 +72,20 @@ pub struct ControllerSettings {
 pub fn recommended() -> ControllerSettings {
     ControllerSettings {
         estimator: Estimator::Mc,
-        trigger: Trigger::Calibrated {
-            alpha: DEFAULT_ALPHA,
-        },
+        trigger: Trigger::Prefer(
+            Box::new(Trigger::Any(vec![
+                Trigger::Spread {
+                    alpha: DEFAULT_ALPHA,
+                },
+                Trigger::Risk {
+                    horizon_s: 1.0,
+                    alpha: DEFAULT_ALPHA,
+                },
+            ])),
+            Box::new(Trigger::Calibrated {
+                alpha: DEFAULT_ALPHA,
+            }),
+        ),
         on_ticks: PAPER_HYSTERESIS_TICKS,
         off_ticks: PAPER_HYSTERESIS_TICKS,
         hand_back: HandBack::Agree {
@@ -113,7 +136,10 @@ mod tests {
     fn recommended_is_named_and_sets_the_drive() {
         let mut job = DriveJob::default();
         named("recommended").unwrap().apply(&mut job);
-        assert_eq!(job.supervisor.trigger.to_string(), "calibrated:0.01");
+        assert_eq!(
+            job.supervisor.trigger.to_string(),
+            "prefer(any(spread:0.01,risk:1:0.01),calibrated:0.01)"
+        );
         assert_eq!(job.supervisor.hand_back.to_string(), "agree:0.05:0.01");
         assert_eq!(job.supervisor.min_manual_ticks, 500);
         let e = named("best").unwrap_err().to_string();

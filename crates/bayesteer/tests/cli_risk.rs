@@ -114,20 +114,15 @@ fn the_predictor_beats_chance_on_held_out_ticks_and_drives() {
 /// Drives `file` on longmere with `trigger` for `seconds` into the test
 /// folder `name`; its report.json.
 fn drive_report(file: &str, trigger: &str, seconds: &str, name: &str) -> serde_json::Value {
+    drive_with(file, &["--trigger", trigger], seconds, name)
+}
+
+/// As [`drive_report`], with the supervisor's flags `flags`.
+fn drive_with(file: &str, flags: &[&str], seconds: &str, name: &str) -> serde_json::Value {
     let out = path(name);
-    ok(&[
-        "drive",
-        "--model",
-        file,
-        "--track",
-        "longmere",
-        "--trigger",
-        trigger,
-        "--time-limit",
-        seconds,
-        "--out",
-        &out,
-    ]);
+    let head = ["drive", "--model", file, "--track", "longmere"];
+    let tail = ["--time-limit", seconds, "--out", &out];
+    ok(&[&head[..], flags, &tail[..]].concat());
     serde_json::from_str(&std::fs::read_to_string(Path::new(&out).join("report.json")).unwrap())
         .unwrap()
 }
@@ -252,24 +247,7 @@ fn a_dnn_is_supervised_by_its_failure_predictor() {
     let (_, meta) = Model::load(Path::new(&out)).unwrap();
     let p = meta.risk.expect("the DNN's file holds a predictor");
     assert_eq!(p.samples, 1, "a DNN gives one sample per tick");
-    let drive = path("dnn-risk-drive");
-    ok(&[
-        "drive",
-        "--model",
-        &out,
-        "--track",
-        "longmere",
-        "--trigger",
-        "risk:0.5:0.1",
-        "--time-limit",
-        "5",
-        "--out",
-        &drive,
-    ]);
-    let report: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(Path::new(&drive).join("report.json")).unwrap(),
-    )
-    .unwrap();
+    let report = drive_report(&out, "risk:0.5:0.1", "5", "dnn-risk-drive");
     assert_eq!(
         report["trigger"],
         format!("riskp:{}", p.threshold(0.1).unwrap())
@@ -289,5 +267,55 @@ fn a_dnn_is_supervised_by_its_failure_predictor() {
             &path("dnn-x"),
         ],
         &["a DNN has no uncertainty", "risk:H"],
+    );
+}
+
+/// `prefer(A,B)` drives A where the file holds a predictor and B where it
+/// does not; `recommended` is such a trigger, and a predictor it cannot
+/// read is an error, never a silent fallback.
+#[test]
+fn prefer_takes_the_predictor_where_the_file_holds_one() {
+    let file = risk_model();
+    let trigger = "prefer(any(spread:0.5,risk:0.5:0.05),calibrated:0.01)";
+    let with = drive_report(file, trigger, "1", "prefer-with");
+    let (model, meta) = Model::load(Path::new(file)).unwrap();
+    let p = meta.risk.as_ref().unwrap();
+    let want = format!(
+        "any(std:{},riskp:{})",
+        p.spread_threshold(0.5).unwrap(),
+        p.threshold(0.05).unwrap()
+    );
+    assert_eq!(with["trigger"], want, "{with}");
+    let plain = path("bnn.safetensors");
+    let without = drive_report(&plain, trigger, "1", "prefer-without");
+    let calibrated = drive_report(&plain, "calibrated:0.01", "1", "prefer-calibrated");
+    assert_eq!(without["trigger"], calibrated["trigger"], "{without}");
+    assert!(without["trigger"].as_str().unwrap().starts_with("std:"));
+    drop(model);
+    // the recommended controller: the calibration without a predictor ...
+    let report = drive_with(
+        &plain,
+        &["--controller", "recommended"],
+        "1",
+        "recommended-plain",
+    );
+    assert_eq!(report["trigger"], calibrated["trigger"], "{report}");
+    // ... and with this fixture's small predictor (0.5 s, few rows), what it
+    // cannot answer is named, not passed over for the calibration
+    fails(
+        &[
+            "drive",
+            "--model",
+            file,
+            "--track",
+            "longmere",
+            "--controller",
+            "recommended",
+            "--time-limit",
+            "1",
+            "--out",
+            &path("recommended-risk"),
+        ],
+        &["failure predictor", "prefer(any(spread:0.01,risk:1:0.01)"],
     );
 }

@@ -91,7 +91,11 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         };
         let (rec, std) = (row("recommended"), row("bnn-std"));
         assert_eq!(rec["model_file"], "models/bnn.safetensors", "{rec}");
-        assert_eq!(rec["trigger_planned"], "calibrated:0.01", "{rec}");
+        // (no failure predictor in reproduce's models: the calibration)
+        assert_eq!(
+            rec["trigger_planned"], "prefer(any(spread:0.01,risk:1:0.01),calibrated:0.01)",
+            "{rec}"
+        );
         assert!(
             rec["trigger"].as_str().unwrap().starts_with("std:"),
             "{rec}"
@@ -109,7 +113,7 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
             serde_json::json!([plan["train_track"]])
         );
         let dagger_rec = row("dagger-recommended");
-        assert_eq!(dagger_rec["trigger_planned"], "calibrated:0.01");
+        assert_eq!(dagger_rec["trigger_planned"], rec["trigger_planned"]);
         assert!(dagger_rec["trigger"].as_str().unwrap().starts_with("std:"));
     }
     assert_eq!(plan["dagger"]["iterations"], 1, "quick: one iteration");
@@ -224,7 +228,7 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
     assert!(rows.iter().filter(|r| !r["matched"].is_null()).count() == 3);
     // The training data are removed once the drives have run, and the
     // README says so; --keep-datasets keeps them and changes nothing else.
-    assert!(!a.join("data/train.mcap").exists());
+    assert!(!a.join("data").exists(), "data/ left behind");
     let line = |readme: &str| {
         readme
             .lines()

@@ -48,10 +48,15 @@ impl Default for SupervisorConfig {
 
 impl SupervisorConfig {
     /// Checks the trigger's and the rule's parameters, that the trigger
-    /// holds no unresolved `calibrated` or `risk` part (see
+    /// holds no unresolved `prefer`, `calibrated` or `risk` part (see
     /// [`Trigger::resolve_calibrated`], [`Trigger::resolve_risk`]) and that both tick counts are >= 1.
     pub fn validate(&self) -> Result<()> {
         self.trigger.validate()?;
+        if matches!(self.trigger, Trigger::Prefer(..)) {
+            return Err(SupervisorError::UnresolvedPrefer {
+                trigger: self.trigger.to_string(),
+            });
+        }
         if self.trigger.is_calibrated() {
             return Err(SupervisorError::UnresolvedCalibrated {
                 trigger: self.trigger.to_string(),

@@ -67,6 +67,16 @@ pub enum SupervisorError {
         /// The trigger as written.
         trigger: String,
     },
+    /// A `prefer` trigger reached a supervisor before a model chose its
+    /// part.
+    #[error(
+        "trigger {trigger:?}: `prefer` picks its part by what a model's file holds; resolve it \
+         first (bayesteer's drive, eval, study and reproduce do, with the model's file)"
+    )]
+    UnresolvedPrefer {
+        /// The trigger as written.
+        trigger: String,
+    },
     /// A hysteresis length is zero.
     #[error("{param} must be at least 1 tick, got 0")]
     ZeroTicks {

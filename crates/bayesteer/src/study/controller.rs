@@ -204,6 +204,7 @@ impl Controller {
             Trigger::Calibrated { .. } => Some("calibrated"),
             Trigger::Risk { .. } => Some("risk"),
             Trigger::Spread { .. } => Some("spread"),
+            Trigger::Prefer(..) => Some("prefer"),
             Trigger::Never => None,
         }
     }
@@ -259,7 +260,7 @@ pub fn resolve(
                 .trigger
                 .parse()
                 .map_err(|e| anyhow::anyhow!("controller `{name}`: trigger: {e}"))?;
-            if t.is_calibrated() || t.is_risk() {
+            if t.needs_model() {
                 calibrated(m, &t, def.estimator)
                     .map_err(|e| anyhow::anyhow!("controller `{name}`: {e:#}"))?
             } else {

@@ -38,6 +38,12 @@
 //! - `never`: never holds; the supervisor monitors and never hands over.
 //! - `any(A,B,...)`: holds when any of the triggers in it holds (at least
 //!   two; they may nest), e.g. `any(std:0.02,cov:50)`.
+//! - `prefer(A,B)`: A when the model holds what A reads (a failure
+//!   predictor for its `risk` and `spread` parts, a calibration for its
+//!   `calibrated` parts), else B; e.g.
+//!   `prefer(any(spread:0.01,risk:1:0.01),calibrated:0.01)`, what a model
+//!   gains from `train-risk`. Outermost only, resolved by the caller like
+//!   `calibrated` ([`Trigger::resolve_prefer`]).
 //!
 //! `relstd` is built to be sound near a zero mean: where `|mean| >= F` it is
 //! the CoV rule with threshold `100 * R` (`relstd:0.03:0.02` is `cov:3` there),
@@ -122,6 +128,10 @@ pub enum Trigger {
     Never,
     /// `any(A,B,...)`: holds when any part holds; two parts or more.
     Any(Vec<Trigger>),
+    /// `prefer(A,B)`: A where the model holds what it reads, else B; must
+    /// be resolved ([`Trigger::resolve_prefer`]) before a supervisor uses
+    /// it. Only outermost; neither part is a `prefer`.
+    Prefer(Box<Trigger>, Box<Trigger>),
 }
 
 impl Default for Trigger {
@@ -147,9 +157,33 @@ impl Trigger {
             Trigger::Calibrated { .. }
             | Trigger::Risk { .. }
             | Trigger::Spread { .. }
+            | Trigger::Prefer(..)
             | Trigger::Never => false,
             Trigger::Any(ref parts) => parts.iter().any(|t| t.holds(m, risk)),
         }
+    }
+
+    /// The part of a `prefer(A,B)` to drive with: A when `holds_what_a_reads`
+    /// (the caller's look at the model: a predictor where A has `risk` or
+    /// `spread` parts, a calibration where it has `calibrated` ones), else
+    /// B. Any other trigger is itself.
+    pub fn resolve_prefer(&self, holds_what_a_reads: &dyn Fn(&Trigger) -> bool) -> Trigger {
+        match self {
+            Trigger::Prefer(a, b) => {
+                if holds_what_a_reads(a) {
+                    (**a).clone()
+                } else {
+                    (**b).clone()
+                }
+            }
+            other => other.clone(),
+        }
+    }
+
+    /// Whether a model must resolve something in it before it drives: a
+    /// `calibrated`, `risk` or `spread` part, or a `prefer`.
+    pub fn needs_model(&self) -> bool {
+        matches!(self, Trigger::Prefer(..)) || self.is_calibrated() || self.is_risk()
     }
 
     /// This trigger with every `risk:H:ALPHA` in it replaced by `riskp:P`,
@@ -200,6 +234,7 @@ impl Trigger {
     fn any_part(&self, f: &dyn Fn(&Trigger) -> bool) -> bool {
         match self {
             Trigger::Any(parts) => parts.iter().any(|p| p.any_part(f)),
+            Trigger::Prefer(a, b) => a.any_part(f) || b.any_part(f),
             simple => f(simple),
         }
     }
@@ -250,6 +285,10 @@ impl Trigger {
                     .map(|p| p.map_simple(f))
                     .collect::<std::result::Result<_, E>>()?,
             )),
+            Trigger::Prefer(a, b) => Ok(Trigger::Prefer(
+                Box::new(a.map_simple(f)?),
+                Box::new(b.map_simple(f)?),
+            )),
             simple => Ok(f(simple)?.unwrap_or_else(|| simple.clone())),
         }
     }
@@ -264,6 +303,7 @@ impl Trigger {
     pub fn parts(&self) -> Vec<&Trigger> {
         match self {
             Trigger::Any(parts) => parts.iter().flat_map(Trigger::parts).collect(),
+            Trigger::Prefer(a, b) => a.parts().into_iter().chain(b.parts()).collect(),
             simple => vec![simple],
         }
     }
@@ -323,6 +363,17 @@ impl Trigger {
                     )));
                 }
                 for p in parts {
+                    if matches!(p, Trigger::Prefer(..)) {
+                        return Err(bad("prefer(...) goes outermost, not inside any(...)".into()));
+                    }
+                    p.validate()?;
+                }
+            }
+            Trigger::Prefer(ref a, ref b) => {
+                for p in [a, b] {
+                    if matches!(**p, Trigger::Prefer(..)) {
+                        return Err(bad("prefer(...) does not nest".into()));
+                    }
                     p.validate()?;
                 }
             }
@@ -353,215 +404,4 @@ pub(crate) fn check_value(name: &str, v: f64, bound: Bound) -> std::result::Resu
 mod text;
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn m(mean: f64, std: f64) -> TickMetrics {
-        TickMetrics::from_mean_std(mean, std)
-    }
-
-    #[test]
-    fn cov_rule_is_symmetric_in_the_sign_of_the_mean() {
-        let t = Trigger::default();
-        assert!(t.holds(&m(-0.1, 0.0031), None)); // cov = -3.1
-        assert!(t.holds(&m(0.1, 0.0031), None));
-        assert!(!t.holds(&m(-0.1, 0.0029), None));
-        assert!(!t.holds(&m(100.0, 3.0), None)); // exactly 3 is not beyond 3
-    }
-
-    #[test]
-    fn relstd_is_cov_away_from_zero_and_absolute_near_it() {
-        let t: Trigger = "relstd:0.03:0.02".parse().unwrap();
-        // |mean| = 0.5 >= floor: std > 0.015, i.e. |cov| > 3.
-        assert!(t.holds(&m(-0.5, 0.016), None));
-        assert!(!t.holds(&m(-0.5, 0.014), None));
-        // mean 0: std > 0.03 * 0.02 = 0.0006, where cov:3 fires on any spread.
-        assert!(!t.holds(&m(0.0, 0.0005), None));
-        assert!(Trigger::default().holds(&m(0.0, 0.0005), None));
-        assert!(t.holds(&m(0.0, 0.0007), None));
-    }
-
-    #[test]
-    fn any_holds_when_either_part_holds_and_round_trips() {
-        let t: Trigger = "any(std:0.02,cov:50)".parse().unwrap();
-        assert_eq!(t.to_string(), "any(std:0.02,cov:50)");
-        assert!(t.holds(&m(0.0, 0.03), None)); // std fires
-        assert!(!t.holds(&m(0.1, 0.01), None)); // cov 10 % < 50, std 0.01 < 0.02
-        assert!(t.holds(&m(0.001, 0.01), None)); // cov = 1000 % fires, std does not
-        let nested: Trigger = "any(never,any(std:1,relstd:0.03:0.02))".parse().unwrap();
-        assert_eq!(nested.parts().len(), 3);
-        assert_eq!(nested.to_string().parse::<Trigger>().unwrap(), nested);
-    }
-
-    #[test]
-    fn bad_any_strings_say_why() {
-        for (s, says) in [
-            ("any(std:0.1)", "at least two"),
-            ("any(std:0.1,cov:3", "end with ')'"),
-            ("any(std:0.1),cov:3)", "unbalanced"),
-            ("any(std:0.1,wobble:3)", "unknown trigger"),
-            ("any(std:-1,cov:3)", ">= 0"),
-        ] {
-            let err = s.parse::<Trigger>().unwrap_err().to_string();
-            assert!(err.contains(says), "{s}: {err}");
-        }
-    }
-
-    #[test]
-    fn calibrated_parses_resolves_and_refuses_bad_alphas() {
-        let t: Trigger = "calibrated".parse().unwrap();
-        assert_eq!(t, Trigger::Calibrated { alpha: 0.01 });
-        assert_eq!(t.to_string().parse::<Trigger>().unwrap(), t);
-        let any: Trigger = "any(calibrated:0.05,cov:50)".parse().unwrap();
-        assert!(any.is_calibrated() && !Trigger::default().is_calibrated());
-        let r = any
-            .resolve_calibrated(&mut |a| Ok::<_, ()>(a * 2.0))
-            .unwrap();
-        assert_eq!(r.to_string(), "any(std:0.1,cov:50)");
-        assert!(
-            crate::Supervisor::new(crate::SupervisorConfig {
-                trigger: r,
-                ..Default::default()
-            })
-            .is_ok()
-        );
-        // A supervisor refuses it unresolved, saying what to do.
-        let cfg = crate::SupervisorConfig {
-            trigger: any,
-            ..Default::default()
-        };
-        let err = crate::Supervisor::new(cfg).unwrap_err().to_string();
-        assert!(
-            err.contains("calibrated") && err.contains("resolve"),
-            "{err}"
-        );
-        for s in [
-            "calibrated:0",
-            "calibrated:1",
-            "calibrated:NaN",
-            "calibrated:abc",
-            "calibrated:",
-        ] {
-            let err = s.parse::<Trigger>().unwrap_err().to_string();
-            assert!(err.contains("alpha"), "{s}: {err}");
-        }
-    }
-
-    #[test]
-    fn spread_parses_reads_the_predictor_and_resolves_to_std() {
-        let t: Trigger = "spread".parse().unwrap();
-        assert_eq!(
-            t,
-            Trigger::Spread {
-                alpha: DEFAULT_ALPHA
-            }
-        );
-        assert_eq!(t.to_string(), "spread:0.01");
-        let any: Trigger = "any(spread:0.001,risk:1)".parse().unwrap();
-        assert!(any.is_risk() && !any.is_calibrated() && !any.needs_risk());
-        let r = any.resolve_spread(&mut |a| Ok::<_, ()>(a * 100.0)).unwrap();
-        assert_eq!(r.to_string(), "any(std:0.1,risk:1:0.01)");
-        assert!(!t.holds(&m(0.0, 9.0), None), "unresolved, it never holds");
-        for (bad, what) in [
-            ("spread:0", "alpha"),
-            ("spread:1", "alpha"),
-            ("spread:1:2", "ALPHA"),
-        ] {
-            let e = bad.parse::<Trigger>().unwrap_err().to_string();
-            assert!(e.contains(what), "{bad}: {e}");
-        }
-        let cfg = crate::SupervisorConfig {
-            trigger: t,
-            ..Default::default()
-        };
-        assert!(
-            crate::Supervisor::new(cfg).is_err(),
-            "unresolved spread refused"
-        );
-    }
-
-    #[test]
-    fn risk_parses_resolves_and_compares_the_probability() {
-        let t: Trigger = "risk:1.5".parse().unwrap();
-        assert_eq!(
-            t,
-            Trigger::Risk {
-                horizon_s: 1.5,
-                alpha: DEFAULT_ALPHA
-            }
-        );
-        assert_eq!(t.to_string().parse::<Trigger>().unwrap(), t);
-        let any: Trigger = "any(calibrated:0.01,risk:1:0.02)".parse().unwrap();
-        assert!(any.is_risk() && !any.needs_risk());
-        let r = any
-            .resolve_risk(&mut |h, a| Ok::<_, ()>(h * a * 10.0))
-            .unwrap();
-        assert_eq!(r.to_string(), "any(calibrated:0.01,riskp:0.2)");
-        assert!(!r.is_risk() && r.needs_risk());
-        let p: Trigger = "riskp:0.2".parse().unwrap();
-        let quiet = m(0.1, 0.0);
-        assert!(p.holds(&quiet, Some(0.21)));
-        assert!(!p.holds(&quiet, Some(0.2))); // exactly P is not beyond P
-        assert!(!p.holds(&quiet, None));
-        // A supervisor refuses it unresolved.
-        let err = crate::Supervisor::new(crate::SupervisorConfig {
-            trigger: "risk:1".parse().unwrap(),
-            ..Default::default()
-        })
-        .unwrap_err()
-        .to_string();
-        assert!(err.contains("risk") && err.contains("train-risk"), "{err}");
-        for (s, says) in [
-            ("risk", "HORIZON"),
-            ("risk:0", "horizon"),
-            ("risk:-1", "horizon"),
-            ("risk:inf", "horizon"),
-            ("risk:1:0", "alpha"),
-            ("risk:1:1", "alpha"),
-            ("risk:1:0.1:3", "HORIZON"),
-            ("riskp:1", "below 1"),
-            ("riskp:-0.1", ">= 0"),
-            ("riskp:x", "not a number"),
-        ] {
-            let err = s.parse::<Trigger>().unwrap_err().to_string();
-            assert!(err.contains(says), "{s}: {err}");
-        }
-    }
-
-    /// A supervisor with `riskp` hands over on the risk of the context,
-    /// refuses a tick without one and a probability outside [0, 1].
-    #[test]
-    fn a_risk_supervisor_reads_the_context_and_refuses_ticks_without_risk() {
-        let mut sup = crate::Supervisor::new(crate::SupervisorConfig {
-            trigger: "riskp:0.5".parse().unwrap(),
-            on_ticks: 2,
-            ..Default::default()
-        })
-        .unwrap();
-        let ctx = |p: Option<f64>| crate::TickContext {
-            risk: p,
-            ..Default::default()
-        };
-        let quiet = m(0.1, 0.0);
-        for bad in [None, Some(1.5), Some(f64::NAN)] {
-            let err = sup.tick_with(0, 0.0, quiet, &ctx(bad)).unwrap_err();
-            assert!(err.to_string().contains("risk"), "{bad:?}: {err}");
-        }
-        let modes: Vec<_> = [0.2, 0.6, 0.7, 0.1]
-            .iter()
-            .enumerate()
-            .map(|(i, &p)| {
-                sup.tick_with(i as u64, 0.0, quiet, &ctx(Some(p)))
-                    .unwrap()
-                    .mode
-            })
-            .collect();
-        use crate::Mode::{Autonomous as A, Manual as M};
-        assert_eq!(modes, [A, A, M, M]);
-    }
-
-    #[test]
-    fn never_never_holds() {
-        assert!(!Trigger::Never.holds(&m(0.0, 1e9), None));
-    }
-}
+mod tests;

@@ -50,21 +50,39 @@ impl FromStr for Trigger {
 
     fn from_str(input: &str) -> Result<Self> {
         let trimmed = input.trim();
-        if let Some(rest) = trimmed.strip_prefix("any(") {
+        for combination in ["any", "prefer"] {
+            let Some(rest) = trimmed
+                .strip_prefix(combination)
+                .and_then(|r| r.strip_prefix('('))
+            else {
+                continue;
+            };
             let bad = |reason: String| SupervisorError::BadTrigger {
                 input: input.to_string(),
                 reason,
             };
             let inner = rest
                 .strip_suffix(')')
-                .ok_or_else(|| bad("any(...) must end with ')'".into()))?;
+                .ok_or_else(|| bad(format!("{combination}(...) must end with ')'")))?;
             let texts = split_top_level(inner)
-                .ok_or_else(|| bad("unbalanced parentheses in any(...)".into()))?;
-            let parts = texts
+                .ok_or_else(|| bad(format!("unbalanced parentheses in {combination}(...)")))?;
+            let mut parts = texts
                 .into_iter()
                 .map(str::parse)
                 .collect::<Result<Vec<Trigger>>>()?;
-            let trigger = Trigger::Any(parts);
+            let trigger = if combination == "any" {
+                Trigger::Any(parts)
+            } else {
+                if parts.len() != 2 {
+                    return Err(bad(format!(
+                        "prefer(A,B) takes two triggers, got {}",
+                        parts.len()
+                    )));
+                }
+                let b = parts.pop().unwrap_or_default();
+                let a = parts.pop().unwrap_or_default();
+                Trigger::Prefer(Box::new(a), Box::new(b))
+            };
             trigger.validate()?;
             return Ok(trigger);
         }
@@ -183,6 +201,7 @@ impl fmt::Display for Trigger {
             Trigger::RiskAbove { threshold } => write!(f, "riskp:{threshold}"),
             Trigger::Spread { alpha } => write!(f, "spread:{alpha}"),
             Trigger::Never => write!(f, "never"),
+            Trigger::Prefer(a, b) => write!(f, "prefer({a},{b})"),
             Trigger::Any(parts) => {
                 f.write_str("any(")?;
                 for (i, p) in parts.iter().enumerate() {
