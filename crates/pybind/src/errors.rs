@@ -256,6 +256,7 @@ fn sup_kind(e: &SupError, msg: String) -> PyErr {
         | SupError::ZeroTicks { .. }
         | SupError::UnresolvedCalibrated { .. }
         | SupError::UnresolvedRisk { .. }
+        | SupError::UnresolvedPrefer { .. }
         | SupError::TooFewSamples { .. } => ConfigError::new_err(msg),
         SupError::NonFiniteSample { .. }
         | SupError::InvalidMetric { .. }
