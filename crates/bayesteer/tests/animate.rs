@@ -206,23 +206,25 @@ fn params() -> AnimateParams {
     }
 }
 
+/// The bytes of `params()`'s animation to a file of extension `ext`,
+/// made on one thread and on two (six frames each).
+fn on_one_and_two_threads(ext: &str) -> Vec<Vec<u8>> {
+    let dir = tempfile::tempdir().unwrap();
+    [1, 2]
+        .map(|jobs| {
+            let out = dir.path().join(format!("a{jobs}.{ext}"));
+            let p = AnimateParams { jobs, ..params() };
+            let s = animate(&drive().log, &out, &p, &mut |_| {}).expect("animate");
+            assert_eq!(s.frames, frame_times((0.5, 1.5), 10.0, 2.0).len());
+            assert_eq!(s.frames, 6);
+            std::fs::read(&out).unwrap()
+        })
+        .to_vec()
+}
+
 #[test]
 fn the_same_log_gives_the_same_gif_for_any_thread_count() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut bytes = Vec::new();
-    for jobs in [1, 2] {
-        let out = dir.path().join(format!("a{jobs}.gif"));
-        let s = animate(
-            &drive().log,
-            &out,
-            &AnimateParams { jobs, ..params() },
-            &mut |_| {},
-        )
-        .expect("animate");
-        assert_eq!(s.frames, frame_times((0.5, 1.5), 10.0, 2.0).len());
-        assert_eq!(s.frames, 6);
-        bytes.push(std::fs::read(&out).unwrap());
-    }
+    let bytes = on_one_and_two_threads("gif");
     assert_eq!(bytes[0], bytes[1]);
     assert!(bytes[0].starts_with(b"GIF89a"));
     // A GIF decoder reads every frame, at the asked size and delay.
@@ -398,10 +400,10 @@ fn the_command_refuses_bad_input_without_a_panic() {
         &["animate", &log, "--out", out, "--from", "1000"],
         &["--from 1000 s is outside the log"],
     );
-    let mp4 = dir.path().join("a.mp4");
+    let avi = dir.path().join("a.avi");
     cli_common::fails(
-        &["animate", &log, "--out", mp4.to_str().unwrap()],
-        &[".gif"],
+        &["animate", &log, "--out", avi.to_str().unwrap()],
+        &[".gif or .mp4"],
     );
     let text = cli_common::ok(&[
         "animate", &log, "--out", out, "--from", "1", "--to", "2", "--width", "640",
@@ -465,4 +467,80 @@ fn write_dataset(path: &Path) {
         .unwrap();
     }
     w.finish().unwrap();
+}
+
+/// Built with the `mp4` feature: the drive as an H.264 MP4, one sample per
+/// frame at the asked rate, the same bytes for any thread count, and its
+/// decoded frames the rendered ones (up to the codec's loss).
+#[cfg(feature = "mp4")]
+#[test]
+fn an_mp4_holds_the_frames_a_decoder_gives_back() {
+    use openh264::formats::YUVSource;
+
+    let bytes = on_one_and_two_threads("mp4");
+    assert_eq!(bytes[0], bytes[1], "the thread count changed the file");
+    let size = bytes[0].len() as u64;
+    let mut reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(&bytes[0]), size).unwrap();
+    let (&id, track) = reader.tracks().iter().next().expect("a track");
+    assert_eq!(reader.tracks().len(), 1);
+    assert_eq!(track.sample_count(), 6);
+    // 10 fps: every frame a tenth of a second of the track's clock
+    assert_eq!(track.timescale(), 10_000);
+    let (w, h) = (track.width() as usize, track.height() as usize);
+    let mut stream = Vec::new();
+    for nal in [
+        track.sequence_parameter_set().unwrap(),
+        track.picture_parameter_set().unwrap(),
+    ] {
+        stream.extend_from_slice(&[0, 0, 0, 1]);
+        stream.extend_from_slice(nal);
+    }
+    let sample = reader
+        .read_sample(id, 1)
+        .unwrap()
+        .expect("the first sample");
+    assert_eq!(sample.duration, 1000);
+    assert!(sample.is_sync, "the first frame is a key frame");
+    let mut rest = &sample.bytes[..];
+    while rest.len() >= 4 {
+        let n = u32::from_be_bytes([rest[0], rest[1], rest[2], rest[3]]) as usize;
+        stream.extend_from_slice(&[0, 0, 0, 1]);
+        stream.extend_from_slice(&rest[4..4 + n]);
+        rest = &rest[4 + n..];
+    }
+    let mut decoder = openh264::decoder::Decoder::new().unwrap();
+    let yuv = decoder.decode(&stream).unwrap().expect("a decoded frame");
+    assert_eq!(yuv.dimensions(), (w, h));
+    let mut rgb = vec![0u8; w * h * 3];
+    yuv.write_rgb8(&mut rgb);
+    // the first frame as animate drew it
+    let p = params();
+    let trace = trace();
+    let caption = format!("{}  {}x speed  {} fps", trace.track_name, p.speedup, p.fps);
+    let frame = FrameRenderer::new(trace, p.width_px, (0.5, 1.5), p.history_s, caption)
+        .unwrap()
+        .render(0.5);
+    let cw = frame.width() as usize;
+    assert!(w >= cw && w - cw <= 1, "{w} px for a frame of {cw}");
+    let (mut err, mut n) = (0.0, 0.0);
+    for (k, px) in frame.pixels().enumerate() {
+        let (x, y) = (k % cw, k / cw);
+        let q = 3 * (y * w + x);
+        for (a, b) in [px.0, px.1, px.2].into_iter().zip(&rgb[q..q + 3]) {
+            err += (f64::from(a) - f64::from(*b)).abs();
+            n += 1.0;
+        }
+    }
+    assert!(err / n < 8.0, "mean error {} per channel", err / n);
+}
+
+/// Without the `mp4` feature an .mp4 is refused, saying how to get one.
+#[cfg(not(feature = "mp4"))]
+#[test]
+fn an_mp4_without_the_feature_says_how_to_build_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("a.mp4");
+    let e = animate(&drive().log, &out, &params(), &mut |_| {}).unwrap_err();
+    assert!(format!("{e:#}").contains("`mp4` feature"), "{e:#}");
+    assert!(!out.exists());
 }

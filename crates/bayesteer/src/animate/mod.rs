@@ -1,16 +1,20 @@
-//! `animate`: a drive log to an animated GIF of the drive, the map from
-//! above beside the paper's statistics ([`frame`] draws one frame).
+//! `animate`: a drive log to an animated GIF (or, built with the `mp4`
+//! feature, an H.264 MP4) of the drive, the map from above beside the
+//! paper's statistics ([`frame`] draws one frame).
 //!
 //! The log is read into a [`DriveTrace`] ([`trace`]); the frames are the
 //! drive times `from, from + speedup / fps, ...` up to `to`, each showing
 //! the last logged tick at or before its time; they are drawn and
 //! compressed in parallel ([`crate::parallel::parallel_map`]) in batches
-//! and written in order ([`encode`]), so the GIF is the same bytes for
-//! any thread count. The GIF is written to `<out>.partial` and renamed
-//! when complete; an existing `out` is kept unless forced.
+//! and written in order ([`encode`]; [`mp4`] converts the colours in
+//! parallel and encodes in order), so the file is the same bytes for any
+//! thread count. It is written to `<out>.partial` and renamed when
+//! complete; an existing `out` is kept unless forced.
 
 pub mod encode;
 pub mod frame;
+#[cfg(feature = "mp4")]
+pub mod mp4;
 pub mod trace;
 
 use std::fs::File;
@@ -162,7 +166,7 @@ pub fn animate(
     progress: &mut dyn FnMut(AnimateProgress),
 ) -> Result<AnimateSummary> {
     params.check()?;
-    check_out(out, params.force)?;
+    let format = check_out(out, params.force)?;
     let trace = read_trace(log)?;
     let window = params.window(trace.span_s())?;
     let times = frame_times(window, params.fps, params.speedup);
@@ -175,32 +179,18 @@ pub fn animate(
     );
     let renderer = FrameRenderer::new(&trace, params.width_px, window, params.history_s, caption)?;
     let (w, h) = renderer.size();
-    let still = renderer.render(window.0);
-    let palette = Palette::new(&still, &moving_colours());
-    let delay_cs = (100.0 / params.fps).round().clamp(2.0, f64::from(u16::MAX)) as u16;
-    let gif = GifFrames::new(palette, w, h, delay_cs)?;
     let partial = bayesteer_log::partial_path(out);
-    let file =
-        File::create(&partial).with_context(|| format!("cannot create {}", partial.display()))?;
-    let mut encoder = gif.start(BufWriter::new(file))?;
-    let batch = 4 * workers(params.jobs);
-    for (b, chunk) in times.chunks(batch).enumerate() {
-        let frames = parallel_map(chunk, params.jobs, |_, &t| {
-            gif.compress(&renderer.render(t))
-        });
-        for f in &frames {
-            GifFrames::write(&mut encoder, f)?;
-        }
-        progress(AnimateProgress::Frames {
-            done: b * batch + chunk.len(),
-        });
+    let frames = Frames {
+        renderer: &renderer,
+        times: &times,
+        params,
+        partial: &partial,
+    };
+    match format {
+        Format::Gif => frames.gif(progress)?,
+        #[cfg(feature = "mp4")]
+        Format::Mp4 => frames.mp4(progress)?,
     }
-    let writer = encoder.into_inner().context("cannot finish the GIF")?;
-    writer
-        .into_inner()
-        .map_err(|e| e.into_error())
-        .and_then(|f| f.sync_all())
-        .with_context(|| format!("cannot write {}", partial.display()))?;
     std::fs::rename(&partial, out)
         .with_context(|| format!("cannot rename {} to {}", partial.display(), out.display()))?;
     let bytes = std::fs::metadata(out).map(|m| m.len()).unwrap_or(0);
@@ -213,6 +203,87 @@ pub fn animate(
         window_s: window,
         truncation: trace.truncation.clone(),
     })
+}
+
+/// The file formats `animate` writes, by the output's extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Format {
+    Gif,
+    #[cfg(feature = "mp4")]
+    Mp4,
+}
+
+/// What both encoders draw: the frames at `times`, into `partial`.
+struct Frames<'a> {
+    renderer: &'a FrameRenderer<'a>,
+    times: &'a [f64],
+    params: &'a AnimateParams,
+    partial: &'a Path,
+}
+
+impl Frames<'_> {
+    /// The frames as a GIF with one palette for all.
+    fn gif(&self, progress: &mut dyn FnMut(AnimateProgress)) -> Result<()> {
+        let (w, h) = self.renderer.size();
+        let still = self.renderer.render(self.times[0]);
+        let palette = Palette::new(&still, &moving_colours());
+        let delay_cs = (100.0 / self.params.fps)
+            .round()
+            .clamp(2.0, f64::from(u16::MAX)) as u16;
+        let gif = GifFrames::new(palette, w, h, delay_cs)?;
+        let file = File::create(self.partial)
+            .with_context(|| format!("cannot create {}", self.partial.display()))?;
+        let mut encoder = gif.start(BufWriter::new(file))?;
+        self.in_batches(
+            progress,
+            &|t| gif.compress(&self.renderer.render(t)),
+            &mut |f| GifFrames::write(&mut encoder, f),
+        )?;
+        let writer = encoder.into_inner().context("cannot finish the GIF")?;
+        writer
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|f| f.sync_all())
+            .with_context(|| format!("cannot write {}", self.partial.display()))
+    }
+
+    /// The frames as an H.264 MP4.
+    #[cfg(feature = "mp4")]
+    fn mp4(&self, progress: &mut dyn FnMut(AnimateProgress)) -> Result<()> {
+        let (w, h) = self.renderer.size();
+        let mut video = mp4::Mp4Frames::create(self.partial, w, h, self.params.fps)?;
+        let yuv = video.converter();
+        self.in_batches(
+            progress,
+            &|t| yuv.convert(&self.renderer.render(t)),
+            &mut |f| video.write(f),
+        )?;
+        video
+            .finish()?
+            .sync_all()
+            .with_context(|| format!("cannot write {}", self.partial.display()))
+    }
+
+    /// Makes the frames in parallel batches with `make` and hands them to
+    /// `write` in order, saying how far it got after each batch.
+    fn in_batches<F: Send>(
+        &self,
+        progress: &mut dyn FnMut(AnimateProgress),
+        make: &(dyn Fn(f64) -> F + Sync),
+        write: &mut dyn FnMut(&F) -> Result<()>,
+    ) -> Result<()> {
+        let batch = 4 * workers(self.params.jobs);
+        for (b, chunk) in self.times.chunks(batch).enumerate() {
+            let frames = parallel_map(chunk, self.params.jobs, |_, &t| make(t));
+            for f in &frames {
+                write(f)?;
+            }
+            progress(AnimateProgress::Frames {
+                done: b * batch + chunk.len(),
+            });
+        }
+        Ok(())
+    }
 }
 
 /// The colours the moving parts of a frame are drawn in.
@@ -231,17 +302,27 @@ fn moving_colours() -> Vec<Rgb> {
     c
 }
 
-/// Refuses an `out` that is not a `.gif` file name in an existing folder,
-/// or that exists (unless `force`).
-fn check_out(out: &Path, force: bool) -> Result<()> {
+/// The format of `out` by its extension: `.gif`, or `.mp4` in a build
+/// with the `mp4` feature; refuses any other name, a folder, a name whose
+/// folder does not exist, or one that exists (unless `force`).
+fn check_out(out: &Path, force: bool) -> Result<Format> {
     let shown = out.display();
     let ext = out
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    if ext.as_deref() != Some("gif") {
-        bail!("{shown}: the output must be a .gif file (the only format this build writes)");
-    }
+    let format = match ext.as_deref() {
+        Some("gif") => Format::Gif,
+        #[cfg(feature = "mp4")]
+        Some("mp4") => Format::Mp4,
+        #[cfg(not(feature = "mp4"))]
+        Some("mp4") => bail!(
+            "{shown}: this build of bayesteer writes no .mp4 (it was built without the \
+             crate's `mp4` feature, as the Python module is; the command line built by \
+             `cargo build --release` has it); write a .gif"
+        ),
+        _ => bail!("{shown}: the output must be a .gif or .mp4 file"),
+    };
     if out.is_dir() {
         bail!("{shown} is a folder, not a file name");
     }
@@ -253,7 +334,7 @@ fn check_out(out: &Path, force: bool) -> Result<()> {
     if !parent.is_dir() {
         bail!("{shown}: the folder {} does not exist", parent.display());
     }
-    Ok(())
+    Ok(format)
 }
 
 #[cfg(test)]

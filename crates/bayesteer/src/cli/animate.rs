@@ -1,4 +1,5 @@
-//! `bayesteer animate`: a drive log to an animated GIF of the drive.
+//! `bayesteer animate`: a drive log to an animated GIF or an H.264 MP4 of
+//! the drive.
 
 use std::path::PathBuf;
 
@@ -14,7 +15,7 @@ pub struct AnimateArgs {
     /// The drive log (drive.mcap from `bayesteer drive`, or the
     /// drive.mcap.partial a killed drive left: what it holds is drawn).
     log: PathBuf,
-    /// The GIF to write.
+    /// The file to write: .gif, or .mp4 (H.264).
     #[arg(long)]
     out: PathBuf,
     /// Drive time of the first frame, s (default: the start of the log).
@@ -23,10 +24,10 @@ pub struct AnimateArgs {
     /// Drive time of the last frame, s (default: the end of the log).
     #[arg(long)]
     to: Option<f64>,
-    /// Frames per second of the GIF (at most 50).
+    /// Frames per second of the animation (at most 50).
     #[arg(long, default_value_t = 10.0)]
     fps: f64,
-    /// Seconds of drive per second of GIF (4: four times as fast).
+    /// Seconds of drive per second of animation (4: four times as fast).
     #[arg(long, default_value_t = 1.0)]
     speedup: f64,
     /// Width of the frames, px (640 to 4096); the map takes the left half.
@@ -38,7 +39,7 @@ pub struct AnimateArgs {
     /// Threads drawing frames (default: one per core).
     #[arg(long, default_value_t = 0)]
     jobs: usize,
-    /// Replace an existing GIF.
+    /// Replace an existing file.
     #[arg(long)]
     force: bool,
 }

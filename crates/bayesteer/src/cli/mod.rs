@@ -65,8 +65,9 @@ enum Command {
     /// Drive again as a drive's job.json says (the same drive), e.g. to log
     /// every tick of a drive reproduce or a study logged sparsely.
     Replay(replay::ReplayArgs),
-    /// Animate a drive log as a GIF: the map with the car, its rays and
-    /// the line coloured by who drove, beside the network's statistics.
+    /// Animate a drive log as a GIF or an MP4: the map with the car, its
+    /// rays and the line coloured by who drove, beside the network's
+    /// statistics.
     Animate(animate::AnimateArgs),
     /// Run the paper's experiment end to end: collect, train the BNN and the
     /// DNN, drive the test tracks with and without the supervisor, and write
