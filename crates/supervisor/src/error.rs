@@ -7,7 +7,7 @@
 pub type Result<T, E = SupervisorError> = std::result::Result<T, E>;
 
 /// The trigger forms [`crate::Trigger`] parses, quoted in error messages.
-pub const TRIGGER_FORMS: &str = "cov:THRESHOLD (e.g. cov:3), std:THRESHOLD (e.g. std:0.05), relstd:RATIO:FLOOR (e.g. relstd:0.03:0.02), calibrated[:ALPHA] (e.g. calibrated:0.01), risk:HORIZON_S[:ALPHA] (e.g. risk:1), riskp:P, spread[:ALPHA] (e.g. spread:0.001), never or any(A,B,...)";
+pub const TRIGGER_FORMS: &str = "cov:THRESHOLD (e.g. cov:3), std:THRESHOLD (e.g. std:0.05), relstd:RATIO:FLOOR (e.g. relstd:0.03:0.02), calibrated[:ALPHA] (e.g. calibrated:0.01), risk:HORIZON_S[:ALPHA] (e.g. risk:1), riskp:P, spread[:ALPHA] (e.g. spread:0.001), never, any(A,B,...) or prefer(A,B)";
 
 /// Everything that can go wrong in the supervisor crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -9,7 +9,7 @@
 //! - [`metrics`]: [`TickMetrics`] from a slice of samples (population std,
 //!   signed CoV clamped near a zero mean, odd counts).
 //! - [`trigger`]: [`Trigger`], `cov:3`, `std:0.05`, `relstd:0.03:0.02`,
-//!   `calibrated:0.01` (resolved against a model), `never`, `any(A,B)`,
+//!   `calibrated:0.01` (resolved against a model), `never`, `any(A,B)`, `prefer(A,B)`,
 //!   parsed from and written to strings.
 //! - [`hand_back`]: [`HandBack`], when a manual tick counts towards giving
 //!   the wheel back (`clear`, `agree:TOL:CURV`), and the [`TickContext`]

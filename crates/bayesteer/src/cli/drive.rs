@@ -35,7 +35,9 @@ pub struct DriveSettings {
     /// predictor train-risk stored, for H s ahead), riskp:P,
     /// spread[:ALPHA] (std above the threshold it exceeds on a share ALPHA
     /// of the well-driven ticks of train-risk's rollouts), never (the
-    /// network alone) or any(A,B,...) (when any of them holds).
+    /// network alone), any(A,B,...) (when any of them holds) or
+    /// prefer(A,B) (A where the model file holds what A reads, a failure
+    /// predictor or a calibration, else B).
     #[arg(long, default_value = "cov:3")]
     trigger: Trigger,
     /// Consecutive triggered ticks before the safety driver takes over.
