@@ -57,3 +57,8 @@ def test_animate_names_bad_input(drive_log: Path, tmp_path: Path) -> None:
     with pytest.raises(bayesteer.ConfigError, match="width"):
         bayesteer.animate(drive_log, out, width=-5)
     assert not out.exists()
+    # the Python module is built without the command line's MP4 encoder
+    mp4 = tmp_path / "x.mp4"
+    with pytest.raises(bayesteer.BayesteerError, match="writes no .mp4"):
+        bayesteer.animate(drive_log, mp4)
+    assert not mp4.exists()
