@@ -469,6 +469,7 @@ def reproduce(
     force: bool = False,
     verbose: bool = False,
     repeats: int = 1,
+    keep_datasets: bool = False,
 ) -> list[ResultRow]: ...
 def study(
     config: str | os.PathLike[str] | dict[str, Any],
