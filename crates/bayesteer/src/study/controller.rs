@@ -299,8 +299,11 @@ mod tests {
 
     /// Resolves every `calibrated:ALPHA` to `std:T`, T = `f(estimator)` at
     /// alpha 0.01 and in proportion to alpha otherwise.
+    /// A model with a calibration (`f` gives its 1 % std threshold) and no
+    /// failure predictor.
     fn fixed(f: fn(Estimator) -> f64) -> impl Fn(&str, &Trigger, Estimator) -> Result<Trigger> {
         move |_, t, e| {
+            let t = t.resolve_prefer(&|a| !a.is_risk());
             t.resolve_calibrated(&mut |alpha| {
                 Ok::<_, anyhow::Error>(if alpha == 0.01 {
                     f(e)
@@ -332,7 +335,8 @@ mod tests {
         let a = resolve("bnn-std-agree", &[], 50, &fixed(|_| 0.02)).unwrap();
         assert_eq!(a.hand_back.to_string(), "agree:0.05:0.01");
         assert_eq!(a.min_manual_ticks, AGREE_MIN_MANUAL_TICKS);
-        // `recommended` is crate::recommended's, hysteresis included.
+        // `recommended` is crate::recommended's, hysteresis included; on a
+        // model without a failure predictor, its calibrated std.
         let r = resolve("recommended", &[], 7, &fixed(|_| 0.02)).unwrap();
         let want = crate::recommended::recommended();
         assert_eq!(r.trigger.to_string(), "std:0.02");
