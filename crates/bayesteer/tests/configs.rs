@@ -56,6 +56,7 @@ fn every_config_file_is_covered() {
             "study-risk-tracks.toml",
             "study-risk.toml",
             "study-sensor.toml",
+            "study-spread-ovals.toml",
             "study-spread.toml",
             "study-takeover.toml",
             "sweep-cov.toml",
@@ -74,6 +75,7 @@ fn study_configs_parse_and_validate() {
         "study-risk-tracks.toml",
         "study-risk.toml",
         "study-sensor.toml",
+        "study-spread-ovals.toml",
         "study-spread.toml",
         "study-takeover.toml",
     ] {
