@@ -34,7 +34,7 @@
 use super::longitudinal::SpeedController;
 use super::mpc_model::{self, Discrete, E, NX, State, TyreLine};
 pub use super::mpc_params::MpcParams;
-use super::mpc_qp::{self, QpFailure, QpSpec, SoftBound};
+use super::mpc_qp::{self, QpFailure, QpSpec, QpWorkspace, SoftBound};
 use super::pid::{PidDriver, PidParams};
 use super::takeover::{SpeedPlan, Takeover};
 use super::{Action, Driver, Observation};
@@ -76,6 +76,7 @@ pub struct MpcDriver {
     last_iterations: u32,
     last_max_slack: f64,
     kappa: Vec<f64>,
+    qp: QpWorkspace,
 }
 
 impl MpcDriver {
@@ -104,6 +105,7 @@ impl MpcDriver {
             last_iterations: 0,
             last_max_slack: 0.0,
             kappa: Vec::with_capacity(params.horizon),
+            qp: QpWorkspace::default(),
         })
     }
 
@@ -279,7 +281,7 @@ impl MpcDriver {
             block: p.block,
             max_iterations: p.max_iterations,
         };
-        match mpc_qp::solve(&free, &gamma, &spec) {
+        match mpc_qp::solve(&free, &gamma, &spec, &mut self.qp) {
             Ok(sol) => {
                 self.last_iterations = sol.iterations;
                 self.last_max_slack = sol.max_slack;

@@ -101,12 +101,114 @@ pub(crate) enum QpFailure {
     NotFinite,
 }
 
+/// What a kept solver must share with a new problem: the horizon, the
+/// moves, the steps per move and the number of soft constraints (they fix
+/// the sparsity pattern) and the iteration limit (a setting).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Shape {
+    n: usize,
+    nb: usize,
+    block: usize,
+    ns: usize,
+    max_iter: u32,
+}
+
+/// clarabel's solver, kept between solves of the same [`Shape`]: a new
+/// problem only overwrites its data (clarabel's data updates), so the
+/// ordering and symbolic factorisation of the KKT system are done once per
+/// driver instead of every solve. Equilibration is off, so nothing of an
+/// earlier problem carries into a later one: a solve on a kept solver gives
+/// the same bits as one on a new solver (tested), and a clone of the
+/// workspace starts empty without changing any plan.
+#[derive(Default)]
+pub(crate) struct QpWorkspace {
+    solver: Option<(Shape, DefaultSolver<f64>)>,
+}
+
+impl Clone for QpWorkspace {
+    fn clone(&self) -> Self {
+        QpWorkspace::default()
+    }
+}
+
+impl std::fmt::Debug for QpWorkspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("QpWorkspace")
+            .field("shape", &self.solver.as_ref().map(|(s, _)| s))
+            .finish()
+    }
+}
+
+/// A CSC matrix's column pointers, row indices and values.
+type Csc = (Vec<usize>, Vec<usize>, Vec<f64>);
+
+impl QpWorkspace {
+    /// The solver holding this problem: the kept one with its data
+    /// overwritten when the shape matches, else a new one.
+    fn solver_for(
+        &mut self,
+        shape: Shape,
+        p: Csc,
+        q: Vec<f64>,
+        a: Csc,
+        b: Vec<f64>,
+    ) -> Result<&mut DefaultSolver<f64>, QpFailure> {
+        if matches!(&self.solver, Some((s, _)) if *s == shape) {
+            let (_, solver) = self.solver.as_mut().expect("checked above");
+            solver
+                .update_data(&p.2, &q, &a.2, &b)
+                .map_err(|e| QpFailure::Setup(e.to_string()))?;
+        } else {
+            self.solver = None;
+            let nz = q.len();
+            let m = b.len();
+            let p = CscMatrix::new(nz, nz, p.0, p.1, p.2);
+            let a = CscMatrix::new(m, nz, a.0, a.1, a.2);
+            let solver = DefaultSolver::new(
+                &p,
+                &q,
+                &a,
+                &b,
+                &[NonnegativeConeT(m)],
+                settings(shape.max_iter),
+            )
+            .map_err(|e| QpFailure::Setup(e.to_string()))?;
+            self.solver = Some((shape, solver));
+        }
+        Ok(&mut self.solver.as_mut().expect("set above").1)
+    }
+}
+
+/// clarabel's settings for the MPC: no presolve and no dropped zeros (so
+/// data updates are allowed); no equilibration (so a kept solver carries
+/// nothing of earlier problems); tolerances of 1e-6 (rad/s and metres, far
+/// below what the wheel can resolve); no iterative refinement of the
+/// linear solves (the KKT system is small and well conditioned; without
+/// refinement a solve costs half, and on 400 states along oakfield the
+/// first command moved by at most 3.4e-5 of full lock against clarabel's
+/// defaults).
+fn settings(max_iter: u32) -> DefaultSettings<f64> {
+    DefaultSettings {
+        verbose: false,
+        max_iter,
+        presolve_enable: false,
+        input_sparse_dropzeros: false,
+        equilibrate_enable: false,
+        tol_gap_abs: 1e-6,
+        tol_gap_rel: 1e-6,
+        tol_feas: 1e-6,
+        iterative_refinement_enable: false,
+        ..DefaultSettings::default()
+    }
+}
+
 /// Builds and solves the QP for the free response `c` with the blocked map
 /// `gamma` (`[N][B]`, see `mpc_model::blocked_gamma`).
 pub(crate) fn solve(
     c: &[State],
     gamma: &[Vec<State>],
     spec: &QpSpec,
+    ws: &mut QpWorkspace,
 ) -> Result<QpSolution, QpFailure> {
     let n = c.len();
     let nb = gamma.first().map_or(0, Vec::len);
@@ -171,7 +273,6 @@ pub(crate) fn solve(
             p_colptr.push(p_row.len());
         }
     }
-    let p = CscMatrix::new(nz, nz, p_colptr, p_row, p_val);
     // A and b.
     let m = 4 * nb + 3 * nb * ns;
     let base = |si: usize| 4 * nb + 3 * nb * si;
@@ -208,7 +309,6 @@ pub(crate) fn solve(
             a_colptr.push(a_row.len());
         }
     }
-    let a = CscMatrix::new(m, nz, a_colptr, a_row, a_val);
     let mut rhs = vec![0.0; m];
     for (b, &k) in ends.iter().enumerate() {
         rhs[b] = spec.u_max;
@@ -223,16 +323,19 @@ pub(crate) fn solve(
             rhs[base(si) + nb + b] = bound + free;
         }
     }
-    let settings = DefaultSettings {
-        verbose: false,
-        max_iter: spec.max_iterations,
-        presolve_enable: false,
-        input_sparse_dropzeros: false,
-        ..DefaultSettings::default()
-    };
-    let cones = [NonnegativeConeT(m)];
-    let mut solver = DefaultSolver::new(&p, &lin, &a, &rhs, &cones, settings)
-        .map_err(|e| QpFailure::Setup(e.to_string()))?;
+    let solver = ws.solver_for(
+        Shape {
+            n,
+            nb,
+            block,
+            ns,
+            max_iter: spec.max_iterations,
+        },
+        (p_colptr, p_row, p_val),
+        lin,
+        (a_colptr, a_row, a_val),
+        rhs,
+    )?;
     solver.solve();
     let sol = &solver.solution;
     if sol.status != SolverStatus::Solved {
@@ -249,4 +352,131 @@ pub(crate) fn solve(
             .fold(0.0, f64::max),
         iterations: sol.iterations,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::driver::mpc_model::E;
+
+    /// A QP of `n` steps in blocks of `block`, its free response and map
+    /// drawn from `seed` (a small linear congruential sequence), with
+    /// `ns` soft bounds on the offset, tight enough to be active.
+    fn problem(
+        seed: u64,
+        n: usize,
+        block: usize,
+        ns: usize,
+    ) -> (Vec<State>, Vec<Vec<State>>, QpSpec) {
+        let mut x = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let nb = n.div_ceil(block);
+        // The free response drifts away from the line; its wheel angle stays
+        // inside the lock, so the hard rows are feasible.
+        let c: Vec<State> = (0..n)
+            .map(|k| {
+                State::from_fn(|i, _| {
+                    let scale = if i == DELTA {
+                        0.1
+                    } else {
+                        0.3 * (i + 1) as f64
+                    };
+                    next() * scale * (1.0 + k as f64 * 0.1)
+                })
+            })
+            .collect();
+        let gamma: Vec<Vec<State>> = (0..n)
+            .map(|k| {
+                (0..nb)
+                    .map(|b| {
+                        if b * block <= k {
+                            State::from_fn(|_, _| 0.02 * (k + 1 - b * block) as f64 + 0.01 * next())
+                        } else {
+                            State::zeros()
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let soft = (0..ns)
+            .map(|_| SoftBound {
+                w: vec![State::from_fn(|i, _| if i == E { 1.0 } else { 0.0 }); nb],
+                bound: vec![0.2; nb],
+                rho_1: 100.0,
+                rho_2: 1000.0,
+            })
+            .collect();
+        let spec = QpSpec {
+            q: [1.0, 2.0, 0.1, 0.1, 0.0],
+            terminal_factor: 5.0,
+            r_u: 0.01,
+            u_max: 1.0,
+            delta_max: vec![0.5; nb],
+            soft,
+            block,
+            max_iterations: 50,
+        };
+        (c, gamma, spec)
+    }
+
+    fn bits(s: &QpSolution) -> Vec<u64> {
+        s.u.iter()
+            .chain([&s.max_slack])
+            .map(|v| v.to_bits())
+            .collect()
+    }
+
+    #[test]
+    fn a_kept_solver_gives_the_bits_of_a_new_one() {
+        let mut kept = QpWorkspace::default();
+        // Shapes change on the way (another soft constraint count, another
+        // horizon), so the workspace rebuilds as well as reuses.
+        for (seed, n, ns) in [
+            (1, 20, 3),
+            (2, 20, 3),
+            (3, 20, 3),
+            (4, 20, 1),
+            (5, 20, 1),
+            (6, 30, 3),
+            (7, 20, 3),
+        ] {
+            let (c, gamma, spec) = problem(seed, n, 2, ns);
+            let fresh = solve(&c, &gamma, &spec, &mut QpWorkspace::default()).expect("fresh solve");
+            let again = solve(&c, &gamma, &spec, &mut kept).expect("kept solve");
+            assert_eq!(bits(&fresh), bits(&again), "problem {seed}");
+            assert_eq!(fresh.iterations, again.iterations, "problem {seed}");
+            assert!(
+                fresh.max_slack > 0.0,
+                "problem {seed}: the soft bound is not active"
+            );
+        }
+        let (c, gamma, spec) = problem(1, 20, 2, 3);
+        let cloned = kept.clone();
+        assert!(cloned.solver.is_none(), "a clone starts empty");
+        let mut cloned = cloned;
+        let from_clone = solve(&c, &gamma, &spec, &mut cloned).expect("solve on a clone");
+        let from_kept = solve(&c, &gamma, &spec, &mut kept).expect("solve on the kept one");
+        assert_eq!(bits(&from_clone), bits(&from_kept));
+    }
+
+    #[test]
+    fn the_plan_respects_the_hard_bounds() {
+        let (c, gamma, spec) = problem(9, 20, 2, 3);
+        let sol = solve(&c, &gamma, &spec, &mut QpWorkspace::default()).expect("solve");
+        assert_eq!(sol.u.len(), 20);
+        for u in &sol.u {
+            assert!(
+                u.abs() <= spec.u_max + 1e-6,
+                "rate {u} beyond {}",
+                spec.u_max
+            );
+        }
+    }
 }
