@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{Kind, TrainConfig};
+use bayesteer_bnn::{ClassifierConfig, Kind, TrainConfig};
 use bayesteer_log::LogEncoding;
 use bayesteer_sim::lidar::LidarParams;
 use bayesteer_sim::world::WorldParams;
@@ -18,6 +18,7 @@ use super::controller::ControllerDef;
 use super::scenario::Shift;
 use crate::collect::CollectJob;
 use crate::dagger::DaggerJob;
+use crate::risk::TrainRiskJob;
 
 /// The built-in default study (`configs/study-default.toml`).
 pub const DEFAULT_TOML: &str = include_str!("../../../../configs/study-default.toml");
@@ -119,7 +120,8 @@ impl Default for StudyConfig {
 }
 
 /// Where a model comes from: a file, trained by the study on the expert's
-/// laps, or trained by the study with DAgger. Exactly one of the three.
+/// laps, trained by the study with DAgger, or another of the study's
+/// models with a failure predictor trained for it. Exactly one of the four.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSource {
@@ -134,6 +136,80 @@ pub struct ModelSource {
     /// `<out>/models/NAME.dagger/`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dagger: Option<DaggerSource>,
+    /// Another `[models]` entry with a failure predictor trained for it
+    /// ([`crate::risk`], `bayesteer train-risk`) before the cells run:
+    /// `<out>/models/NAME.safetensors`, its report beside it as
+    /// `NAME.risk.json`. The network and its calibration are the other
+    /// model's; `risk`, `spread` and `recommended` triggers read the
+    /// predictor.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub risk: Option<RiskSource>,
+}
+
+/// A model the study makes by training a failure predictor for another of
+/// its models. The rollouts' tracks are training data: none may be a track
+/// of the study (refused before anything runs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RiskSource {
+    /// The `[models]` entry whose network the predictor is for (a `file`,
+    /// `train` or `dagger` model, not another `risk` one).
+    pub model: String,
+    /// Tracks of the rollouts (default: that model's training tracks).
+    #[serde(default)]
+    pub tracks: Vec<String>,
+    /// Cruise speeds of the rollouts, mph (default: train-risk's).
+    #[serde(default)]
+    pub speeds_mph: Option<Vec<f64>>,
+    /// Start states `[offset m, heading error rad]` (default:
+    /// train-risk's).
+    #[serde(default)]
+    pub starts: Option<Vec<(f64, f64)>>,
+    /// Seconds ahead a failure makes a tick positive (default: train-risk's,
+    /// 1 s; a `risk:H` trigger must name the same H).
+    #[serde(default)]
+    pub horizon_s: Option<f64>,
+    /// Steering difference from the expert that counts as a failure
+    /// (default: train-risk's).
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+    /// Record every this many ticks of the rollouts (default: train-risk's).
+    #[serde(default)]
+    pub every: Option<u32>,
+    /// The classifier's training (default: train-risk's).
+    #[serde(default)]
+    pub classifier: Option<ClassifierConfig>,
+}
+
+impl RiskSource {
+    /// The train-risk job of the study: the other model's file `model`,
+    /// into `out`, with the study's seed, world (sensor) and MC samples.
+    pub fn job(
+        &self,
+        model: PathBuf,
+        out: PathBuf,
+        seed: u64,
+        world: WorldParams,
+        samples: usize,
+    ) -> TrainRiskJob {
+        let d = TrainRiskJob::default();
+        TrainRiskJob {
+            model,
+            out,
+            force: true,
+            tracks: self.tracks.clone(),
+            speeds_mph: self.speeds_mph.clone().unwrap_or(d.speeds_mph.clone()),
+            starts: self.starts.clone().unwrap_or(d.starts.clone()),
+            horizon_s: self.horizon_s.unwrap_or(d.horizon_s),
+            tolerance: self.tolerance.unwrap_or(d.tolerance),
+            every: self.every.unwrap_or(d.every),
+            classifier: self.classifier.unwrap_or(d.classifier),
+            samples,
+            world,
+            seed,
+            ..d
+        }
+    }
 }
 
 /// A model the study trains with DAgger: the fields of [`TrainSource`]
@@ -428,11 +504,46 @@ impl StudyConfig {
             bail!("log_every: must be at least 1");
         }
         for (name, m) in &self.models {
-            let given = [m.file.is_some(), m.train.is_some(), m.dagger.is_some()];
+            let given = [
+                m.file.is_some(),
+                m.train.is_some(),
+                m.dagger.is_some(),
+                m.risk.is_some(),
+            ];
             match given.iter().filter(|g| **g).count() {
                 1 => {}
-                0 => bail!("models.{name}: give `file`, `train` or `dagger`"),
-                _ => bail!("models.{name}: give only one of `file`, `train` and `dagger`"),
+                0 => bail!("models.{name}: give `file`, `train`, `dagger` or `risk`"),
+                _ => bail!("models.{name}: give only one of `file`, `train`, `dagger` and `risk`"),
+            }
+            if let Some(r) = &m.risk {
+                match self.models.get(&r.model) {
+                    None => bail!(
+                        "models.{name}.risk.model: `{}` is not a model of this study (known: {})",
+                        r.model,
+                        self.models.keys().cloned().collect::<Vec<_>>().join(", ")
+                    ),
+                    Some(base) if base.risk.is_some() => bail!(
+                        "models.{name}.risk.model: `{}` is itself a `risk` model; name the model \
+                         whose network the predictor is for",
+                        r.model
+                    ),
+                    Some(_) => {}
+                }
+                if let Some(t) = r.tracks.iter().find(|t| self.tracks.contains(t)) {
+                    bail!(
+                        "models.{name}.risk.tracks: `{t}` is also a track of this study; the \
+                         rollouts are training data"
+                    );
+                }
+                r.job(
+                    PathBuf::new(),
+                    PathBuf::from("-"),
+                    0,
+                    WorldParams::default(),
+                    self.samples,
+                )
+                .validate()
+                .with_context(|| format!("models.{name}.risk"))?;
             }
             if let Some(t) = m.trained() {
                 t.check(&format!("models.{name}.{}", m.trained_field()))?;

@@ -1,35 +1,71 @@
 //! The models a study trains itself, into `<out>/models/`: from the
 //! expert's laps (`[models.NAME.train]`: `NAME.data.mcap`, then
-//! `NAME.safetensors`) or with DAgger (`[models.NAME.dagger]`: every
+//! `NAME.safetensors`), with DAgger (`[models.NAME.dagger]`: every
 //! iteration under `NAME.dagger/`, the last one's network copied to
-//! `NAME.safetensors`). Both use the study's seed, sensor and MC sample
-//! count, and both are reused when resuming a study that holds them.
+//! `NAME.safetensors`), or as another model with a failure predictor
+//! (`[models.NAME.risk]`: `NAME.safetensors` and `NAME.risk.json`). All use
+//! the study's seed, sensor and MC sample count, and all are reused when
+//! resuming a study that holds them.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use bayesteer_bnn::EpochStats;
 use bayesteer_sim::world::WorldParams;
 
-use super::config::{DaggerSource, ModelSource, TrainSource};
+use super::config::{DaggerSource, RiskSource, TrainSource};
 use super::runner::StudyJob;
 use crate::collect::{CollectJob, collect};
 use crate::dagger::dagger;
 use crate::outputs::write_atomic;
+use crate::risk::{report_path, train_risk};
 use crate::train::{TrainJob, train};
 
-/// The model file of `[models.NAME]`: the given file, or the one the study
-/// trains (now, or before when resuming).
-pub fn model_file(
-    job: &StudyJob,
-    name: &str,
-    src: &ModelSource,
-    say: &mut dyn FnMut(&str),
-) -> Result<PathBuf> {
-    match (&src.train, &src.dagger) {
-        (Some(t), _) => train_model(job, name, t, say),
-        (None, Some(d)) => dagger_model(job, name, d, say),
-        (None, None) => Ok(src.file.clone().unwrap_or_default()),
+/// The model files of `[models.NAME]`, keyed by name: the given file, or
+/// the one the study trains (now, or before when resuming). A `risk`
+/// model's own model is resolved first, once, however many models name it.
+#[derive(Debug, Default)]
+pub struct ModelFiles {
+    files: BTreeMap<String, PathBuf>,
+}
+
+impl ModelFiles {
+    /// The file of `name`, trained on first use.
+    pub fn get(
+        &mut self,
+        job: &StudyJob,
+        name: &str,
+        say: &mut dyn FnMut(&str),
+    ) -> Result<PathBuf> {
+        if let Some(f) = self.files.get(name) {
+            return Ok(f.clone());
+        }
+        let Some(src) = job.config.models.get(name) else {
+            bail!("models: `{name}` is not a model of this study");
+        };
+        let file = match (&src.train, &src.dagger, &src.risk) {
+            (Some(t), _, _) => train_model(job, name, t, say)?,
+            (None, Some(d), _) => dagger_model(job, name, d, say)?,
+            (None, None, Some(r)) => {
+                if job
+                    .config
+                    .models
+                    .get(&r.model)
+                    .is_some_and(|m| m.risk.is_some())
+                {
+                    bail!(
+                        "models.{name}.risk.model: `{}` is itself a `risk` model",
+                        r.model
+                    );
+                }
+                let base = self.get(job, &r.model, say)?;
+                risk_model(job, name, r, base, say)?
+            }
+            (None, None, None) => src.file.clone().unwrap_or_default(),
+        };
+        self.files.insert(name.to_string(), file.clone());
+        Ok(file)
     }
 }
 
@@ -130,5 +166,39 @@ fn dagger_model(
     let bytes = std::fs::read(&last.model)
         .with_context(|| format!("models.{name}: cannot read {}", last.model.display()))?;
     write_atomic(&file, &bytes)?;
+    Ok(file)
+}
+
+fn risk_model(
+    job: &StudyJob,
+    name: &str,
+    r: &RiskSource,
+    base: PathBuf,
+    say: &mut dyn FnMut(&str),
+) -> Result<PathBuf> {
+    let dir = job.out.join("models");
+    let file = dir.join(format!("{name}.safetensors"));
+    if job.resume && file.is_file() && report_path(&file).is_file() {
+        return Ok(file);
+    }
+    std::fs::create_dir_all(&dir)?;
+    say(&format!(
+        "models.{name}: a failure predictor for models.{} from rollouts on {}",
+        r.model,
+        if r.tracks.is_empty() {
+            "its training tracks".to_string()
+        } else {
+            r.tracks.join(", ")
+        }
+    ));
+    let rj = r.job(
+        base,
+        file.clone(),
+        job.config.seed,
+        world(job),
+        job.config.samples,
+    );
+    train_risk(&rj, &mut |line| say(&format!("models.{name}: {line}")))
+        .with_context(|| format!("models.{name}: training the failure predictor"))?;
     Ok(file)
 }

@@ -234,9 +234,9 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
     let mut models = Vec::new();
     let mut sensor: Option<LidarParams> = c.sensor.clone();
     let mut loaded = Vec::new();
+    let mut files = models::ModelFiles::default();
     for name in &used {
-        let src = &c.models[name];
-        let file = models::model_file(job, name, src, say)?;
+        let file = files.get(job, name, say)?;
         let bytes = std::fs::read(&file)
             .with_context(|| format!("models.{name}: cannot read {}", file.display()))?;
         let (model, meta) = bayesteer_bnn::Model::from_bytes(&bytes, &file)
