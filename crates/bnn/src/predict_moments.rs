@@ -119,6 +119,14 @@ impl MomentsNet {
 /// `1 / sqrt(2 pi)`.
 const INV_SQRT_2PI: f64 = 0.398_942_280_401_432_7;
 
+/// Beyond this many standard deviations from 0 a ReLU's input is surely on
+/// or surely off: `Phi(-7) = 1.3e-12`, so the moments are then `(m, v)` or
+/// `(0, 0)` to within that share of the spread, far below `f32`'s
+/// resolution. In a trained network with the BNN's small posterior spread
+/// most units are one or the other; an exact 0 also lets the next layer
+/// skip the unit's weight row (`rowvec.rs`).
+const SURE_SIGMAS: f64 = 7.0;
+
 /// Mean and variance of `max(z, 0)` for `z ~ N(m, v)` (module doc).
 pub(crate) fn relu_moments(m: f64, v: f64) -> (f64, f64) {
     if v <= 0.0 {
@@ -126,28 +134,31 @@ pub(crate) fn relu_moments(m: f64, v: f64) -> (f64, f64) {
     }
     let s = v.sqrt();
     let a = m / s;
+    if a >= SURE_SIGMAS {
+        return (m, v);
+    }
+    if a <= -SURE_SIGMAS {
+        return (0.0, 0.0);
+    }
     let pdf = INV_SQRT_2PI * (-0.5 * a * a).exp();
-    let cdf = 0.5 * erfc(-a * std::f64::consts::FRAC_1_SQRT_2);
+    let cdf = normal_cdf(a, pdf);
     let e = (m * cdf + s * pdf).max(0.0);
     let e2 = (m * m + v) * cdf + m * s * pdf;
     (e, (e2 - e * e).max(0.0))
 }
 
-/// The complementary error function, fractional error below 1.2e-7
-/// everywhere (the Chebyshev fit of Numerical Recipes' `erfcc`).
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let p = -z * z - 1.265_512_23
-        + t * (1.000_023_68
-            + t * (0.374_091_96
-                + t * (0.096_784_18
-                    + t * (-0.186_288_06
-                        + t * (0.278_868_07
-                            + t * (-1.135_203_98
-                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
-    let r = t * p.exp();
-    if x >= 0.0 { r } else { 2.0 - r }
+/// The standard normal CDF at `a` from its density `pdf = phi(a)`
+/// (Abramowitz & Stegun 26.2.17: absolute error below 7.5e-8, and since
+/// the tail is `phi` times a polynomial, small relative error in the tail
+/// too); sharing the density saves the second `exp` of an `erfc`.
+fn normal_cdf(a: f64, pdf: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.231_641_9 * a.abs());
+    let poly = t
+        * (0.319_381_530
+            + t * (-0.356_563_782
+                + t * (1.781_477_937 + t * (-1.821_255_978 + t * 1.330_274_429))));
+    let tail = pdf * poly;
+    if a >= 0.0 { 1.0 - tail } else { tail }
 }
 
 #[cfg(test)]
@@ -265,15 +276,36 @@ mod tests {
     }
 
     #[test]
-    fn erfc_matches_known_values() {
-        // erfc(0) = 1, erfc(1) = 0.157299207050285, erfc(3) = 2.20904969985854e-5
-        for (x, want) in [
-            (0.0, 1.0),
-            (1.0, 0.157_299_207_050_285),
-            (3.0, 2.209_049_699_858_54e-5),
-            (-1.0, 1.842_700_792_949_715),
+    fn normal_cdf_matches_known_values() {
+        // Phi at 0, +-1, +-3 and -6 (from erfc in f64 to 16 digits)
+        for (a, want) in [
+            (0.0f64, 0.5f64),
+            (1.0, 0.841_344_746_068_542_9),
+            (-1.0, 0.158_655_253_931_457_07),
+            (3.0, 0.998_650_101_968_369_9),
+            (-3.0, 0.001_349_898_031_630_095_7),
+            (-6.0, 9.865_876_450_377_012e-10),
         ] {
-            assert!(((erfc(x) - want) / want).abs() < 1.2e-7, "erfc({x})");
+            let pdf = INV_SQRT_2PI * (-0.5 * a * a).exp();
+            let got = normal_cdf(a, pdf);
+            assert!((got - want).abs() < 7.5e-8, "Phi({a}) = {got}, want {want}");
+            // In the tail the error is relative too (phi times a polynomial).
+            assert!(
+                ((got - want) / want).abs() < 0.01,
+                "Phi({a}) = {got}, want {want}"
+            );
         }
+    }
+
+    #[test]
+    fn surely_on_and_off_units_pass_their_moments_exactly() {
+        assert_eq!(relu_moments(7.0, 1.0), (7.0, 1.0));
+        assert_eq!(relu_moments(-7.0, 1.0), (0.0, 0.0));
+        // Just inside the bound the formula runs, and agrees to f32.
+        let (e, v) = relu_moments(6.99, 1.0);
+        assert!(
+            (e - 6.99).abs() < 1e-9 && (v - 1.0).abs() < 1e-8,
+            "({e}, {v})"
+        );
     }
 }

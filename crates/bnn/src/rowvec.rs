@@ -37,6 +37,9 @@ fn vecmat_body(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
 /// ```
 ///
 /// (`Var(h w) = Var(h) E[w]^2 + E[h^2] Var(w)` for independent `h`, `w`).
+/// The outputs are taken in tiles of 32, then 8, then one at a time, each
+/// tile's sums kept in registers over every input (the sums' order is
+/// the inputs', whatever the tile, so every tiling gives the same bits).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn moments_body(
@@ -50,23 +53,54 @@ fn moments_body(
     vo: &mut [f32],
 ) {
     let n_out = mu_b.len();
-    mo[..n_out].copy_from_slice(mu_b);
-    vo[..n_out].copy_from_slice(s2_b);
-    let (mo, vo) = (&mut mo[..n_out], &mut vo[..n_out]);
+    let mut j = 0;
+    while j + 32 <= n_out {
+        moments_tile::<32>(j, m, v, mu, s2, mu_b, s2_b, mo, vo);
+        j += 32;
+    }
+    while j + 8 <= n_out {
+        moments_tile::<8>(j, m, v, mu, s2, mu_b, s2_b, mo, vo);
+        j += 8;
+    }
+    while j < n_out {
+        moments_tile::<1>(j, m, v, mu, s2, mu_b, s2_b, mo, vo);
+        j += 1;
+    }
+}
+
+/// Outputs `j0..j0 + T` of [`moments_body`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn moments_tile<const T: usize>(
+    j0: usize,
+    m: &[f32],
+    v: &[f32],
+    mu: &[f32],
+    s2: &[f32],
+    mu_b: &[f32],
+    s2_b: &[f32],
+    mo: &mut [f32],
+    vo: &mut [f32],
+) {
+    let n_out = mu_b.len();
+    let tile = |w: &[f32], i: usize| -> [f32; T] {
+        w[i * n_out + j0..][..T].try_into().expect("a tile of T")
+    };
+    let mut a: [f32; T] = mu_b[j0..][..T].try_into().expect("a tile of T");
+    let mut c: [f32; T] = s2_b[j0..][..T].try_into().expect("a tile of T");
     for (i, (&mi, &vi)) in m.iter().zip(v).enumerate() {
         if mi == 0.0 && vi == 0.0 {
             continue;
         }
         let qi = mi * mi + vi;
-        let (wm, ws) = (
-            &mu[i * n_out..(i + 1) * n_out],
-            &s2[i * n_out..(i + 1) * n_out],
-        );
-        for (((a, c), &u), &s) in mo.iter_mut().zip(vo.iter_mut()).zip(wm).zip(ws) {
-            *a += mi * u;
-            *c += vi * (u * u) + qi * s;
+        let (wm, ws) = (tile(mu, i), tile(s2, i));
+        for k in 0..T {
+            a[k] += mi * wm[k];
+            c[k] += vi * (wm[k] * wm[k]) + qi * ws[k];
         }
     }
+    mo[j0..][..T].copy_from_slice(&a);
+    vo[j0..][..T].copy_from_slice(&c);
 }
 
 #[cfg(target_arch = "x86_64")]
