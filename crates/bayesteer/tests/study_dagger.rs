@@ -129,7 +129,7 @@ fn bad_dagger_models_are_refused_by_name_before_anything_runs() {
                 "[models.dagger.dagger]",
                 "[models.dagger]\nfile = \"m.safetensors\"\n[models.dagger.dagger]",
             )),
-            "only one of `file`, `train` and `dagger`",
+            "only one of `file`, `train`, `dagger` and `risk`",
         ),
     ];
     for (i, (text, says)) in cases.iter().enumerate() {
