@@ -26,6 +26,7 @@ mod normal_stream;
 mod novelty;
 mod parallel;
 mod real;
+mod relu_moments;
 mod restandardise;
 mod risk;
 

@@ -22,6 +22,7 @@
 
 use crate::activation::softplus;
 use crate::model::Model;
+use crate::relu_moments::relu_layer;
 use crate::rowvec::layer_moments;
 use crate::simd::{Isa, detect};
 
@@ -104,11 +105,13 @@ impl MomentsNet {
                 &mut self.vo,
             );
             if l < last {
-                for j in 0..n_out {
-                    let (e, var) = relu_moments(self.mo[j] as f64, self.vo[j] as f64);
-                    self.m[j] = e as f32;
-                    self.v[j] = var as f32;
-                }
+                relu_layer(
+                    self.isa,
+                    &self.mo[..n_out],
+                    &self.vo[..n_out],
+                    &mut self.m[..n_out],
+                    &mut self.v[..n_out],
+                );
             }
             width = n_out;
         }
@@ -116,96 +119,9 @@ impl MomentsNet {
     }
 }
 
-/// `1 / sqrt(2 pi)`.
-const INV_SQRT_2PI: f64 = 0.398_942_280_401_432_7;
-
-/// Beyond this many standard deviations from 0 a ReLU's input is surely on
-/// or surely off: `Phi(-7) = 1.3e-12`, so the moments are then `(m, v)` or
-/// `(0, 0)` to within that share of the spread, far below `f32`'s
-/// resolution. In a trained network with the BNN's small posterior spread
-/// most units are one or the other; an exact 0 also lets the next layer
-/// skip the unit's weight row (`rowvec.rs`).
-const SURE_SIGMAS: f64 = 7.0;
-
-/// Mean and variance of `max(z, 0)` for `z ~ N(m, v)` (module doc).
-pub(crate) fn relu_moments(m: f64, v: f64) -> (f64, f64) {
-    if v <= 0.0 {
-        return (m.max(0.0), 0.0);
-    }
-    let s = v.sqrt();
-    let a = m / s;
-    if a >= SURE_SIGMAS {
-        return (m, v);
-    }
-    if a <= -SURE_SIGMAS {
-        return (0.0, 0.0);
-    }
-    let pdf = INV_SQRT_2PI * (-0.5 * a * a).exp();
-    let cdf = normal_cdf(a, pdf);
-    let e = (m * cdf + s * pdf).max(0.0);
-    let e2 = (m * m + v) * cdf + m * s * pdf;
-    (e, (e2 - e * e).max(0.0))
-}
-
-/// The standard normal CDF at `a` from its density `pdf = phi(a)`
-/// (Abramowitz & Stegun 26.2.17: absolute error below 7.5e-8, and since
-/// the tail is `phi` times a polynomial, small relative error in the tail
-/// too); sharing the density saves the second `exp` of an `erfc`.
-fn normal_cdf(a: f64, pdf: f64) -> f64 {
-    let t = 1.0 / (1.0 + 0.231_641_9 * a.abs());
-    let poly = t
-        * (0.319_381_530
-            + t * (-0.356_563_782
-                + t * (1.781_477_937 + t * (-1.821_255_978 + t * 1.330_274_429))));
-    let tail = pdf * poly;
-    if a >= 0.0 { 1.0 - tail } else { tail }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// E[f(z)] for z ~ N(m, v) by Simpson's rule over m +- 12 s.
-    fn expect(m: f64, v: f64, f: impl Fn(f64) -> f64) -> f64 {
-        let s = v.sqrt();
-        let (lo, hi, n) = (m - 12.0 * s, m + 12.0 * s, 20_000);
-        let h = (hi - lo) / n as f64;
-        let g = |z: f64| {
-            f(z) * (-(z - m).powi(2) / (2.0 * v)).exp() / (s * (2.0 * std::f64::consts::PI).sqrt())
-        };
-        let mut sum = g(lo) + g(hi);
-        for i in 1..n {
-            sum += g(lo + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
-        }
-        sum * h / 3.0
-    }
-
-    #[test]
-    fn relu_moments_match_numerical_integration() {
-        for (m, v) in [
-            (0.0, 1.0),
-            (1.3, 0.2),
-            (-0.7, 0.5),
-            (-4.0, 0.3),
-            (6.0, 0.01),
-            (0.2, 9.0),
-        ] {
-            let (e, var) = relu_moments(m, v);
-            let e_ref = expect(m, v, |z| z.max(0.0));
-            let e2_ref = expect(m, v, |z| z.max(0.0).powi(2));
-            let var_ref = e2_ref - e_ref * e_ref;
-            assert!(
-                (e - e_ref).abs() < 5e-7 * (1.0 + e_ref),
-                "mean at ({m}, {v}): {e} vs {e_ref}"
-            );
-            assert!(
-                (var - var_ref).abs() < 5e-7 * (1.0 + var_ref),
-                "variance at ({m}, {v}): {var} vs {var_ref}"
-            );
-        }
-        assert_eq!(relu_moments(-1.0, 0.0), (0.0, 0.0));
-        assert_eq!(relu_moments(2.5, 0.0), (2.5, 0.0));
-    }
 
     /// One hidden layer whose ReLUs are surely on (biases far above the
     /// spread): moments are exact, checked against the closed form
@@ -272,40 +188,6 @@ mod tests {
             (mc.std as f64 / sd - 1.0).abs() < 5.0 * (2.0 / n as f64).sqrt() + 2e-3,
             "MC std {}",
             mc.std
-        );
-    }
-
-    #[test]
-    fn normal_cdf_matches_known_values() {
-        // Phi at 0, +-1, +-3 and -6 (from erfc in f64 to 16 digits)
-        for (a, want) in [
-            (0.0f64, 0.5f64),
-            (1.0, 0.841_344_746_068_542_9),
-            (-1.0, 0.158_655_253_931_457_07),
-            (3.0, 0.998_650_101_968_369_9),
-            (-3.0, 0.001_349_898_031_630_095_7),
-            (-6.0, 9.865_876_450_377_012e-10),
-        ] {
-            let pdf = INV_SQRT_2PI * (-0.5 * a * a).exp();
-            let got = normal_cdf(a, pdf);
-            assert!((got - want).abs() < 7.5e-8, "Phi({a}) = {got}, want {want}");
-            // In the tail the error is relative too (phi times a polynomial).
-            assert!(
-                ((got - want) / want).abs() < 0.01,
-                "Phi({a}) = {got}, want {want}"
-            );
-        }
-    }
-
-    #[test]
-    fn surely_on_and_off_units_pass_their_moments_exactly() {
-        assert_eq!(relu_moments(7.0, 1.0), (7.0, 1.0));
-        assert_eq!(relu_moments(-7.0, 1.0), (0.0, 0.0));
-        // Just inside the bound the formula runs, and agrees to f32.
-        let (e, v) = relu_moments(6.99, 1.0);
-        assert!(
-            (e - 6.99).abs() < 1e-9 && (v - 1.0).abs() < 1e-8,
-            "({e}, {v})"
         );
     }
 }

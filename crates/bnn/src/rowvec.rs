@@ -38,8 +38,11 @@ fn vecmat_body(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
 ///
 /// (`Var(h w) = Var(h) E[w]^2 + E[h^2] Var(w)` for independent `h`, `w`).
 /// The outputs are taken in tiles of 32, then 8, then one at a time, each
-/// tile's sums kept in registers over every input (the sums' order is
-/// the inputs', whatever the tile, so every tiling gives the same bits).
+/// tile's sums kept in registers over every input, each term added by a
+/// fused multiply-add (the sums' order is the inputs', whatever the tile,
+/// and a fused multiply-add rounds once on every ISA, so every tiling and
+/// ISA gives the same bits; without hardware FMA, as on the portable
+/// path, the library's `fma` is slow but exact).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn moments_body(
@@ -83,20 +86,22 @@ fn moments_tile<const T: usize>(
     vo: &mut [f32],
 ) {
     let n_out = mu_b.len();
-    let tile = |w: &[f32], i: usize| -> [f32; T] {
-        w[i * n_out + j0..][..T].try_into().expect("a tile of T")
-    };
-    let mut a: [f32; T] = mu_b[j0..][..T].try_into().expect("a tile of T");
-    let mut c: [f32; T] = s2_b[j0..][..T].try_into().expect("a tile of T");
-    for (i, (&mi, &vi)) in m.iter().zip(v).enumerate() {
+    let first = |w: &[f32]| -> [f32; T] { *w[j0..].first_chunk::<T>().expect("a tile of T") };
+    let mut a = first(mu_b);
+    let mut c = first(s2_b);
+    // Row i of W's tile starts at i * n_out + j0: the chunks of n_out from j0.
+    let rows = mu[j0..].chunks(n_out).zip(s2[j0..].chunks(n_out));
+    for ((&mi, &vi), (wm, ws)) in m.iter().zip(v).zip(rows) {
         if mi == 0.0 && vi == 0.0 {
             continue;
         }
+        let (Some(wm), Some(ws)) = (wm.first_chunk::<T>(), ws.first_chunk::<T>()) else {
+            unreachable!("a row holds the tile: j0 + T <= n_out");
+        };
         let qi = mi * mi + vi;
-        let (wm, ws) = (tile(mu, i), tile(s2, i));
         for k in 0..T {
-            a[k] += mi * wm[k];
-            c[k] += vi * (wm[k] * wm[k]) + qi * ws[k];
+            a[k] = mi.mul_add(wm[k], a[k]);
+            c[k] = vi.mul_add(wm[k] * wm[k], qi.mul_add(ws[k], c[k]));
         }
     }
     mo[j0..][..T].copy_from_slice(&a);
