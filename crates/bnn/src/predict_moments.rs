@@ -23,7 +23,7 @@
 use crate::activation::softplus;
 use crate::model::Model;
 use crate::relu_moments::relu_layer;
-use crate::rowvec::layer_moments;
+use crate::rowvec::{GaussLayer, layer_moments};
 use crate::simd::{Isa, detect};
 
 /// One layer's posterior means and variances, dense layout.
@@ -97,10 +97,12 @@ impl MomentsNet {
                 self.isa,
                 &self.m[..width],
                 &self.v[..width],
-                &layer.mu,
-                &layer.s2,
-                &layer.mu_b,
-                &layer.s2_b,
+                GaussLayer {
+                    mu: &layer.mu,
+                    s2: &layer.s2,
+                    mu_b: &layer.mu_b,
+                    s2_b: &layer.s2_b,
+                },
                 &mut self.mo,
                 &mut self.vo,
             );

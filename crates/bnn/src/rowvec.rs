@@ -28,6 +28,20 @@ fn vecmat_body(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
     }
 }
 
+/// One mean-field Gaussian layer: the posterior means and variances of its
+/// weights (`[n_in, n_out]`, row-major) and biases (`[n_out]`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct GaussLayer<'a> {
+    /// Weight means.
+    pub mu: &'a [f32],
+    /// Weight variances.
+    pub s2: &'a [f32],
+    /// Bias means.
+    pub mu_b: &'a [f32],
+    /// Bias variances.
+    pub s2_b: &'a [f32],
+}
+
 /// The moments of one mean-field Gaussian layer whose inputs are
 /// independent with means `m[n_in]` and variances `v[n_in]`:
 ///
@@ -43,54 +57,40 @@ fn vecmat_body(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
 /// and a fused multiply-add rounds once on every ISA, so every tiling and
 /// ISA gives the same bits; without hardware FMA, as on the portable
 /// path, the library's `fma` is slow but exact).
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn moments_body(
-    m: &[f32],
-    v: &[f32],
-    mu: &[f32],
-    s2: &[f32],
-    mu_b: &[f32],
-    s2_b: &[f32],
-    mo: &mut [f32],
-    vo: &mut [f32],
-) {
-    let n_out = mu_b.len();
+fn moments_body(m: &[f32], v: &[f32], w: GaussLayer<'_>, mo: &mut [f32], vo: &mut [f32]) {
+    let n_out = w.mu_b.len();
     let mut j = 0;
     while j + 32 <= n_out {
-        moments_tile::<32>(j, m, v, mu, s2, mu_b, s2_b, mo, vo);
+        moments_tile::<32>(j, m, v, w, mo, vo);
         j += 32;
     }
     while j + 8 <= n_out {
-        moments_tile::<8>(j, m, v, mu, s2, mu_b, s2_b, mo, vo);
+        moments_tile::<8>(j, m, v, w, mo, vo);
         j += 8;
     }
     while j < n_out {
-        moments_tile::<1>(j, m, v, mu, s2, mu_b, s2_b, mo, vo);
+        moments_tile::<1>(j, m, v, w, mo, vo);
         j += 1;
     }
 }
 
 /// Outputs `j0..j0 + T` of [`moments_body`].
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn moments_tile<const T: usize>(
     j0: usize,
     m: &[f32],
     v: &[f32],
-    mu: &[f32],
-    s2: &[f32],
-    mu_b: &[f32],
-    s2_b: &[f32],
+    w: GaussLayer<'_>,
     mo: &mut [f32],
     vo: &mut [f32],
 ) {
-    let n_out = mu_b.len();
-    let first = |w: &[f32]| -> [f32; T] { *w[j0..].first_chunk::<T>().expect("a tile of T") };
-    let mut a = first(mu_b);
-    let mut c = first(s2_b);
+    let n_out = w.mu_b.len();
+    let first = |b: &[f32]| -> [f32; T] { *b[j0..].first_chunk::<T>().expect("a tile of T") };
+    let mut a = first(w.mu_b);
+    let mut c = first(w.s2_b);
     // Row i of W's tile starts at i * n_out + j0: the chunks of n_out from j0.
-    let rows = mu[j0..].chunks(n_out).zip(s2[j0..].chunks(n_out));
+    let rows = w.mu[j0..].chunks(n_out).zip(w.s2[j0..].chunks(n_out));
     for ((&mi, &vi), (wm, ws)) in m.iter().zip(v).zip(rows) {
         if mi == 0.0 && vi == 0.0 {
             continue;
@@ -116,18 +116,8 @@ fn vecmat_avx2(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
-fn moments_avx2(
-    m: &[f32],
-    v: &[f32],
-    mu: &[f32],
-    s2: &[f32],
-    mu_b: &[f32],
-    s2_b: &[f32],
-    mo: &mut [f32],
-    vo: &mut [f32],
-) {
-    moments_body(m, v, mu, s2, mu_b, s2_b, mo, vo)
+fn moments_avx2(m: &[f32], v: &[f32], w: GaussLayer<'_>, mo: &mut [f32], vo: &mut [f32]) {
+    moments_body(m, v, w, mo, vo)
 }
 
 /// `y = b + x W` (see the module doc); `w.len() = x.len() * b.len()`.
@@ -142,27 +132,26 @@ pub(crate) fn vecmat(isa: Isa, x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
 }
 
 /// The layer moments of `moments_body`.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn layer_moments(
     isa: Isa,
     m: &[f32],
     v: &[f32],
-    mu: &[f32],
-    s2: &[f32],
-    mu_b: &[f32],
-    s2_b: &[f32],
+    w: GaussLayer<'_>,
     mo: &mut [f32],
     vo: &mut [f32],
 ) {
     assert!(
-        mu.len() == m.len() * mu_b.len() && s2.len() == mu.len() && v.len() == m.len(),
+        w.mu.len() == m.len() * w.mu_b.len()
+            && w.s2.len() == w.mu.len()
+            && w.s2_b.len() == w.mu_b.len()
+            && v.len() == m.len(),
         "moment shapes"
     );
     match isa {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `isa` comes from `simd::detect`: AVX2 and FMA are present
-        Isa::Avx512 | Isa::Avx2 => unsafe { moments_avx2(m, v, mu, s2, mu_b, s2_b, mo, vo) },
-        Isa::Portable => moments_body(m, v, mu, s2, mu_b, s2_b, mo, vo),
+        Isa::Avx512 | Isa::Avx2 => unsafe { moments_avx2(m, v, w, mo, vo) },
+        Isa::Portable => moments_body(m, v, w, mo, vo),
     }
 }
 
@@ -204,7 +193,13 @@ mod tests {
         let s2_b: Vec<f32> = (0..n_out).map(|j| 0.001 * j as f32).collect();
         for isa in available() {
             let (mut mo, mut vo) = (vec![0.0; n_out], vec![0.0; n_out]);
-            layer_moments(isa, &m, &v, &mu, &s2, &mu_b, &s2_b, &mut mo, &mut vo);
+            let w = GaussLayer {
+                mu: &mu,
+                s2: &s2,
+                mu_b: &mu_b,
+                s2_b: &s2_b,
+            };
+            layer_moments(isa, &m, &v, w, &mut mo, &mut vo);
             for j in 0..n_out {
                 let (mut em, mut ev) = (mu_b[j] as f64, s2_b[j] as f64);
                 for i in 0..n_in {
