@@ -175,14 +175,31 @@ fn seen_tracks_table() -> String {
     for name in names {
         let c = StudyConfig::from_toml(&read(&name), &name).unwrap();
         for (model, src) in &c.models {
-            let (kind, how, tracks) = match (&src.train, &src.dagger) {
-                (Some(t), _) => (t.kind, "imitation".to_string(), t.track.clone()),
-                (None, Some(d)) => (
+            let (kind, how, tracks) = match (&src.train, &src.dagger, &src.risk) {
+                (Some(t), _, _) => (t.kind, "imitation".to_string(), t.track.clone()),
+                (None, Some(d), _) => (
                     d.kind,
                     format!("DAgger, {} iterations", d.iterations),
                     d.track.clone(),
                 ),
-                (None, None) => continue,
+                // A predictor's model: the other model's network, and the
+                // predictor's rollouts, which are training data too.
+                (None, None, Some(r)) => {
+                    let Some(t) = c.models.get(&r.model).and_then(|m| m.trained()) else {
+                        continue;
+                    };
+                    let rollouts = if r.tracks.is_empty() {
+                        t.track.clone()
+                    } else {
+                        r.tracks.join(",")
+                    };
+                    (
+                        t.kind,
+                        format!("{}'s network + failure predictor", r.model),
+                        format!("{} (predictor's rollouts: {rollouts})", t.track),
+                    )
+                }
+                (None, None, None) => continue,
             };
             md.push_str(&format!(
                 "| `configs/{name}` | {model} | {kind} | {how} | {} |\n",
