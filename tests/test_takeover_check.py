@@ -35,6 +35,9 @@ def test_the_summary_counts_what_states_csv_holds(model: str, tmp_path) -> None:
         assert d["recovered_within_grip"] == sum(
             r["recovered"] == "true" and not b for r, b in zip(mine, beyond, strict=True))
     assert s["states"] == s["drivers"][0]["states"]
+    # No manoeuvre search unless asked: no count, and no row searched.
+    assert all("failed_recoverable" not in d for d in s["drivers"])
+    assert all(r["manoeuvre"] == "" for r in rows)
     with pytest.raises(bayesteer.BayesteerError, match="--force"):
         bayesteer.takeover_check(model, "oakfield", out=out)
 

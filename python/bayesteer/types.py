@@ -412,6 +412,7 @@ class TakeoverDriver(TypedDict):
     beyond_grip_states: int
     recovered_within_grip: int
     recovered_within_grip_fraction: float
+    failed_recoverable: NotRequired[int]
 
 
 class AnimateSummary(TypedDict):

@@ -53,6 +53,11 @@ pub struct TakeoverCheckArgs {
     /// Replace existing outputs.
     #[arg(long)]
     force: bool,
+    /// For every failed state, search a simple manoeuvre that recovers it
+    /// (a fixed steer and brake, then the PID): the driver's failure or the
+    /// state's. Slow.
+    #[arg(long)]
+    search: bool,
 }
 
 impl TakeoverCheckArgs {
@@ -72,6 +77,7 @@ impl TakeoverCheckArgs {
             seed: self.seed,
             jobs: self.jobs,
             force: self.force,
+            search: self.search,
         };
         let quiet = ctx.quiet;
         let out = takeover_check(&job, &mut |line| {
@@ -81,13 +87,17 @@ impl TakeoverCheckArgs {
         })?;
         for d in &out.summary.drivers {
             println!(
-                "{}: recovered {} of {} states ({:.1} %), {} of the network's own {}",
+                "{}: recovered {} of {} states ({:.1} %), {} of the network's own {}{}",
                 d.driver,
                 d.recovered,
                 d.states,
                 100.0 * d.recovered_fraction,
                 d.recovered_network_states,
-                d.network_states
+                d.network_states,
+                d.failed_recoverable.map_or(String::new(), |n| format!(
+                    "; a manoeuvre recovers {n} of its {} failures",
+                    d.states - d.recovered
+                ))
             );
         }
         println!("wrote {}", job.out.join("summary.json").display());

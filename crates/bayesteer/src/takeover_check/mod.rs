@@ -11,10 +11,13 @@
 //!
 //! - [`states`]: sampling the network's drive and the envelope;
 //! - [`recovery`]: one state handed to one safety driver;
+//! - [`manoeuvre`]: for a failed state, a simple manoeuvre that recovers
+//!   it, if one does (`search`): the driver's failure or the state's;
 //! - [`report`]: summary.json, states.csv and the maps.
 //!
 //! [`Driver::take_over`]: bayesteer_sim::driver::Driver::take_over
 
+pub mod manoeuvre;
 pub mod recovery;
 pub mod report;
 pub mod states;
@@ -29,6 +32,7 @@ use crate::collect::MAX_SPEED_MPH;
 use crate::expert::ExpertKind;
 use crate::outputs::check_free;
 use crate::parallel::parallel_map;
+pub use manoeuvre::Manoeuvre;
 pub use recovery::{Recovery, recover};
 pub use report::{DriverSummary, TakeoverSummary};
 pub use states::{Origin, TakeoverState};
@@ -65,6 +69,10 @@ pub struct TakeoverCheckJob {
     pub jobs: usize,
     /// Replace existing outputs.
     pub force: bool,
+    /// For every state some driver failed from, search the manoeuvres of
+    /// [`manoeuvre`] for one that recovers it (slow: up to
+    /// `manoeuvre::family().len()` drives per failed state).
+    pub search: bool,
 }
 
 impl Default for TakeoverCheckJob {
@@ -83,6 +91,7 @@ impl Default for TakeoverCheckJob {
             seed: 0,
             jobs: 0,
             force: false,
+            search: false,
         }
     }
 }
@@ -137,6 +146,10 @@ pub struct TakeoverCheck {
     pub states: Vec<TakeoverState>,
     /// Per driver (in `job.drivers` order), per state.
     pub recoveries: Vec<Vec<Recovery>>,
+    /// Per state: `None` not searched (recovered by every driver, or
+    /// `search` off), `Some(None)` searched and no manoeuvre recovers it,
+    /// `Some(Some(m))` the first that does.
+    pub manoeuvres: Vec<Option<Option<Manoeuvre>>>,
 }
 
 /// Runs the check; `say` gets a line per stage.
@@ -180,11 +193,41 @@ pub fn takeover_check(job: &TakeoverCheckJob, say: &mut dyn FnMut(&str)) -> Resu
         ));
         recoveries.push(done);
     }
-    let summary = report::summarise(job, &track, &drive, &list, &beyond, &recoveries);
-    report::write(job, &track, &summary, &list, &beyond, &recoveries)?;
+    let mut searched: Vec<Option<Option<Manoeuvre>>> = vec![None; list.len()];
+    if job.search {
+        let failed: Vec<usize> = (0..list.len())
+            .filter(|&i| recoveries.iter().any(|rs| !rs[i].recovered))
+            .collect();
+        say(&format!(
+            "searching manoeuvres for {} failed state(s)",
+            failed.len()
+        ));
+        let found = parallel_map(&failed, job.jobs, |_, &i| {
+            manoeuvre::search(&track, &world, job, &list[i])
+                .with_context(|| format!("manoeuvre search from state {i}"))
+        })
+        .into_iter()
+        .collect::<Result<Vec<_>>>()?;
+        let n = found.iter().filter(|m| m.is_some()).count();
+        say(&format!("a manoeuvre recovers {n} of them"));
+        for (&i, m) in failed.iter().zip(found) {
+            searched[i] = Some(m);
+        }
+    }
+    let summary = report::summarise(job, &track, &drive, &list, &beyond, &recoveries, &searched);
+    report::write(
+        job,
+        &track,
+        &summary,
+        &list,
+        &beyond,
+        &recoveries,
+        &searched,
+    )?;
     Ok(TakeoverCheck {
         summary,
         states: list,
         recoveries,
+        manoeuvres: searched,
     })
 }

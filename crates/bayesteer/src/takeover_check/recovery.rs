@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use bayesteer_sim::Track;
-use bayesteer_sim::driver::{Action, CarDrivers, mph};
+use bayesteer_sim::driver::{Action, CarDrivers, Driver, mph};
 use bayesteer_sim::world::{World, WorldParams};
 use serde::{Deserialize, Serialize};
 
@@ -44,6 +44,18 @@ pub fn recover(
     job: &TakeoverCheckJob,
     state: &TakeoverState,
 ) -> Result<Recovery> {
+    let mut driver = make_driver(kind, &world.car, mph(job.cruise_mph))?;
+    recover_with(track, world, driver.as_mut(), job, state)
+}
+
+/// Hands `state` on `track` to `driver` and drives `job.horizon_s`.
+pub fn recover_with(
+    track: &Arc<Track>,
+    world: &WorldParams,
+    driver: &mut dyn Driver,
+    job: &TakeoverCheckJob,
+    state: &TakeoverState,
+) -> Result<Recovery> {
     let cruise = mph(job.cruise_mph);
     let mut w = World::new(Arc::clone(track), world.clone())?;
     w.reset_moving(
@@ -54,7 +66,6 @@ pub fn recover(
         state.steer,
     )
     .context("placing the car in the takeover state")?;
-    let mut driver = make_driver(kind, &world.car, cruise)?;
     let mut speed = CarDrivers::for_car(&world.car, cruise).speed_controller()?;
     let owns_speed = driver.take_over();
     let mut out = Recovery {

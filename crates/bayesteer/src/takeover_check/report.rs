@@ -10,7 +10,7 @@ use bayesteer_sim::Track;
 use serde::{Deserialize, Serialize};
 
 use super::states::NetworkDrive;
-use super::{Origin, Recovery, TakeoverCheckJob, TakeoverState};
+use super::{Manoeuvre, Origin, Recovery, TakeoverCheckJob, TakeoverState};
 use crate::figures::recovery_map;
 use crate::outputs::write_atomic;
 
@@ -46,6 +46,11 @@ pub struct DriverSummary {
     /// `recovered_within_grip / (states - beyond_grip_states)`.
     #[serde(default)]
     pub recovered_within_grip_fraction: f64,
+    /// Of the states it failed from, those a manoeuvre of the search
+    /// recovers: there the driver, not the state, is at fault (only with
+    /// `search`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed_recoverable: Option<usize>,
 }
 
 /// summary.json.
@@ -85,6 +90,7 @@ pub fn summarise(
     states: &[TakeoverState],
     beyond: &[bool],
     recoveries: &[Vec<Recovery>],
+    searched: &[Option<Option<Manoeuvre>>],
 ) -> TakeoverSummary {
     let drivers: Vec<DriverSummary> = job
         .drivers
@@ -124,6 +130,12 @@ pub fn summarise(
                 network_states: network.len(),
                 fallbacks: rs.iter().map(|r| r.fallbacks).sum(),
                 failed_states: (0..rs.len()).filter(|&i| !rs[i].recovered).collect(),
+                failed_recoverable: job.search.then(|| {
+                    rs.iter()
+                        .zip(searched)
+                        .filter(|(r, m)| !r.recovered && matches!(m, Some(Some(_))))
+                        .count()
+                }),
             }
         })
         .collect();
@@ -148,27 +160,34 @@ fn opt(v: Option<f64>) -> String {
     v.map_or(String::new(), |v| format!("{v:.3}"))
 }
 
-/// states.csv: a row per state and driver.
+/// states.csv: a row per state and driver. `manoeuvre` is empty where no
+/// search ran, `none` where it found none, else the one found.
 pub fn states_csv(
     job: &TakeoverCheckJob,
     states: &[TakeoverState],
     beyond: &[bool],
     rs: &[Vec<Recovery>],
+    searched: &[Option<Option<Manoeuvre>>],
 ) -> String {
     let mut s = String::from(
         "state,driver,origin,s_m,track_pos,heading_error_rad,speed_mps,lateral_speed_mps,\
          yaw_rate_radps,steer,recovered,crashed,fail_s_m,fail_after_s,max_abs_track_pos,\
-         min_speed_mps,fallbacks,beyond_grip\n",
+         min_speed_mps,fallbacks,beyond_grip,manoeuvre\n",
     );
     for (kind, rs) in job.drivers.iter().zip(rs) {
-        for (i, ((st, r), b)) in states.iter().zip(rs).zip(beyond).enumerate() {
+        for (i, (((st, r), b), m)) in states.iter().zip(rs).zip(beyond).zip(searched).enumerate() {
+            let m = match m {
+                None => String::new(),
+                Some(None) => "none".into(),
+                Some(Some(m)) => m.to_string(),
+            };
             let origin = match st.origin {
                 Origin::Network => "network",
                 Origin::Perturbed => "perturbed",
             };
             let _ = writeln!(
                 s,
-                "{i},{kind},{origin},{:.3},{:.4},{:.4},{:.3},{:.3},{:.4},{:.4},{},{},{},{},{:.4},{:.3},{},{b}",
+                "{i},{kind},{origin},{:.3},{:.4},{:.4},{:.3},{:.3},{:.4},{:.4},{},{},{},{},{:.4},{:.3},{},{b},{m}",
                 st.s_m,
                 st.track_pos,
                 st.heading_error_rad,
@@ -219,11 +238,12 @@ pub fn write(
     states: &[TakeoverState],
     beyond: &[bool],
     rs: &[Vec<Recovery>],
+    searched: &[Option<Option<Manoeuvre>>],
 ) -> Result<()> {
     std::fs::create_dir_all(job.out.join("figures"))?;
     write_atomic(
         &job.out.join("states.csv"),
-        states_csv(job, states, beyond, rs).as_bytes(),
+        states_csv(job, states, beyond, rs, searched).as_bytes(),
     )?;
     for (d, r) in summary.drivers.iter().zip(rs) {
         let bins = recovered_by_stretch(track, states, r);
