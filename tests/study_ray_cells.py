@@ -58,16 +58,31 @@ def counted(spec: str, model: bytes, out: str, scratch: str) -> str:
     return rust_cell(spec, model, out, scratch)
 
 
+def _done_marker(out: str, cell_id: str) -> str:
+    return os.path.join(out.rstrip("/") + ".done", cell_id.replace("/", "_"))
+
+
 def reordered_and_killed(spec: str, model: bytes, out: str, scratch: str) -> str:
-    """Repeat 0 finishes late (so cells finish out of grid order); KILLED's
+    """Repeat 0 starts only once its repeat-1 twin has finished (at most
+    60 s: a wait on the twin's marker, not a fixed delay, so the cells
+    finish out of grid order however loaded the machine is); KILLED's
     worker dies on its first try."""
     cell_id, repeat = _id(spec)
     n = _count(out, cell_id)
     if repeat == 0:
-        time.sleep(0.5)
+        twin = _done_marker(out, cell_id[: -len("r0")] + "r1")
+        deadline = time.monotonic() + 60.0
+        while not os.path.exists(twin) and time.monotonic() < deadline:
+            time.sleep(0.05)
     if cell_id == KILLED and n == 1:
         os.kill(os.getpid(), signal.SIGKILL)
-    return rust_cell(spec, model, out, scratch)
+    result = rust_cell(spec, model, out, scratch)
+    if repeat == 1:
+        marker = _done_marker(out, cell_id)
+        os.makedirs(os.path.dirname(marker), exist_ok=True)
+        with open(marker, "w") as f:
+            f.write("done\n")
+    return result
 
 
 def flaky_and_broken(spec: str, model: bytes, out: str, scratch: str) -> str:
