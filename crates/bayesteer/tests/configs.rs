@@ -37,6 +37,23 @@ fn train_config_is_what_reproduce_trains_with() {
     );
 }
 
+/// The study configs in configs/, each covered by the test below.
+const STUDY_CONFIGS: [&str; 10] = [
+    "study-dagger.toml",
+    "study-default.toml",
+    "study-faults.toml",
+    "study-quick.toml",
+    "study-risk-tracks.toml",
+    "study-risk.toml",
+    "study-sensor.toml",
+    "study-spread-ovals.toml",
+    "study-spread.toml",
+    "study-takeover.toml",
+];
+
+/// The other configs, each covered by a test of this file.
+const OTHER_CONFIGS: [&str; 3] = ["collect-forza.toml", "sweep-cov.toml", "train-paper.toml"];
+
 #[test]
 fn every_config_file_is_covered() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs");
@@ -45,40 +62,18 @@ fn every_config_file_is_covered() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(
-        names,
-        [
-            "collect-forza.toml",
-            "study-dagger.toml",
-            "study-default.toml",
-            "study-faults.toml",
-            "study-quick.toml",
-            "study-risk-tracks.toml",
-            "study-risk.toml",
-            "study-sensor.toml",
-            "study-spread-ovals.toml",
-            "study-spread.toml",
-            "study-takeover.toml",
-            "sweep-cov.toml",
-            "train-paper.toml"
-        ]
-    );
+    let mut known: Vec<&str> = STUDY_CONFIGS
+        .iter()
+        .chain(&OTHER_CONFIGS)
+        .copied()
+        .collect();
+    known.sort();
+    assert_eq!(names, known);
 }
 
 #[test]
 fn study_configs_parse_and_validate() {
-    for name in [
-        "study-dagger.toml",
-        "study-default.toml",
-        "study-faults.toml",
-        "study-quick.toml",
-        "study-risk-tracks.toml",
-        "study-risk.toml",
-        "study-sensor.toml",
-        "study-spread-ovals.toml",
-        "study-spread.toml",
-        "study-takeover.toml",
-    ] {
+    for name in STUDY_CONFIGS {
         let c = bayesteer::study::config::StudyConfig::from_toml(&read(name), name).unwrap();
         c.validate().unwrap_or_else(|e| panic!("{name}: {e:#}"));
     }
