@@ -28,6 +28,7 @@ pub mod figures;
 pub mod grid;
 pub mod local;
 pub mod metrics;
+pub mod model_source;
 pub mod models;
 pub mod report;
 pub mod runner;
