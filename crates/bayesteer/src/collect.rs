@@ -318,7 +318,10 @@ pub fn collect_with(
         ("job".to_string(), serde_json::to_string(job)?),
     ]);
     if tracks.len() > 1 {
-        meta_extra.insert("tracks".to_string(), serde_json::to_string(&names)?);
+        meta_extra.insert(
+            crate::seen_tracks::TRACKS_KEY.to_string(),
+            serde_json::to_string(&names)?,
+        );
     }
     meta_extra.extend(extra.clone());
     let meta = LogMetadata {

@@ -384,9 +384,7 @@ fn check_start(job: &DaggerJob, start: &DaggerStart) -> Result<(u64, f64)> {
     // named as `train` names a model's tracks
     let mut tracks: Vec<String> = Vec::new();
     for f in &data.rows_per_file {
-        if !tracks.contains(&f.metadata.track) {
-            tracks.push(f.metadata.track.clone());
-        }
+        crate::seen_tracks::add_dataset_tracks(&mut tracks, &f.metadata);
     }
     if tracks != meta.train_tracks {
         bail!(

@@ -33,6 +33,7 @@ pub mod recommended;
 pub mod reproduce;
 pub mod risk;
 pub mod scene;
+pub mod seen_tracks;
 pub mod study;
 pub mod tables;
 pub mod takeover_check;

@@ -159,9 +159,7 @@ pub fn train_warm(
     meta.calibration = calibration;
     meta.program_version = crate::VERSION.to_string();
     for f in &data.rows_per_file {
-        if !meta.train_tracks.contains(&f.metadata.track) {
-            meta.train_tracks.push(f.metadata.track.clone());
-        }
+        crate::seen_tracks::add_dataset_tracks(&mut meta.train_tracks, &f.metadata);
     }
     model
         .save(&job.out, &meta, job.force)

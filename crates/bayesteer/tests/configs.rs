@@ -38,7 +38,7 @@ fn train_config_is_what_reproduce_trains_with() {
 }
 
 /// The study configs in configs/, each covered by the test below.
-const STUDY_CONFIGS: [&str; 10] = [
+const STUDY_CONFIGS: [&str; 11] = [
     "study-dagger.toml",
     "study-default.toml",
     "study-faults.toml",
@@ -49,6 +49,7 @@ const STUDY_CONFIGS: [&str; 10] = [
     "study-spread-ovals.toml",
     "study-spread.toml",
     "study-takeover.toml",
+    "study-wide.toml",
 ];
 
 /// The other configs, each covered by a test of this file.
@@ -171,11 +172,11 @@ fn seen_tracks_table() -> String {
         let c = StudyConfig::from_toml(&read(&name), &name).unwrap();
         for (model, src) in &c.models {
             let (kind, how, tracks) = match (&src.train, &src.dagger, &src.risk) {
-                (Some(t), _, _) => (t.kind, "imitation".to_string(), t.track.clone()),
+                (Some(t), _, _) => (t.kind, "imitation".to_string(), t.tracks_label()),
                 (None, Some(d), _) => (
                     d.kind,
                     format!("DAgger, {} iterations", d.iterations),
-                    d.track.clone(),
+                    d.train_source().tracks_label(),
                 ),
                 // A predictor's model: the other model's network, and the
                 // predictor's rollouts, which are training data too.
@@ -184,21 +185,20 @@ fn seen_tracks_table() -> String {
                         continue;
                     };
                     let rollouts = if r.tracks.is_empty() {
-                        t.track.clone()
+                        t.tracks().join(", ")
                     } else {
-                        r.tracks.join(",")
+                        r.tracks.join(", ")
                     };
                     (
                         t.kind,
                         format!("{}'s network + failure predictor", r.model),
-                        format!("{} (predictor's rollouts: {rollouts})", t.track),
+                        format!("{} (predictor's rollouts: {rollouts})", t.tracks_label()),
                     )
                 }
                 (None, None, None) => continue,
             };
             md.push_str(&format!(
-                "| `configs/{name}` | {model} | {kind} | {how} | {} |\n",
-                tracks.replace(',', ", ")
+                "| `configs/{name}` | {model} | {kind} | {how} | {tracks} |\n"
             ));
         }
     }

@@ -276,3 +276,50 @@ fn a_fault_scenario_hands_over_at_once_under_every_estimator_and_rule() {
     let job = json(out.join("cells/nan-at-2/longmere/bnn-moments-std/r0/job.json"));
     assert_eq!(job["estimator"], "moments");
 }
+
+/// A model the study trains on several tracks and their variants (two
+/// project tracks, width x0.9, mirrored; no lap of either as it is):
+/// its file names every variant it saw, and a study that drives one of
+/// the real tracks behind them is refused before any cell runs.
+#[test]
+fn a_model_trained_on_track_variants_is_never_tested_on_their_tracks() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = tiny()
+        .replace("[\"longmere\", \"adder-pass\"]", "[\"longmere\"]")
+        .replace("[\"bnn-cov\", \"bnn-alone\"]", "[\"bnn-alone\"]")
+        .replace("repeats = 2", "repeats = 1")
+        .replace(
+            "track = \"oakfield\"",
+            "track = \"oakfield,adder-pass\"\nwidth_scales = [0.9]\nmirror = true",
+        );
+    let first = dir.path().join("first");
+    let config = StudyConfig::from_toml(&text, "variants").unwrap();
+    assert_eq!(run(&config, &first, 1, false).unwrap(), 1);
+    let model = first.join("models/bnn.safetensors");
+    let (_, meta) = bayesteer_bnn::Model::load(&model).unwrap();
+    assert_eq!(
+        meta.train_tracks,
+        [
+            "oakfield [width x0.9]",
+            "oakfield [width x0.9, mirrored]",
+            "adder-pass [width x0.9]",
+            "adder-pass [width x0.9, mirrored]",
+        ]
+    );
+    for track in ["oakfield", "adder-pass"] {
+        let out = dir.path().join(track);
+        let bad = format!(
+            "tracks = [\"{track}\"]\ncontrollers = [\"bnn-alone\"]\n[models.bnn]\nfile = {:?}\n",
+            model.display().to_string()
+        );
+        let e = run(
+            &StudyConfig::from_toml(&bad, "bad").unwrap(),
+            &out,
+            1,
+            false,
+        );
+        let e = format!("{:#}", e.expect_err(track));
+        assert!(e.contains(track) && e.contains("training data"), "{e}");
+        assert!(!out.join("cells").exists(), "{track}: a cell ran");
+    }
+}

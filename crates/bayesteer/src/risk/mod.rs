@@ -13,8 +13,9 @@
 //! figures.
 //!
 //! Only the training tracks: by default the model's own
-//! (`train_tracks`); the tracks used are stored with the predictor, and a
-//! study refuses to test on them as it does on the training tracks.
+//! (`train_tracks`, without their width and mirror variants); the tracks
+//! used are stored with the predictor, and a study refuses to test on them
+//! as it does on the training tracks.
 
 mod resolve;
 mod rollout;
@@ -237,7 +238,7 @@ pub fn train_risk(job: &TrainRiskJob, say: &mut dyn FnMut(&str)) -> Result<RiskS
                 job.model.display()
             );
         }
-        meta.train_tracks.clone()
+        crate::seen_tracks::base_tracks(&meta.train_tracks)
     } else {
         job.tracks.clone()
     };

@@ -125,6 +125,11 @@ pub struct DaggerSource {
     pub dropout_rate: Option<f64>,
     /// Training track(s), comma separated (never a study's test track).
     pub track: String,
+    /// Factors on each training track's width, one set of laps each
+    /// (default `[1]`, the track as it is).
+    pub width_scales: Vec<f64>,
+    /// Also lap the mirror image of every training track and width.
+    pub mirror: bool,
     /// Expert cruise speeds, mph, one lap each per track and iteration.
     pub speeds_mph: Vec<f64>,
     /// Record every this many ticks.
@@ -157,6 +162,8 @@ impl Default for DaggerSource {
             members: t.members,
             dropout_rate: t.dropout_rate,
             track: t.track,
+            width_scales: t.width_scales,
+            mirror: t.mirror,
             speeds_mph: t.speeds_mph,
             every: t.every,
             hidden: t.hidden,
@@ -178,6 +185,8 @@ impl DaggerSource {
             members: self.members,
             dropout_rate: self.dropout_rate,
             track: self.track.clone(),
+            width_scales: self.width_scales.clone(),
+            mirror: self.mirror,
             speeds_mph: self.speeds_mph.clone(),
             every: self.every,
             hidden: self.hidden.clone(),
@@ -194,6 +203,8 @@ impl DaggerSource {
         DaggerJob {
             collect: CollectJob {
                 track: self.track.clone(),
+                width_scales: self.width_scales.clone(),
+                mirror: self.mirror,
                 speeds_mph: self.speeds_mph.clone(),
                 every: self.every,
                 seed,
@@ -225,8 +236,14 @@ pub struct TrainSource {
     pub members: Option<usize>,
     /// Dropout rate of a `dropout` model (default: the library's, 0.1).
     pub dropout_rate: Option<f64>,
-    /// Training track (never one of the study's test tracks).
+    /// Training track(s), comma separated (never a study's test track).
     pub track: String,
+    /// Factors on each training track's width, one set of runs each
+    /// (default `[1]`, the track as it is).
+    pub width_scales: Vec<f64>,
+    /// Also drive the mirror image of every training track and width
+    /// (the scans and the steering mirrored with it).
+    pub mirror: bool,
     /// Expert cruise speeds, mph, one run each.
     pub speeds_mph: Vec<f64>,
     /// Record every this many ticks.
@@ -246,6 +263,8 @@ impl Default for TrainSource {
             members: None,
             dropout_rate: None,
             track: "torcs:forza".into(),
+            width_scales: vec![1.0],
+            mirror: false,
             speeds_mph: vec![40.0, 50.0, 60.0, 70.0],
             every: 5,
             hidden: bayesteer_bnn::PAPER_HIDDEN.to_vec(),
@@ -259,6 +278,26 @@ impl TrainSource {
     /// The training tracks: `track` split at commas.
     pub fn tracks(&self) -> Vec<&str> {
         self.track.split(',').map(str::trim).collect()
+    }
+
+    /// The training tracks as a table names them: `a, b`, then the width
+    /// factors and the mirror image when the laps are not only of the
+    /// tracks as they are, e.g. `a, b (width x0.8, x1.4; mirrored)`.
+    pub fn tracks_label(&self) -> String {
+        let mut variants = Vec::new();
+        if self.width_scales != [1.0] {
+            let scales: Vec<String> = self.width_scales.iter().map(|k| format!("x{k}")).collect();
+            variants.push(format!("width {}", scales.join(", ")));
+        }
+        if self.mirror {
+            variants.push("mirrored".to_string());
+        }
+        let tracks = self.tracks().join(", ");
+        if variants.is_empty() {
+            tracks
+        } else {
+            format!("{tracks} ({})", variants.join("; "))
+        }
     }
 
     /// The training settings of a study's model from `seed` (the paper's
@@ -284,6 +323,14 @@ impl TrainSource {
         }
         for &v in &self.speeds_mph {
             finite(&format!("{field}.speeds_mph"), v)?;
+        }
+        if self.width_scales.is_empty() {
+            bail!("{field}.width_scales: give at least one factor (1 keeps the width)");
+        }
+        for &k in &self.width_scales {
+            if !(k.is_finite() && k > 0.0) {
+                bail!("{field}.width_scales: {k} is not a positive factor");
+            }
         }
         if self.every == 0 || self.epochs == 0 {
             bail!("{field}: every and epochs must be at least 1");
@@ -318,5 +365,47 @@ impl ModelSource {
         } else {
             "train"
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn width_variants_are_checked_and_named() {
+        let plain = TrainSource::default();
+        assert_eq!(plain.tracks_label(), "torcs:forza");
+        let wide = TrainSource {
+            track: "torcs:forza, oakfield".into(),
+            width_scales: vec![1.0, 1.6],
+            mirror: true,
+            ..TrainSource::default()
+        };
+        wide.check("models.w.train").unwrap();
+        assert_eq!(
+            wide.tracks_label(),
+            "torcs:forza, oakfield (width x1, x1.6; mirrored)"
+        );
+        for bad in [vec![], vec![1.0, 0.0], vec![f64::NAN]] {
+            let t = TrainSource {
+                width_scales: bad.clone(),
+                ..TrainSource::default()
+            };
+            let e = t.check("models.w.train").unwrap_err().to_string();
+            assert!(e.contains("models.w.train.width_scales"), "{bad:?}: {e}");
+        }
+        // DAgger's sections carry the variants into its laps.
+        let d = DaggerSource {
+            width_scales: vec![1.4],
+            mirror: true,
+            ..DaggerSource::default()
+        };
+        assert_eq!(d.train_source().width_scales, [1.4]);
+        let job = d.job(0, WorldParams::default(), 10, PathBuf::from("x"));
+        assert_eq!(
+            (job.collect.width_scales, job.collect.mirror),
+            (vec![1.4], true)
+        );
     }
 }

@@ -94,12 +94,17 @@ fn train_model(
     std::fs::create_dir_all(&dir)?;
     let seed = job.config.seed;
     say(&format!(
-        "models.{name}: PID on {} at {:?} mph",
-        t.track, t.speeds_mph
+        "models.{name}: PID on {} (width x {:?}{}) at {:?} mph",
+        t.track,
+        t.width_scales,
+        if t.mirror { ", and mirrored" } else { "" },
+        t.speeds_mph
     ));
     let collected = collect(
         &CollectJob {
             track: t.track.clone(),
+            width_scales: t.width_scales.clone(),
+            mirror: t.mirror,
             speeds_mph: t.speeds_mph.clone(),
             every: t.every,
             seed,
@@ -114,7 +119,7 @@ fn train_model(
     if let Some(r) = collected.runs.iter().find(|r| r.crash_s.is_some()) {
         bail!(
             "models.{name}: the expert crashed on {} at {} mph; the data would be unusable",
-            t.track,
+            r.track,
             r.speed_mph
         );
     }

@@ -264,8 +264,9 @@ pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
                 file.display()
             );
         }
+        let seen = crate::seen_tracks::base_tracks(&meta.train_tracks);
         for (spec, display) in &tracks {
-            if meta.train_tracks.contains(display) {
+            if seen.contains(display) {
                 bail!(
                     "tracks: `{spec}` is in the training data of models.{name} ({}); a study must \
                      not test on its training tracks",
