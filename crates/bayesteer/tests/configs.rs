@@ -38,10 +38,11 @@ fn train_config_is_what_reproduce_trains_with() {
 }
 
 /// The study configs in configs/, each covered by the test below.
-const STUDY_CONFIGS: [&str; 11] = [
+const STUDY_CONFIGS: [&str; 12] = [
     "study-dagger.toml",
     "study-default.toml",
     "study-faults.toml",
+    "study-hand-back.toml",
     "study-quick.toml",
     "study-risk-tracks.toml",
     "study-risk.toml",
