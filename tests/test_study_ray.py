@@ -156,11 +156,50 @@ def test_the_command_line_joins_a_cluster_by_address(cluster, local, tmp_path) -
     assert "results in" in proc.stdout
     assert f"[1/1] {GRID[0]}:" in proc.stderr, proc.stderr
     assert (out / "results.csv").read_bytes() == (local / "results.csv").read_bytes()
+    # `--ray auto` joins the cluster RAY_ADDRESS names.
+    (out / "cells" / GRID[1] / "result.json").unlink()
+    proc = subprocess.run(
+        [*cmd, "--resume", "--ray", "auto"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "RAY_ADDRESS": cluster},
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert f"[1/1] {GRID[1]}:" in proc.stderr, proc.stderr
+    assert (out / "results.csv").read_bytes() == (local / "results.csv").read_bytes()
     # Refused without overwriting, and bad options, with the reason.
     proc = subprocess.run([*cmd, "--ray", cluster], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 1 and "--force" in proc.stderr, proc.stderr
     proc = subprocess.run([*cmd, "--jobs", "-1"], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "--jobs" in proc.stderr, proc.stderr
+
+
+class _FakeRay:
+    """What `_connect` asks of Ray: whether it is connected, and init's arguments."""
+
+    def __init__(self) -> None:
+        self.calls: list[dict[str, object]] = []
+
+    def is_initialized(self) -> bool:
+        return False
+
+    def init(self, **kwargs: object) -> None:
+        self.calls.append(kwargs)
+
+
+def test_auto_joins_ray_address_else_starts_a_local_cluster(monkeypatch) -> None:
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    fake = _FakeRay()
+    assert _ray._connect(fake, "auto", 2, False)
+    # no RAY_ADDRESS: a local cluster of --jobs CPUs
+    assert fake.calls[0]["address"] == "local" and fake.calls[0]["num_cpus"] == 2
+    monkeypatch.setenv("RAY_ADDRESS", "10.0.0.1:6379")
+    _ray._connect(fake, "auto", 2, False)
+    # RAY_ADDRESS set: Ray's own lookup (address None reads it), no local cluster
+    assert fake.calls[1]["address"] is None and "num_cpus" not in fake.calls[1]
+    _ray._connect(fake, "10.0.0.2:6379", 2, False)
+    assert fake.calls[2]["address"] == "10.0.0.2:6379"
 
 
 def test_bad_ray_arguments_are_refused_before_anything_runs(tmp_path) -> None:
