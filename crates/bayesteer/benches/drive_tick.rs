@@ -7,6 +7,12 @@
 //! wheel (a `std:0` trigger hands over on the first tick and never back:
 //! the BNN still predicts for the supervisor, the MPC solves its QP) and
 //! every tick written to drive.mcap, as a supervised drive in manual does.
+//!
+//! The BNN is the one a user drives when `BAYESTEER_BENCH_MODELS` names a
+//! folder holding `bnn.safetensors` (e.g. trained like `reproduce` does on
+//! a Forza dataset, as crates/bnn's predict bench reads it); otherwise a
+//! synthetic paper-shaped BNN (the kernel's speed depends a little on the
+//! weights: it skips units a ReLU switched off in every sample).
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -39,8 +45,16 @@ fn etrack4() -> String {
     "longmere".into()
 }
 
-/// A paper-shaped BNN: its speed is what counts here, not its driving.
+/// The real BNN of `BAYESTEER_BENCH_MODELS`, or a synthetic paper-shaped one.
 fn model() -> (Model, ModelMetadata) {
+    if let Some(dir) = std::env::var_os("BAYESTEER_BENCH_MODELS") {
+        let path = PathBuf::from(dir).join("bnn.safetensors");
+        if path.exists() {
+            eprintln!("bench model: {}", path.display());
+            return Model::load(&path).expect("the bench's BNN");
+        }
+    }
+    eprintln!("bench model: synthetic BNN (set BAYESTEER_BENCH_MODELS for a real one)");
     synthetic_bnn(512, &paper_layer_sizes(19))
 }
 
