@@ -281,6 +281,13 @@ class TickLog(TypedDict):
     cov: _F64
     #: the failure predictor's probability (NaN unless a ``risk`` trigger)
     risk: _F64
+    #: the ensemble's disagreement (NaN for the other kinds)
+    disagreement: _F64
+    #: the BNN's mutual information, nats (NaN for the other kinds)
+    mutual_information: _F64
+    #: input novelty (NaN unless the drive asked for ``novelty=True``)
+    novelty_mahalanobis: _F64
+    novelty_knn: _F64
     odd_count: npt.NDArray[np.uint32]
     odd_total: npt.NDArray[np.uint64]
     triggered: _Bool

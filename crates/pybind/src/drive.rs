@@ -33,6 +33,10 @@ pub(crate) fn ticks_dict(py: Python<'_>, t: TickLog) -> PyResult<Bound<'_, PyDic
         ("std", t.std),
         ("cov", t.cov),
         ("risk", t.risk),
+        ("disagreement", t.disagreement),
+        ("mutual_information", t.mutual_information),
+        ("novelty_mahalanobis", t.novelty_mahalanobis),
+        ("novelty_knn", t.novelty_knn),
     ] {
         d.set_item(k, v.into_pyarray(py))?;
     }

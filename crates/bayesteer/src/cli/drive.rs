@@ -116,6 +116,11 @@ pub struct DriveSettings {
     /// every --log-every-th tick): memory stays flat on drives of hours.
     #[arg(long)]
     no_ticks: bool,
+    /// Score each scan's input novelty (ticks.csv's novelty_mahalanobis and
+    /// novelty_knn, the distances to the training scans the model file
+    /// holds).
+    #[arg(long)]
+    novelty: bool,
     /// Replace existing outputs.
     #[arg(long)]
     force: bool,
@@ -150,6 +155,7 @@ impl DriveSettings {
             faults: self.faults.clone(),
             unreadable_scan: self.unreadable_scan,
             keep_ticks: !self.no_ticks,
+            novelty: self.novelty,
             out,
             log_every: self.log_every,
             log_encoding: self.log_encoding,

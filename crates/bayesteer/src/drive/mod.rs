@@ -130,6 +130,17 @@ pub struct DriveJob {
     /// driver changes (the outcome's and Python's ticks keep all of them).
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub ticks_csv_every: u32,
+    /// Score every scan's input novelty (ticks.csv's
+    /// `novelty_mahalanobis` and `novelty_knn`; NaN when off): the model
+    /// file must hold novelty statistics (every `train` since they exist
+    /// writes them). Off by default: the k-NN distance costs a few
+    /// microseconds a tick.
+    #[serde(default, skip_serializing_if = "is_no")]
+    pub novelty: bool,
+}
+
+fn is_no(v: &bool) -> bool {
+    !*v
 }
 
 fn one() -> u32 {
@@ -226,6 +237,7 @@ impl Default for DriveJob {
             unreadable_scan: UnreadableScan::Hold,
             keep_ticks: true,
             ticks_csv_every: 1,
+            novelty: false,
         }
     }
 }

@@ -45,6 +45,18 @@ pub struct TickLog {
     /// Whether the safety driver's fallback steered this tick (the MPC's
     /// solve failed and its PID stood in).
     pub safety_fallback: Vec<bool>,
+    /// The ensemble's disagreement: the population std of its members'
+    /// outputs (NaN for the other kinds, or an impossible scan).
+    pub disagreement: Vec<f64>,
+    /// The BNN's mutual information between output and weights, nats (NaN
+    /// for the other kinds, or an impossible scan).
+    pub mutual_information: Vec<f64>,
+    /// Mahalanobis distance of the scan to the training scans (NaN unless
+    /// the job scores novelty, or an impossible scan).
+    pub novelty_mahalanobis: Vec<f64>,
+    /// Mean distance to the nearest training scans of the model's
+    /// subsample (NaN as `novelty_mahalanobis`).
+    pub novelty_knn: Vec<f64>,
 }
 
 impl TickLog {
@@ -69,7 +81,8 @@ impl TickLog {
     pub fn to_csv_every(&self, every: usize) -> String {
         let every = every.max(1);
         let mut out = String::from(
-            "tick,time_s,s,x,y,track_pos,speed_mps,steer,mean,std,cov,risk,odd_count,odd_total,triggered,manual,safety_fallback\n",
+            "tick,time_s,s,x,y,track_pos,speed_mps,steer,mean,std,cov,risk,odd_count,odd_total,triggered,manual,safety_fallback,\
+             disagreement,mutual_information,novelty_mahalanobis,novelty_knn\n",
         );
         let n = self.len();
         for i in 0..n {
@@ -78,7 +91,8 @@ impl TickLog {
                 continue;
             }
             out.push_str(&format!(
-                "{},{:.3},{:.3},{:.3},{:.3},{:.5},{:.3},{:.5},{:.6},{:.6},{:.3},{:.5},{},{},{},{},{}\n",
+                "{},{:.3},{:.3},{:.3},{:.3},{:.5},{:.3},{:.5},{:.6},{:.6},{:.3},{:.5},{},{},{},{},{},\
+                 {:.6},{:.6},{:.4},{:.4}\n",
                 self.tick[i],
                 self.time[i],
                 self.s[i],
@@ -96,6 +110,10 @@ impl TickLog {
                 u8::from(self.triggered[i]),
                 u8::from(self.manual[i]),
                 u8::from(self.safety_fallback[i]),
+                self.disagreement[i],
+                self.mutual_information[i],
+                self.novelty_mahalanobis[i],
+                self.novelty_knn[i],
             ));
         }
         out
@@ -123,6 +141,10 @@ mod tests {
                 &mut t.std,
                 &mut t.cov,
                 &mut t.risk,
+                &mut t.disagreement,
+                &mut t.mutual_information,
+                &mut t.novelty_mahalanobis,
+                &mut t.novelty_knn,
             ] {
                 c.push(0.0);
             }

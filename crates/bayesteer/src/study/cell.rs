@@ -115,11 +115,26 @@ pub struct AloneTrace {
     pub std: Vec<f64>,
     /// |CoV| at those ticks, percent.
     pub abs_cov: Vec<f64>,
+    /// The estimator's own signals at those ticks, where it gives them
+    /// (ensemble: `disagreement`; BNN: `mutual_information`; any model
+    /// with novelty statistics: `novelty_mahalanobis`, `novelty_knn`), in
+    /// that order; absent signals are left out.
+    #[serde(default)]
+    pub signals: Vec<TraceSignal>,
     /// The first time the car crashed or left the track (|trackPos| > 1),
     /// s; none if it did neither.
     pub failure_time: Option<f64>,
     /// The offline sweep.
     pub sweep: Vec<SweepPoint>,
+}
+
+/// One of an estimator's own signals along an alone drive.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TraceSignal {
+    /// Its name, a ticks.csv column.
+    pub name: String,
+    /// Its value at the trace's ticks.
+    pub values: Vec<f64>,
 }
 
 /// A finished cell.
@@ -242,6 +257,8 @@ pub fn run_cell_in(
         log_encoding: spec.log_encoding,
         force: true,
         safety_only: c.is_expert(),
+        // a network-alone drive's trace scores the scans' novelty too
+        novelty: c.is_alone() && model.novelty_stats().is_some(),
         ..DriveJob::default()
     };
     spec.scenario.apply(&mut job);
@@ -318,10 +335,31 @@ pub fn alone_trace(
             )?);
         }
     }
+    let picked: Vec<usize> = picked.collect();
+    let signals = [
+        ("disagreement", &ticks.disagreement),
+        ("mutual_information", &ticks.mutual_information),
+        ("novelty_mahalanobis", &ticks.novelty_mahalanobis),
+        ("novelty_knn", &ticks.novelty_knn),
+    ]
+    .into_iter()
+    // a signal the estimator gives is finite wherever the std is
+    .filter(|(_, column)| {
+        picked
+            .iter()
+            .all(|&i| column.get(i).is_some_and(|v| v.is_finite()))
+    })
+    .filter(|_| !picked.is_empty())
+    .map(|(name, column)| TraceSignal {
+        name: name.into(),
+        values: picked.iter().map(|&i| column[i]).collect(),
+    })
+    .collect();
     Ok(AloneTrace {
-        time: picked.clone().map(|i| ticks.time[i]).collect(),
-        std: picked.clone().map(|i| ticks.std[i]).collect(),
-        abs_cov: picked.map(|i| ticks.cov[i].abs()).collect(),
+        time: picked.iter().map(|&i| ticks.time[i]).collect(),
+        std: picked.iter().map(|&i| ticks.std[i]).collect(),
+        abs_cov: picked.iter().map(|&i| ticks.cov[i].abs()).collect(),
+        signals,
         failure_time,
         sweep: points,
     })

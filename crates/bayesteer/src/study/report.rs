@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use super::cell::{CellFailure, CellResult};
 use super::controller::Controller;
-use super::figures::tradeoff;
+use super::figures::{failure_prediction, tradeoff};
 use super::grid::Grid;
 use super::metrics::Rate;
 use super::runner::{ModelInfo, StudyPlan};
@@ -240,6 +240,18 @@ fn readme(
         100.0 * ALARM_PRECISION
     );
     markdown(&mut s, &PREDICTION_COLUMNS, &study.prediction);
+    for grid in Grid::ALL {
+        if study
+            .prediction
+            .iter()
+            .any(|p| p.grid == grid && p.auroc.is_some())
+        {
+            let _ = writeln!(
+                s,
+                "\n![failure prediction, {grid} grid](figures/failure_prediction_{grid}.png)"
+            );
+        }
+    }
     s.push_str("\n## Crashes\n\n");
     markdown(&mut s, &CRASH_COLUMNS, &study.crashes);
     s.push_str(
@@ -436,6 +448,10 @@ pub fn write_report(
         for sc in &plan.scenarios {
             tradeoff(grid, &sc.name, &plan.controllers, table)
                 .save_png(&out.join(format!("figures/tradeoff_{grid}_{}.png", sc.name)))?;
+        }
+        let scenarios: Vec<String> = plan.scenarios.iter().map(|s| s.name.clone()).collect();
+        if let Some(fig) = failure_prediction(grid, &scenarios, table) {
+            fig.save_png(&out.join(format!("figures/failure_prediction_{grid}.png")))?;
         }
     }
     Ok(())

@@ -281,6 +281,11 @@ impl DriveSession {
             .predictor_with(job.seed, job.estimator)
             .with_context(|| format!("{}", job.model.display()))?;
         predictor.reserve(1, samples_per_tick);
+        if job.novelty {
+            predictor
+                .set_novelty(model, true)
+                .with_context(|| format!("novelty of {}", job.model.display()))?;
+        }
         Ok(DriveSession {
             model_kind: model.kind(),
             speed: CarDrivers::for_car(&params.car, cruise).speed_controller()?,
@@ -488,6 +493,20 @@ impl DriveSession {
             tl.triggered.push(out.triggered);
             tl.manual.push(manual);
             tl.safety_fallback.push(fell_back);
+            // the held prediction's signals are not a measurement of this scan
+            let signal = |v: Option<f32>| {
+                if out.sensor.is_some() || hold || self.job.safety_only {
+                    f64::NAN
+                } else {
+                    v.map_or(f64::NAN, f64::from)
+                }
+            };
+            let sig = &self.prediction.signals;
+            tl.disagreement.push(signal(sig.disagreement));
+            tl.mutual_information.push(signal(sig.mutual_information));
+            tl.novelty_mahalanobis
+                .push(signal(sig.novelty.map(|n| n.mahalanobis)));
+            tl.novelty_knn.push(signal(sig.novelty.map(|n| n.knn)));
         }
         self.abs_track_pos_sum += tp.abs();
         self.max_abs_track_pos = self.max_abs_track_pos.max(tp.abs());
