@@ -38,9 +38,10 @@ fn train_config_is_what_reproduce_trains_with() {
 }
 
 /// The study configs in configs/, each covered by the test below.
-const STUDY_CONFIGS: [&str; 12] = [
+const STUDY_CONFIGS: [&str; 13] = [
     "study-dagger.toml",
     "study-default.toml",
+    "study-estimators.toml",
     "study-faults.toml",
     "study-hand-back.toml",
     "study-quick.toml",
