@@ -183,3 +183,39 @@ fn without_traction_control_or_tyre_envelope_the_mpc_fails_somewhere() {
         "the takeover states no longer test anything"
     );
 }
+
+/// `recovering()` is what vetoes a hand-back: true from `take_over` while
+/// the driver brakes and recovers the line, false once it has, and false
+/// after `reset` or without a takeover.
+#[test]
+fn a_driver_reports_recovering_from_its_takeover_until_it_has_recovered() {
+    let track = Arc::new(builtin::load("longmere").expect("longmere"));
+    let (mut pid, mut mpc) = drivers();
+    for driver in [&mut pid as &mut dyn Driver, &mut mpc] {
+        driver.reset();
+        assert!(!driver.recovering(), "{}: no takeover yet", driver.name());
+        let mut w = World::new(Arc::clone(&track), WorldParams::default()).expect("world");
+        // half the half width off, heading away from the line, above the
+        // 60 mph cruise
+        w.reset(100.0, 0.25 * track.width(), 0.1, mph(66.0))
+            .expect("reset");
+        assert!(driver.take_over(), "{}", driver.name());
+        assert!(driver.recovering(), "{}: recovering from the takeover", driver.name());
+        let mut recovered_at = None;
+        while w.time() < 10.0 {
+            let action = driver.act(&w.observation());
+            let ev = w.step(action).expect("an action in range");
+            assert!(ev.crash.is_none(), "{}: crashed", driver.name());
+            match (recovered_at, driver.recovering()) {
+                (None, false) => recovered_at = Some(w.time()),
+                (Some(t), true) => panic!("{}: recovering again after {t} s", driver.name()),
+                _ => {}
+            }
+        }
+        let t = recovered_at.unwrap_or_else(|| panic!("{}: never recovered", driver.name()));
+        assert!(t > 0.1, "{}: recovered at once ({t} s)", driver.name());
+        assert!(driver.take_over() && driver.recovering());
+        driver.reset();
+        assert!(!driver.recovering(), "{}: reset ends the takeover", driver.name());
+    }
+}

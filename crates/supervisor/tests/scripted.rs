@@ -272,3 +272,55 @@ fn the_summary_goes_into_json_and_back() {
     back.mean_std = s.mean_std;
     assert_eq!(back, s);
 }
+
+/// `agree`: the wheel goes back only after K consecutive manual ticks on
+/// which the trigger is clear, the network's steering is within the
+/// tolerance of the safety driver's and the road ahead is straight, with
+/// the safety driver not busy; a tick failing any of these restarts the
+/// count.
+#[test]
+fn agree_gives_back_only_after_k_agreeing_straight_ticks_with_the_driver_not_busy() {
+    use bayesteer_supervisor::{HandBack, TickContext, TickMetrics};
+    let mut sup = Supervisor::new(SupervisorConfig {
+        trigger: "std:0.1".parse().unwrap(),
+        hand_back: "agree:0.05:0.01".parse::<HandBack>().unwrap(),
+        ..SupervisorConfig::default()
+    })
+    .unwrap();
+    let wide = TickMetrics::from_samples(&WIDE).unwrap();
+    // the network proposes 0.2 on every clear tick
+    let narrow = TickMetrics::from_samples(&NARROW).unwrap();
+    let mut next = 0u64;
+    let mut feed = |n: u64, m: TickMetrics, safety: f64, curvature: f64, busy: bool| {
+        let ctx = TickContext {
+            safety_steer: Some(safety),
+            curvature_ahead: Some(curvature),
+            safety_busy: busy,
+            risk: None,
+        };
+        (0..n)
+            .map(|_| {
+                let t = next;
+                next += 1;
+                sup.tick_with(t, t as f64, m, &ctx).unwrap()
+            })
+            .collect::<Vec<_>>()
+    };
+    let out = feed(50, wide, 0.2, 0.0, false);
+    assert_eq!(out[49].mode, Mode::Manual);
+    // clear, straight, but the safety driver steers 0.0 against the
+    // network's 0.2: no agreement however long
+    no_events(&feed(200, narrow, 0.0, 0.0, false), Mode::Manual);
+    // agreeing within 0.05, in a curve of 0.02 1/m: not yet
+    no_events(&feed(200, narrow, 0.17, 0.02, false), Mode::Manual);
+    // agreeing on a straight for 49 ticks, then one tick the safety driver
+    // is still recovering: the count restarts
+    no_events(&feed(49, narrow, 0.17, 0.0, false), Mode::Manual);
+    no_events(&feed(1, narrow, 0.2, 0.0, true), Mode::Manual);
+    no_events(&feed(49, narrow, 0.23, 0.0, false), Mode::Manual);
+    let out = feed(1, narrow, 0.2, 0.0, false);
+    let e = out[0].event.expect("the wheel back on the 50th agreeing tick");
+    assert_eq!((e.tick, e.from, e.to), (549, Mode::Manual, Mode::Autonomous));
+    assert_eq!(e.reason, Reason::TriggerClear { ticks: 50 });
+    assert_eq!(out[0].mode, Mode::Autonomous);
+}
