@@ -63,6 +63,39 @@ fn collect_train_drive_eval_produce_every_file() {
     assert!(table.contains("kestrel-ridge"));
 }
 
+/// The BNN's moments agree with Monte Carlo (20,000 samples) on real scans:
+/// the fixture BNN's own training scans of oakfield. Not exactly (the
+/// propagation takes a layer's units as independent): the stated
+/// tolerances are what a trigger on either std can live with.
+#[test]
+fn moments_agree_with_monte_carlo_on_real_scans() {
+    let (model, _) = bayesteer_bnn::Model::load(Path::new(&path("bnn.safetensors"))).unwrap();
+    let a = bayesteer_bnn::moments_agreement(&model, 100, 20_000, 0).unwrap();
+    eprintln!("{a:?}");
+    assert_eq!((a.scans, a.samples), (100, 20_000));
+    let [m50, m90, _] = a.mean_error_in_std;
+    assert!(
+        m50 < 0.2 && m90 < 0.5,
+        "mean error in MC stds: {:?}",
+        a.mean_error_in_std
+    );
+    let [r10, r50, r90] = a.std_ratio;
+    assert!(
+        (0.8..1.25).contains(&r50) && r10 > 0.5 && r90 < 1.5,
+        "std ratio: {:?}",
+        a.std_ratio
+    );
+    assert!(
+        a.std_correlation > 0.8,
+        "std correlation {}",
+        a.std_correlation
+    );
+    // the DNN has no moments
+    let (dnn, _) = bayesteer_bnn::Model::load(Path::new(&path("dnn.safetensors"))).unwrap();
+    let e = bayesteer_bnn::moments_agreement(&dnn, 10, 100, 0).unwrap_err();
+    assert!(e.to_string().contains("BNN"), "{e}");
+}
+
 /// Every estimator drives under the paper's supervisor: MC dropout and the
 /// ensemble through their samples, the BNN's moments without any.
 #[test]
