@@ -470,6 +470,7 @@ def reproduce(
     verbose: bool = False,
     repeats: int = 1,
     keep_datasets: bool = False,
+    estimators: bool = False,
 ) -> list[ResultRow]: ...
 def study(
     config: str | os.PathLike[str] | dict[str, Any],

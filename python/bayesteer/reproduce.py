@@ -38,13 +38,15 @@ def run(
     verbose: bool = False,
     repeats: int = 1,
     keep_datasets: bool = False,
+    estimators: bool = False,
 ) -> list[dict[str, Any]]:
     """Runs the experiment into ``out`` and returns the rows of its table.
 
     ``repeats`` drives each track and controller that many times with
     different seeds; ``keep_datasets`` keeps the training datasets, which are
     otherwise removed once every drive has run (the same call makes them
-    again, byte for byte).
+    again, byte for byte); ``estimators`` adds a controller per estimator (the
+    BNN's moments, MC dropout and a deep ensemble, calibrated and alone).
     """
     return _reproduce(
         out,
@@ -56,6 +58,7 @@ def run(
         verbose=verbose,
         repeats=repeats,
         keep_datasets=keep_datasets,
+        estimators=estimators,
     )
 
 
@@ -70,6 +73,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--force", action="store_true", help="replace results in a non-empty folder")
     p.add_argument("--repeats", type=int, default=1, help="drives per track and controller")
     p.add_argument("--keep-datasets", action="store_true", help="keep the training datasets")
+    p.add_argument(
+        "--estimators", action="store_true", help="add a controller per estimator (moments, dropout, ensemble)"
+    )
     p.add_argument("-q", "--quiet", action="store_true")
     args = p.parse_args(argv)
     try:
@@ -83,6 +89,7 @@ def main(argv: list[str] | None = None) -> int:
             verbose=not args.quiet,
             repeats=args.repeats,
             keep_datasets=args.keep_datasets,
+            estimators=args.estimators,
         )
     except (BayesteerError, OSError) as e:
         print(f"error: {e}", file=sys.stderr)

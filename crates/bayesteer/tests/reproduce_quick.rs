@@ -1,6 +1,7 @@
 //! `bayesteer reproduce --quick` on the project's tracks: every file is
-//! produced, the table's numbers are those of the drives' own reports, and
-//! the same seed gives the same table.
+//! produced, the table's numbers are those of the drives' own reports, the
+//! same seed gives the same table, and `--estimators` adds a controller per
+//! estimator and changes nothing else.
 
 use std::path::Path;
 use std::process::Command;
@@ -263,4 +264,59 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         others(&readme_b),
         "README.md differs beyond its datasets line"
     );
+
+    // --estimators: the same rows for the paper's controllers, and a row per
+    // estimator's controller on every track, each on its own model file
+    let c = dir.path().join("c");
+    reproduce(&c, &["--estimators"]);
+    let csv_a = std::fs::read_to_string(a.join("results.csv")).unwrap();
+    let csv_c = std::fs::read_to_string(c.join("results.csv")).unwrap();
+    let controller = |l: &str| l.split(',').nth(1).unwrap_or("").to_string();
+    let paper: Vec<String> = csv_a.lines().skip(1).map(controller).collect();
+    let kept: Vec<&str> = csv_c
+        .lines()
+        .enumerate()
+        .filter(|(i, l)| *i == 0 || paper.contains(&controller(l)))
+        .map(|(_, l)| l)
+        .collect();
+    assert_eq!(
+        kept,
+        csv_a.lines().collect::<Vec<_>>(),
+        "--estimators changed a paper row"
+    );
+    let rows_c: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(c.join("results.json")).unwrap()).unwrap();
+    let tracks: std::collections::BTreeSet<&str> =
+        rows_c.iter().filter_map(|r| r["track"].as_str()).collect();
+    for (name, file, estimator) in [
+        ("bnn-moments-std", "models/bnn.safetensors", "moments"),
+        ("dropout-std", "models/dropout.safetensors", "mc"),
+        ("dropout-alone", "models/dropout.safetensors", "mc"),
+        ("ensemble-std", "models/ensemble.safetensors", "mc"),
+        ("ensemble-alone", "models/ensemble.safetensors", "mc"),
+    ] {
+        let mine: Vec<_> = rows_c.iter().filter(|r| r["controller"] == name).collect();
+        assert_eq!(mine.len(), tracks.len(), "{name}: a row per track");
+        for r in mine {
+            assert_eq!(r["model_file"], file, "{name}");
+            assert!(c.join(file).is_file(), "{file}");
+            let job: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(c.join(r["folder"].as_str().unwrap()).join("job.json"))
+                    .unwrap(),
+            )
+            .unwrap();
+            // job.json leaves the default estimator (mc) out
+            assert_eq!(
+                job["estimator"].as_str().unwrap_or("mc"),
+                estimator,
+                "{name}"
+            );
+            // the calibrated ones resolve to the model's own std threshold
+            let trigger = r["trigger"].as_str().unwrap();
+            assert!(
+                trigger == "never" || trigger.starts_with("std:"),
+                "{name}: {trigger}"
+            );
+        }
+    }
 }

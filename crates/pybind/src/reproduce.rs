@@ -14,9 +14,11 @@ use crate::json;
 /// `results.json`). `tracks` is `"auto"`, `"torcs"` or `"project"`; `jobs`
 /// 0 means one drive per core; `repeats` drives per track and controller;
 /// `keep_datasets` keeps the training datasets (removed once every drive
-/// has run otherwise); `verbose` prints each stage to stderr.
+/// has run otherwise); `estimators` adds a controller per estimator (the
+/// BNN's moments, MC dropout and a deep ensemble, calibrated and alone);
+/// `verbose` prints each stage to stderr.
 #[pyfunction]
-#[pyo3(signature = (out, *, tracks="auto", quick=false, seed=0, jobs=0, force=false, verbose=false, repeats=1, keep_datasets=false))]
+#[pyo3(signature = (out, *, tracks="auto", quick=false, seed=0, jobs=0, force=false, verbose=false, repeats=1, keep_datasets=false, estimators=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn reproduce<'py>(
     py: Python<'py>,
@@ -29,6 +31,7 @@ pub fn reproduce<'py>(
     verbose: bool,
     #[pyo3(from_py_with = ints::repeats)] repeats: u32,
     keep_datasets: bool,
+    estimators: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let tracks: TrackSet = tracks
         .parse()
@@ -42,6 +45,7 @@ pub fn reproduce<'py>(
         force,
         repeats,
         keep_datasets,
+        estimators,
     };
     py.detach(|| {
         bayesteer::reproduce::reproduce(&job, &mut |line| {

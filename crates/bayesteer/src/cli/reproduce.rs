@@ -46,6 +46,11 @@ pub struct ReproduceArgs {
     /// data) instead of removing them once every drive has run.
     #[arg(long)]
     keep_datasets: bool,
+    /// Add a controller per estimator: the BNN's moments (one pass) under
+    /// the calibrated std, and MC dropout and a deep ensemble of five, each
+    /// trained on the same data, calibrated and alone.
+    #[arg(long)]
+    estimators: bool,
 }
 
 impl ReproduceArgs {
@@ -54,9 +59,10 @@ impl ReproduceArgs {
         let stages = progress::Stages::new(ctx, "reproduce");
         let mut say = |line: &str| stages.line(line);
         if let Some(path) = &self.sweep {
-            if self.quick || self.tracks.is_some() {
+            if self.quick || self.tracks.is_some() || self.estimators {
                 bail!(
-                    "--sweep takes its tracks, data and training from its config: drop --quick and --tracks"
+                    "--sweep takes its tracks, data, training and controllers from its config: \
+                     drop --quick, --tracks and --estimators"
                 );
             }
             let mut config = SweepConfig::load(path)?;
@@ -74,6 +80,7 @@ impl ReproduceArgs {
             force: self.force,
             repeats: self.repeats,
             keep_datasets: self.keep_datasets,
+            estimators: self.estimators,
         };
         reproduce(&job, &mut say)?;
         println!("results in {}", self.out.join("README.md").display());

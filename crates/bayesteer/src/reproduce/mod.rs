@@ -36,7 +36,7 @@ pub use models::ModelSummary;
 pub use odd::{gaussian_odd_fraction, odd_fraction};
 pub use plan::{
     ControllerPlan, DAGGER_MODEL, DAGGER_RECOMMENDED, DaggerPlan, PAPER_TESTS, PAPER_TRAIN, Plan,
-    TrackSet, plan,
+    TrackSet, imitation_kinds, plan,
 };
 pub use results::{ResultRow, verdicts, write_results};
 pub use sweep::{
@@ -50,7 +50,7 @@ pub use sweep_stats::{
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use bayesteer_bnn::{EpochStats, Kind};
+use bayesteer_bnn::EpochStats;
 use bayesteer_sim::track::catalog::load_track;
 use bayesteer_supervisor::{SupervisorConfig, Trigger};
 use serde::Serialize;
@@ -89,6 +89,9 @@ pub struct ReproduceJob {
     /// removed once every drive has run, since the same command regenerates
     /// them byte for byte and they are most of the folder.
     pub keep_datasets: bool,
+    /// A controller per estimator besides the paper's ([`Plan::with_estimators`]):
+    /// MC dropout and a deep ensemble are trained too.
+    pub estimators: bool,
 }
 
 /// One finished drive of the comparison.
@@ -126,7 +129,10 @@ pub fn reproduce(
     if job.repeats == 0 {
         bail!("--repeats must be at least 1");
     }
-    let plan = plan(job.tracks, job.quick, job.seed)?;
+    let mut plan = plan(job.tracks, job.quick, job.seed)?;
+    if job.estimators {
+        plan = plan.with_estimators();
+    }
     prepare_folder(&job.out, job.force)?;
     if let Some(note) = &plan.note {
         say(note);
@@ -163,7 +169,7 @@ pub fn reproduce(
 
     std::fs::create_dir_all(out.join("models"))?;
     let mut models = Vec::new();
-    for kind in [Kind::Bnn, Kind::Dnn] {
+    for kind in imitation_kinds(plan.estimators) {
         let name = kind.as_str();
         say(&format!(
             "train: {name} ({:?} hidden, up to {} epochs)",
@@ -369,6 +375,7 @@ fn run_one(
             ..SupervisorConfig::default()
         },
         samples: plan.samples,
+        estimator: c.estimator,
         cruise_mph: plan.cruise_mph,
         time_limit_s: plan.time_limit_s,
         seed,

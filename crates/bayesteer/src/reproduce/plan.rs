@@ -3,7 +3,7 @@
 //! controllers, resolved from the command line and saved beside the results.
 
 use anyhow::{Result, bail};
-use bayesteer_bnn::{PAPER_HIDDEN, TrainConfig};
+use bayesteer_bnn::{Estimator, Kind, PAPER_HIDDEN, TrainConfig};
 use bayesteer_sim::track::{builtin, torcs};
 use serde::{Deserialize, Serialize};
 
@@ -66,11 +66,33 @@ pub struct ControllerPlan {
     /// resolved against the model file's stored calibration when the drive
     /// starts.
     pub trigger: String,
+    /// How the model's spread is estimated (`moments`: the BNN's moments
+    /// propagated in one pass).
+    #[serde(default, skip_serializing_if = "is_mc")]
+    pub estimator: Estimator,
     /// A named controller's settings ([`crate::recommended`]): its
     /// estimator, hysteresis, hand-back rule, least manual time and safety
     /// driver replace the plan's defaults.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settings: Option<ControllerSettings>,
+}
+
+fn is_mc(e: &Estimator) -> bool {
+    *e == Estimator::Mc
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
+}
+
+/// The models `reproduce` trains by imitation: the paper's BNN and DNN,
+/// and with `--estimators` MC dropout and a deep ensemble too.
+pub fn imitation_kinds(estimators: bool) -> Vec<Kind> {
+    if estimators {
+        vec![Kind::Bnn, Kind::Dnn, Kind::Dropout, Kind::Ensemble]
+    } else {
+        vec![Kind::Bnn, Kind::Dnn]
+    }
 }
 
 /// How `reproduce` trains its DAgger BNN ([`crate::dagger`]): on the
@@ -125,6 +147,70 @@ pub struct Plan {
     pub seed: u64,
     /// Whether this is the quick variant.
     pub quick: bool,
+    /// With a controller per estimator (`--estimators`): the BNN's moments,
+    /// MC dropout and the deep ensemble, calibrated and alone.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub estimators: bool,
+}
+
+impl Plan {
+    /// The plan with a controller per estimator besides the paper's: the
+    /// BNN's moments under its calibrated std, MC dropout and a deep
+    /// ensemble of five each calibrated and alone (their models trained
+    /// like the others, on the same data).
+    pub fn with_estimators(mut self) -> Plan {
+        if self.estimators {
+            return self;
+        }
+        self.estimators = true;
+        let calibrated = format!("calibrated:{}", self.calibration_alpha);
+        let c = |name: &str, label: &str, model: &str, trigger: &str, estimator| ControllerPlan {
+            name: name.into(),
+            label: label.into(),
+            model: model.into(),
+            trigger: trigger.into(),
+            estimator,
+            settings: None,
+        };
+        self.controllers.extend([
+            c(
+                "bnn-moments-std",
+                "BNN + calibrated std supervisor, moments in one pass",
+                "bnn",
+                &calibrated,
+                Estimator::Moments,
+            ),
+            c(
+                "dropout-std",
+                "MC dropout + calibrated std supervisor",
+                "dropout",
+                &calibrated,
+                Estimator::Mc,
+            ),
+            c(
+                "dropout-alone",
+                "MC dropout alone",
+                "dropout",
+                "never",
+                Estimator::Mc,
+            ),
+            c(
+                "ensemble-std",
+                "Deep ensemble + calibrated std supervisor",
+                "ensemble",
+                &calibrated,
+                Estimator::Mc,
+            ),
+            c(
+                "ensemble-alone",
+                "Deep ensemble alone",
+                "ensemble",
+                "never",
+                Estimator::Mc,
+            ),
+        ]);
+        self
+    }
 }
 
 fn torcs_available() -> bool {
@@ -173,6 +259,7 @@ pub fn plan(set: TrackSet, quick: bool, seed: u64) -> Result<Plan> {
         label: label.into(),
         model: model.into(),
         trigger: trigger.into(),
+        estimator: Estimator::Mc,
         settings: None,
     };
     let recommended = crate::recommended::recommended();
@@ -260,5 +347,6 @@ pub fn plan(set: TrackSet, quick: bool, seed: u64) -> Result<Plan> {
         calibration_alpha: CALIBRATION_ALPHA,
         seed,
         quick,
+        estimators: false,
     })
 }
