@@ -200,7 +200,11 @@ fn a_driver_reports_recovering_from_its_takeover_until_it_has_recovered() {
         w.reset(100.0, 0.25 * track.width(), 0.1, mph(66.0))
             .expect("reset");
         assert!(driver.take_over(), "{}", driver.name());
-        assert!(driver.recovering(), "{}: recovering from the takeover", driver.name());
+        assert!(
+            driver.recovering(),
+            "{}: recovering from the takeover",
+            driver.name()
+        );
         let mut recovered_at = None;
         while w.time() < 10.0 {
             let action = driver.act(&w.observation());
@@ -216,6 +220,10 @@ fn a_driver_reports_recovering_from_its_takeover_until_it_has_recovered() {
         assert!(t > 0.1, "{}: recovered at once ({t} s)", driver.name());
         assert!(driver.take_over() && driver.recovering());
         driver.reset();
-        assert!(!driver.recovering(), "{}: reset ends the takeover", driver.name());
+        assert!(
+            !driver.recovering(),
+            "{}: reset ends the takeover",
+            driver.name()
+        );
     }
 }

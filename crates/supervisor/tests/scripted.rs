@@ -319,8 +319,13 @@ fn agree_gives_back_only_after_k_agreeing_straight_ticks_with_the_driver_not_bus
     no_events(&feed(1, narrow, 0.2, 0.0, true), Mode::Manual);
     no_events(&feed(49, narrow, 0.23, 0.0, false), Mode::Manual);
     let out = feed(1, narrow, 0.2, 0.0, false);
-    let e = out[0].event.expect("the wheel back on the 50th agreeing tick");
-    assert_eq!((e.tick, e.from, e.to), (549, Mode::Manual, Mode::Autonomous));
+    let e = out[0]
+        .event
+        .expect("the wheel back on the 50th agreeing tick");
+    assert_eq!(
+        (e.tick, e.from, e.to),
+        (549, Mode::Manual, Mode::Autonomous)
+    );
     assert_eq!(e.reason, Reason::TriggerClear { ticks: 50 });
     assert_eq!(out[0].mode, Mode::Autonomous);
 }
