@@ -96,6 +96,43 @@ fn moments_agree_with_monte_carlo_on_real_scans() {
     assert!(e.to_string().contains("BNN"), "{e}");
 }
 
+/// ticks.csv holds each estimator's own signals where it gives them: the
+/// ensemble's disagreement, the BNN's mutual information, and with
+/// `--novelty` the scan's novelty; NaN elsewhere.
+#[test]
+fn ticks_csv_holds_the_signals_of_the_estimator() {
+    let column = |out: &str, name: &str| -> Vec<f64> {
+        let csv = std::fs::read_to_string(Path::new(out).join("ticks.csv")).unwrap();
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let i = header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{name}"));
+        lines
+            .map(|l| l.split(',').nth(i).unwrap().parse::<f64>().unwrap())
+            .collect()
+    };
+    let finite = |v: &[f64]| !v.is_empty() && v.iter().all(|x| x.is_finite());
+    let nan = |v: &[f64]| !v.is_empty() && v.iter().all(|x| x.is_nan());
+    let (ens, bnn) = (path("sig-ensemble"), path("sig-bnn"));
+    drive_ok(
+        "ensemble.safetensors",
+        &["--time-limit", "0.5", "--novelty", "--out", &ens],
+    );
+    drive_ok("bnn.safetensors", &["--time-limit", "0.5", "--out", &bnn]);
+    assert!(finite(&column(&ens, "disagreement")));
+    assert!(nan(&column(&ens, "mutual_information")));
+    assert!(finite(&column(&ens, "novelty_mahalanobis")));
+    assert!(column(&ens, "novelty_knn").iter().all(|v| *v >= 0.0));
+    assert!(nan(&column(&bnn, "disagreement")));
+    assert!(column(&bnn, "mutual_information").iter().all(|v| *v > 0.0));
+    assert!(
+        nan(&column(&bnn, "novelty_mahalanobis")),
+        "no novelty unless asked"
+    );
+}
+
 /// Every estimator drives under the paper's supervisor: MC dropout and the
 /// ensemble through their samples, the BNN's moments without any.
 #[test]

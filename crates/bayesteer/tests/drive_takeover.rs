@@ -69,7 +69,8 @@ fn every_fallback_is_counted_in_the_report_and_marked_per_tick() {
             .lines()
             .next()
             .unwrap()
-            .ends_with(",safety_fallback")
+            .split(',')
+            .any(|c| c == "safety_fallback")
     );
     assert!(out.report.takeover, "takeover mode is on by default");
 }
