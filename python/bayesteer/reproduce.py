@@ -64,7 +64,9 @@ def run(
 
 def main(argv: list[str] | None = None) -> int:
     """The command line: the options of ``bayesteer reproduce``."""
-    p = argparse.ArgumentParser(prog="python -m bayesteer.reproduce", description=__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(
+        prog="python -m bayesteer.reproduce", description=__doc__.split("\n")[0]
+    )
     p.add_argument("--out", default="results", help="the results folder")
     p.add_argument("--tracks", default="auto", choices=["auto", "torcs", "project"])
     p.add_argument("--quick", action="store_true", help="the small variant (checks the pipeline)")
@@ -74,7 +76,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--repeats", type=int, default=1, help="drives per track and controller")
     p.add_argument("--keep-datasets", action="store_true", help="keep the training datasets")
     p.add_argument(
-        "--estimators", action="store_true", help="add a controller per estimator (moments, dropout, ensemble)"
+        "--estimators",
+        action="store_true",
+        help="add a controller per estimator (moments, dropout, ensemble)",
     )
     p.add_argument("-q", "--quiet", action="store_true")
     args = p.parse_args(argv)
