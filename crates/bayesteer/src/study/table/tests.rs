@@ -169,14 +169,7 @@ fn failure_prediction_on_a_hand_made_tick_log() {
     // 1549 / 2000 of the distance; std:0.5 never.
     assert!((trace.sweep[1].autonomy_share - 1549.0 / 2000.0).abs() < 1e-12);
     assert_eq!(trace.sweep[2].autonomy_share, 1.0);
-    let none = |_: &str,
-                _: &bayesteer_supervisor::Trigger,
-                _: bayesteer_bnn::Estimator|
-     -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
-    let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
-    let mut c = cell(&alone, 0, rep);
-    c.trace = Some(trace);
-    let t = merge(&["nominal".into()], &[alone], &[0.501], &[c]);
+    let t = merged_alone(trace, rep, 0.501);
     // Within 0.501 s of the failure: ticks 1550..1800, all with std
     // 0.1. Ticks 1500..1550 score as high but are further out, so
     // AUROC = P(pos > neg) + P(tie) / 2: each of the 250 positives
@@ -188,6 +181,18 @@ fn failure_prediction_on_a_hand_made_tick_log() {
     // At 90 % precision the alarm is std >= 0.1 (250 of 300 = 83 %
     // misses it): no threshold reaches 90 %.
     assert_eq!(p.threshold, None);
+}
+
+/// The table of one `bnn-alone` cell with `trace`, scored at `horizon_s`.
+fn merged_alone(trace: AloneTrace, rep: DriveReport, horizon_s: f64) -> StudyTable {
+    let none = |_: &str,
+                _: &bayesteer_supervisor::Trigger,
+                _: bayesteer_bnn::Estimator|
+     -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
+    let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
+    let mut c = cell(&alone, 0, rep);
+    c.trace = Some(trace);
+    merge(&["nominal".into()], &[alone], &[horizon_s], &[c])
 }
 
 #[test]
@@ -208,14 +213,7 @@ fn an_estimators_own_signals_are_scored_beside_the_std() {
     let names: Vec<_> = trace.signals.iter().map(|s| s.name.as_str()).collect();
     assert_eq!(names, ["novelty_mahalanobis"]);
     assert_eq!(trace.signals[0].values.len(), trace.time.len());
-    let none = |_: &str,
-                _: &bayesteer_supervisor::Trigger,
-                _: bayesteer_bnn::Estimator|
-     -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
-    let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
-    let mut c = cell(&alone, 0, rep);
-    c.trace = Some(trace);
-    let t = merge(&["nominal".into()], &[alone], &[0.501], &[c]);
+    let t = merged_alone(trace, rep, 0.501);
     let rows: Vec<_> = t.prediction.iter().map(|p| p.signal.as_str()).collect();
     assert_eq!(rows, ["std", "abs_cov", "novelty_mahalanobis"]);
     let p = &t.prediction[2];
