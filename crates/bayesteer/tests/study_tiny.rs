@@ -103,7 +103,24 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
     assert!(rows.iter().all(|r| r["grid"] == "validation"));
     assert!(readme.contains("Validation grid, nominal"));
     let prediction = results["table"]["prediction"].as_array().unwrap();
-    assert_eq!(prediction.len(), 3 * 2, "three horizons, two signals");
+    // per horizon: std and |CoV|, then the BNN's mutual information and the
+    // scans' novelty (the alone cells score it)
+    let signals: Vec<&str> = prediction
+        .iter()
+        .filter(|p| p["horizon_s"] == 1.0)
+        .map(|p| p["signal"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        signals,
+        [
+            "std",
+            "abs_cov",
+            "mutual_information",
+            "novelty_mahalanobis",
+            "novelty_knn"
+        ]
+    );
+    assert_eq!(prediction.len(), 3 * signals.len(), "three horizons");
 
     // One thread instead of two, another folder: the same bytes.
     assert_eq!(run(&config, &b, 1, false).unwrap(), 8);
