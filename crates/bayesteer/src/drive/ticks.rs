@@ -70,6 +70,17 @@ impl TickLog {
         self.tick.is_empty()
     }
 
+    /// The estimators' own signals, each with its ticks.csv column name, in
+    /// column order.
+    pub fn signals(&self) -> [(&'static str, &[f64]); 4] {
+        [
+            ("disagreement", &self.disagreement),
+            ("mutual_information", &self.mutual_information),
+            ("novelty_mahalanobis", &self.novelty_mahalanobis),
+            ("novelty_knn", &self.novelty_knn),
+        ]
+    }
+
     /// Writes the columns as CSV.
     pub fn to_csv(&self) -> String {
         self.to_csv_every(1)

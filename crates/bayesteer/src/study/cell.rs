@@ -336,25 +336,21 @@ pub fn alone_trace(
         }
     }
     let picked: Vec<usize> = picked.collect();
-    let signals = [
-        ("disagreement", &ticks.disagreement),
-        ("mutual_information", &ticks.mutual_information),
-        ("novelty_mahalanobis", &ticks.novelty_mahalanobis),
-        ("novelty_knn", &ticks.novelty_knn),
-    ]
-    .into_iter()
     // a signal the estimator gives is finite wherever the std is
-    .filter(|(_, column)| {
-        picked
-            .iter()
-            .all(|&i| column.get(i).is_some_and(|v| v.is_finite()))
-    })
-    .filter(|_| !picked.is_empty())
-    .map(|(name, column)| TraceSignal {
-        name: name.into(),
-        values: picked.iter().map(|&i| column[i]).collect(),
-    })
-    .collect();
+    let signals = ticks
+        .signals()
+        .into_iter()
+        .filter(|(_, column)| {
+            !picked.is_empty()
+                && picked
+                    .iter()
+                    .all(|&i| column.get(i).is_some_and(|v| v.is_finite()))
+        })
+        .map(|(name, column)| TraceSignal {
+            name: name.into(),
+            values: picked.iter().map(|&i| column[i]).collect(),
+        })
+        .collect();
     Ok(AloneTrace {
         time: picked.iter().map(|&i| ticks.time[i]).collect(),
         std: picked.iter().map(|&i| ticks.std[i]).collect(),

@@ -493,14 +493,9 @@ impl DriveSession {
             tl.triggered.push(out.triggered);
             tl.manual.push(manual);
             tl.safety_fallback.push(fell_back);
-            // the held prediction's signals are not a measurement of this scan
-            let signal = |v: Option<f32>| {
-                if out.sensor.is_some() || hold || self.job.safety_only {
-                    f64::NAN
-                } else {
-                    v.map_or(f64::NAN, f64::from)
-                }
-            };
+            // none where the estimator gives none (or the network was not
+            // asked: no prediction, no signals)
+            let signal = |v: Option<f32>| v.map_or(f64::NAN, |v| unmeasured(f64::from(v)));
             let sig = &self.prediction.signals;
             tl.disagreement.push(signal(sig.disagreement));
             tl.mutual_information.push(signal(sig.mutual_information));
