@@ -43,12 +43,12 @@ fn cells_cross_processes_and_folders_unchanged_and_failures_resume() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("s");
     let done = study(&job(&out, false), &mut |_| {}).unwrap();
-    assert_eq!(done.ran, 4);
+    assert_eq!(done.ran, 6);
 
     // The plan again (nothing retrained on resume): every spec is the
     // same after a trip through JSON, floats included.
     let plan = prepare(&job(&out, true), &mut |_| {}).unwrap();
-    assert_eq!(plan.cells.len(), 4);
+    assert_eq!(plan.cells.len(), 6, "with the expert's");
     for spec in &plan.cells {
         let back: CellSpec = serde_json::from_str(&serde_json::to_string(spec).unwrap()).unwrap();
         assert_eq!(&back, spec, "{}", spec.id());
@@ -81,7 +81,7 @@ fn cells_cross_processes_and_folders_unchanged_and_failures_resume() {
     std::fs::remove_file(result_path(&out, &lost.id())).unwrap();
     record_failure(&out, lost, "the worker ran out of luck", 2).unwrap();
     let (cells, failures) = load(&out, &plan).unwrap();
-    assert_eq!((cells.len(), failures.len()), (3, 1));
+    assert_eq!((cells.len(), failures.len()), (5, 1));
     assert_eq!(failures[0].id, lost.id());
     finish(&out, &plan, &cells, &failures).unwrap();
     let readme = String::from_utf8(bytes(out.join("README.md"))).unwrap();

@@ -53,7 +53,7 @@ fn bytes(p: &Path) -> Vec<u8> {
 fn a_study_trains_its_dagger_model_drives_with_it_and_reuses_it() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    assert_eq!(run(&tiny(), &a, false).unwrap(), 2);
+    assert_eq!(run(&tiny(), &a, false).unwrap(), 3);
     let model = a.join("models/dagger.safetensors");
     let folder = a.join("models/dagger.dagger");
     // The last iteration's network is the study's model.
@@ -81,7 +81,7 @@ fn a_study_trains_its_dagger_model_drives_with_it_and_reuses_it() {
 
     // Same seed, the same model (parameters and metadata; the safetensors
     // header's key order is not fixed).
-    assert_eq!(run(&tiny(), &b, false).unwrap(), 2);
+    assert_eq!(run(&tiny(), &b, false).unwrap(), 3);
     let load = |p: &Path| bayesteer_bnn::Model::load(p).unwrap();
     assert!(load(&model) == load(&b.join("models/dagger.safetensors")));
     assert_eq!(bytes(&a.join("results.csv")), bytes(&b.join("results.csv")));

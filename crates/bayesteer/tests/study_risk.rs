@@ -48,7 +48,7 @@ fn a_study_trains_a_predictor_for_its_own_model_and_drives_with_it() {
     let mut said = Vec::new();
     assert_eq!(
         run(&tiny_with(&risk_section()), &out, false, &mut said).unwrap(),
-        2
+        3
     );
     // The plain model is trained once, though both a controller and the
     // predictor need it.

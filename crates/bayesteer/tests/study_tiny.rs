@@ -1,8 +1,9 @@
-//! A tiny study end to end (two project tracks, two controllers, two
-//! repeats, short drives, a tiny model the study trains): its table agrees
-//! with its cells' report.json, the thread count and a rerun change no
-//! byte, a resumed study gives the same table as an uninterrupted one, and
-//! bad inputs are refused before any cell runs, naming the field.
+//! A tiny study end to end (two project tracks, two controllers and the
+//! expert every study adds, two repeats, short drives, a tiny model the
+//! study trains): its table agrees with its cells' report.json, the thread
+//! count and a rerun change no byte, a resumed study gives the same table
+//! as an uninterrupted one, and bad inputs are refused before any cell
+//! runs, naming the field.
 
 use std::path::{Path, PathBuf};
 
@@ -42,12 +43,17 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
     let config = StudyConfig::from_toml(&tiny(), "tiny").unwrap();
-    assert_eq!(run(&config, &a, 2, false).unwrap(), 8);
+    assert_eq!(run(&config, &a, 2, false).unwrap(), 12);
 
     // The table against the cells' own report.json.
     let results = json(a.join("results.json"));
     let rows = results["table"]["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 2);
+    // the expert (the ceiling) is a row of every study, named or not
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["controller"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["bnn-cov", "bnn-alone", "expert"]);
     for row in rows {
         let ctl = row["controller"].as_str().unwrap();
         let mut reports = Vec::new();
@@ -83,6 +89,10 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
             .sum();
         let per_km = row["handovers_per_km"].as_f64().unwrap();
         assert!((per_km - 1000.0 * handovers as f64 / dist).abs() < 1e-9);
+        if ctl == "expert" {
+            assert_eq!(share, 0.0);
+            assert_eq!(handovers, 0);
+        }
         if ctl == "bnn-alone" {
             assert_eq!(share, 1.0);
             assert!(reports.iter().all(|r| r["cov_saturated_ticks"].is_u64()));
@@ -123,7 +133,7 @@ fn a_tiny_study_is_consistent_repeatable_and_resumable() {
     assert_eq!(prediction.len(), 3 * signals.len(), "three horizons");
 
     // One thread instead of two, another folder: the same bytes.
-    assert_eq!(run(&config, &b, 1, false).unwrap(), 8);
+    assert_eq!(run(&config, &b, 1, false).unwrap(), 12);
     for f in ["results.csv", "cells/nominal/longmere/bnn-cov/r0/ticks.csv"] {
         assert_eq!(read(a.join(f)), read(b.join(f)), "{f}");
     }
@@ -247,14 +257,14 @@ fn a_fault_scenario_hands_over_at_once_under_every_estimator_and_rule() {
         .replace("repeats = 2", "repeats = 1")
         + "[scenario_defs]\nnan-at-2 = [\"fault:nan:9@2\"]\n";
     let config = StudyConfig::from_toml(&text, "fault").unwrap();
-    assert_eq!(run(&config, &out, 2, false).unwrap(), 3);
+    assert_eq!(run(&config, &out, 2, false).unwrap(), 4);
     let results = json(out.join("results.json"));
     // the table's detection: the supervised rows detected 1 of 1 with no
     // delay; the network alone has none, and held its command instead
     let rows = results["table"]["rows"].as_array().unwrap();
     for row in rows {
         let name = row["controller"].as_str().unwrap();
-        if name == "bnn-alone" {
+        if name == "bnn-alone" || name == "expert" {
             assert!(row["detected"].is_null(), "{row}");
         } else {
             assert_eq!(row["detected"]["rate"], 1.0, "{row}");
@@ -311,7 +321,7 @@ fn a_model_trained_on_track_variants_is_never_tested_on_their_tracks() {
         );
     let first = dir.path().join("first");
     let config = StudyConfig::from_toml(&text, "variants").unwrap();
-    assert_eq!(run(&config, &first, 1, false).unwrap(), 1);
+    assert_eq!(run(&config, &first, 1, false).unwrap(), 2);
     let model = first.join("models/bnn.safetensors");
     let (_, meta) = bayesteer_bnn::Model::load(&model).unwrap();
     assert_eq!(

@@ -23,6 +23,9 @@ pub const DEFAULT_TOML: &str = include_str!("../../../../configs/study-default.t
 /// The built-in quick study (`configs/study-quick.toml`), run by `--quick`.
 pub const QUICK_TOML: &str = include_str!("../../../../configs/study-quick.toml");
 
+/// The controller every study drives: the safety driver alone.
+pub const EXPERT: &str = "expert";
+
 /// A study: scenarios x tracks x controllers x repeats.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -31,7 +34,8 @@ pub struct StudyConfig {
     pub tracks: Vec<String>,
     /// Scenario names: built-in, `[scenario_defs]`, or joined by `+`.
     pub scenarios: Vec<String>,
-    /// Controller names: built-in or `[controller_defs]`.
+    /// Controller names: built-in or `[controller_defs]`. `expert` is
+    /// added last when not named ([`StudyConfig::with_expert`]).
     pub controllers: Vec<String>,
     /// Drives per (scenario, track, controller), each with its own seed
     /// (MC draws and LIDAR noise); at least 1.
@@ -149,6 +153,17 @@ impl StudyConfig {
         let c: StudyConfig = toml::from_str(text)
             .map_err(|e| anyhow::anyhow!("{origin} is not a valid study configuration: {e}"))?;
         Ok(c)
+    }
+
+    /// The config with [`EXPERT`] as its last controller if it does not
+    /// list it: every study drives the safety driver alone, the ceiling
+    /// the other rows are measured against.
+    pub fn with_expert(&self) -> StudyConfig {
+        let mut c = self.clone();
+        if !c.controllers.iter().any(|n| n == EXPERT) {
+            c.controllers.push(EXPERT.into());
+        }
+        c
     }
 
     /// Checks everything that needs no file, naming the field.

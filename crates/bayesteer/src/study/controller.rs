@@ -19,7 +19,7 @@
 //! | `ensemble-alone` | `ensemble` | members | `never` | - |
 //! | `dropout-std` | `dropout` | masks | calibrated | clear |
 //! | `dropout-alone` | `dropout` | masks | `never` | - |
-//! | `expert` | none | - | the safety driver drives everything (the ceiling) | - |
+//! | `expert` | none | - | the safety driver drives everything (the ceiling; every study drives it, named or not) | - |
 //!
 //! All hand over after `hysteresis` consecutive triggered ticks and hand
 //! back after as many ready ones (the paper's 50) to the MPC safety driver,

@@ -151,7 +151,7 @@ fn sensor_of(meta: &ModelMetadata, name: &str) -> Result<LidarParams> {
 /// Resolves and checks the study: every bad input is refused here, naming
 /// the field, before any cell runs. Trains the models it must train.
 pub fn plan(job: &StudyJob, say: &mut dyn FnMut(&str)) -> Result<StudyPlan> {
-    let c = &job.config;
+    let c = &job.config.with_expert();
     c.validate()?;
     let scenario_defs: Vec<_> = c
         .scenario_defs

@@ -542,8 +542,10 @@ impl DriveSession {
                     yaw: pose.yaw,
                     beam_angles: &self.beam_angles_rad,
                     // An impossible scan cannot go into a LaserScan: the
-                    // undamaged one is logged, the handover names the fault.
-                    ranges: if bad_scan.is_some() {
+                    // undamaged one is logged, the handover names the fault
+                    // (the safety driver alone checks no scan: a NaN beam
+                    // is impossible whoever drives).
+                    ranges: if bad_scan.is_some() || self.scan.iter().any(|r| !r.is_finite()) {
                         &self.clean_scan
                     } else {
                         &self.scan
