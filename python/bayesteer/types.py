@@ -396,6 +396,7 @@ class StudyRow(TypedDict):
     autonomy_share: float
     handovers_per_km: float
     recall: Rate | None
+    recall_recent: Rate | None
     lead_median_s: float | None
     lead_p10_s: float | None
     unneeded_handovers_per_km: float | None

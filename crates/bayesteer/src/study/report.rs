@@ -15,7 +15,7 @@ use super::figures::{failure_prediction, tradeoff};
 use super::grid::Grid;
 use super::metrics::Rate;
 use super::runner::{ModelInfo, StudyPlan};
-use super::table::{ALARM_PRECISION, CrashRow, PredictionRow, Row, StudyTable};
+use super::table::{ALARM_PRECISION, CrashRow, PredictionRow, RECENT_S, Row, StudyTable};
 use crate::outputs::write_atomic;
 use crate::tables::{Column, markdown};
 
@@ -93,8 +93,9 @@ pub fn results_csv(table: &StudyTable) -> String {
     let mut s = String::from(
         "grid,scenario,controller,drives,crash_rate,crash_lo,crash_hi,off_track_rate,off_track_lo,\
          off_track_hi,laps_mean,autonomy_share,handovers_per_km,recall,recall_lo,recall_hi,\
-         lead_median_s,lead_p10_s,unneeded_handovers_per_km,detected,detected_lo,detected_hi,\
-         detection_median_s,detection_max_s\n",
+         recall_recent,recall_recent_lo,recall_recent_hi,lead_median_s,lead_p10_s,\
+         unneeded_handovers_per_km,detected,detected_lo,detected_hi,detection_median_s,\
+         detection_max_s\n",
     );
     let r3 = |r: &Option<Rate>| match r {
         Some(r) => format!("{:.4},{:.4},{:.4}", r.rate, r.lo, r.hi),
@@ -103,7 +104,7 @@ pub fn results_csv(table: &StudyTable) -> String {
     for r in &table.rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{:.3},{:.4},{:.4},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{:.3},{:.4},{:.4},{},{},{},{},{},{},{},{}",
             r.grid,
             r.scenario,
             r.controller,
@@ -114,6 +115,7 @@ pub fn results_csv(table: &StudyTable) -> String {
             r.autonomy_share,
             r.handovers_per_km,
             r3(&r.recall),
+            r3(&r.recall_recent),
             r.lead_median_s.map_or(String::new(), |v| format!("{v:.3}")),
             r.lead_p10_s.map_or(String::new(), |v| format!("{v:.3}")),
             r.unneeded_handovers_per_km
@@ -196,12 +198,15 @@ fn readme(
         "\n## Results\n\nRates over tracks and repeats with 95 % Wilson intervals (k/n). Off \
          track: |trackPos| > 1 at some tick. Autonomy: share of the distance the network drove. \
          Recall: of the drives whose network-alone twin (same model, scenario, track and seed) \
-         crashed, those that handed over before the time of that crash; lead time: from the \
-         first handover to it. Unneeded handovers: per km on the drives whose twin completed. \
+         crashed, those that handed over before the time of that crash; recall {recent:.0} s, \
+         stricter: those whose safety driver had the wheel at some time in the {recent:.0} s \
+         before it (a handover given back long before the crash does not count); lead time: \
+         from the first handover to it. Unneeded handovers: per km on the drives whose twin completed. \
          Fault detected (scenarios with a sensor fault): of the supervised drives still going at \
          the fault's onset, those the safety driver had the wheel of at or after it, and the \
          longest delay; a takeover the uncertainty would have made without the fault counts \
-         too, so for a plausible fault compare the same controller without it.\n"
+         too, so for a plausible fault compare the same controller without it.\n",
+        recent = RECENT_S
     );
     for (grid, sc) in Grid::ALL
         .iter()
@@ -315,7 +320,7 @@ const CONTROLLER_COLUMNS: [Column<Controller>; 8] = [
     ("safety driver", |k| k.safety.to_string()),
 ];
 
-const RESULT_COLUMNS: [Column<Row>; 10] = [
+const RESULT_COLUMNS: [Column<Row>; 11] = [
     ("controller", |r| r.controller.clone()),
     ("crash", |r| rate(&r.crash)),
     ("off track", |r| rate(&r.off_track)),
@@ -323,6 +328,7 @@ const RESULT_COLUMNS: [Column<Row>; 10] = [
     ("autonomy", |r| format!("{:.3}", r.autonomy_share)),
     ("handovers/km", |r| format!("{:.3}", r.handovers_per_km)),
     ("recall", |r| rate(&r.recall)),
+    ("recall 3 s", |r| rate(&r.recall_recent)),
     ("lead median / p10 s", |r| {
         format!("{} / {}", opt(r.lead_median_s, 2), opt(r.lead_p10_s, 2))
     }),

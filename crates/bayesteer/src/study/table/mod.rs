@@ -29,6 +29,9 @@ use super::metrics::{
 
 /// Control step of every drive, s.
 const DT: f64 = 0.002;
+/// The window of the strict recall, s: the safety driver had the wheel at
+/// some time in the last this many seconds before the alone crash.
+pub const RECENT_S: f64 = 3.0;
 /// Precision of the alarm whose lead time is reported.
 pub const ALARM_PRECISION: f64 = 0.9;
 
@@ -56,6 +59,11 @@ pub struct Row {
     /// Of the drives whose network-alone twin crashed: handed over before
     /// that time.
     pub recall: Option<Rate>,
+    /// The strict recall: of the same drives, those whose safety driver
+    /// had the wheel at some time within [`RECENT_S`] before that time (a
+    /// handover given back long before the crash does not count).
+    #[serde(default)]
+    pub recall_recent: Option<Rate>,
     /// Lead time from the first handover to the alone crash, s: median.
     pub lead_median_s: Option<f64>,
     /// Lead time, 10th percentile, s.
@@ -281,6 +289,7 @@ fn merge_row<'a>(
     let hand: usize = mine.iter().map(|c| c.report.handover_count).sum();
     let supervised = !ctl.is_alone() && !ctl.is_expert();
     let (mut hits, mut needed, mut leads) = (0u64, 0u64, Vec::new());
+    let mut recent = 0u64;
     let (mut idle_hand, mut idle_dist, mut idle_cells) = (0usize, 0.0, 0);
     let detections: Vec<Option<f64>> = mine
         .iter()
@@ -292,6 +301,9 @@ fn merge_row<'a>(
         let Some(a) = twin(c) else { continue };
         if let Some(crash) = a.report.crash {
             needed += 1;
+            if manual_within(c, crash.time - RECENT_S, crash.time) {
+                recent += 1;
+            }
             if let Some(h) = c.report.handovers.first() {
                 let t = h.start_tick as f64 * DT;
                 if t < crash.time {
@@ -323,6 +335,7 @@ fn merge_row<'a>(
         autonomy_share: if dist > 0.0 { auto / dist } else { 0.0 },
         handovers_per_km: per_km(hand as f64, dist),
         recall: wilson(hits, needed),
+        recall_recent: wilson(recent, needed),
         lead_median_s: quantile(&leads, 0.5),
         lead_p10_s: quantile(&leads, 0.1),
         unneeded_handovers_per_km: (idle_cells > 0).then(|| per_km(idle_hand as f64, idle_dist)),
@@ -334,6 +347,16 @@ fn merge_row<'a>(
         predict(table, grid, sc, ctl, mine, horizons_s);
         sweep(table, grid, sc, ctl, mine);
     }
+}
+
+/// Whether the safety driver of `c` had the wheel at some time in
+/// `[from, to]` s (a spell the run ended in lasts to the run's end).
+fn manual_within(c: &CellResult, from: f64, to: f64) -> bool {
+    c.report.handovers.iter().any(|h| {
+        let start = h.start_tick as f64 * DT;
+        let end = h.end_tick.map_or(c.report.time, |t| t as f64 * DT);
+        start <= to && end >= from
+    })
 }
 
 fn predict(

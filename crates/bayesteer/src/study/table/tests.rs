@@ -111,6 +111,9 @@ fn recall_lead_time_and_unneeded_handovers_against_the_alone_twin() {
     let row = &t.rows[0];
     let recall = row.recall.unwrap();
     assert_eq!((recall.k, recall.n), (1, 2));
+    // neither had the safety driver at the wheel in the 3 s before the crash
+    let strict = row.recall_recent.unwrap();
+    assert_eq!((strict.k, strict.n), (0, 2));
     assert!((row.lead_median_s.unwrap() - 8.0).abs() < 1e-9);
     assert_eq!(row.unneeded_handovers_per_km, Some(2.0));
     assert_eq!(row.crash.unwrap().k, 1);
@@ -124,6 +127,39 @@ fn recall_lead_time_and_unneeded_handovers_against_the_alone_twin() {
     assert!(
         t.rows[1].recall.is_none(),
         "no recall for the network alone"
+    );
+}
+
+#[test]
+fn the_strict_recall_counts_a_safety_driver_at_the_wheel_in_the_last_seconds_only() {
+    let none = |_: &str,
+                _: &bayesteer_supervisor::Trigger,
+                _: bayesteer_bnn::Estimator|
+     -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
+    let sup = resolve("bnn-cov", &[], 50, &none).unwrap();
+    let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
+    // The alone twin crashes at tick 5000 (10 s) in every repeat; the
+    // strict window is [7 s, 10 s]. Repeat 0: handed over at 2 s, back at
+    // 4 s (recalled, not strictly). Repeat 1: manual from 8 s to 8.5 s.
+    // Repeat 2: handed over at 2 s and never back (the run's end, 12 s,
+    // closes the spell).
+    let spells: [&[(u64, Option<u64>)]; 3] = [
+        &[(1000, Some(2000))],
+        &[(4000, Some(4250))],
+        &[(1000, None)],
+    ];
+    let mut cells = Vec::new();
+    for (r, sp) in spells.iter().enumerate() {
+        cells.push(cell(&alone, r as u32, report(5000, true, &[])));
+        cells.push(cell(&sup, r as u32, report(6000, false, sp)));
+    }
+    let t = merge(&["nominal".into()], &[sup, alone], &[1.0], &cells);
+    let (recall, strict) = (t.rows[0].recall.unwrap(), t.rows[0].recall_recent.unwrap());
+    assert_eq!((recall.k, recall.n), (3, 3));
+    assert_eq!((strict.k, strict.n), (2, 3));
+    assert!(
+        t.rows[1].recall_recent.is_none(),
+        "none for the network alone"
     );
 }
 
