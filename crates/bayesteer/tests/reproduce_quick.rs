@@ -320,3 +320,58 @@ fn quick_reproduction_is_complete_consistent_and_repeatable() {
         }
     }
 }
+
+/// `--repeats 2`: every (track, controller) driven twice with different
+/// draws, and the README's rates table counts exactly those drives.
+#[test]
+fn repeats_give_rates_with_intervals_counted_from_the_drives() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    reproduce(&out, &["--repeats", "2"]);
+    let reports: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(out.join("reports.json")).unwrap()).unwrap();
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    let section = readme
+        .split("## Rates over 2 repeats")
+        .nth(1)
+        .expect("a rates section");
+    let mut pairs = std::collections::BTreeMap::<(String, String), Vec<&serde_json::Value>>::new();
+    for r in &reports {
+        let key = (
+            r["track"].as_str().unwrap().to_string(),
+            r["controller"]["name"].as_str().unwrap().to_string(),
+        );
+        pairs.entry(key).or_default().push(r);
+    }
+    assert!(pairs.len() >= 3 * 7, "{} pairs", pairs.len());
+    let mut differ = 0;
+    for ((track, ctl), drives) in &pairs {
+        let repeats: Vec<u64> = drives
+            .iter()
+            .map(|d| d["repeat"].as_u64().unwrap())
+            .collect();
+        assert_eq!(repeats, [0, 1], "{track} {ctl}");
+        let count = |key: &str| drives.iter().filter(|d| d["report"][key] == true).count();
+        let line = section
+            .lines()
+            .find(|l| l.starts_with(&format!("| {track} | {ctl} |")))
+            .unwrap_or_else(|| panic!("no rates row for {track} {ctl}"));
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        for (cell, k) in [(cells[3], count("crashed")), (cells[4], count("completed"))] {
+            let rate = format!("{:.2} ", k as f64 / 2.0);
+            assert!(
+                cell.starts_with(&rate) && cell.ends_with(&format!("({k}/2)")),
+                "{line}: want {k}/2"
+            );
+        }
+        let handovers: f64 = drives
+            .iter()
+            .map(|d| d["report"]["handover_count"].as_f64().unwrap())
+            .sum();
+        assert_eq!(cells[5], format!("{:.2}", handovers / 2.0), "{line}");
+        if drives[0]["report"]["mean_std"] != drives[1]["report"]["mean_std"] {
+            differ += 1;
+        }
+    }
+    assert!(differ > 0, "the two repeats drove with the same draws");
+}
