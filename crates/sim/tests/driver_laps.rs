@@ -1,32 +1,20 @@
-//! The drivers in the real world: full laps of the project tracks and, when
-//! `BAYESTEER_TORCS_DIR` is set, of the paper's TORCS tracks, at cruise
-//! speeds of 40 to 70 mph, with no crash, no time off the main track, and
-//! the MPC closer to the centreline than the PID.
-//!
-//! The default run laps a representative subset (every project track at
-//! 60 mph; Forza and Wheel 2 at 60 mph). The whole matrix (every track,
-//! 40/50/60/70 mph, both drivers) is `full_matrix`, `#[ignore]`d for its
-//! run time: `cargo test -p bayesteer-sim --test driver_laps -- --ignored
-//! --nocapture` prints the table. `BAYESTEER_REQUIRE_TORCS=1` makes a
-//! missing TORCS folder a failure instead of a skip.
+//! The drivers in the real world: full laps of every project track and,
+//! when `BAYESTEER_TORCS_DIR` is set, of every TORCS track in that folder
+//! (CI: ../shared/torcs, the paper's five roads and nine ovals), at cruise
+//! speeds of 40, 50, 60 and 70 mph, with no crash, no time off the main
+//! track, and the MPC closer to the centreline than the PID. A test per
+//! group of tracks; `--nocapture` prints each lap's row.
+//! `BAYESTEER_REQUIRE_TORCS=1` makes a missing TORCS folder a failure
+//! instead of a skip.
 
 mod driver_common;
 
 use std::sync::Arc;
 
 use bayesteer_sim::driver::Driver;
-use bayesteer_sim::track::{Track, builtin, catalog};
+use bayesteer_sim::track::{Track, builtin, catalog, torcs};
 use bayesteer_sim::world::{World, WorldParams};
 use driver_common::drivers_for;
-
-/// The paper's TORCS tracks.
-const TORCS_TRACKS: [&str; 5] = [
-    "torcs:forza",
-    "torcs:e-track-4",
-    "torcs:e-track-6",
-    "torcs:wheel-2",
-    "torcs:spring",
-];
 
 /// What one lap gave.
 #[derive(Debug, Clone)]
@@ -151,24 +139,33 @@ fn check(p: &LapStats, m: &LapStats) -> Vec<String> {
     bad
 }
 
-/// The TORCS tracks to run, or None (skip) when no TORCS folder is set.
-fn torcs_tracks(names: &[&str]) -> Option<Vec<Arc<Track>>> {
+/// The shared TORCS tracks of `category` (`road`, `oval`) whose folder
+/// name `keep` keeps, or None (skip) when no TORCS folder is set.
+fn torcs_tracks(category: &str, keep: fn(&str) -> bool) -> Option<Vec<Arc<Track>>> {
     let dir = std::env::var_os("BAYESTEER_TORCS_DIR").filter(|v| !v.is_empty());
     let required = std::env::var("BAYESTEER_REQUIRE_TORCS").is_ok_and(|v| v == "1");
-    if dir.is_none() {
+    let Some(dir) = dir else {
         assert!(
             !required,
             "BAYESTEER_REQUIRE_TORCS=1 but BAYESTEER_TORCS_DIR is not set"
         );
         eprintln!("BAYESTEER_TORCS_DIR not set: skipping the TORCS tracks");
         return None;
-    }
-    Some(
-        names
-            .iter()
-            .map(|n| Arc::new(catalog::load_track(n).unwrap_or_else(|e| panic!("{n}: {e}"))))
-            .collect(),
-    )
+    };
+    let tracks: Vec<Arc<Track>> = torcs::installed_in(std::path::Path::new(&dir))
+        .into_iter()
+        .filter(|e| e.category == category && keep(&e.name))
+        .map(|e| {
+            let name = e.full_name();
+            Arc::new(catalog::load_track(&name).unwrap_or_else(|err| panic!("{name}: {err}")))
+        })
+        .collect();
+    assert!(
+        !tracks.is_empty(),
+        "no {category} track in {}",
+        dir.display()
+    );
+    Some(tracks)
 }
 
 fn project_tracks() -> Vec<Arc<Track>> {
@@ -178,6 +175,7 @@ fn project_tracks() -> Vec<Arc<Track>> {
         .collect()
 }
 
+/// Both drivers on every track at every speed; a table row per lap.
 fn run(tracks: &[Arc<Track>], speeds: &[f64]) {
     let mut bad = Vec::new();
     println!("{HEADER}");
@@ -191,28 +189,34 @@ fn run(tracks: &[Arc<Track>], speeds: &[f64]) {
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
 
+/// The matrix's cruise speeds, mph.
+const SPEEDS: [f64; 4] = [40.0, 50.0, 60.0, 70.0];
+
+// The matrix, a test per group of tracks so that the harness runs them
+// side by side (Spring, 22 km, alone is as long as the other roads).
+
 #[test]
-fn project_tracks_at_60_mph() {
-    run(&project_tracks(), &[60.0]);
+fn project_tracks_at_40_to_70_mph() {
+    run(&project_tracks(), &SPEEDS);
 }
 
 #[test]
-fn hardest_project_track_at_40_and_70_mph() {
-    let t = Arc::new(catalog::load_track("adder-pass").expect("adder-pass"));
-    run(&[t], &[40.0, 70.0]);
-}
-
-#[test]
-fn forza_and_wheel_2_at_60_mph() {
-    if let Some(tracks) = torcs_tracks(&["torcs:forza", "torcs:wheel-2"]) {
-        run(&tracks, &[60.0]);
+fn torcs_spring_at_40_to_70_mph() {
+    if let Some(tracks) = torcs_tracks("road", |n| n == "spring") {
+        run(&tracks, &SPEEDS);
     }
 }
 
 #[test]
-#[ignore = "the whole matrix takes minutes: run with --ignored --nocapture"]
-fn full_matrix() {
-    let mut tracks = project_tracks();
-    tracks.extend(torcs_tracks(&TORCS_TRACKS).unwrap_or_default());
-    run(&tracks, &[40.0, 50.0, 60.0, 70.0]);
+fn torcs_roads_but_spring_at_40_to_70_mph() {
+    if let Some(tracks) = torcs_tracks("road", |n| n != "spring") {
+        run(&tracks, &SPEEDS);
+    }
+}
+
+#[test]
+fn torcs_ovals_at_40_to_70_mph() {
+    if let Some(tracks) = torcs_tracks("oval", |_| true) {
+        run(&tracks, &SPEEDS);
+    }
 }

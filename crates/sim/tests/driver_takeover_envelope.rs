@@ -85,11 +85,12 @@ fn tracks() -> Vec<Arc<Track>> {
 }
 
 /// Every failure of `driver` (built per cruise speed by `make`) from the
-/// envelope's states, as messages.
+/// envelope's states, as messages; with `first_only`, the first one.
 fn failures(
     make: &dyn Fn(f64) -> Box<dyn Driver>,
     take_over: bool,
     cruise_mph: &[f64],
+    first_only: bool,
 ) -> Vec<String> {
     let params = WorldParams::default();
     let mut bad = Vec::new();
@@ -109,6 +110,9 @@ fn failures(
                         track.name(),
                         driver.name()
                     ));
+                    if first_only {
+                        return bad;
+                    }
                 }
             }
         }
@@ -129,20 +133,21 @@ fn mpc(mph: f64) -> Box<dyn Driver> {
 #[test]
 #[ignore = "the MPC does not recover from the whole envelope yet"]
 fn mpc_recovers_from_the_envelope() {
-    let bad = failures(&mpc, true, &[60.0, 80.0]);
+    let bad = failures(&mpc, true, &[60.0, 80.0], false);
     assert!(bad.is_empty(), "{} failures: {bad:#?}", bad.len());
 }
 
 #[test]
 #[ignore = "the PID does not recover from the whole envelope yet"]
 fn pid_recovers_from_the_envelope() {
-    let bad = failures(&pid, true, &[60.0, 80.0]);
+    let bad = failures(&pid, true, &[60.0, 80.0], false);
     assert!(bad.is_empty(), "{} failures: {bad:#?}", bad.len());
 }
 
 #[test]
 fn without_the_takeover_the_mpc_leaves_the_track_somewhere() {
-    let bad = failures(&mpc, false, &[80.0]);
+    // one failure shows it (the first, not all: this runs in CI)
+    let bad = failures(&mpc, false, &[80.0], true);
     assert!(
         !bad.is_empty(),
         "the envelope's states no longer test the takeover"
