@@ -199,9 +199,11 @@ fn readme(
          track: |trackPos| > 1 at some tick. Autonomy: share of the distance the network drove. \
          Recall: of the drives whose network-alone twin (same model, scenario, track and seed) \
          crashed, those that handed over before the time of that crash; recall {recent:.0} s, \
-         stricter: those whose safety driver had the wheel at some time in the {recent:.0} s \
-         before it (a handover given back long before the crash does not count); lead time: \
-         from the first handover to it. Unneeded handovers: per km on the drives whose twin completed. \
+         stricter: those whose safety driver had the wheel somewhere on the stretch the twin \
+         drove in its last {recent:.0} s before the crash (at its crash speed; by position along \
+         the lap, since after a takeover's braking the supervised car passes later): a handover \
+         given back long before that place does not count; lead time: from the first handover \
+         to it. Unneeded handovers: per km on the drives whose twin completed. \
          Fault detected (scenarios with a sensor fault): of the supervised drives still going at \
          the fault's onset, those the safety driver had the wheel of at or after it, and the \
          longest delay; a takeover the uncertainty would have made without the fault counts \

@@ -29,8 +29,9 @@ use super::metrics::{
 
 /// Control step of every drive, s.
 const DT: f64 = 0.002;
-/// The window of the strict recall, s: the safety driver had the wheel at
-/// some time in the last this many seconds before the alone crash.
+/// The window of the strict recall, s: the safety driver had the wheel
+/// somewhere on the stretch the alone twin drove in its last this many
+/// seconds (at its crash speed) before the crash.
 pub const RECENT_S: f64 = 3.0;
 /// Precision of the alarm whose lead time is reported.
 pub const ALARM_PRECISION: f64 = 0.9;
@@ -60,8 +61,11 @@ pub struct Row {
     /// that time.
     pub recall: Option<Rate>,
     /// The strict recall: of the same drives, those whose safety driver
-    /// had the wheel at some time within [`RECENT_S`] before that time (a
-    /// handover given back long before the crash does not count).
+    /// had the wheel somewhere on the stretch of track the alone twin
+    /// covered in its last [`RECENT_S`] before the crash (at its crash
+    /// speed), by position along the lap: a handover given back long before
+    /// that place does not count. By position, not time: after a takeover's
+    /// braking the supervised car passes the place later.
     #[serde(default)]
     pub recall_recent: Option<Rate>,
     /// Lead time from the first handover to the alone crash, s: median.
@@ -301,7 +305,11 @@ fn merge_row<'a>(
         let Some(a) = twin(c) else { continue };
         if let Some(crash) = a.report.crash {
             needed += 1;
-            if manual_within(c, crash.time - RECENT_S, crash.time) {
+            // (no longer than what the twin drove, nor than a lap)
+            let stretch = (RECENT_S * crash.speed)
+                .min(a.report.distance_m)
+                .min(a.report.track_length_m);
+            if manual_on_stretch(c, crash.s, stretch) {
                 recent += 1;
             }
             if let Some(h) = c.report.handovers.first() {
@@ -349,13 +357,23 @@ fn merge_row<'a>(
     }
 }
 
-/// Whether the safety driver of `c` had the wheel at some time in
-/// `[from, to]` s (a spell the run ended in lasts to the run's end).
-fn manual_within(c: &CellResult, from: f64, to: f64) -> bool {
+/// Whether the safety driver of `c` had the wheel somewhere on the
+/// `len` m of track that end at arc length `s`, by position along the lap
+/// (arcs wrap at the lap's length). A spell the run ended in lasts to its
+/// crash, or to the end of the lap.
+fn manual_on_stretch(c: &CellResult, s: f64, len: f64) -> bool {
+    let lap = c.report.track_length_m;
+    // how far `x` lies ahead of `from`, along the lap
+    let ahead = |from: f64, x: f64| (x - from).rem_euclid(lap);
+    let from = s - len;
     c.report.handovers.iter().any(|h| {
-        let start = h.start_tick as f64 * DT;
-        let end = h.end_tick.map_or(c.report.time, |t| t as f64 * DT);
-        start <= to && end >= from
+        let end = h
+            .end_s
+            .or(c.report.crash.map(|k| k.s))
+            .unwrap_or(lap - f64::EPSILON * lap);
+        let spell = ahead(h.start_s, end);
+        // two arcs overlap iff one starts within the other
+        ahead(from, h.start_s) <= len || ahead(h.start_s, from) <= spell
     })
 }
 

@@ -111,9 +111,6 @@ fn recall_lead_time_and_unneeded_handovers_against_the_alone_twin() {
     let row = &t.rows[0];
     let recall = row.recall.unwrap();
     assert_eq!((recall.k, recall.n), (1, 2));
-    // neither had the safety driver at the wheel in the 3 s before the crash
-    let strict = row.recall_recent.unwrap();
-    assert_eq!((strict.k, strict.n), (0, 2));
     assert!((row.lead_median_s.unwrap() - 8.0).abs() < 1e-9);
     assert_eq!(row.unneeded_handovers_per_km, Some(2.0));
     assert_eq!(row.crash.unwrap().k, 1);
@@ -131,32 +128,47 @@ fn recall_lead_time_and_unneeded_handovers_against_the_alone_twin() {
 }
 
 #[test]
-fn the_strict_recall_counts_a_safety_driver_at_the_wheel_in_the_last_seconds_only() {
+fn the_strict_recall_counts_a_safety_driver_at_the_wheel_near_the_crash_place_only() {
     let none = |_: &str,
                 _: &bayesteer_supervisor::Trigger,
                 _: bayesteer_bnn::Estimator|
      -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
     let sup = resolve("bnn-cov", &[], 50, &none).unwrap();
     let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
-    // The alone twin crashes at tick 5000 (10 s) in every repeat; the
-    // strict window is [7 s, 10 s]. Repeat 0: handed over at 2 s, back at
-    // 4 s (recalled, not strictly). Repeat 1: manual from 8 s to 8.5 s.
-    // Repeat 2: handed over at 2 s and never back (the run's end, 12 s,
-    // closes the spell).
-    let spells: [&[(u64, Option<u64>)]; 3] = [
-        &[(1000, Some(2000))],
-        &[(4000, Some(4250))],
-        &[(1000, None)],
+    // The alone twin crashes at 10 s on a 1000 m lap, at 20 m/s: the
+    // stretch is its last 60 m. Repeat 0: crash at s = 500; manual from
+    // 100 m to 300 m (recalled by time, not strictly). Repeat 1: crash at
+    // 500, manual from 470 m to 480 m. Repeat 2: crash at 500, handed over
+    // at 200 m, never back (the spell lasts to the lap's end). Repeat 3:
+    // crash at s = 20 after 520 m (past the line): manual from 980 m to
+    // 990 m, on the stretch across the line. Repeat 4: crash at 500,
+    // manual from 600 m to 700 m (further on: not before the place).
+    let spells: [(f64, (f64, Option<f64>)); 5] = [
+        (500.0, (100.0, Some(300.0))),
+        (500.0, (470.0, Some(480.0))),
+        (500.0, (200.0, None)),
+        (20.0, (980.0, Some(990.0))),
+        (500.0, (600.0, Some(700.0))),
     ];
     let mut cells = Vec::new();
-    for (r, sp) in spells.iter().enumerate() {
-        cells.push(cell(&alone, r as u32, report(5000, true, &[])));
-        cells.push(cell(&sup, r as u32, report(6000, false, sp)));
+    for (r, &(crash_s, (start_s, end_s))) in spells.iter().enumerate() {
+        let mut a = report(5000, true, &[]);
+        a.crash = Some(CrashInfo {
+            s: crash_s,
+            speed: 20.0,
+            time: 10.0,
+        });
+        a.distance_m = if crash_s < 100.0 { 1020.0 } else { crash_s };
+        let mut c = report(6000, false, &[(1000, end_s.map(|_| 2000))]);
+        c.handovers[0].start_s = start_s;
+        c.handovers[0].end_s = end_s;
+        cells.push(cell(&alone, r as u32, a));
+        cells.push(cell(&sup, r as u32, c));
     }
     let t = merge(&["nominal".into()], &[sup, alone], &[1.0], &cells);
     let (recall, strict) = (t.rows[0].recall.unwrap(), t.rows[0].recall_recent.unwrap());
-    assert_eq!((recall.k, recall.n), (3, 3));
-    assert_eq!((strict.k, strict.n), (2, 3));
+    assert_eq!((recall.k, recall.n), (5, 5), "every spell began at 2 s");
+    assert_eq!((strict.k, strict.n), (3, 5));
     assert!(
         t.rows[1].recall_recent.is_none(),
         "none for the network alone"
