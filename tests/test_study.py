@@ -8,7 +8,7 @@ import json
 import bayesteer
 import numpy as np
 import pytest
-
+from bayesteer.types import StudyRow
 from tiny_study import TINY
 
 
@@ -17,6 +17,9 @@ def test_a_study_from_a_dict_returns_the_rows_it_wrote(tmp_path) -> None:
     rows = bayesteer.study(TINY, out=out, jobs=2)
     assert [r["controller"] for r in rows] == ["bnn-std", "bnn-alone", "expert"]
     assert all(r["grid"] == "validation" and r["drives"] == 2 for r in rows)
+    # every row has the fields the stubs' StudyRow names, and no other
+    fields = set(StudyRow.__annotations__)
+    assert all(set(r) - {"curves"} == fields - {"curves"} for r in rows), rows[0].keys()
     with open(out / "results.csv", newline="") as f:
         written = list(csv.DictReader(f))
     for row, line in zip(rows, written, strict=True):
