@@ -14,7 +14,8 @@ mod driver_common;
 
 use std::sync::Arc;
 
-use bayesteer_sim::driver::{CarDrivers, Driver};
+use bayesteer_sim::car::GRAVITY;
+use bayesteer_sim::driver::{CarDrivers, Driver, HandedCar};
 use bayesteer_sim::track::{Track, builtin, catalog};
 use bayesteer_sim::world::WorldParams;
 use driver_common::{drivers_for, run_takeover};
@@ -84,17 +85,26 @@ fn tracks() -> Vec<Arc<Track>> {
         .collect()
 }
 
+/// A state a driver did not recover from.
+struct Failure {
+    /// Track, driver, speed, state and what happened.
+    what: String,
+    /// Beyond any driver by the grip bound ([`HandedCar::beyond_grip`]).
+    beyond_grip: bool,
+}
+
 /// Every failure of `driver` (built per cruise speed by `make`) from the
-/// envelope's states, as messages; with `first_only`, the first one.
+/// envelope's states; with `first_only`, the first one.
 fn failures(
     make: &dyn Fn(f64) -> Box<dyn Driver>,
     take_over: bool,
     cruise_mph: &[f64],
     first_only: bool,
-) -> Vec<String> {
+) -> Vec<Failure> {
     let params = WorldParams::default();
     let mut bad = Vec::new();
     for track in tracks() {
+        let grip = params.car.tire_friction * track.friction() * GRAVITY;
         for &mph in cruise_mph {
             let mut driver = make(mph);
             for st in states(&track, mph) {
@@ -105,11 +115,22 @@ fn failures(
                     driver.name()
                 );
                 if !run.stayed_on() {
-                    bad.push(format!(
-                        "{} {} at {mph} mph from {st:.2?}: {run:?}",
-                        track.name(),
-                        driver.name()
-                    ));
+                    let (s_m, lateral_m, heading_error_rad, speed_mps) = st;
+                    let car = HandedCar {
+                        s_m,
+                        lateral_m,
+                        heading_error_rad,
+                        speed_mps,
+                        lateral_speed_mps: 0.0,
+                    };
+                    bad.push(Failure {
+                        what: format!(
+                            "{} {} at {mph} mph from {st:.2?}: {run:?}",
+                            track.name(),
+                            driver.name()
+                        ),
+                        beyond_grip: car.beyond_grip(&track, grip),
+                    });
                     if first_only {
                         return bad;
                     }
@@ -128,20 +149,43 @@ fn mpc(mph: f64) -> Box<dyn Driver> {
     Box::new(drivers_for(&WorldParams::default(), mph, None).1)
 }
 
-// Not met yet: the MPC leaves the main track from some of the 80 mph states
-// (see the branch's report); run with `--ignored` to see which.
+/// The failures the grip bound does not explain, as messages (and how
+/// many it does, printed).
+fn within_grip(bad: Vec<Failure>) -> Vec<String> {
+    let beyond = bad.iter().filter(|f| f.beyond_grip).count();
+    println!(
+        "{} failures, {beyond} of them beyond any driver's grip",
+        bad.len()
+    );
+    for f in bad.iter().filter(|f| f.beyond_grip) {
+        println!("beyond grip: {}", f.what);
+    }
+    bad.into_iter()
+        .filter(|f| !f.beyond_grip)
+        .map(|f| f.what)
+        .collect()
+}
+
 #[test]
-#[ignore = "the MPC does not recover from the whole envelope yet"]
+#[ignore = "the MPC fails 20 of the 480 states (session 14), none ruled out by the grip bound"]
 fn mpc_recovers_from_the_envelope() {
-    let bad = failures(&mpc, true, &[60.0, 80.0], false);
-    assert!(bad.is_empty(), "{} failures: {bad:#?}", bad.len());
+    let bad = within_grip(failures(&mpc, true, &[60.0, 80.0], false));
+    assert!(
+        bad.is_empty(),
+        "{} failures within grip: {bad:#?}",
+        bad.len()
+    );
 }
 
 #[test]
 #[ignore = "the PID does not recover from the whole envelope yet"]
 fn pid_recovers_from_the_envelope() {
-    let bad = failures(&pid, true, &[60.0, 80.0], false);
-    assert!(bad.is_empty(), "{} failures: {bad:#?}", bad.len());
+    let bad = within_grip(failures(&pid, true, &[60.0, 80.0], false));
+    assert!(
+        bad.is_empty(),
+        "{} failures within grip: {bad:#?}",
+        bad.len()
+    );
 }
 
 #[test]

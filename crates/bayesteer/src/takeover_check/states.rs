@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use bayesteer_bnn::{Model, ModelMetadata};
 use bayesteer_sim::Track;
 use bayesteer_sim::car::BodyVelocity;
-use bayesteer_sim::driver::{CarDrivers, mph};
+use bayesteer_sim::driver::{CarDrivers, HandedCar, mph};
 use bayesteer_sim::world::WorldParams;
 use bayesteer_supervisor::{SupervisorConfig, Trigger};
 use rand::rngs::StdRng;
@@ -166,33 +166,16 @@ impl TakeoverState {
     }
 
     /// Whether no driver could keep the car on the main track from this
-    /// state: the car's velocity towards the edge it heads for, `v_n = v
-    /// sin(psi)` (`psi` the heading error plus the sideslip `v_y / v`),
-    /// cannot be brought to zero within the room to that edge even with
-    /// all of the grip `grip_mps2` (mu g, m/s^2) pushing against it from
-    /// the first instant, plus the help of the curve when the edge is its
-    /// inside (the track turning towards the car at `v^2 |kappa|`):
-    /// `v_n^2 / (2 (mu g + help)) > room`. A necessary condition only (it
-    /// ignores the time the steering and the tyres take to build the
-    /// force), so a state it flags is beyond any driver, and one it does not
-    /// flag may still be.
+    /// state ([`HandedCar::beyond_grip`]: a necessary condition only).
     pub fn beyond_grip(&self, track: &Track, grip_mps2: f64) -> bool {
-        let v = self.speed_mps.abs().max(1e-6);
-        let psi = self.heading_error_rad + (self.lateral_speed_mps / v).atan();
-        let v_n = v * psi.sin();
-        if v_n.abs() < 1e-9 {
-            return false;
+        HandedCar {
+            s_m: self.s_m,
+            lateral_m: self.lateral_m(track),
+            heading_error_rad: self.heading_error_rad,
+            speed_mps: self.speed_mps,
+            lateral_speed_mps: self.lateral_speed_mps,
         }
-        let side = v_n.signum();
-        let half = 0.5 * track.width();
-        let room = half - self.lateral_m(track) * side;
-        let kappa = track.curvature_at(self.s_m);
-        let help = if kappa * side > 0.0 {
-            v * v * kappa.abs()
-        } else {
-            0.0
-        };
-        v_n * v_n / (2.0 * (grip_mps2 + help)) > room
+        .beyond_grip(track, grip_mps2)
     }
 
     /// The state's body-frame velocity.

@@ -39,6 +39,7 @@ pub trait Driver {
 }
 
 mod car_drivers;
+mod grip_bound;
 mod longitudinal;
 mod mpc;
 mod mpc_model;
@@ -50,6 +51,7 @@ mod tick_clock;
 mod vehicle;
 
 pub use car_drivers::CarDrivers;
+pub use grip_bound::HandedCar;
 pub use longitudinal::{LongitudinalParams, MPH_60, SpeedController, SpeedLimits, mph};
 pub use mpc::{MpcDriver, MpcParams};
 pub use pid::{PidDriver, PidParams};
