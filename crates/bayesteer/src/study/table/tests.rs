@@ -8,6 +8,15 @@ use crate::study::controller::resolve;
 use crate::study::scenario::Scenario;
 use bayesteer_supervisor::{ManualSpell, Reason};
 
+/// A built-in controller whose triggers need no model file.
+fn builtin(name: &str) -> Controller {
+    let none = |_: &str,
+                _: &bayesteer_supervisor::Trigger,
+                _: bayesteer_bnn::Estimator|
+     -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
+    resolve(name, &[], 50, &none).unwrap()
+}
+
 /// A report of `ticks` ticks, crashed or not, with handovers
 /// (start_tick, end_tick).
 fn report(ticks: u64, crashed: bool, handovers: &[(u64, Option<u64>)]) -> DriveReport {
@@ -83,12 +92,8 @@ fn cell(ctl: &Controller, repeat: u32, report: DriveReport) -> CellResult {
 
 #[test]
 fn recall_lead_time_and_unneeded_handovers_against_the_alone_twin() {
-    let none = |_: &str,
-                _: &bayesteer_supervisor::Trigger,
-                _: bayesteer_bnn::Estimator|
-     -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
-    let sup = resolve("bnn-cov", &[], 50, &none).unwrap();
-    let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
+    let sup = builtin("bnn-cov");
+    let alone = builtin("bnn-alone");
     // Repeat 0: alone crashes at tick 5000 (10 s); supervised handed
     // over at tick 1000 (2 s) and back, then crashed in autonomous mode
     // at tick 3000, 1 s after the hand-back at 2500.
@@ -129,12 +134,8 @@ fn recall_lead_time_and_unneeded_handovers_against_the_alone_twin() {
 
 #[test]
 fn the_strict_recall_counts_a_safety_driver_at_the_wheel_near_the_crash_place_only() {
-    let none = |_: &str,
-                _: &bayesteer_supervisor::Trigger,
-                _: bayesteer_bnn::Estimator|
-     -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
-    let sup = resolve("bnn-cov", &[], 50, &none).unwrap();
-    let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
+    let sup = builtin("bnn-cov");
+    let alone = builtin("bnn-alone");
     // The alone twin crashes at 10 s on a 1000 m lap, at 20 m/s: the
     // stretch is its last 60 m. Repeat 0: crash at s = 500; manual from
     // 100 m to 300 m (recalled by time, not strictly). Repeat 1: crash at
@@ -233,11 +234,7 @@ fn failure_prediction_on_a_hand_made_tick_log() {
 
 /// The table of one `bnn-alone` cell with `trace`, scored at `horizon_s`.
 fn merged_alone(trace: AloneTrace, rep: DriveReport, horizon_s: f64) -> StudyTable {
-    let none = |_: &str,
-                _: &bayesteer_supervisor::Trigger,
-                _: bayesteer_bnn::Estimator|
-     -> anyhow::Result<bayesteer_supervisor::Trigger> { anyhow::bail!("none") };
-    let alone = resolve("bnn-alone", &[], 50, &none).unwrap();
+    let alone = builtin("bnn-alone");
     let mut c = cell(&alone, 0, rep);
     c.trace = Some(trace);
     merge(&["nominal".into()], &[alone], &[horizon_s], &[c])
