@@ -62,10 +62,10 @@ pub struct Row {
     pub recall: Option<Rate>,
     /// The strict recall: of the same drives, those whose safety driver
     /// had the wheel somewhere on the stretch of track the alone twin
-    /// covered in its last [`RECENT_S`] before the crash (at its crash
-    /// speed), by position along the lap: a handover given back long before
-    /// that place does not count. By position, not time: after a takeover's
-    /// braking the supervised car passes the place later.
+    /// covered in its last [`RECENT_S`] seconds before the crash (at its
+    /// crash speed), by position along the lap: a handover given back long
+    /// before that place does not count. By position, not time: after a
+    /// takeover's braking the supervised car passes the place later.
     #[serde(default)]
     pub recall_recent: Option<Rate>,
     /// Lead time from the first handover to the alone crash, s: median.
