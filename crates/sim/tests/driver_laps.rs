@@ -193,30 +193,47 @@ fn run(tracks: &[Arc<Track>], speeds: &[f64]) {
 const SPEEDS: [f64; 4] = [40.0, 50.0, 60.0, 70.0];
 
 // The matrix, a test per group of tracks so that the harness runs them
-// side by side (Spring, 22 km, alone is as long as the other roads).
+// side by side on two threads. The harness starts them in name order and
+// hands the next to the first thread free, so the names put the longest
+// first (of CPU in the test profile: Spring 152 s, the ovals 182 s in two
+// halves, the other roads 107 s, the project's tracks 85 s): Spring and
+// the roads on one thread, the ovals and the project's on the other.
 
-#[test]
-fn project_tracks_at_40_to_70_mph() {
-    run(&project_tracks(), &SPEEDS);
+/// Whether a TORCS oval's folder name is in the first half of the
+/// alphabet's ovals (a- to e-speedway) or the second.
+fn first_ovals(name: &str) -> bool {
+    name < "e-track"
 }
 
 #[test]
-fn torcs_spring_at_40_to_70_mph() {
+fn laps_1_of_spring_at_40_to_70_mph() {
     if let Some(tracks) = torcs_tracks("road", |n| n == "spring") {
         run(&tracks, &SPEEDS);
     }
 }
 
 #[test]
-fn torcs_roads_but_spring_at_40_to_70_mph() {
+fn laps_2_of_the_ovals_a_to_e_speedway_at_40_to_70_mph() {
+    if let Some(tracks) = torcs_tracks("oval", first_ovals) {
+        run(&tracks, &SPEEDS);
+    }
+}
+
+#[test]
+fn laps_3_of_the_other_ovals_at_40_to_70_mph() {
+    if let Some(tracks) = torcs_tracks("oval", |n| !first_ovals(n)) {
+        run(&tracks, &SPEEDS);
+    }
+}
+
+#[test]
+fn laps_4_of_the_roads_but_spring_at_40_to_70_mph() {
     if let Some(tracks) = torcs_tracks("road", |n| n != "spring") {
         run(&tracks, &SPEEDS);
     }
 }
 
 #[test]
-fn torcs_ovals_at_40_to_70_mph() {
-    if let Some(tracks) = torcs_tracks("oval", |_| true) {
-        run(&tracks, &SPEEDS);
-    }
+fn laps_5_of_the_project_tracks_at_40_to_70_mph() {
+    run(&project_tracks(), &SPEEDS);
 }
