@@ -49,7 +49,7 @@ fn a_manoeuvre_saves_a_state_the_mpc_fails_from_and_none_a_lost_one() {
     // At trackPos 0.8 heading 0.3 rad further left at 50 m/s: 1.2 m of
     // room against 15 m/s towards the edge.
     let lost = state(1257.57, 0.8, 0.3, 50.0);
-    let grip = world.car.tire_friction * track.friction() * bayesteer_sim::car::GRAVITY;
+    let grip = bayesteer_sim::driver::HandedCar::grip_mps2(&world.car, &track);
     assert!(lost.beyond_grip(&track, grip));
     assert_eq!(search(&track, &world, &job, &lost).unwrap(), None);
 }

@@ -152,7 +152,7 @@ fn torcs_tracks(category: &str, keep: fn(&str) -> bool) -> Option<Vec<Arc<Track>
         eprintln!("BAYESTEER_TORCS_DIR not set: skipping the TORCS tracks");
         return None;
     };
-    let tracks: Vec<Arc<Track>> = torcs::installed_in(std::path::Path::new(&dir))
+    let tracks: Vec<Arc<Track>> = torcs::installed()
         .into_iter()
         .filter(|e| e.category == category && keep(&e.name))
         .map(|e| {

@@ -14,7 +14,6 @@ mod driver_common;
 
 use std::sync::Arc;
 
-use bayesteer_sim::car::GRAVITY;
 use bayesteer_sim::driver::{CarDrivers, Driver, HandedCar};
 use bayesteer_sim::track::{Track, builtin, catalog};
 use bayesteer_sim::world::WorldParams;
@@ -104,7 +103,7 @@ fn failures(
     let params = WorldParams::default();
     let mut bad = Vec::new();
     for track in tracks() {
-        let grip = params.car.tire_friction * track.friction() * GRAVITY;
+        let grip = HandedCar::grip_mps2(&params.car, &track);
         for &mph in cruise_mph {
             let mut driver = make(mph);
             for st in states(&track, mph) {

@@ -169,7 +169,7 @@ pub fn takeover_check(job: &TakeoverCheckJob, say: &mut dyn FnMut(&str)) -> Resu
     ));
     let drive = states::network_drive(job, &model, &meta, &world)?;
     let list = states::takeover_states(job, &world, &drive.points);
-    let grip = world.car.tire_friction * track.friction() * bayesteer_sim::car::GRAVITY;
+    let grip = bayesteer_sim::driver::HandedCar::grip_mps2(&world.car, &track);
     let beyond: Vec<bool> = list.iter().map(|s| s.beyond_grip(&track, grip)).collect();
     say(&format!(
         "{} takeover states ({} along the network's {:.0} m, {} perturbed)",

@@ -3,6 +3,7 @@
 //! such states) and the takeover tests (which ask the safety drivers to
 //! recover every state the bound does not rule out).
 
+use crate::car::{CarParams, GRAVITY};
 use crate::track::Track;
 
 /// A car as a supervisor hands it over, in track terms.
@@ -21,6 +22,12 @@ pub struct HandedCar {
 }
 
 impl HandedCar {
+    /// The grip the bound is taken against: the car's tyre friction on
+    /// the track's surface times g, m/s^2.
+    pub fn grip_mps2(car: &CarParams, track: &Track) -> f64 {
+        car.tire_friction * track.friction() * GRAVITY
+    }
+
     /// Whether no driver could keep the car on the main track: its
     /// velocity towards the edge it heads for, `v_n = v sin(psi)` (`psi`
     /// the heading error plus the sideslip `v_y / v`), cannot be brought
