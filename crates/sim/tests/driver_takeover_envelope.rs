@@ -9,12 +9,18 @@
 //! safety drivers in takeover mode keep the car on the main track for 10 s. Handed the same states without the
 //! takeover (the shared speed controller's cruise from the first tick)
 //! they leave it from some, so the check can fail.
+//!
+//! To measure a change of the MPC's settings on the envelope without
+//! building one (the project's tracks only: the validation grid),
+//! `MPC_PARAMS='{"takeover": {"max_brake": 0.3}}' BAYESTEER_TORCS_DIR=
+//! cargo test -p bayesteer-sim --test driver_takeover_envelope -- --ignored
+//! mpc_recovers --nocapture` prints every state's run and the failures.
 
 mod driver_common;
 
 use std::sync::Arc;
 
-use bayesteer_sim::driver::{CarDrivers, Driver, HandedCar};
+use bayesteer_sim::driver::{CarDrivers, Driver, HandedCar, MpcDriver, MpcParams};
 use bayesteer_sim::track::{Track, builtin, catalog};
 use bayesteer_sim::world::WorldParams;
 use driver_common::{drivers_for, run_takeover};
@@ -144,8 +150,15 @@ fn pid(mph: f64) -> Box<dyn Driver> {
     Box::new(drivers_for(&WorldParams::default(), mph, None).0)
 }
 
+/// The MPC with its default settings, or (to measure a change of them on
+/// the envelope) those of `MPC_PARAMS`, JSON of `MpcParams`' fields.
 fn mpc(mph: f64) -> Box<dyn Driver> {
-    Box::new(drivers_for(&WorldParams::default(), mph, None).1)
+    let Ok(json) = std::env::var("MPC_PARAMS") else {
+        return Box::new(drivers_for(&WorldParams::default(), mph, None).1);
+    };
+    let base: MpcParams = serde_json::from_str(&json).expect("MPC_PARAMS: JSON of MpcParams");
+    let drivers = CarDrivers::for_car(&WorldParams::default().car, bayesteer_sim::driver::mph(mph));
+    Box::new(MpcDriver::new(drivers.mpc_params_from(base)).expect("MPC_PARAMS: valid settings"))
 }
 
 /// The failures the grip bound does not explain, as messages (and how
