@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""The takeover table of the safety-driver issue (#14), read from a folder of
+`bayesteer takeover-check` outputs (one subfolder per track and speed): for
+each run, the grid its track belongs to, how the network drove it, and per
+safety driver the states recovered (all, and those the grip bound does not
+rule out) with the 95 % Wilson interval; then the states the MPC lost though
+they were within the grip, one line each.
+
+    scripts/takeover_table.py FOLDER [--failures N]
+
+Grids: the project's tracks and TORCS's ovals are validation, Forza is the
+networks' training track, every other TORCS track is a test track (measured,
+never chosen on). Nothing is recomputed from the drives: the counts are each
+run's summary.json, the failed states its states.csv.
+"""
+
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+
+def wilson(k, n, z=1.959964):
+    """The 95 % Wilson score interval of k successes in n."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return (max(0.0, c - h), min(1.0, c + h))
+
+
+def grid(track):
+    """validation, training or test, by the project's rule."""
+    if not track.startswith("torcs:"):
+        return "validation"
+    if track.startswith("torcs:oval/"):
+        return "validation"
+    if track.endswith("/forza"):
+        return "training"
+    return "test"
+
+
+def share(k, n):
+    lo, hi = wilson(k, n)
+    return f"{k}/{n} ({lo:.3f}-{hi:.3f})"
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("folder")
+    p.add_argument("--failures", type=int, default=40, help="failed-state lines at most")
+    a = p.parse_args()
+    runs = []
+    for summary in sorted(Path(a.folder).glob("*/summary.json")):
+        try:
+            s = json.loads(summary.read_text())
+            rows = list(csv.DictReader((summary.parent / "states.csv").open()))
+            drivers = {d["driver"]: d for d in s["drivers"]}
+        except (OSError, ValueError, KeyError) as e:
+            sys.exit(f"takeover_table: {summary.parent} is not a takeover-check output: {e}")
+        runs.append((s, drivers, rows))
+    if not runs:
+        sys.exit(f"takeover_table: no */summary.json under {a.folder}")
+    order = {"validation": 0, "training": 1, "test": 2}
+    runs.sort(key=lambda r: (order[grid(r[0]["track"])], r[0]["track"], r[0]["cruise_mph"]))
+    names = [d for d in ("mpc", "pid") if any(d in r[1] for r in runs)]
+    head = ["track", "grid", "mph", "network", "states"]
+    for d in names:
+        head += [f"{d} recovered", f"{d} within grip", f"{d} beyond grip"]
+    head.append("mpc fallbacks")
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    totals = {}
+    for s, drivers, _ in runs:
+        g = grid(s["track"])
+        net = (
+            "crashed"
+            if s["network_crashed"]
+            else ("lapped" if s["network_completed"] else "timed out")
+        )
+        cells = [s["track"], g, f"{s['cruise_mph']:.0f}", f"{net} {s['network_distance_m']:.0f} m"]
+        cells.append(str(s["states"]))
+        for d in names:
+            r = drivers.get(d)
+            if r is None:
+                cells += ["", "", ""]
+                continue
+            within = r["states"] - r["beyond_grip_states"]
+            cells += [
+                share(r["recovered"], r["states"]),
+                share(r["recovered_within_grip"], within),
+                str(r["beyond_grip_states"]),
+            ]
+            t = totals.setdefault((g, s["cruise_mph"], d), [0, 0, 0, 0])
+            t[0] += r["recovered"]
+            t[1] += r["states"]
+            t[2] += r["recovered_within_grip"]
+            t[3] += within
+        cells.append(str(drivers["mpc"]["fallbacks"]) if "mpc" in drivers else "")
+        print("| " + " | ".join(cells) + " |")
+    print()
+    print("| grid | mph | driver | recovered | within grip |")
+    print("|---|---|---|---|---|")
+    for (g, mph, d), (k, n, kw, nw) in sorted(
+        totals.items(), key=lambda x: (order[x[0][0]], x[0][1:])
+    ):
+        print(f"| {g} | {mph:.0f} | {d} | {share(k, n)} | {share(kw, nw)} |")
+    print()
+    lost = []
+    for s, _, rows in runs:
+        for r in rows:
+            if r["driver"] == "mpc" and r["recovered"] == "false" and r["beyond_grip"] == "false":
+                lost.append((s, r))
+    print(f"The MPC's {len(lost)} failures within grip (first {min(len(lost), a.failures)}):")
+    print()
+    for s, r in lost[: a.failures]:
+        how = "crashed" if r["crashed"] == "true" else "left the track"
+        fix = f"; a fixed manoeuvre recovers it: {r['manoeuvre']}" if r["manoeuvre"] else ""
+        print(
+            f"- {s['track']} {s['cruise_mph']:.0f} mph, {r['origin']} state at s {float(r['s_m']):.0f} m: "
+            f"trackPos {float(r['track_pos']):+.2f}, heading {float(r['heading_error_rad']):+.3f} rad, "
+            f"{float(r['speed_mps']):.1f} m/s, yaw {float(r['yaw_rate_radps']):+.3f} rad/s; {how} "
+            f"{float(r['fail_after_s']):.1f} s after the handover{fix}"
+        )
+
+
+if __name__ == "__main__":
+    main()
