@@ -171,6 +171,7 @@ fn without_traction_control_or_tyre_envelope_the_mpc_fails_somewhere() {
         tangent_tyres: false,
         front_slip_factor: 1e3,
         rear_slip_factor: 1e3,
+        yaw_rate_factor: 0.0,
         ..MpcParams::default()
     }))
     .expect("mpc");

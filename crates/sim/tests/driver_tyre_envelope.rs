@@ -11,6 +11,13 @@
 //! envelope (linear tyres, no slip bounds) it still leaves the track from
 //! the first (the second it now survives thanks to the traction control
 //! on the rear tyres' own grip), so the test can fail.
+//!
+//! The envelope's yaw-rate side: handed a car at 37 m/s 0.3 rad off the
+//! track's heading just before kestrel-ridge's tightest corner (a state of
+//! the envelope test, a validation track), the MPC bounding only the slip
+//! angles turned the car faster than its path could follow and slid off;
+//! with the planned yaw rate bounded by what the grip turns the path at it
+//! stays on.
 
 mod driver_common;
 
@@ -56,6 +63,7 @@ fn the_mpc_recovers_within_its_tyres_and_spins_without_them() {
             tangent_tyres: false,
             front_slip_factor: 1e3,
             rear_slip_factor: 1e3,
+            yaw_rate_factor: 0.0,
             ..MpcParams::default()
         };
         let run = run_takeover(&track, &params, &mut mpc(linear), state, 10.0, true);
@@ -66,5 +74,30 @@ fn the_mpc_recovers_within_its_tyres_and_spins_without_them() {
     assert!(
         !without.is_empty(),
         "the MPC without its tyre envelope stayed on from every state: the check cannot fail"
+    );
+}
+
+#[test]
+fn the_yaw_rate_bound_keeps_a_fast_car_from_sliding_off() {
+    let track = Arc::new(catalog::load_track("kestrel-ridge").expect("kestrel-ridge"));
+    let params = WorldParams::default();
+    let state = (2235.08, 0.0, -0.30, 37.43);
+    let run = run_takeover(
+        &track,
+        &params,
+        &mut mpc(MpcParams::default()),
+        state,
+        10.0,
+        true,
+    );
+    assert!(run.stayed_on(), "with the yaw-rate bound: {run:?}");
+    let unbounded = MpcParams {
+        yaw_rate_factor: 0.0,
+        ..MpcParams::default()
+    };
+    let run = run_takeover(&track, &params, &mut mpc(unbounded), state, 10.0, true);
+    assert!(
+        !run.stayed_on(),
+        "without the yaw-rate bound the MPC stayed on too: the check cannot fail ({run:?})"
     );
 }

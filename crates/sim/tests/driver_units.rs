@@ -117,6 +117,13 @@ fn bad_parameters_are_errors_naming_the_parameter() {
             },
             "step",
         ),
+        (
+            MpcParams {
+                yaw_rate_factor: f64::NAN,
+                ..Default::default()
+            },
+            "yaw_rate_factor",
+        ),
     ] {
         let e = MpcDriver::new(params).unwrap_err();
         assert!(e.to_string().contains(name), "{e}");

@@ -24,7 +24,12 @@
 //! the axle after the planned braking and `C` its cornering stiffness:
 //! the front bound keeps the plan where the model is true, the rear one
 //! keeps the car from spinning (the stable handling envelope of Beal and
-//! Gerdes, 2013).
+//! Gerdes, 2013). The envelope's other side, the yaw rate, is soft-bounded
+//! at `MpcParams::yaw_rate_factor` times `lat / v_x`, the rate at which
+//! the lateral grip `lat` (per unit mass, after the planned braking) can
+//! turn the path: handed a car at 30-37 m/s heading for an edge, a plan
+//! without it turned the car faster than its path could follow (`u r` of
+//! 23-30 m/s^2 against 15.7 of grip) and the rear slid out.
 //!
 //! A solve that fails (clarabel refuses the data, or ends with any status
 //! but `Solved`) leaves no plan: that tick is steered by the fallback
@@ -32,7 +37,7 @@
 //! tries again. Nothing here panics on a bad observation.
 
 use super::longitudinal::SpeedController;
-use super::mpc_model::{self, Discrete, E, NX, State, TyreLine};
+use super::mpc_model::{self, Discrete, E, NX, State, TyreLine, YAW_RATE};
 pub use super::mpc_params::MpcParams;
 use super::mpc_qp::{self, QpFailure, QpSpec, QpWorkspace, SoftBound};
 use super::pid::{PidDriver, PidParams};
@@ -266,6 +271,13 @@ impl MpcDriver {
             self.slip_bound(&ends, &speed_at, braking, track, Axle::Front),
             self.slip_bound(&ends, &speed_at, braking, track, Axle::Rear),
         ];
+        let soft = if p.yaw_rate_factor > 0.0 {
+            let mut soft = soft;
+            soft.push(self.yaw_rate_bound(&ends, &speed_at, braking, track));
+            soft
+        } else {
+            soft
+        };
         let mut q = [0.0; NX];
         q[0] = p.weight_lateral;
         q[1] = p.weight_heading;
@@ -338,6 +350,37 @@ impl MpcDriver {
             .unzip();
         SoftBound {
             w,
+            bound,
+            rho_1: p.slip_slack_linear,
+            rho_2: p.slip_slack_quadratic,
+        }
+    }
+
+    /// The soft bound on the yaw rate at each block end (`ends`, steps):
+    /// `yaw_rate_factor` times the rate `lat / v` at which the lateral
+    /// grip the friction circle leaves can turn the path at the plan's
+    /// speed there. A car yawing faster than its path can turn slides.
+    fn yaw_rate_bound(
+        &self,
+        ends: &[usize],
+        speed_at: &dyn Fn(usize) -> f64,
+        braking: Option<SpeedPlan>,
+        track: &Track,
+    ) -> SoftBound {
+        let p = &self.params;
+        let bound = ends
+            .iter()
+            .map(|&k| {
+                let v = speed_at(k).max(p.min_speed);
+                let ax = match braking {
+                    Some(sp) if v > sp.target => sp.decel,
+                    _ => 0.0,
+                };
+                p.yaw_rate_factor * self.lateral_grip(track, ax) / v
+            })
+            .collect();
+        SoftBound {
+            w: vec![State::from_fn(|i, _| if i == YAW_RATE { 1.0 } else { 0.0 }); ends.len()],
             bound,
             rho_1: p.slip_slack_linear,
             rho_2: p.slip_slack_quadratic,

@@ -33,6 +33,8 @@ use super::vehicle::BicycleParams;
 pub(crate) const NX: usize = 5;
 /// Index of the lateral offset in the state.
 pub(crate) const E: usize = 0;
+/// Index of the yaw rate in the state.
+pub(crate) const YAW_RATE: usize = 3;
 /// Index of the wheel angle in the state.
 pub(crate) const DELTA: usize = 4;
 

@@ -73,6 +73,10 @@ pub struct MpcParams {
     pub slip_slack_linear: f64,
     /// Quadratic weight of a slip-angle violation, per rad^2.
     pub slip_slack_quadratic: f64,
+    /// Soft bound on the planned yaw rate, as a multiple of the rate the
+    /// lateral grip turns the path at (`lat / v_x`); 0: none. Slacks cost
+    /// as the slip angles' do.
+    pub yaw_rate_factor: f64,
     /// The takeover after a handover.
     pub takeover: TakeoverParams,
     /// The fallback's steering law (its `vehicle` and `longitudinal` are
@@ -107,6 +111,11 @@ impl Default for MpcParams {
             tangent_tyres: true,
             slip_slack_linear: 100.0,
             slip_slack_quadratic: 10_000.0,
+            // 1 (the stable handling envelope's bound): on the envelope's
+            // states of the project's tracks it lost 9 where none lost 12,
+            // and on takeover-check's validation states at 80 mph 9 of 567
+            // where none lost 12, none of them new.
+            yaw_rate_factor: 1.0,
             takeover: TakeoverParams::default(),
             fallback: PidParams::default(),
         }
@@ -165,6 +174,7 @@ impl MpcParams {
             ("edge_margin", self.edge_margin),
             ("slack_linear", self.slack_linear),
             ("slip_slack_linear", self.slip_slack_linear),
+            ("yaw_rate_factor", self.yaw_rate_factor),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(
