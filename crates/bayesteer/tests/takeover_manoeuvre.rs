@@ -1,5 +1,5 @@
 //! The takeover check's manoeuvre search (`--search`): a state the MPC
-//! safety driver fails from, on oakfield's tightest corner at 60 mph, is
+//! safety driver fails from, before longmere's tightest corner at 60 mph, is
 //! recovered by a simple manoeuvre (so there the driver, not the physics,
 //! is at fault); a state heading for the near edge far beyond the grip is
 //! recovered by none; and `takeover-check --search` reports both in its
@@ -31,23 +31,24 @@ fn state(s_m: f64, track_pos: f64, heading_error_rad: f64, speed_mps: f64) -> Ta
 
 #[test]
 fn a_manoeuvre_saves_a_state_the_mpc_fails_from_and_none_a_lost_one() {
-    let track = Arc::new(load_track("oakfield").unwrap());
     let world = WorldParams::default();
     let job = TakeoverCheckJob::default(); // 60 mph, 10 s
-    // 60 m before the tightest corner, at trackPos 0.8 (left), heading
+    // 60 m before longmere's tightest corner, on the centreline, heading
     // 0.3 rad to the right, 10 % above the speed controller's target there
-    // (the takeover envelope test's state).
-    let handed = state(1257.57, 0.8, -0.3, 27.2);
-    let mpc = recover(&track, &world, ExpertKind::Mpc, &job, &handed).unwrap();
+    // (a state of the takeover envelope test the MPC still loses).
+    let longmere = Arc::new(load_track("longmere").unwrap());
+    let handed = state(4088.75, 0.0, -0.3, 29.5);
+    let mpc = recover(&longmere, &world, ExpertKind::Mpc, &job, &handed).unwrap();
     assert!(!mpc.recovered, "the MPC recovers it now: {mpc:?}");
-    let m = search(&track, &world, &job, &handed)
+    let m = search(&longmere, &world, &job, &handed)
         .unwrap()
         .expect("a manoeuvre recovers it");
     assert!(family().contains(&m));
     assert!(m.steer > 0.0, "it steers back towards the line: {m}");
 
-    // At trackPos 0.8 heading 0.3 rad further left at 50 m/s: 1.2 m of
-    // room against 15 m/s towards the edge.
+    // On oakfield at trackPos 0.8 heading 0.3 rad further left at 50 m/s:
+    // 1.2 m of room against 15 m/s towards the edge.
+    let track = Arc::new(load_track("oakfield").unwrap());
     let lost = state(1257.57, 0.8, 0.3, 50.0);
     let grip = bayesteer_sim::driver::HandedCar::grip_mps2(&world.car, &track);
     assert!(lost.beyond_grip(&track, grip));

@@ -179,7 +179,7 @@ fn within_grip(bad: Vec<Failure>) -> Vec<String> {
 }
 
 #[test]
-#[ignore = "the MPC fails 20 of the 480 states (session 14), none ruled out by the grip bound"]
+#[ignore = "the MPC fails 17 of the 480 states (session 15: 9 on project tracks, 8 on test tracks), none ruled out by the grip bound"]
 fn mpc_recovers_from_the_envelope() {
     let bad = within_grip(failures(&mpc, true, &[60.0, 80.0], false));
     assert!(
