@@ -17,20 +17,10 @@ run's summary.json, the failed states its states.csv.
 import argparse
 import csv
 import json
-import math
 import sys
 from pathlib import Path
 
-
-def wilson(k, n, z=1.959964):
-    """The 95 % Wilson score interval of k successes in n."""
-    if n == 0:
-        return (0.0, 1.0)
-    p = k / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return (max(0.0, c - h), min(1.0, c + h))
+from goal_table import wilson
 
 
 def grid(track):

@@ -24,9 +24,9 @@ mod driver_common;
 use std::sync::Arc;
 
 use bayesteer_sim::driver::{CarDrivers, MpcDriver, MpcParams, mph};
-use bayesteer_sim::track::catalog;
+use bayesteer_sim::track::{Track, catalog};
 use bayesteer_sim::world::WorldParams;
-use driver_common::run_takeover;
+use driver_common::{TakeoverRun, run_takeover};
 
 /// (s m, trackPos, heading error rad, speed m/s) on oakfield's straight.
 const STATES: [(f64, f64, f64, f64); 2] = [
@@ -34,27 +34,24 @@ const STATES: [(f64, f64, f64, f64); 2] = [
     (120.035, -0.2796, -0.2529, 36.689),
 ];
 
-fn mpc(params: MpcParams) -> MpcDriver {
-    let drivers = CarDrivers::for_car(&WorldParams::default().car, mph(80.0));
-    MpcDriver::new(drivers.mpc_params_from(params)).expect("mpc")
+/// The MPC of `settings` (80 mph cruise, the default car) handed the car
+/// at `state` (s m, lateral m, heading error rad, speed m/s) on `track`,
+/// in takeover mode, for 10 s.
+fn take_over(track: &Arc<Track>, settings: MpcParams, state: (f64, f64, f64, f64)) -> TakeoverRun {
+    let params = WorldParams::default();
+    let drivers = CarDrivers::for_car(&params.car, mph(80.0));
+    let mut mpc = MpcDriver::new(drivers.mpc_params_from(settings)).expect("mpc");
+    run_takeover(track, &params, &mut mpc, state, 10.0, true)
 }
 
 #[test]
 fn the_mpc_recovers_within_its_tyres_and_spins_without_them() {
     let track = Arc::new(catalog::load_track("oakfield").expect("oakfield"));
     let half = 0.5 * track.width();
-    let params = WorldParams::default();
     let mut without = Vec::new();
     for &(s, tp, heading, speed) in &STATES {
         let state = (s, tp * half, heading, speed);
-        let run = run_takeover(
-            &track,
-            &params,
-            &mut mpc(MpcParams::default()),
-            state,
-            10.0,
-            true,
-        );
+        let run = take_over(&track, MpcParams::default(), state);
         assert!(
             run.stayed_on(),
             "from {state:?} the MPC left the track: {run:?}"
@@ -66,8 +63,7 @@ fn the_mpc_recovers_within_its_tyres_and_spins_without_them() {
             yaw_rate_factor: 0.0,
             ..MpcParams::default()
         };
-        let run = run_takeover(&track, &params, &mut mpc(linear), state, 10.0, true);
-        if !run.stayed_on() {
+        if !take_over(&track, linear, state).stayed_on() {
             without.push(state);
         }
     }
@@ -80,22 +76,14 @@ fn the_mpc_recovers_within_its_tyres_and_spins_without_them() {
 #[test]
 fn the_yaw_rate_bound_keeps_a_fast_car_from_sliding_off() {
     let track = Arc::new(catalog::load_track("kestrel-ridge").expect("kestrel-ridge"));
-    let params = WorldParams::default();
     let state = (2235.08, 0.0, -0.30, 37.43);
-    let run = run_takeover(
-        &track,
-        &params,
-        &mut mpc(MpcParams::default()),
-        state,
-        10.0,
-        true,
-    );
+    let run = take_over(&track, MpcParams::default(), state);
     assert!(run.stayed_on(), "with the yaw-rate bound: {run:?}");
     let unbounded = MpcParams {
         yaw_rate_factor: 0.0,
         ..MpcParams::default()
     };
-    let run = run_takeover(&track, &params, &mut mpc(unbounded), state, 10.0, true);
+    let run = take_over(&track, unbounded, state);
     assert!(
         !run.stayed_on(),
         "without the yaw-rate bound the MPC stayed on too: the check cannot fail ({run:?})"
