@@ -261,7 +261,7 @@ impl MpcDriver {
             }
         };
         let ends: Vec<usize> = (0..nb).map(|b| ((b + 1) * p.block).min(n) - 1).collect();
-        let soft = vec![
+        let mut soft = vec![
             SoftBound {
                 w: vec![State::from_fn(|i, _| if i == E { 1.0 } else { 0.0 }); nb],
                 bound: vec![0.5 * track.width() - p.edge_margin; nb],
@@ -271,13 +271,9 @@ impl MpcDriver {
             self.slip_bound(&ends, &speed_at, braking, track, Axle::Front),
             self.slip_bound(&ends, &speed_at, braking, track, Axle::Rear),
         ];
-        let soft = if p.yaw_rate_factor > 0.0 {
-            let mut soft = soft;
+        if p.yaw_rate_factor > 0.0 {
             soft.push(self.yaw_rate_bound(&ends, &speed_at, braking, track));
-            soft
-        } else {
-            soft
-        };
+        }
         let mut q = [0.0; NX];
         q[0] = p.weight_lateral;
         q[1] = p.weight_heading;
@@ -326,11 +322,7 @@ impl MpcDriver {
             .iter()
             .map(|&k| {
                 let v = speed_at(k);
-                let ax = match braking {
-                    Some(sp) if v > sp.target => sp.decel,
-                    _ => 0.0,
-                };
-                let lat = self.lateral_grip(track, ax);
+                let lat = self.planned_lateral_grip(track, braking, v);
                 let (factor, mass_share, stiffness, w) = match axle {
                     Axle::Front => (
                         p.front_slip_factor,
@@ -371,12 +363,9 @@ impl MpcDriver {
         let bound = ends
             .iter()
             .map(|&k| {
-                let v = speed_at(k).max(p.min_speed);
-                let ax = match braking {
-                    Some(sp) if v > sp.target => sp.decel,
-                    _ => 0.0,
-                };
-                p.yaw_rate_factor * self.lateral_grip(track, ax) / v
+                let v = speed_at(k);
+                p.yaw_rate_factor * self.planned_lateral_grip(track, braking, v)
+                    / v.max(p.min_speed)
             })
             .collect();
         SoftBound {
@@ -385,6 +374,17 @@ impl MpcDriver {
             rho_1: p.slip_slack_linear,
             rho_2: p.slip_slack_quadratic,
         }
+    }
+
+    /// The lateral grip (m/s^2) the plan has at speed `v` (m/s): what the
+    /// friction circle leaves after the takeover's deceleration while the
+    /// plan is still above its target, all of it once there.
+    fn planned_lateral_grip(&self, track: &Track, braking: Option<SpeedPlan>, v: f64) -> f64 {
+        let ax = match braking {
+            Some(sp) if v > sp.target => sp.decel,
+            _ => 0.0,
+        };
+        self.lateral_grip(track, ax)
     }
 
     /// The lateral grip per unit of axle mass the friction circle leaves

@@ -112,9 +112,9 @@ impl Default for MpcParams {
             slip_slack_linear: 100.0,
             slip_slack_quadratic: 10_000.0,
             // 1 (the stable handling envelope's bound): on the envelope's
-            // states of the project's tracks it lost 9 where none lost 12,
-            // and on takeover-check's validation states at 80 mph 9 of 567
-            // where none lost 12, none of them new.
+            // states of the project's tracks the MPC lost 9 with it and 12
+            // without, on takeover-check's validation states at 80 mph 9 of
+            // 567 against 12, none of them new.
             yaw_rate_factor: 1.0,
             takeover: TakeoverParams::default(),
             fallback: PidParams::default(),
