@@ -5,8 +5,8 @@
 //! cut-off log, a window outside the log, bad rates) gets an error that
 //! names it, or for a cut-off log, what is there and a warning.
 
-mod cli_common;
-mod synthetic_model;
+use crate::cli_common;
+use crate::synthetic_model;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

@@ -4,7 +4,7 @@
 //! cannot be answered is refused naming the problem, and the
 //! `recommended` controller drives from the command line.
 
-mod cli_common;
+use crate::cli_common;
 
 use std::path::Path;
 

@@ -4,7 +4,7 @@
 //! `eval` names tracks that do not load and keeps the rows of drives that
 //! fail.
 
-mod cli_common;
+use crate::cli_common;
 
 use cli_common::{drive_ok, fails, fixture, path};
 

@@ -7,8 +7,8 @@ use std::path::Path;
 use std::process::Child;
 use std::time::{Duration, Instant};
 
-mod cli_common;
-mod study_common;
+use crate::cli_common;
+use crate::study_common;
 
 use cli_common::{bin, fails, ok, path};
 

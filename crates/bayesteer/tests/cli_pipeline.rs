@@ -2,7 +2,7 @@
 //! track, and the bad inputs each command must refuse with a clear message
 //! and a failing exit code (never a panic, never a lost file).
 
-mod cli_common;
+use crate::cli_common;
 
 use std::path::Path;
 

@@ -3,7 +3,7 @@
 //! a log with every tick); bad jobs and a replay into the
 //! drive's own folder are refused by name.
 
-mod cli_common;
+use crate::cli_common;
 
 use cli_common::{drive_ok, fails, fixture, ok, path};
 

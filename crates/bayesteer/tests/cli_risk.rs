@@ -4,7 +4,7 @@
 //! to the probability threshold of the stored validation ticks, and what
 //! cannot be answered is refused naming the problem.
 
-mod cli_common;
+use crate::cli_common;
 
 use std::path::Path;
 use std::sync::OnceLock;

@@ -3,7 +3,7 @@
 //! outcome, the same seed gives the same bytes, and bad inputs are refused
 //! naming what is wrong, before anything is written.
 
-mod cli_common;
+use crate::cli_common;
 
 use std::sync::Arc;
 

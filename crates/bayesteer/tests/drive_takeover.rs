@@ -9,7 +9,7 @@ use bayesteer_sim::world::WorldParams;
 use bayesteer_supervisor::{SupervisorConfig, Trigger};
 use synthetic_model::synthetic_bnn;
 
-mod synthetic_model;
+use crate::synthetic_model;
 
 /// A small BNN: it only has to produce a spread for the trigger.
 fn model() -> (Model, ModelMetadata) {

@@ -12,7 +12,7 @@
 //! (tests/test_mcap_logs.py decodes both encodings of one drive and finds
 //! the same messages), so the layout draws either.
 
-mod synthetic_model;
+use crate::synthetic_model;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;

@@ -3,8 +3,7 @@
 //! validate or give an error, never a panic. `PROPTEST_CASES` sets the
 //! count (scripts/fuzz runs 100,000).
 
-#[path = "../../sim/tests/fuzz_common/mod.rs"]
-mod fuzz_common;
+use crate::fuzz_common;
 
 use bayesteer::collect::CollectJob;
 use bayesteer::drive::DriveJob;

@@ -10,7 +10,7 @@ use bayesteer::study::cell::{failure_path, record_failure, result_path};
 use bayesteer::study::store::{finish, load};
 use bayesteer::study::{CellSpec, StudyConfig, StudyJob, prepare, run_cell_in, study};
 
-mod study_common;
+use crate::study_common;
 
 fn tiny() -> String {
     study_common::tiny(r#""longmere""#, r#""bnn-std", "bnn-alone""#, 4.0)

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use bayesteer::study::{StudyConfig, StudyJob, study};
 
-mod study_common;
+use crate::study_common;
 
 /// The DAgger model (the tiny model's fields, two warm-started iterations)
 /// and the controllers on it.

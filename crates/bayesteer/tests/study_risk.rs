@@ -9,7 +9,7 @@ use std::path::Path;
 
 use bayesteer::study::{StudyConfig, StudyJob, study};
 
-mod study_common;
+use crate::study_common;
 
 /// The predictor's section for the tiny model `plain` (45 mph on its own
 /// training track; the fixture-sized network leaves the expert's steering

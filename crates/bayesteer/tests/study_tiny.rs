@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use bayesteer::study::{StudyConfig, StudyJob, study};
 
-mod study_common;
+use crate::study_common;
 
 fn tiny() -> String {
     study_common::tiny(

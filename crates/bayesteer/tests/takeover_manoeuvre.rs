@@ -5,7 +5,7 @@
 //! recovered by none; and `takeover-check --search` reports both in its
 //! summary and states.csv.
 
-mod cli_common;
+use crate::cli_common;
 
 use std::sync::Arc;
 

@@ -3,7 +3,7 @@
 //! as a run never stopped, for every kind and for a warm start; a checkpoint
 //! of another run, or a damaged one, is refused with an error naming it.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

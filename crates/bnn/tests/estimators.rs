@@ -3,7 +3,7 @@
 //! Carlo, MC dropout is seeded, the novelty score is 0 on a training scan
 //! and grows as a scan moves away from the data.
 
-mod common;
+use crate::common;
 
 use bayesteer_bnn::{BnnError, Estimator, Kind, Model, Prediction, TrainConfig, train};
 

@@ -3,9 +3,8 @@
 //! that loads predicts without panicking. `PROPTEST_CASES` sets the count
 //! (scripts/fuzz runs 100,000).
 
-mod common;
-#[path = "../../sim/tests/fuzz_common/mod.rs"]
-mod fuzz_common;
+use crate::common;
+use crate::fuzz_common;
 
 use std::path::Path;
 use std::sync::OnceLock;

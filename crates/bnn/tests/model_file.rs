@@ -1,7 +1,7 @@
 //! Model files: round trip, overwrite protection, and a clear error (no
 //! panic) for every kind of bad file.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

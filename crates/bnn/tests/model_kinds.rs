@@ -3,7 +3,7 @@
 //! is a clear error, and a truncated or corrupted file of each kind is
 //! refused without a panic; the same model saved twice is the same bytes.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

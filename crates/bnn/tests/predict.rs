@@ -2,7 +2,7 @@
 //! distribution, same seed gives the same samples, the batched form, the
 //! DNN is deterministic, bad inputs are errors.
 
-mod common;
+use crate::common;
 
 use bayesteer_bnn::{BnnError, Kind, Prediction};
 use rand::SeedableRng;

@@ -2,7 +2,7 @@
 //! the data (no KL-overweighting collapse to a constant), and the
 //! predictive std is larger away from the training inputs than on them.
 
-mod common;
+use crate::common;
 
 use bayesteer_bnn::{Kind, TrainConfig, train};
 

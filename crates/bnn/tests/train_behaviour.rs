@@ -2,7 +2,7 @@
 //! stopping with the best weights restored, the callback, and the errors
 //! for bad datasets and configurations.
 
-mod common;
+use crate::common;
 
 use bayesteer_bnn::{BnnError, Kind, StopReason, TrainConfig, train};
 

@@ -4,7 +4,7 @@
 //! bytes, and a model that does not fit the data or the configuration is a
 //! clear error.
 
-mod common;
+use crate::common;
 
 use bayesteer_bnn::{BnnError, History, Kind, Model, Standardiser, TrainConfig, train, train_from};
 

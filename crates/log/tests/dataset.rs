@@ -1,7 +1,7 @@
 //! Dataset logs round-trip through `LogWriter` and `read_dataset`, and
 //! every way a file can be wrong is a clear error.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 

@@ -3,9 +3,8 @@
 //! `read_dataset_recover` (keeps what is whole) give data or an error,
 //! never a panic. `PROPTEST_CASES` sets the count.
 
-mod common;
-#[path = "../../sim/tests/fuzz_common/mod.rs"]
-mod fuzz_common;
+use crate::common;
+use crate::fuzz_common;
 
 use std::sync::OnceLock;
 

@@ -4,7 +4,7 @@
 //! the full `jsonschema` package and the official Python MCAP reader), and
 //! a channel of the caller's own is registered with its schema.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -2,7 +2,7 @@
 //! complete samples before it, recovery keeps exactly those, and no byte
 //! sequence makes the reader panic.
 
-mod common;
+use crate::common;
 
 use bayesteer_log::{LogKind, LogParams, read_dataset, read_dataset_recover};
 use common::{sample, truncated_copy, write_log};

@@ -15,7 +15,7 @@
 //!
 //! [`CarDrivers::for_car`]: bayesteer_sim::driver::CarDrivers::for_car
 
-mod driver_common;
+use crate::driver_common;
 
 use std::sync::Arc;
 

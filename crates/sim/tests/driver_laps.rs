@@ -7,7 +7,7 @@
 //! `BAYESTEER_REQUIRE_TORCS=1` makes a missing TORCS folder a failure
 //! instead of a skip.
 
-mod driver_common;
+use crate::driver_common;
 
 use std::sync::Arc;
 

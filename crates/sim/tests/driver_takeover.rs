@@ -15,7 +15,7 @@
 //! neither (linear tyres, no traction control) still spins, so the check
 //! here can fail.
 
-mod driver_common;
+use crate::driver_common;
 
 use std::sync::Arc;
 

@@ -13,10 +13,10 @@
 //! To measure a change of the MPC's settings on the envelope without
 //! building one (the project's tracks only: the validation grid),
 //! `MPC_PARAMS='{"takeover": {"max_brake": 0.3}}' BAYESTEER_TORCS_DIR=
-//! cargo test -p bayesteer-sim --test driver_takeover_envelope -- --ignored
-//! mpc_recovers --nocapture` prints every state's run and the failures.
+//! cargo test -p bayesteer-sim driver_takeover_envelope::mpc_recovers --
+//! --ignored --nocapture` prints every state's run and the failures.
 
-mod driver_common;
+use crate::driver_common;
 
 use std::sync::Arc;
 

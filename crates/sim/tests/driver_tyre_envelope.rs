@@ -19,7 +19,7 @@
 //! with the planned yaw rate bounded by what the grip turns the path at it
 //! stays on.
 
-mod driver_common;
+use crate::driver_common;
 
 use std::sync::Arc;
 

@@ -2,7 +2,7 @@
 //! files, damaged or random, must load or give an error, never panic.
 //! `PROPTEST_CASES` sets the count (scripts/fuzz runs 100,000 per loader).
 
-mod fuzz_common;
+use crate::fuzz_common;
 
 use std::path::Path;
 

@@ -69,13 +69,11 @@ fn a_second_process_gives_identical_bytes() {
         return;
     }
     let exe = std::env::current_exe().unwrap();
+    // The test's name in its binary: its module path without the crate's.
+    let module = module_path!().split_once("::").map_or("", |(_, m)| m);
+    let name = format!("{module}::a_second_process_gives_identical_bytes");
     let out = std::process::Command::new(exe)
-        .args([
-            "--exact",
-            "a_second_process_gives_identical_bytes",
-            "--nocapture",
-            "--test-threads=1",
-        ])
+        .args(["--exact", &name, "--nocapture", "--test-threads=1"])
         .env(CHILD_ENV, "42")
         .output()
         .unwrap();

@@ -41,7 +41,7 @@ fn figure_eight() -> Track {
     )
 }
 
-mod line_follower;
+use crate::line_follower;
 
 const COAST: Action = Action {
     steer: 0.0,

@@ -1,8 +1,6 @@
 //! Shared by the CLI integration tests: running the real binary, checking
 //! its failures, and a dataset with a model of every kind made once per
 //! test binary.
-// Each test binary uses a part of these helpers.
-#![allow(dead_code)]
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

@@ -1,6 +1,5 @@
 //! Shared helpers of the integration tests: small seeded datasets and
 //! quickly trained models.
-#![allow(dead_code)]
 
 use bayesteer_bnn::{Kind, Model, TrainConfig, train};
 

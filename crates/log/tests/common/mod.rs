@@ -1,8 +1,6 @@
 //! Helpers shared by the `log_*` integration tests: a synthetic dataset
 //! writer and a few file utilities.
 
-#![allow(dead_code)]
-
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

@@ -1,7 +1,5 @@
 //! Helpers shared by the `driver_*` integration tests: the PID and the MPC
 //! built as `bayesteer drive` builds them ([`CarDrivers::for_car`]).
-// Each test binary uses a part of these helpers.
-#![allow(dead_code)]
 
 use bayesteer_sim::driver::{CarDrivers, LongitudinalParams, MpcDriver, PidDriver, mph};
 use bayesteer_sim::world::WorldParams;
@@ -27,7 +25,8 @@ pub struct TakeoverRun {
     pub crash: Option<f64>,
     /// Time off the main track, s.
     pub off_track: f64,
-    /// Largest |trackPos| reached.
+    /// Largest |trackPos| reached (shown in failure messages, via Debug).
+    #[allow(dead_code)]
     pub max_track_pos: f64,
 }
 

@@ -3,8 +3,6 @@
 //! spliced in), as proptest strategies. The case count is proptest's
 //! (`PROPTEST_CASES`, 256 by default); scripts/fuzz runs 100,000.
 
-#![allow(dead_code)]
-
 use proptest::prelude::*;
 use proptest::sample::Index;
 
