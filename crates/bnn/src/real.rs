@@ -72,6 +72,25 @@ pub trait Real:
     );
 }
 
+/// The methods of [`Real`] that are the float type's own methods of the
+/// same name, written once.
+macro_rules! forward_to_inherent {
+    ($t:ty: $($f:ident),* -> Self; $($g:ident),* -> bool) => {
+        $(
+            #[inline]
+            fn $f(self) -> Self {
+                <$t>::$f(self)
+            }
+        )*
+        $(
+            #[inline]
+            fn $g(self) -> bool {
+                <$t>::$g(self)
+            }
+        )*
+    };
+}
+
 macro_rules! impl_real {
     ($t:ty, $fill:expr) => {
         impl Real for $t {
@@ -85,30 +104,7 @@ macro_rules! impl_real {
             fn to_f64(self) -> f64 {
                 self as f64
             }
-            #[inline]
-            fn exp(self) -> Self {
-                <$t>::exp(self)
-            }
-            #[inline]
-            fn ln(self) -> Self {
-                <$t>::ln(self)
-            }
-            #[inline]
-            fn ln_1p(self) -> Self {
-                <$t>::ln_1p(self)
-            }
-            #[inline]
-            fn sqrt(self) -> Self {
-                <$t>::sqrt(self)
-            }
-            #[inline]
-            fn abs(self) -> Self {
-                <$t>::abs(self)
-            }
-            #[inline]
-            fn is_finite(self) -> bool {
-                <$t>::is_finite(self)
-            }
+            forward_to_inherent!($t: exp, ln, ln_1p, sqrt, abs -> Self; is_finite -> bool);
             #[inline]
             fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> Self {
                 StandardNormal.sample(rng)
