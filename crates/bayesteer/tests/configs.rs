@@ -38,7 +38,7 @@ fn train_config_is_what_reproduce_trains_with() {
 }
 
 /// The study configs in configs/, each covered by the test below.
-const STUDY_CONFIGS: [&str; 13] = [
+const STUDY_CONFIGS: [&str; 14] = [
     "study-dagger.toml",
     "study-default.toml",
     "study-estimators.toml",
@@ -51,6 +51,7 @@ const STUDY_CONFIGS: [&str; 13] = [
     "study-spread-ovals.toml",
     "study-spread.toml",
     "study-takeover.toml",
+    "study-varied.toml",
     "study-wide.toml",
 ];
 
