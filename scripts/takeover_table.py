@@ -3,8 +3,10 @@
 `bayesteer takeover-check` outputs (one subfolder per track and speed): for
 each run, the grid its track belongs to, how the network drove it, and per
 safety driver the states recovered (all, and those the grip bound does not
-rule out) with the 95 % Wilson interval; then the states the MPC lost though
-they were within the grip, one line each.
+rule out) with the 95 % Wilson interval; for a run made with `--search`,
+each driver's failures within the grip split by whether a fixed manoeuvre of
+the search recovers the state (the driver's failure) or none does; then the
+states the MPC lost though they were within the grip, one line each.
 
     scripts/takeover_table.py FOLDER [--failures N]
 
@@ -37,6 +39,26 @@ def grid(track):
 def share(k, n):
     lo, hi = wilson(k, n)
     return f"{k}/{n} ({lo:.3f}-{hi:.3f})"
+
+
+def search_totals(runs, names, order):
+    """Per (grid, mph, driver): the failures within grip and how many of
+    them a manoeuvre of the search recovers, for the runs made with
+    `--search` (an empty list when none was)."""
+    totals = {}
+    for s, _, rows in runs:
+        if not any(r["manoeuvre"] for r in rows):
+            continue
+        for d in names:
+            failed = [
+                r
+                for r in rows
+                if r["driver"] == d and r["recovered"] == "false" and r["beyond_grip"] == "false"
+            ]
+            t = totals.setdefault((grid(s["track"]), s["cruise_mph"], d), [0, 0])
+            t[0] += len(failed)
+            t[1] += sum(1 for r in failed if r["manoeuvre"] not in ("", "none"))
+    return sorted(totals.items(), key=lambda x: (order[x[0][0]], x[0][1:]))
 
 
 def main():
@@ -100,6 +122,16 @@ def main():
     ):
         print(f"| {g} | {mph:.0f} | {d} | {share(k, n)} | {share(kw, nw)} |")
     print()
+    searched = search_totals(runs, names, order)
+    if searched:
+        print(
+            "| grid | mph | driver | failures within grip | a fixed manoeuvre recovers "
+            "| none of the search's does |"
+        )
+        print("|---|---|---|---|---|---|")
+        for (g, mph, d), (n, fixable) in searched:
+            print(f"| {g} | {mph:.0f} | {d} | {n} | {fixable} | {n - fixable} |")
+        print()
     lost = []
     for s, _, rows in runs:
         for r in rows:
@@ -109,7 +141,11 @@ def main():
     print()
     for s, r in lost[: a.failures]:
         how = "crashed" if r["crashed"] == "true" else "left the track"
-        fix = f"; a fixed manoeuvre recovers it: {r['manoeuvre']}" if r["manoeuvre"] else ""
+        fix = ""
+        if r["manoeuvre"] == "none":
+            fix = "; no manoeuvre of the search recovers it"
+        elif r["manoeuvre"]:
+            fix = f"; a fixed manoeuvre recovers it: {r['manoeuvre']}"
         print(
             f"- {s['track']} {s['cruise_mph']:.0f} mph, {r['origin']} state at s {float(r['s_m']):.0f} m: "
             f"trackPos {float(r['track_pos']):+.2f}, heading {float(r['heading_error_rad']):+.3f} rad, "
