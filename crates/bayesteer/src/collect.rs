@@ -64,6 +64,21 @@ impl Default for PerturbParams {
     }
 }
 
+impl PerturbParams {
+    /// Checks the numbers: interval and duration positive, the steering
+    /// offset in (0, 1].
+    pub fn validate(&self) -> Result<()> {
+        if !(self.interval_m > 0.0
+            && self.duration_s > 0.0
+            && self.max_steer > 0.0
+            && self.max_steer <= 1.0)
+        {
+            bail!("perturbation: interval and duration must be positive, max_steer in (0, 1]");
+        }
+        Ok(())
+    }
+}
+
 /// What to collect.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -257,13 +272,8 @@ impl CollectJob {
         if !(self.time_per_lap_s.is_finite() && self.time_per_lap_s > 0.0) {
             bail!("time per lap must be positive");
         }
-        if let Some(p) = &self.perturb
-            && !(p.interval_m > 0.0
-                && p.duration_s > 0.0
-                && p.max_steer > 0.0
-                && p.max_steer <= 1.0)
-        {
-            bail!("perturbation: interval and duration must be positive, max_steer in (0, 1]");
+        if let Some(p) = &self.perturb {
+            p.validate()?;
         }
         self.world.validate()?;
         Ok(())

@@ -11,7 +11,7 @@ use bayesteer_sim::world::WorldParams;
 use serde::{Deserialize, Serialize};
 
 use super::config::finite;
-use crate::collect::CollectJob;
+use crate::collect::{CollectJob, PerturbParams};
 use crate::dagger::DaggerJob;
 use crate::risk::TrainRiskJob;
 
@@ -189,6 +189,7 @@ impl DaggerSource {
             mirror: self.mirror,
             speeds_mph: self.speeds_mph.clone(),
             every: self.every,
+            perturb: None,
             hidden: self.hidden.clone(),
             epochs: self.epochs,
             patience: self.patience,
@@ -248,6 +249,10 @@ pub struct TrainSource {
     pub speeds_mph: Vec<f64>,
     /// Record every this many ticks.
     pub every: u32,
+    /// Nudges off the line in every run, the expert's recovery recorded
+    /// (`collect --perturb`; none by default, as in the paper).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub perturb: Option<PerturbParams>,
     /// Hidden layer sizes.
     pub hidden: Vec<usize>,
     /// Epochs at most.
@@ -267,6 +272,7 @@ impl Default for TrainSource {
             mirror: false,
             speeds_mph: vec![40.0, 50.0, 60.0, 70.0],
             every: 5,
+            perturb: None,
             hidden: bayesteer_bnn::PAPER_HIDDEN.to_vec(),
             epochs: 150,
             patience: 15,
@@ -292,11 +298,32 @@ impl TrainSource {
         if self.mirror {
             variants.push("mirrored".to_string());
         }
+        if self.perturb.is_some() {
+            variants.push("perturbed".to_string());
+        }
         let tracks = self.tracks().join(", ");
         if variants.is_empty() {
             tracks
         } else {
             format!("{tracks} ({})", variants.join("; "))
+        }
+    }
+
+    /// The expert's laps of a study's model: `seed` for the LIDAR noise
+    /// and the nudges, the study's `world` (sensor), into the dataset `out`.
+    pub fn collect_job(&self, seed: u64, world: WorldParams, out: PathBuf) -> CollectJob {
+        CollectJob {
+            track: self.track.clone(),
+            width_scales: self.width_scales.clone(),
+            mirror: self.mirror,
+            speeds_mph: self.speeds_mph.clone(),
+            every: self.every,
+            perturb: self.perturb,
+            seed,
+            world,
+            out,
+            force: true,
+            ..CollectJob::default()
         }
     }
 
@@ -334,6 +361,10 @@ impl TrainSource {
         }
         if self.every == 0 || self.epochs == 0 {
             bail!("{field}: every and epochs must be at least 1");
+        }
+        if let Some(p) = &self.perturb {
+            p.validate()
+                .map_err(|e| anyhow::anyhow!("{field}.perturb: {e}"))?;
         }
         if self.members == Some(0) {
             bail!("{field}.members: must be at least 1");
@@ -407,5 +438,38 @@ mod tests {
             (job.collect.width_scales, job.collect.mirror),
             (vec![1.4], true)
         );
+    }
+
+    #[test]
+    fn perturbed_laps_are_checked_named_and_collected() {
+        let text = "track = \"torcs:forza\"\nevery = 15\n[perturb]\nmax_steer = 0.2\n";
+        let t: TrainSource = toml::from_str(text).unwrap();
+        let p = t.perturb.expect("a [perturb] table turns the nudges on");
+        assert_eq!(p.max_steer, 0.2);
+        assert_eq!(p.interval_m, PerturbParams::default().interval_m);
+        t.check("models.p.train").unwrap();
+        assert_eq!(t.tracks_label(), "torcs:forza (perturbed)");
+        let job = t.collect_job(3, WorldParams::default(), PathBuf::from("d.mcap"));
+        assert_eq!((job.perturb, job.every, job.seed), (Some(p), 15, 3));
+        assert_eq!(
+            TrainSource::default()
+                .collect_job(0, WorldParams::default(), "d".into())
+                .perturb,
+            None
+        );
+        let bad = TrainSource {
+            perturb: Some(PerturbParams {
+                max_steer: 2.0,
+                ..PerturbParams::default()
+            }),
+            ..TrainSource::default()
+        };
+        let e = bad.check("models.p.train").unwrap_err().to_string();
+        assert!(
+            e.contains("models.p.train.perturb") && e.contains("max_steer"),
+            "{e}"
+        );
+        let unknown = toml::from_str::<TrainSource>("[perturb]\nmax_stear = 0.2\n");
+        assert!(unknown.unwrap_err().to_string().contains("max_stear"));
     }
 }

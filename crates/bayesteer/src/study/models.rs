@@ -16,7 +16,7 @@ use bayesteer_sim::world::WorldParams;
 
 use super::config::{DaggerSource, RiskSource, TrainSource};
 use super::runner::StudyJob;
-use crate::collect::{CollectJob, collect};
+use crate::collect::collect;
 use crate::dagger::dagger;
 use crate::outputs::write_atomic;
 use crate::risk::{report_path, train_risk};
@@ -94,28 +94,19 @@ fn train_model(
     std::fs::create_dir_all(&dir)?;
     let seed = job.config.seed;
     say(&format!(
-        "models.{name}: PID on {} (width x {:?}{}) at {:?} mph",
+        "models.{name}: PID on {} (width x {:?}{}{}) at {:?} mph",
         t.track,
         t.width_scales,
         if t.mirror { ", and mirrored" } else { "" },
+        if t.perturb.is_some() {
+            ", nudged off the line"
+        } else {
+            ""
+        },
         t.speeds_mph
     ));
-    let collected = collect(
-        &CollectJob {
-            track: t.track.clone(),
-            width_scales: t.width_scales.clone(),
-            mirror: t.mirror,
-            speeds_mph: t.speeds_mph.clone(),
-            every: t.every,
-            seed,
-            world: world(job),
-            out: data.clone(),
-            force: true,
-            ..CollectJob::default()
-        },
-        &mut |_| {},
-    )
-    .with_context(|| format!("models.{name}: collecting"))?;
+    let collected = collect(&t.collect_job(seed, world(job), data.clone()), &mut |_| {})
+        .with_context(|| format!("models.{name}: collecting"))?;
     if let Some(r) = collected.runs.iter().find(|r| r.crash_s.is_some()) {
         bail!(
             "models.{name}: the expert crashed on {} at {} mph; the data would be unusable",
