@@ -1,6 +1,6 @@
 //! The takeover check's manoeuvre search (`--search`): a state the MPC
-//! safety driver fails from, before longmere's tightest corner at 60 mph, is
-//! recovered by a simple manoeuvre (so there the driver, not the physics,
+//! safety driver fails from, a spinning car where the network crashed on
+//! adder-pass at 60 mph, is recovered by a simple manoeuvre (so there the driver, not the physics,
 //! is at fault); a state heading for the near edge far beyond the grip is
 //! recovered by none; and `takeover-check --search` reports both in its
 //! summary and states.csv.
@@ -33,14 +33,20 @@ fn state(s_m: f64, track_pos: f64, heading_error_rad: f64, speed_mps: f64) -> Ta
 fn a_manoeuvre_saves_a_state_the_mpc_fails_from_and_none_a_lost_one() {
     let world = WorldParams::default();
     let job = TakeoverCheckJob::default(); // 60 mph, 10 s
-    // 60 m before longmere's tightest corner, on the centreline, heading
-    // 0.3 rad to the right, 10 % above the speed controller's target there
-    // (a state of the takeover envelope test the MPC still loses).
-    let longmere = Arc::new(load_track("longmere").unwrap());
-    let handed = state(4088.75, 0.0, -0.3, 29.5);
-    let mpc = recover(&longmere, &world, ExpertKind::Mpc, &job, &handed).unwrap();
+    // Where the network crashed on adder-pass: at 12.4 m/s, 0.71 of the
+    // half width right of the centre, yawing right at 1.15 rad/s with the
+    // wheel at full right lock (a state of takeover-check at 60 mph the MPC
+    // still loses, first response and all).
+    let adder = Arc::new(load_track("adder-pass").unwrap());
+    let handed = TakeoverState {
+        lateral_speed_mps: -0.840,
+        yaw_rate_radps: -1.1543,
+        steer: -1.0,
+        ..state(1213.883, -0.7079, -0.1006, 12.350)
+    };
+    let mpc = recover(&adder, &world, ExpertKind::Mpc, &job, &handed).unwrap();
     assert!(!mpc.recovered, "the MPC recovers it now: {mpc:?}");
-    let m = search(&longmere, &world, &job, &handed)
+    let m = search(&adder, &world, &job, &handed)
         .unwrap()
         .expect("a manoeuvre recovers it");
     assert!(family().contains(&m));

@@ -12,6 +12,7 @@ mod line_follower;
 
 mod car_dynamics;
 mod driver_car_grip;
+mod driver_first_response;
 mod driver_laps;
 mod driver_takeover;
 mod driver_takeover_envelope;

@@ -39,6 +39,7 @@ pub trait Driver {
 }
 
 mod car_drivers;
+mod first_response;
 mod grip_bound;
 mod longitudinal;
 mod mpc;
@@ -51,6 +52,7 @@ mod tick_clock;
 mod vehicle;
 
 pub use car_drivers::CarDrivers;
+pub use first_response::{FirstResponseParams, FixedSteer};
 pub use grip_bound::HandedCar;
 pub use longitudinal::{LongitudinalParams, MPH_60, SpeedController, SpeedLimits, mph};
 pub use mpc::{MpcDriver, MpcParams};

@@ -31,11 +31,17 @@
 //! without it turned the car faster than its path could follow (`u r` of
 //! 23-30 m/s^2 against 15.7 of grip) and the rear slid out.
 //!
+//! The first plan after a takeover is checked on a model whose tyres
+//! saturate, and replaced by a fixed steer for a few tenths of a second
+//! when the check says the plan leaves the track and the fixed steer does
+//! not ([`super::first_response`]).
+//!
 //! A solve that fails (clarabel refuses the data, or ends with any status
 //! but `Solved`) leaves no plan: that tick is steered by the fallback
 //! [`PidDriver`], counted in [`MpcDriver::fallbacks`], and the next tick
 //! tries again. Nothing here panics on a bad observation.
 
+use super::first_response::{self, FixedSteer};
 use super::longitudinal::SpeedController;
 use super::mpc_model::{self, Discrete, E, NX, State, TyreLine, YAW_RATE};
 pub use super::mpc_params::MpcParams;
@@ -82,6 +88,11 @@ pub struct MpcDriver {
     last_max_slack: f64,
     kappa: Vec<f64>,
     qp: QpWorkspace,
+    /// The next solve is the takeover's first: check it.
+    check_first_plan: bool,
+    /// The fixed steer being driven and the time it ends, s.
+    response: Option<(FixedSteer, f64)>,
+    responses: u64,
 }
 
 impl MpcDriver {
@@ -111,6 +122,9 @@ impl MpcDriver {
             last_max_slack: 0.0,
             kappa: Vec::with_capacity(params.horizon),
             qp: QpWorkspace::default(),
+            check_first_plan: false,
+            response: None,
+            responses: 0,
         })
     }
 
@@ -132,6 +146,16 @@ impl MpcDriver {
     /// The takeover (whether it owns the speed now).
     pub fn takeover(&self) -> &Takeover {
         &self.takeover
+    }
+
+    /// Takeovers whose first plan was replaced by a fixed steer.
+    pub fn first_responses(&self) -> u64 {
+        self.responses
+    }
+
+    /// Whether a fixed steer of the first response is being driven.
+    pub fn responding(&self) -> bool {
+        self.response.is_some()
     }
 
     /// QPs attempted.
@@ -394,6 +418,21 @@ impl MpcDriver {
         (mu_g * mu_g - ax * ax).max(0.0).sqrt()
     }
 
+    /// The fixed steer to drive instead of the plan just solved, if the
+    /// first-response check finds one ([`first_response::choose`]).
+    fn first_response(&self, obs: &Observation<'_>) -> Option<FixedSteer> {
+        let p = &self.params;
+        if !p.first_response.enabled {
+            return None;
+        }
+        let plan = self.plan.as_ref()?;
+        let grip = self.speed.grip(obs.track) * GRAVITY;
+        let speed = self.speed_plan?;
+        first_response::choose(&p.first_response, &p.vehicle, grip, speed, obs, &|t| {
+            self.planned_angle(plan, obs.time + t)
+        })
+    }
+
     /// The planned wheel angle at `time`, rad.
     fn planned_angle(&self, plan: &Plan, time: f64) -> f64 {
         let dt = self.params.step;
@@ -424,9 +463,33 @@ impl Driver for MpcDriver {
         self.speed_plan = Some(plan);
         let (throttle, brake) = self.speed.track_speed(obs, plan.target, plan.max_brake);
         let pid_steer = self.fallback.steer(obs);
+        if let Some((fixed, until)) = self.response {
+            if obs.time < until {
+                self.fell_back = false;
+                return Action {
+                    steer: fixed.steer,
+                    throttle,
+                    brake,
+                };
+            }
+            self.response = None;
+            self.plan = None;
+        }
         if self.plan.is_none() || self.ticks_since_solve >= self.params.solve_every {
             self.ticks_since_solve = 0;
             self.solve(obs);
+            if std::mem::take(&mut self.check_first_plan)
+                && let Some(fixed) = self.first_response(obs)
+            {
+                self.responses += 1;
+                self.response = Some((fixed, obs.time + fixed.hold_s));
+                self.fell_back = false;
+                return Action {
+                    steer: fixed.steer,
+                    throttle,
+                    brake,
+                };
+            }
         }
         self.ticks_since_solve += 1;
         let steer = match &self.plan {
@@ -459,6 +522,7 @@ impl Driver for MpcDriver {
     fn take_over(&mut self) -> bool {
         self.reset();
         self.takeover.engage();
+        self.check_first_plan = true;
         true
     }
 
@@ -475,5 +539,7 @@ impl Driver for MpcDriver {
         self.plan = None;
         self.ticks_since_solve = 0;
         self.last_time = None;
+        self.check_first_plan = false;
+        self.response = None;
     }
 }

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::first_response::FirstResponseParams;
 use super::longitudinal::LongitudinalParams;
 use super::pid::PidParams;
 use super::takeover::TakeoverParams;
@@ -79,6 +80,9 @@ pub struct MpcParams {
     pub yaw_rate_factor: f64,
     /// The takeover after a handover.
     pub takeover: TakeoverParams,
+    /// The check of the first plan after a handover on a model whose tyres
+    /// saturate, and the fixed steer that may replace it.
+    pub first_response: FirstResponseParams,
     /// The fallback's steering law (its `vehicle` and `longitudinal` are
     /// not used: the fallback plans with the MPC's).
     pub fallback: PidParams,
@@ -117,6 +121,7 @@ impl Default for MpcParams {
             // 567 against 12, none of them new.
             yaw_rate_factor: 1.0,
             takeover: TakeoverParams::default(),
+            first_response: FirstResponseParams::default(),
             fallback: PidParams::default(),
         }
     }
@@ -198,6 +203,7 @@ impl MpcParams {
         self.vehicle.validate()?;
         self.longitudinal.validate()?;
         self.takeover.validate()?;
+        self.first_response.validate()?;
         self.fallback.validate()
     }
 }
