@@ -38,12 +38,13 @@ fn train_config_is_what_reproduce_trains_with() {
 }
 
 /// The study configs in configs/, each covered by the test below.
-const STUDY_CONFIGS: [&str; 14] = [
+const STUDY_CONFIGS: [&str; 15] = [
     "study-dagger.toml",
     "study-default.toml",
     "study-estimators.toml",
     "study-faults.toml",
     "study-hand-back.toml",
+    "study-perturbed.toml",
     "study-quick.toml",
     "study-risk-tracks.toml",
     "study-risk.toml",
