@@ -180,10 +180,11 @@ struct Model<'a> {
 }
 
 impl Model<'_> {
-    /// The score of driving the wheel to `target(t, kappa)` (rad) from
-    /// `start` for `duration` s: the least room to an edge along the way
-    /// and the room left at the end after stopping the drift towards the
-    /// edge, m (negative: off the track).
+    /// The score of driving the wheel to `target(t, kappa, u)` (rad; `t`
+    /// s after the start, at the curvature `kappa` under the car and its
+    /// speed `u`) from `start` for `duration` s: the least room to an edge
+    /// along the way and the room left at the end after stopping the drift
+    /// towards the edge, m (minus infinity once off the track).
     fn score(&self, start: Start, duration: f64, target: &dyn Fn(f64, f64, f64) -> f64) -> f64 {
         let car = self.car;
         let (a, b) = (car.cg_to_front, car.cg_to_rear);
