@@ -41,6 +41,12 @@ def share(k, n):
     return f"{k}/{n} ({lo:.3f}-{hi:.3f})"
 
 
+def failed_within_grip(row, driver):
+    """Whether `driver` lost the state of this states.csv row though the
+    grip bound does not rule it out."""
+    return row["driver"] == driver and row["recovered"] == "false" and row["beyond_grip"] == "false"
+
+
 def search_totals(runs, names, order):
     """Per (grid, mph, driver): the failures within grip and how many of
     them a manoeuvre of the search recovers, for the runs made with
@@ -50,11 +56,7 @@ def search_totals(runs, names, order):
         if not any(r["manoeuvre"] for r in rows):
             continue
         for d in names:
-            failed = [
-                r
-                for r in rows
-                if r["driver"] == d and r["recovered"] == "false" and r["beyond_grip"] == "false"
-            ]
+            failed = [r for r in rows if failed_within_grip(r, d)]
             t = totals.setdefault((grid(s["track"]), s["cruise_mph"], d), [0, 0])
             t[0] += len(failed)
             t[1] += sum(1 for r in failed if r["manoeuvre"] not in ("", "none"))
@@ -135,7 +137,7 @@ def main():
     lost = []
     for s, _, rows in runs:
         for r in rows:
-            if r["driver"] == "mpc" and r["recovered"] == "false" and r["beyond_grip"] == "false":
+            if failed_within_grip(r, "mpc"):
                 lost.append((s, r))
     print(f"The MPC's {len(lost)} failures within grip (first {min(len(lost), a.failures)}):")
     print()

@@ -283,9 +283,10 @@ pub(crate) fn choose(
     }
     // The shortest hold that some steer keeps on the track: the least
     // time without the MPC's feedback; at that hold, the best steer.
+    let steers = params.steers();
     for hold_s in params.holds() {
         let mut best: Option<(f64, FixedSteer)> = None;
-        for steer in params.steers() {
+        for &steer in &steers {
             let fixed = steer * car.steer_lock;
             let score = model.score(start, duration, &|t, kappa, u| {
                 if t < hold_s {

@@ -153,11 +153,6 @@ impl MpcDriver {
         self.responses
     }
 
-    /// Whether a fixed steer of the first response is being driven.
-    pub fn responding(&self) -> bool {
-        self.response.is_some()
-    }
-
     /// QPs attempted.
     pub fn solves(&self) -> u64 {
         self.solves
@@ -463,35 +458,35 @@ impl Driver for MpcDriver {
         self.speed_plan = Some(plan);
         let (throttle, brake) = self.speed.track_speed(obs, plan.target, plan.max_brake);
         let pid_steer = self.fallback.steer(obs);
-        if let Some((fixed, until)) = self.response {
-            if obs.time < until {
-                self.fell_back = false;
-                return Action {
-                    steer: fixed.steer,
-                    throttle,
-                    brake,
-                };
-            }
+        // Over at its end (and on a time that is not a number).
+        if self
+            .response
+            .is_some_and(|(_, until)| obs.time >= until || obs.time.is_nan())
+        {
             self.response = None;
             self.plan = None;
         }
-        if self.plan.is_none() || self.ticks_since_solve >= self.params.solve_every {
-            self.ticks_since_solve = 0;
-            self.solve(obs);
-            if std::mem::take(&mut self.check_first_plan)
-                && let Some(fixed) = self.first_response(obs)
-            {
-                self.responses += 1;
-                self.response = Some((fixed, obs.time + fixed.hold_s));
-                self.fell_back = false;
-                return Action {
-                    steer: fixed.steer,
-                    throttle,
-                    brake,
-                };
+        if self.response.is_none() {
+            if self.plan.is_none() || self.ticks_since_solve >= self.params.solve_every {
+                self.ticks_since_solve = 0;
+                self.solve(obs);
+                if std::mem::take(&mut self.check_first_plan)
+                    && let Some(fixed) = self.first_response(obs)
+                {
+                    self.responses += 1;
+                    self.response = Some((fixed, obs.time + fixed.hold_s));
+                }
             }
+            self.ticks_since_solve += 1;
         }
-        self.ticks_since_solve += 1;
+        if let Some((fixed, _)) = self.response {
+            self.fell_back = false;
+            return Action {
+                steer: fixed.steer,
+                throttle,
+                brake,
+            };
+        }
         let steer = match &self.plan {
             Some(plan) => {
                 self.fell_back = false;
