@@ -85,7 +85,7 @@ def main():
     head = ["track", "grid", "mph", "network", "states"]
     for d in names:
         head += [f"{d} recovered", f"{d} within grip", f"{d} beyond grip"]
-    head.append("mpc fallbacks")
+    head += ["mpc fallbacks", "mpc first responses"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     totals = {}
@@ -114,7 +114,11 @@ def main():
             t[1] += r["states"]
             t[2] += r["recovered_within_grip"]
             t[3] += within
-        cells.append(str(drivers["mpc"]["fallbacks"]) if "mpc" in drivers else "")
+        mpc = drivers.get("mpc")
+        # summaries written before first responses were counted lack them
+        cells += (
+            [str(mpc["fallbacks"]), str(mpc.get("first_responses", ""))] if mpc else ["", ""]
+        )
         print("| " + " | ".join(cells) + " |")
     print()
     print("| grid | mph | driver | recovered | within grip |")

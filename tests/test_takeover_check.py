@@ -32,6 +32,7 @@ def test_the_summary_counts_what_states_csv_holds(model: str, tmp_path) -> None:
         assert d["recovered_fraction"] == pytest.approx(d["recovered"] / d["states"])
         beyond = [r["beyond_grip"] == "true" for r in mine]
         assert sum(beyond) == d["beyond_grip_states"]
+        assert sum(r["first_response"] == "true" for r in mine) == d["first_responses"]
         assert d["recovered_within_grip"] == sum(
             r["recovered"] == "true" and not b for r, b in zip(mine, beyond, strict=True))
     assert s["states"] == s["drivers"][0]["states"]

@@ -259,6 +259,9 @@ class DriveReport(TypedDict):
     max_std: float
     odd_total: int
     safety_fallbacks: int
+    # takeovers whose first plan would have left the track, so the MPC drove
+    # a fixed steer first
+    safety_first_responses: int
     cov_saturated_ticks: int
     # the network alone (trigger never, unreadable_scan "hold"): ticks whose
     # impossible scan made it hold its last command
@@ -416,6 +419,7 @@ class TakeoverDriver(TypedDict):
     recovered_network_states: int
     network_states: int
     fallbacks: int
+    first_responses: int
     failed_states: list[int]
     beyond_grip_states: int
     recovered_within_grip: int

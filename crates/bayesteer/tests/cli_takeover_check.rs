@@ -92,12 +92,18 @@ fn the_summary_agrees_with_its_states_and_a_state_rerun_by_hand() {
             .map(|v| v.as_u64().unwrap() as usize)
             .collect();
         assert_eq!(failed, listed, "{name}");
+        // First responses (the MPC's only), from the rows.
+        let responses = mine.iter().filter(|r| r[17] == "true").count();
+        assert_eq!(d["first_responses"].as_u64().unwrap() as usize, responses);
+        if name == "pid" {
+            assert_eq!(responses, 0, "the PID has no first response");
+        }
         // Beyond grip, and the recovered share of the rest, from the rows.
-        let beyond = mine.iter().filter(|r| r[17] == "true").count();
+        let beyond = mine.iter().filter(|r| r[18] == "true").count();
         assert_eq!(d["beyond_grip_states"].as_u64().unwrap() as usize, beyond);
         let within_ok = mine
             .iter()
-            .filter(|r| r[17] == "false" && r[10] == "true")
+            .filter(|r| r[18] == "false" && r[10] == "true")
             .count();
         assert_eq!(
             d["recovered_within_grip"].as_u64().unwrap() as usize,

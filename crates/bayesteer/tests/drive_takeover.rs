@@ -85,3 +85,58 @@ fn a_working_mpc_reports_no_fallbacks() {
     assert_eq!(out.report.safety_fallbacks, 0);
     assert!(out.ticks.safety_fallback.iter().all(|&f| !f));
 }
+
+/// A safety driver that makes a first response of `hold` ticks at each
+/// takeover, steering straight.
+struct Responder {
+    takeovers: u64,
+    left: u32,
+    hold: u32,
+}
+
+impl bayesteer_sim::driver::Driver for Responder {
+    fn name(&self) -> &str {
+        "responder"
+    }
+    fn act(
+        &mut self,
+        _obs: &bayesteer_sim::driver::Observation<'_>,
+    ) -> bayesteer_sim::driver::Action {
+        self.left = self.left.saturating_sub(1);
+        bayesteer_sim::driver::Action {
+            steer: 0.0,
+            throttle: 0.0,
+            brake: 0.0,
+        }
+    }
+    fn take_over(&mut self) -> bool {
+        self.takeovers += 1;
+        self.left = self.hold + 1;
+        false
+    }
+    fn first_responses(&self) -> u64 {
+        self.takeovers
+    }
+    fn responding(&self) -> bool {
+        self.left > 0
+    }
+}
+
+#[test]
+fn the_safety_drivers_first_responses_reach_the_report() {
+    let (model, meta) = model();
+    let responder = Responder {
+        takeovers: 0,
+        left: 0,
+        hold: 20,
+    };
+    let mut session =
+        DriveSession::with_safety(&job(true), &model, &meta, Box::new(responder)).expect("session");
+    drive(&mut session);
+    let out = session.finish().expect("finish");
+    assert_eq!(
+        out.report.handover_count, 1,
+        "the trigger holds from the start"
+    );
+    assert_eq!(out.report.safety_first_responses, 1);
+}

@@ -14,7 +14,7 @@ use crate::driver_common;
 
 use std::sync::Arc;
 
-use bayesteer_sim::driver::{CarDrivers, FirstResponseParams, MpcDriver, MpcParams, mph};
+use bayesteer_sim::driver::{CarDrivers, Driver, FirstResponseParams, MpcDriver, MpcParams, mph};
 use bayesteer_sim::track::catalog;
 use bayesteer_sim::world::WorldParams;
 use driver_common::{TakeoverRun, run_takeover};
@@ -74,4 +74,40 @@ fn a_fixed_steer_saves_what_the_first_plan_would_lose() {
         );
         assert_eq!(responses, 0);
     }
+}
+
+/// A supervisor's tick log marks the ticks the fixed steer drove: the
+/// driver says so from the first tick after the takeover until the hold
+/// its check chose is over, and never again in that takeover.
+#[test]
+fn the_response_is_marked_on_the_ticks_it_drives() {
+    use bayesteer_sim::world::World;
+    let track = Arc::new(catalog::load_track("oakfield").expect("oakfield"));
+    let params = WorldParams::default();
+    let drivers = CarDrivers::for_car(&params.car, mph(80.0));
+    let mut mpc = MpcDriver::new(drivers.mpc_params_from(MpcParams::default())).expect("mpc");
+    let (s, tp, heading, speed) = STATES[0];
+    let mut w = World::new(Arc::clone(&track), params.clone()).expect("world");
+    w.reset(s, tp * 0.5 * track.width(), heading, speed)
+        .expect("reset");
+    assert!(!mpc.responding(), "no takeover yet");
+    mpc.take_over();
+    let mut marked = Vec::new();
+    while w.time() < 2.0 {
+        let action = mpc.act(&w.observation());
+        marked.push(mpc.responding());
+        w.step(action).expect("step");
+    }
+    let hold = marked.iter().take_while(|&&m| m).count();
+    assert!(marked[0], "the first tick is the response's");
+    assert!(
+        marked[hold..].iter().all(|&m| !m),
+        "marked again after the hold"
+    );
+    let held_s = hold as f64 * params.dt;
+    assert!(
+        (0.1 - 1e-9..=0.5 + 1e-9).contains(&held_s),
+        "held {held_s} s, outside the check's holds"
+    );
+    assert_eq!(mpc.first_responses(), 1);
 }

@@ -97,6 +97,11 @@ pub struct DriveReport {
     /// Ticks on which the safety driver's fallback steered (the MPC's PID
     /// after a failed solve), as counted by the driver.
     pub safety_fallbacks: u64,
+    /// Takeovers at which the safety driver's first plan would have left
+    /// the track and it drove a fixed manoeuvre first (the MPC's first
+    /// response), as counted by the driver.
+    #[serde(default)]
+    pub safety_first_responses: u64,
     /// Ticks whose CoV was clamped at the supervisor's `COV_CAP`, i.e.
     /// `100 * std > COV_CAP * |mean|`: the MC mean is so close to zero that
     /// the CoV is beyond any `cov` threshold (which must be below the cap).
@@ -234,6 +239,7 @@ pub(crate) fn clean_lap_report() -> DriveReport {
         max_std: 0.02,
         odd_total: 0,
         safety_fallbacks: 0,
+        safety_first_responses: 0,
         cov_saturated_ticks: 0,
         held_command_ticks: None,
     }

@@ -33,6 +33,11 @@ pub struct Recovery {
     pub min_speed_mps: f64,
     /// Ticks the MPC fell back to its PID.
     pub fallbacks: u64,
+    /// Whether the MPC's first plan would have left the track, so that it
+    /// drove a fixed steer first ([`Driver::first_responses`]).
+    ///
+    /// [`Driver::first_responses`]: bayesteer_sim::driver::Driver::first_responses
+    pub first_response: bool,
 }
 
 /// Hands `state` on `track` to a fresh `kind` safety driver (planning with
@@ -76,6 +81,7 @@ pub fn recover_with(
         max_abs_track_pos: 0.0,
         min_speed_mps: f64::INFINITY,
         fallbacks: 0,
+        first_response: false,
     };
     while w.time() < job.horizon_s {
         let action = {
@@ -115,5 +121,6 @@ pub fn recover_with(
         }
     }
     out.fallbacks = driver.fallbacks();
+    out.first_response = driver.first_responses() > 0;
     Ok(out)
 }

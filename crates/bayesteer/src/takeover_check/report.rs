@@ -34,6 +34,10 @@ pub struct DriverSummary {
     pub network_states: usize,
     /// Ticks the MPC fell back to its PID, over every state.
     pub fallbacks: u64,
+    /// States at which the MPC's first plan would have left the track and
+    /// it drove a fixed steer first (its first response).
+    #[serde(default)]
+    pub first_responses: usize,
     /// Index (states.csv's `state`) of every state it did not recover.
     pub failed_states: Vec<usize>,
     /// States beyond any driver's grip (`TakeoverState::beyond_grip`):
@@ -129,6 +133,7 @@ pub fn summarise(
                 recovered_network_states: network.iter().filter(|r| **r).count(),
                 network_states: network.len(),
                 fallbacks: rs.iter().map(|r| r.fallbacks).sum(),
+                first_responses: rs.iter().filter(|r| r.first_response).count(),
                 failed_states: (0..rs.len()).filter(|&i| !rs[i].recovered).collect(),
                 failed_recoverable: job.search.then(|| {
                     rs.iter()
@@ -172,7 +177,7 @@ pub fn states_csv(
     let mut s = String::from(
         "state,driver,origin,s_m,track_pos,heading_error_rad,speed_mps,lateral_speed_mps,\
          yaw_rate_radps,steer,recovered,crashed,fail_s_m,fail_after_s,max_abs_track_pos,\
-         min_speed_mps,fallbacks,beyond_grip,manoeuvre\n",
+         min_speed_mps,fallbacks,first_response,beyond_grip,manoeuvre\n",
     );
     for (kind, rs) in job.drivers.iter().zip(rs) {
         for (i, (((st, r), b), m)) in states.iter().zip(rs).zip(beyond).zip(searched).enumerate() {
@@ -187,7 +192,7 @@ pub fn states_csv(
             };
             let _ = writeln!(
                 s,
-                "{i},{kind},{origin},{:.3},{:.4},{:.4},{:.3},{:.3},{:.4},{:.4},{},{},{},{},{:.4},{:.3},{},{b},{m}",
+                "{i},{kind},{origin},{:.3},{:.4},{:.4},{:.3},{:.3},{:.4},{:.4},{},{},{},{},{:.4},{:.3},{},{},{b},{m}",
                 st.s_m,
                 st.track_pos,
                 st.heading_error_rad,
@@ -201,7 +206,8 @@ pub fn states_csv(
                 opt(r.fail_after_s),
                 r.max_abs_track_pos,
                 r.min_speed_mps,
-                r.fallbacks
+                r.fallbacks,
+                r.first_response
             );
         }
     }

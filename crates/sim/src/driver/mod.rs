@@ -31,6 +31,16 @@ pub trait Driver {
     fn fell_back(&self) -> bool {
         false
     }
+    /// Takeovers at which the driver's first plan would have left the
+    /// track and a fixed manoeuvre was driven before planning again (the
+    /// MPC's first response); 0 for a driver without one.
+    fn first_responses(&self) -> u64 {
+        0
+    }
+    /// Whether the last tick's action came from such a manoeuvre.
+    fn responding(&self) -> bool {
+        false
+    }
     /// Whether the driver is still braking or recovering the line after
     /// [`Driver::take_over`]: a supervisor gives no wheel back meanwhile.
     fn recovering(&self) -> bool {

@@ -148,11 +148,6 @@ impl MpcDriver {
         &self.takeover
     }
 
-    /// Takeovers whose first plan was replaced by a fixed steer.
-    pub fn first_responses(&self) -> u64 {
-        self.responses
-    }
-
     /// QPs attempted.
     pub fn solves(&self) -> u64 {
         self.solves
@@ -512,6 +507,14 @@ impl Driver for MpcDriver {
 
     fn fell_back(&self) -> bool {
         self.fell_back
+    }
+
+    fn first_responses(&self) -> u64 {
+        self.responses
+    }
+
+    fn responding(&self) -> bool {
+        self.response.is_some()
     }
 
     fn take_over(&mut self) -> bool {

@@ -75,6 +75,7 @@ impl DriveSession {
             max_std: summary.max_std.unwrap_or(0.0),
             odd_total: summary.odd_total,
             safety_fallbacks: self.safety.fallbacks(),
+            safety_first_responses: self.safety.first_responses(),
             cov_saturated_ticks: summary.cov_saturated_ticks,
             held_command_ticks: (!self.supervised
                 && !job.safety_only

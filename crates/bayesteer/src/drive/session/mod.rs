@@ -447,10 +447,10 @@ impl DriveSession {
         };
         let manual = self.mode == Mode::Manual;
         let (mut throttle, mut brake) = self.speed.longitudinal(&obs);
-        let mut fell_back = false;
+        let (mut fell_back, mut responding) = (false, false);
         let steer = if manual {
             let a = self.safety.act(&obs);
-            fell_back = self.safety.fell_back();
+            (fell_back, responding) = (self.safety.fell_back(), self.safety.responding());
             if self.safety_owns_speed {
                 (throttle, brake) = (a.throttle, a.brake);
             }
@@ -518,10 +518,11 @@ impl DriveSession {
                 write_handover(w, time_ns, &record)?;
             }
             if tick.is_multiple_of(self.job.log_every as u64) {
-                let driver = match (manual, fell_back) {
-                    (true, true) => format!("{}:pid-fallback", self.safety.name()),
-                    (true, false) => self.safety.name().to_string(),
-                    (false, _) => self.model_kind.as_str().to_string(),
+                let driver = match (manual, fell_back, responding) {
+                    (true, true, _) => format!("{}:pid-fallback", self.safety.name()),
+                    (true, false, true) => format!("{}:first-response", self.safety.name()),
+                    (true, false, false) => self.safety.name().to_string(),
+                    (false, ..) => self.model_kind.as_str().to_string(),
                 };
                 let command = CommandRecord {
                     tick,
