@@ -6,7 +6,9 @@ safety driver the states recovered (all, and those the grip bound does not
 rule out) with the 95 % Wilson interval; for a run made with `--search`,
 each driver's failures within the grip split by whether a fixed manoeuvre of
 the search recovers the state (the driver's failure) or none does; then the
-states the MPC lost though they were within the grip, one line each.
+states the MPC lost though they were within the grip, one line each; for runs
+whose states.csv has `room_needed` (the share of the room to the edge the
+grip bound's stop needs), the MPC's outcome by that share, per grid.
 
     scripts/takeover_table.py FOLDER [--failures N]
 
@@ -17,6 +19,7 @@ run's summary.json, the failed states its states.csv.
 """
 
 import argparse
+import bisect
 import csv
 import json
 import sys
@@ -61,6 +64,45 @@ def search_totals(runs, names, order):
             t[0] += len(failed)
             t[1] += sum(1 for r in failed if r["manoeuvre"] not in ("", "none"))
     return sorted(totals.items(), key=lambda x: (order[x[0][0]], x[0][1:]))
+
+
+# Bins of `room_needed` for the table of outcomes by closeness to the bound.
+ROOM_BINS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
+
+
+def room_table(runs, order):
+    """Per grid and bin of `room_needed`, the MPC's states within grip:
+    recovered, lost where a manoeuvre of the search recovers, lost where
+    none does (the last two only for runs made with `--search`)."""
+    counts = {}
+    for s, _, rows in runs:
+        for r in rows:
+            if r["driver"] != "mpc" or r["beyond_grip"] == "true" or "room_needed" not in r:
+                continue
+            need = float(r["room_needed"])
+            b = min(bisect.bisect_right(ROOM_BINS, need), len(ROOM_BINS) - 1) - 1
+            c = counts.setdefault((grid(s["track"]), b), [0, 0, 0, 0])
+            c[0] += 1
+            if r["recovered"] == "true":
+                c[1] += 1
+            elif r["manoeuvre"] not in ("", "none"):
+                c[2] += 1
+            elif r["manoeuvre"] == "none":
+                c[3] += 1
+    if not counts:
+        return
+    print(
+        "| grid | room needed | states | mpc recovered | lost, a fixed manoeuvre recovers "
+        "| lost, none of the search's does |"
+    )
+    print("|---|---|---|---|---|---|")
+    for (g, b), (n, ok, fixable, none) in sorted(
+        counts.items(), key=lambda x: (order[x[0][0]], x[0][1])
+    ):
+        print(
+            f"| {g} | {ROOM_BINS[b]:.1f}-{ROOM_BINS[b + 1]:.1f} | {n} | {share(ok, n)} | {fixable} | {none} |"
+        )
+    print()
 
 
 def main():
@@ -116,9 +158,7 @@ def main():
             t[3] += within
         mpc = drivers.get("mpc")
         # summaries written before first responses were counted lack them
-        cells += (
-            [str(mpc["fallbacks"]), str(mpc.get("first_responses", ""))] if mpc else ["", ""]
-        )
+        cells += [str(mpc["fallbacks"]), str(mpc.get("first_responses", ""))] if mpc else ["", ""]
         print("| " + " | ".join(cells) + " |")
     print()
     print("| grid | mph | driver | recovered | within grip |")
@@ -138,6 +178,7 @@ def main():
         for (g, mph, d), (n, fixable) in searched:
             print(f"| {g} | {mph:.0f} | {d} | {n} | {fixable} | {n - fixable} |")
         print()
+    room_table(runs, order)
     lost = []
     for s, _, rows in runs:
         for r in rows:

@@ -100,6 +100,11 @@ fn the_summary_agrees_with_its_states_and_a_state_rerun_by_hand() {
         }
         // Beyond grip, and the recovered share of the rest, from the rows.
         let beyond = mine.iter().filter(|r| r[18] == "true").count();
+        // Beyond grip where the stop needs more than the room.
+        for r in &mine {
+            let need: f64 = r[19].parse().unwrap();
+            assert_eq!(r[18] == "true", need > 1.0, "{r:?}");
+        }
         assert_eq!(d["beyond_grip_states"].as_u64().unwrap() as usize, beyond);
         let within_ok = mine
             .iter()

@@ -57,7 +57,7 @@ fn a_manoeuvre_saves_a_state_the_mpc_fails_from_and_none_a_lost_one() {
     let track = Arc::new(load_track("oakfield").unwrap());
     let lost = state(1257.57, 0.8, 0.3, 50.0);
     let grip = bayesteer_sim::driver::HandedCar::grip_mps2(&world.car, &track);
-    assert!(lost.beyond_grip(&track, grip));
+    assert!(lost.grip_check(&track, grip).beyond);
     assert_eq!(search(&track, &world, &job, &lost).unwrap(), None);
 }
 

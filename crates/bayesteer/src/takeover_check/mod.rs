@@ -35,7 +35,7 @@ use crate::parallel::parallel_map;
 pub use manoeuvre::Manoeuvre;
 pub use recovery::{Recovery, recover};
 pub use report::{DriverSummary, TakeoverSummary};
-pub use states::{Origin, TakeoverState};
+pub use states::{GripCheck, Origin, TakeoverState};
 
 /// What to check.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -170,7 +170,7 @@ pub fn takeover_check(job: &TakeoverCheckJob, say: &mut dyn FnMut(&str)) -> Resu
     let drive = states::network_drive(job, &model, &meta, &world)?;
     let list = states::takeover_states(job, &world, &drive.points);
     let grip = bayesteer_sim::driver::HandedCar::grip_mps2(&world.car, &track);
-    let beyond: Vec<bool> = list.iter().map(|s| s.beyond_grip(&track, grip)).collect();
+    let grips: Vec<GripCheck> = list.iter().map(|s| s.grip_check(&track, grip)).collect();
     say(&format!(
         "{} takeover states ({} along the network's {:.0} m, {} perturbed)",
         list.len(),
@@ -214,16 +214,8 @@ pub fn takeover_check(job: &TakeoverCheckJob, say: &mut dyn FnMut(&str)) -> Resu
             searched[i] = Some(m);
         }
     }
-    let summary = report::summarise(job, &track, &drive, &list, &beyond, &recoveries, &searched);
-    report::write(
-        job,
-        &track,
-        &summary,
-        &list,
-        &beyond,
-        &recoveries,
-        &searched,
-    )?;
+    let summary = report::summarise(job, &track, &drive, &list, &grips, &recoveries, &searched);
+    report::write(job, &track, &summary, &list, &grips, &recoveries, &searched)?;
     Ok(TakeoverCheck {
         summary,
         states: list,

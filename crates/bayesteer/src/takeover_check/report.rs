@@ -10,7 +10,7 @@ use bayesteer_sim::Track;
 use serde::{Deserialize, Serialize};
 
 use super::states::NetworkDrive;
-use super::{Manoeuvre, Origin, Recovery, TakeoverCheckJob, TakeoverState};
+use super::{GripCheck, Manoeuvre, Origin, Recovery, TakeoverCheckJob, TakeoverState};
 use crate::figures::recovery_map;
 use crate::outputs::write_atomic;
 
@@ -92,7 +92,7 @@ pub fn summarise(
     track: &Track,
     drive: &NetworkDrive,
     states: &[TakeoverState],
-    beyond: &[bool],
+    grips: &[GripCheck],
     recoveries: &[Vec<Recovery>],
     searched: &[Option<Option<Manoeuvre>>],
 ) -> TakeoverSummary {
@@ -108,14 +108,14 @@ pub fn summarise(
                 .filter(|(s, _)| s.origin == Origin::Network)
                 .map(|(_, r)| r.recovered)
                 .collect();
-            let within = beyond.iter().filter(|b| !**b).count();
+            let within = grips.iter().filter(|g| !g.beyond).count();
             let within_ok = rs
                 .iter()
-                .zip(beyond)
-                .filter(|(r, b)| r.recovered && !**b)
+                .zip(grips)
+                .filter(|(r, g)| r.recovered && !g.beyond)
                 .count();
             DriverSummary {
-                beyond_grip_states: beyond.len() - within,
+                beyond_grip_states: grips.len() - within,
                 recovered_within_grip: within_ok,
                 recovered_within_grip_fraction: if within == 0 {
                     0.0
@@ -170,17 +170,17 @@ fn opt(v: Option<f64>) -> String {
 pub fn states_csv(
     job: &TakeoverCheckJob,
     states: &[TakeoverState],
-    beyond: &[bool],
+    grips: &[GripCheck],
     rs: &[Vec<Recovery>],
     searched: &[Option<Option<Manoeuvre>>],
 ) -> String {
     let mut s = String::from(
         "state,driver,origin,s_m,track_pos,heading_error_rad,speed_mps,lateral_speed_mps,\
          yaw_rate_radps,steer,recovered,crashed,fail_s_m,fail_after_s,max_abs_track_pos,\
-         min_speed_mps,fallbacks,first_response,beyond_grip,manoeuvre\n",
+         min_speed_mps,fallbacks,first_response,beyond_grip,room_needed,manoeuvre\n",
     );
     for (kind, rs) in job.drivers.iter().zip(rs) {
-        for (i, (((st, r), b), m)) in states.iter().zip(rs).zip(beyond).zip(searched).enumerate() {
+        for (i, (((st, r), g), m)) in states.iter().zip(rs).zip(grips).zip(searched).enumerate() {
             let m = match m {
                 None => String::new(),
                 Some(None) => "none".into(),
@@ -192,7 +192,7 @@ pub fn states_csv(
             };
             let _ = writeln!(
                 s,
-                "{i},{kind},{origin},{:.3},{:.4},{:.4},{:.3},{:.3},{:.4},{:.4},{},{},{},{},{:.4},{:.3},{},{},{b},{m}",
+                "{i},{kind},{origin},{:.3},{:.4},{:.4},{:.3},{:.3},{:.4},{:.4},{},{},{},{},{:.4},{:.3},{},{},{},{:.4},{m}",
                 st.s_m,
                 st.track_pos,
                 st.heading_error_rad,
@@ -207,7 +207,9 @@ pub fn states_csv(
                 r.max_abs_track_pos,
                 r.min_speed_mps,
                 r.fallbacks,
-                r.first_response
+                r.first_response,
+                g.beyond,
+                g.room_needed
             );
         }
     }
@@ -242,14 +244,14 @@ pub fn write(
     track: &Track,
     summary: &TakeoverSummary,
     states: &[TakeoverState],
-    beyond: &[bool],
+    grips: &[GripCheck],
     rs: &[Vec<Recovery>],
     searched: &[Option<Option<Manoeuvre>>],
 ) -> Result<()> {
     std::fs::create_dir_all(job.out.join("figures"))?;
     write_atomic(
         &job.out.join("states.csv"),
-        states_csv(job, states, beyond, rs, searched).as_bytes(),
+        states_csv(job, states, grips, rs, searched).as_bytes(),
     )?;
     for (d, r) in summary.drivers.iter().zip(rs) {
         let bins = recovered_by_stretch(track, states, r);

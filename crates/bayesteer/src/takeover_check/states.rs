@@ -55,6 +55,16 @@ pub struct TakeoverState {
     pub steer: f64,
 }
 
+/// What the grip bound says of a state ([`TakeoverState::grip_check`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GripCheck {
+    /// Beyond any driver's grip ([`HandedCar::beyond_grip`]).
+    pub beyond: bool,
+    /// The share of the room to the edge the bound's stop needs
+    /// ([`HandedCar::room_needed`]).
+    pub room_needed: f64,
+}
+
 /// The network's drive: its states every `every_m` metres.
 #[derive(Debug, Clone)]
 pub struct NetworkDrive {
@@ -165,17 +175,19 @@ impl TakeoverState {
         0.5 * self.track_pos * track.width()
     }
 
-    /// Whether no driver could keep the car on the main track from this
-    /// state ([`HandedCar::beyond_grip`]: a necessary condition only).
-    pub fn beyond_grip(&self, track: &Track, grip_mps2: f64) -> bool {
-        HandedCar {
+    /// The grip bound's verdict on this state ([`HandedCar`]).
+    pub fn grip_check(&self, track: &Track, grip_mps2: f64) -> GripCheck {
+        let car = HandedCar {
             s_m: self.s_m,
             lateral_m: self.lateral_m(track),
             heading_error_rad: self.heading_error_rad,
             speed_mps: self.speed_mps,
             lateral_speed_mps: self.lateral_speed_mps,
+        };
+        GripCheck {
+            beyond: car.beyond_grip(track, grip_mps2),
+            room_needed: car.room_needed(track, grip_mps2),
         }
-        .beyond_grip(track, grip_mps2)
     }
 
     /// The state's body-frame velocity.
@@ -213,14 +225,26 @@ mod tests {
         let grip = 1.6 * 9.81;
         // Near the right edge, heading for it at 36 m/s: 9.8 m/s towards an
         // edge 2.6 m away needs 3.1 m at 1.6 g.
-        assert!(state(-0.57, -0.275, 36.3).beyond_grip(&track, grip));
+        assert!(state(-0.57, -0.275, 36.3).grip_check(&track, grip).beyond);
         // The same heading away from that edge, or slowly: within grip.
-        assert!(!state(-0.57, 0.275, 36.3).beyond_grip(&track, grip));
-        assert!(!state(-0.57, -0.275, 15.0).beyond_grip(&track, grip));
+        assert!(!state(-0.57, 0.275, 36.3).grip_check(&track, grip).beyond);
+        assert!(!state(-0.57, -0.275, 15.0).grip_check(&track, grip).beyond);
         // On the centreline and aligned: within grip.
-        assert!(!state(0.0, 0.0, 40.0).beyond_grip(&track, grip));
+        assert!(!state(0.0, 0.0, 40.0).grip_check(&track, grip).beyond);
         // Less grip, more states beyond it.
-        assert!(state(-0.3, -0.2, 36.0).beyond_grip(&track, 0.2 * grip));
-        assert!(!state(-0.3, -0.2, 36.0).beyond_grip(&track, grip));
+        assert!(
+            state(-0.3, -0.2, 36.0)
+                .grip_check(&track, 0.2 * grip)
+                .beyond
+        );
+        assert!(!state(-0.3, -0.2, 36.0).grip_check(&track, grip).beyond);
+        // The share of the room the stop needs: above 1 beyond grip, below
+        // it within, 0 parallel to the track; 3.1 m of 2.6 m above.
+        let need = |tp, h, v| state(tp, h, v).grip_check(&track, grip).room_needed;
+        assert!((1.1..1.3).contains(&need(-0.57, -0.275, 36.3)));
+        assert!((0.0..1.0).contains(&need(-0.3, -0.2, 36.0)));
+        assert_eq!(need(0.0, 0.0, 40.0), 0.0);
+        // Heading away from the near edge: the room to the far one.
+        assert!(need(-0.57, 0.275, 36.3) < need(-0.57, -0.275, 36.3) / 2.0);
     }
 }

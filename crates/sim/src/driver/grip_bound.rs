@@ -40,11 +40,32 @@ impl HandedCar {
     /// state it flags is beyond any driver, and one it does not flag may
     /// still be.
     pub fn beyond_grip(&self, track: &Track, grip_mps2: f64) -> bool {
+        self.stopping(track, grip_mps2)
+            .is_some_and(|(needed, room)| needed > room)
+    }
+
+    /// The share of the room to the edge the car heads for that
+    /// [`HandedCar::beyond_grip`]'s stop needs, `v_n^2 / (2 (mu g + help))
+    /// / room`: 0 for a car parallel to the track, above 1 beyond grip
+    /// (infinite with no room left). How close a state is to the bound;
+    /// the driver must also build the force, which the bound does not
+    /// count, so the states no driver saves gather below 1, not only above.
+    pub fn room_needed(&self, track: &Track, grip_mps2: f64) -> f64 {
+        match self.stopping(track, grip_mps2) {
+            None => 0.0,
+            Some((needed, room)) if room > 0.0 => needed / room,
+            Some(_) => f64::INFINITY,
+        }
+    }
+
+    /// (distance the stop needs, room to the edge), m; none for a car
+    /// parallel to the track.
+    fn stopping(&self, track: &Track, grip_mps2: f64) -> Option<(f64, f64)> {
         let v = self.speed_mps.abs().max(1e-6);
         let psi = self.heading_error_rad + (self.lateral_speed_mps / v).atan();
         let v_n = v * psi.sin();
         if v_n.abs() < 1e-9 {
-            return false;
+            return None;
         }
         let side = v_n.signum();
         let room = 0.5 * track.width() - self.lateral_m * side;
@@ -54,6 +75,6 @@ impl HandedCar {
         } else {
             0.0
         };
-        v_n * v_n / (2.0 * (grip_mps2 + help)) > room
+        Some((v_n * v_n / (2.0 * (grip_mps2 + help)), room))
     }
 }
