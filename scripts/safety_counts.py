@@ -1,0 +1,68 @@
+#!/usr/bin/env python3
+"""What the safety driver did in a study, read from its cells' result.json:
+for each (grid, scenario, controller), the drives, the handovers to the
+safety driver, the takeovers whose first plan the MPC replaced by a fixed
+steer (its first response; report.json's `safety_first_responses`), the
+ticks its PID fallback steered, and the crashes. Writes a markdown table to
+stdout.
+
+    scripts/safety_counts.py STUDY_FOLDER [--controllers a,b,...]
+
+A study driven before first responses were counted has no such field: its
+column says so ("not counted") instead of 0. Nothing is recomputed: the
+numbers are the reports' own.
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+GRIDS = {"validation": 0, "training": 1, "test": 2}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("study")
+    p.add_argument("--controllers", help="comma separated; default: every one")
+    a = p.parse_args()
+    cells = Path(a.study) / "cells"
+    if not cells.is_dir():
+        sys.exit(f"safety_counts: {cells} is not a study's cells folder")
+    wanted = a.controllers.split(",") if a.controllers else None
+    groups = {}
+    for path in sorted(cells.glob("*/*/*/r*/result.json")):
+        try:
+            cell = json.loads(path.read_text())
+            spec, report = cell["spec"], cell["report"]
+            key = (spec["grid"], spec["scenario"]["name"], spec["controller"]["name"])
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            sys.exit(f"safety_counts: {path} is not a study cell's result.json: {e}")
+        if wanted and key[2] not in wanted:
+            continue
+        groups.setdefault(key, []).append(report)
+    if not groups:
+        sys.exit(f"safety_counts: no cell results under {cells}")
+    order = {c: i for i, c in enumerate(wanted or [])}
+    print(
+        "| grid | scenario | controller | drives | handovers | first responses | fallback ticks | crashed |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for (g, scenario, controller), rs in sorted(
+        groups.items(),
+        key=lambda kv: (GRIDS.get(kv[0][0], 3), kv[0][1], order.get(kv[0][2], 0), kv[0][2]),
+    ):
+        n = len(rs)
+        handovers = sum(r["handover_count"] for r in rs)
+        counted = all("safety_first_responses" in r for r in rs)
+        responses = str(sum(r["safety_first_responses"] for r in rs)) if counted else "not counted"
+        fallbacks = sum(r["safety_fallbacks"] for r in rs)
+        crashed = sum(1 for r in rs if r["crashed"])
+        print(
+            f"| {g} | {scenario} | {controller} | {n} | {handovers} | {responses} "
+            f"| {fallbacks} | {crashed}/{n} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
