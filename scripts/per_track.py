@@ -17,29 +17,40 @@ import sys
 from pathlib import Path
 
 
+def read_cells(study, wanted, script, name="report.json"):
+    """Every cell's `name` (report.json or result.json) under STUDY/cells, as
+    ((scenario, track, controller), parsed JSON), for the controllers in
+    `wanted` (all when None); exits naming the file or folder that is wrong."""
+    cells = Path(study) / "cells"
+    if not cells.is_dir():
+        sys.exit(f"{script}: {cells} is not a study's cells folder")
+    out = []
+    for path in sorted(cells.glob(f"*/*/*/r*/{name}")):
+        scenario, track, controller = path.parts[-5:-2]
+        if wanted and controller not in wanted:
+            continue
+        try:
+            out.append(((scenario, track, controller), json.loads(path.read_text())))
+        except (OSError, ValueError) as e:
+            sys.exit(f"{script}: cannot read {path}: {e}")
+    if not out:
+        sys.exit(f"{script}: no {name} under {cells}")
+    return out
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("study")
     p.add_argument("--controllers", help="comma separated; default: every one")
     a = p.parse_args()
-    cells = Path(a.study) / "cells"
-    if not cells.is_dir():
-        sys.exit(f"per_track: {cells} is not a study's cells folder")
     wanted = a.controllers.split(",") if a.controllers else None
     groups = {}
-    for report in sorted(cells.glob("*/*/*/r*/report.json")):
-        scenario, track, controller = report.parts[-5:-2]
-        if wanted and controller not in wanted:
-            continue
-        try:
-            r = json.loads(report.read_text())
-        except (OSError, ValueError) as e:
-            sys.exit(f"per_track: cannot read {report}: {e}")
-        groups.setdefault((scenario, track, controller), []).append(r)
-    if not groups:
-        sys.exit(f"per_track: no drive reports under {cells}")
+    for key, r in read_cells(a.study, wanted, "per_track"):
+        groups.setdefault(key, []).append(r)
     order = {c: i for i, c in enumerate(wanted or [])}
-    print("| scenario | track | controller | drives | laps | crashed | mean abs trackPos | autonomy |")
+    print(
+        "| scenario | track | controller | drives | laps | crashed | mean abs trackPos | autonomy |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for (scenario, track, controller), rs in sorted(
         groups.items(), key=lambda kv: (kv[0][0], kv[0][1], order.get(kv[0][2], 0), kv[0][2])

@@ -14,9 +14,9 @@ numbers are the reports' own.
 """
 
 import argparse
-import json
 import sys
-from pathlib import Path
+
+from per_track import read_cells
 
 GRIDS = {"validation": 0, "training": 1, "test": 2}
 
@@ -26,23 +26,15 @@ def main():
     p.add_argument("study")
     p.add_argument("--controllers", help="comma separated; default: every one")
     a = p.parse_args()
-    cells = Path(a.study) / "cells"
-    if not cells.is_dir():
-        sys.exit(f"safety_counts: {cells} is not a study's cells folder")
     wanted = a.controllers.split(",") if a.controllers else None
     groups = {}
-    for path in sorted(cells.glob("*/*/*/r*/result.json")):
+    for _, cell in read_cells(a.study, wanted, "safety_counts", "result.json"):
         try:
-            cell = json.loads(path.read_text())
             spec, report = cell["spec"], cell["report"]
             key = (spec["grid"], spec["scenario"]["name"], spec["controller"]["name"])
-        except (OSError, ValueError, KeyError, TypeError) as e:
-            sys.exit(f"safety_counts: {path} is not a study cell's result.json: {e}")
-        if wanted and key[2] not in wanted:
-            continue
+        except (KeyError, TypeError) as e:
+            sys.exit(f"safety_counts: a cell's result.json lacks {e}")
         groups.setdefault(key, []).append(report)
-    if not groups:
-        sys.exit(f"safety_counts: no cell results under {cells}")
     order = {c: i for i, c in enumerate(wanted or [])}
     print(
         "| grid | scenario | controller | drives | handovers | first responses | fallback ticks | crashed |"
