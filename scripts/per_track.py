@@ -17,6 +17,16 @@ import sys
 from pathlib import Path
 
 
+def study_args(doc):
+    """The command line of a script over one study: its folder and the
+    controllers asked for (`--controllers a,b`; None: every one)."""
+    p = argparse.ArgumentParser(description=doc.splitlines()[0])
+    p.add_argument("study")
+    p.add_argument("--controllers", help="comma separated; default: every one")
+    a = p.parse_args()
+    return a.study, (a.controllers.split(",") if a.controllers else None)
+
+
 def read_cells(study, wanted, script, name="report.json"):
     """Every cell's `name` (report.json or result.json) under STUDY/cells, as
     ((scenario, track, controller), parsed JSON), for the controllers in
@@ -39,13 +49,9 @@ def read_cells(study, wanted, script, name="report.json"):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("study")
-    p.add_argument("--controllers", help="comma separated; default: every one")
-    a = p.parse_args()
-    wanted = a.controllers.split(",") if a.controllers else None
+    study, wanted = study_args(__doc__)
     groups = {}
-    for key, r in read_cells(a.study, wanted, "per_track"):
+    for key, r in read_cells(study, wanted, "per_track"):
         groups.setdefault(key, []).append(r)
     order = {c: i for i, c in enumerate(wanted or [])}
     print(

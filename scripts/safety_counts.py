@@ -13,22 +13,17 @@ column says so ("not counted") instead of 0. Nothing is recomputed: the
 numbers are the reports' own.
 """
 
-import argparse
 import sys
 
-from per_track import read_cells
+from per_track import read_cells, study_args
 
 GRIDS = {"validation": 0, "training": 1, "test": 2}
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("study")
-    p.add_argument("--controllers", help="comma separated; default: every one")
-    a = p.parse_args()
-    wanted = a.controllers.split(",") if a.controllers else None
+    study, wanted = study_args(__doc__)
     groups = {}
-    for _, cell in read_cells(a.study, wanted, "safety_counts", "result.json"):
+    for _, cell in read_cells(study, wanted, "safety_counts", "result.json"):
         try:
             spec, report = cell["spec"], cell["report"]
             key = (spec["grid"], spec["scenario"]["name"], spec["controller"]["name"])

@@ -27,12 +27,16 @@
 //! `steer_step` of lock from full right to full left, each held
 //! `hold_min_s` to `hold_max_s` by `hold_step_s`, then the wheel back to
 //! the curve's steady-state angle) are rolled out the same way, and the
-//! best of them, if it scores at least `edge_margin_m`, is driven for its
-//! hold, coasting (no throttle, no brake: the grip is all the steering's),
-//! before the MPC plans again. When none does, the plan is followed.
+//! shortest hold at which one of them scores at least `edge_margin_m` is
+//! driven at the best steer of that hold, with the takeover's own throttle
+//! and brake (as the rollouts brake), before the MPC plans again. When none
+//! does, the plan is followed.
 //!
-//! The model is the car's own force law without load transfer, drag or
-//! braking (the speed held): the check is only as good as that model.
+//! The model is the car's own force law without load transfer or drag:
+//! the check is only as good as that model. Handed adder-pass's car
+//! spinning at 12 m/s (yaw rate -1.15 rad/s, takeover-check's validation
+//! state at s 1214 m), it says the plan stays on the track, and the car
+//! leaves it 0.7 s later (docs/takeover-check/first-response).
 //!
 //! [`Driver::take_over`]: super::Driver::take_over
 
