@@ -5,10 +5,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use bayesteer::collect::{CollectJob, Learner, collect, collect_with};
+use bayesteer::collect::{CollectJob, Learner, PerturbParams, collect, collect_with};
 use bayesteer::dagger::{DaggerJob, DaggerStart, IterationRow, dagger};
 use bayesteer_bnn::{Kind, Model, TrainConfig};
-use bayesteer_log::read_dataset;
+use bayesteer_log::{Dataset, read_dataset};
 
 /// One lap of oakfield at 50 mph, every 20th tick.
 fn lap(out: &Path) -> CollectJob {
@@ -44,6 +44,19 @@ fn beta_one_is_plain_imitation_and_labels_are_the_experts() {
     assert_eq!(a.targets, b.targets);
 }
 
+/// `job`'s laps driven by a learner that always steers `steer`, the
+/// expert mixed in at `beta`; the dataset they make.
+fn mixed_laps(job: &CollectJob, steer: f64, beta: f64) -> Dataset {
+    let mut learner_steer = |_: &[f32]| -> anyhow::Result<f64> { Ok(steer) };
+    let learner = Learner {
+        steer: &mut learner_steer,
+        beta,
+        seed: 1,
+    };
+    collect_with(job, Some(learner), &BTreeMap::new(), &mut |_| {}).unwrap();
+    read_dataset(std::slice::from_ref(&job.out)).unwrap()
+}
+
 #[test]
 fn the_expert_labels_the_states_a_bad_learner_drives_into() {
     let dir = tempfile::tempdir().unwrap();
@@ -51,18 +64,11 @@ fn the_expert_labels_the_states_a_bad_learner_drives_into() {
     // A learner that always steers a little left: the car drifts left, and
     // the expert's label says steer right wherever the car is left of the
     // centre line.
-    let mut left = |_: &[f32]| -> anyhow::Result<f64> { Ok(0.05) };
-    let learner = Learner {
-        steer: &mut left,
-        beta: 0.0,
-        seed: 1,
-    };
     let job = CollectJob {
         time_per_lap_s: 20.0,
         ..lap(&out)
     };
-    collect_with(&job, Some(learner), &BTreeMap::new(), &mut |_| {}).unwrap();
-    let d = read_dataset(&[out]).unwrap();
+    let d = mixed_laps(&job, 0.05, 0.0);
     assert!(d.rows() > 20, "{} rows", d.rows());
     assert!(
         d.targets.iter().any(|&t| t < -0.02),
@@ -70,6 +76,35 @@ fn the_expert_labels_the_states_a_bad_learner_drives_into() {
         &d.targets[..20]
     );
     assert!(d.targets.iter().all(|&t| t != 0.05));
+}
+
+#[test]
+fn a_mixed_policys_laps_are_nudged_when_asked_and_the_nudges_not_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, perturb: Option<PerturbParams>| {
+        let job = CollectJob {
+            every: 1,
+            perturb,
+            ..lap(&dir.path().join(name))
+        };
+        mixed_laps(&job, 0.0, 0.5)
+    };
+    let plain = run("plain.mcap", None);
+    let nudged = run(
+        "nudged.mcap",
+        Some(PerturbParams {
+            interval_m: 100.0,
+            ..PerturbParams::default()
+        }),
+    );
+    // The nudges' own ticks are left out, the recovery after them kept.
+    assert!(
+        nudged.rows() < plain.rows(),
+        "{} nudged rows, {} plain",
+        nudged.rows(),
+        plain.rows()
+    );
+    assert!(nudged.rows() > plain.rows() / 2);
 }
 
 fn small_job(out: &Path, iterations: u32) -> DaggerJob {

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use bayesteer::collect::CollectJob;
+use bayesteer::collect::{CollectJob, PerturbParams};
 use bayesteer::dagger::{DaggerJob, DaggerStart, dagger};
 use bayesteer::expert::ExpertKind;
 use bayesteer_bnn::{Kind, PAPER_HIDDEN};
@@ -53,6 +53,11 @@ pub struct DaggerArgs {
     /// The expert: pid (the paper's) or mpc.
     #[arg(long, default_value = "pid")]
     driver: ExpertKind,
+    /// Nudge the car off the line in every iteration's laps (as `collect
+    /// --perturb`: the expert's recovery recorded, the nudges not; the
+    /// mixed policy's laps are nudged too).
+    #[arg(long)]
+    perturb: bool,
     /// Maximum training epochs per iteration.
     #[arg(long)]
     epochs: Option<usize>,
@@ -68,7 +73,7 @@ pub struct DaggerArgs {
     #[arg(long, requires = "start_data", value_name = "MODEL")]
     start_model: Option<PathBuf>,
     /// A TOML file with a whole DaggerJob; flags are not applied on top.
-    #[arg(long, conflicts_with_all = ["track", "iterations", "beta_decay", "beta", "kind", "warm_start", "hidden", "speeds", "width_scale", "mirror", "every", "driver", "epochs", "seed", "start_data", "start_model"])]
+    #[arg(long, conflicts_with_all = ["track", "iterations", "beta_decay", "beta", "kind", "warm_start", "hidden", "speeds", "width_scale", "mirror", "every", "driver", "perturb", "epochs", "seed", "start_data", "start_model"])]
     config: Option<PathBuf>,
     /// The output folder.
     #[arg(long)]
@@ -93,6 +98,7 @@ impl DaggerArgs {
                         mirror: self.mirror,
                         every: self.every,
                         driver: self.driver,
+                        perturb: self.perturb.then(PerturbParams::default),
                         seed: self.seed,
                         ..defaults.collect.clone()
                     },

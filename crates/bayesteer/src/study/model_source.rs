@@ -134,6 +134,10 @@ pub struct DaggerSource {
     pub speeds_mph: Vec<f64>,
     /// Record every this many ticks.
     pub every: u32,
+    /// Nudges off the line in every iteration's laps, the expert's
+    /// recovery recorded (`collect --perturb`; none by default).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub perturb: Option<PerturbParams>,
     /// Hidden layer sizes.
     pub hidden: Vec<usize>,
     /// Epochs at most, per iteration.
@@ -166,6 +170,7 @@ impl Default for DaggerSource {
             mirror: t.mirror,
             speeds_mph: t.speeds_mph,
             every: t.every,
+            perturb: t.perturb,
             hidden: t.hidden,
             epochs: t.epochs,
             patience: t.patience,
@@ -189,7 +194,7 @@ impl DaggerSource {
             mirror: self.mirror,
             speeds_mph: self.speeds_mph.clone(),
             every: self.every,
-            perturb: None,
+            perturb: self.perturb,
             hidden: self.hidden.clone(),
             epochs: self.epochs,
             patience: self.patience,
@@ -208,6 +213,7 @@ impl DaggerSource {
                 mirror: self.mirror,
                 speeds_mph: self.speeds_mph.clone(),
                 every: self.every,
+                perturb: self.perturb,
                 seed,
                 world,
                 ..defaults.collect.clone()
@@ -471,5 +477,24 @@ mod tests {
         );
         let unknown = toml::from_str::<TrainSource>("[perturb]\nmax_stear = 0.2\n");
         assert!(unknown.unwrap_err().to_string().contains("max_stear"));
+        // DAgger's section nudges every iteration's laps (the mixed
+        // policy's too: they are its collect's), named and checked alike.
+        let d: DaggerSource = toml::from_str(text).unwrap();
+        let job = d.job(5, WorldParams::default(), 10, PathBuf::from("x"));
+        assert_eq!((job.collect.perturb, job.collect.every), (Some(p), 15));
+        assert_eq!(d.train_source().tracks_label(), "torcs:forza (perturbed)");
+        let bad = DaggerSource {
+            perturb: bad.perturb,
+            ..DaggerSource::default()
+        };
+        let e = bad.train_source().check("models.d.dagger").unwrap_err();
+        assert!(e.to_string().contains("models.d.dagger.perturb"), "{e}");
+        assert_eq!(
+            DaggerSource::default()
+                .job(0, WorldParams::default(), 10, "x".into())
+                .collect
+                .perturb,
+            None
+        );
     }
 }
