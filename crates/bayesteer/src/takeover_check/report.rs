@@ -40,7 +40,7 @@ pub struct DriverSummary {
     pub first_responses: usize,
     /// Index (states.csv's `state`) of every state it did not recover.
     pub failed_states: Vec<usize>,
-    /// States beyond any driver's grip (`TakeoverState::beyond_grip`):
+    /// States beyond any driver's grip (`TakeoverState::grip_check`):
     /// heading for an edge too fast to stop in the room left.
     #[serde(default)]
     pub beyond_grip_states: usize,
