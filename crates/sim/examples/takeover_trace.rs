@@ -4,10 +4,14 @@
 //!
 //! ```text
 //! cargo run --release -p bayesteer-sim --example takeover_trace -- \
-//!     TRACK S_M TRACK_POS HEADING_RAD SPEED_MPS [mpc|pid] [CRUISE_MPH] [FRICTION_SCALE]
+//!     TRACK S_M TRACK_POS HEADING_RAD SPEED_MPS [mpc|pid] [CRUISE_MPH] [FRICTION_SCALE] \
+//!     [LATERAL_SPEED_MPS YAW_RATE_RADPS STEER]
 //! ```
 //!
 //! TRACK is a project track name or `torcs:NAME` (with BAYESTEER_TORCS_DIR).
+//! The last three (0 when left out) complete a state of takeover-check's
+//! states.csv (its `lateral_speed_mps`, `yaw_rate_radps` and `steer`), so
+//! that any row can be traced as the check drove it.
 //! `MPC_PARAMS='{"weight_yaw_rate": 0.5}'` overrides the MPC's settings
 //! (JSON, the fields of `MpcParams`).
 //! One line every 50 ticks (0.1 s) until 10 s or the car leaves the track.
@@ -48,16 +52,20 @@ fn run() -> Result<(), String> {
     let friction = args
         .get(7)
         .map_or(Ok(1.0), |_| arg(&args, 7, "FRICTION_SCALE"))?;
+    let optional = |i: usize, name: &str| args.get(i).map_or(Ok(0.0), |_| arg(&args, i, name));
+    let lateral_speed = optional(8, "LATERAL_SPEED_MPS")?;
+    let yaw_rate = optional(9, "YAW_RATE_RADPS")?;
+    let steer = optional(10, "STEER")?;
     let track = Arc::new(catalog::load_track(name).map_err(|e| e.to_string())?);
     let mut params = WorldParams::default();
     params.car.tire_friction *= friction;
     let mut w = World::new(Arc::clone(&track), params.clone()).map_err(|e| e.to_string())?;
     let vel = BodyVelocity {
         u: speed,
-        v: 0.0,
-        r: 0.0,
+        v: lateral_speed,
+        r: yaw_rate,
     };
-    w.reset_moving(s, 0.5 * tp * track.width(), heading, vel, 0.0)
+    w.reset_moving(s, 0.5 * tp * track.width(), heading, vel, steer)
         .map_err(|e| e.to_string())?;
     let drivers = CarDrivers::for_car(&params.car, mph(cruise));
     let mut driver: Box<dyn Driver> = match kind {
@@ -73,14 +81,14 @@ fn run() -> Result<(), String> {
     };
     driver.take_over();
     println!(
-        "t_s s_m track_pos angle_rad speed_mps vy_mps yaw_radps steer throttle brake recovering"
+        "t_s s_m track_pos angle_rad speed_mps vy_mps yaw_radps steer throttle brake recovering responding"
     );
     while w.time() < 10.0 {
         let (line, action, off) = {
             let obs = w.observation();
             let a = driver.act(&obs);
             let line = format!(
-                "{:.2} {:.1} {:+.3} {:+.3} {:.2} {:+.2} {:+.3} {:+.3} {:.2} {:.2} {}",
+                "{:.2} {:.1} {:+.3} {:+.3} {:.2} {:+.2} {:+.3} {:+.3} {:.2} {:.2} {} {}",
                 obs.time,
                 obs.s,
                 obs.track_pos,
@@ -91,7 +99,8 @@ fn run() -> Result<(), String> {
                 a.steer,
                 a.throttle,
                 a.brake,
-                driver.recovering()
+                driver.recovering(),
+                driver.responding()
             );
             (line, a, obs.track_pos.abs() > 1.0)
         };
