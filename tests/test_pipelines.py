@@ -79,6 +79,13 @@ def test_drive_gives_a_report_and_per_tick_arrays(dataset: str, tmp_path) -> Non
     for key in ["time_s", "s", "steer", "mean", "std", "cov"]:
         assert ticks[key].shape == (n,) and ticks[key].dtype == np.float64
     assert ticks["manual"].dtype == np.bool_
+    # The safety driver's fallback and first response ticks are only ever its own.
+    for key, count in [("safety_fallback", "safety_fallbacks"),
+                       ("safety_first_response", None)]:
+        assert ticks[key].shape == (n,) and ticks[key].dtype == np.bool_
+        assert not np.any(ticks[key] & ~ticks["manual"])
+        if count:
+            assert int(np.sum(ticks[key])) == report[count]
     # Every handover in the report is a rise of the per-tick manual flag.
     manual = ticks["manual"].astype(int)
     rises = int(np.sum(np.diff(np.concatenate([[0], manual])) == 1))

@@ -295,6 +295,10 @@ class TickLog(TypedDict):
     odd_total: npt.NDArray[np.uint64]
     triggered: _Bool
     manual: _Bool
+    #: the MPC's PID fallback steered (its solve failed)
+    safety_fallback: _Bool
+    #: the MPC's first response steered (a fixed steer after a takeover)
+    safety_first_response: _Bool
 
 
 class ResultRow(TypedDict):

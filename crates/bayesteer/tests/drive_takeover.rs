@@ -139,4 +139,25 @@ fn the_safety_drivers_first_responses_reach_the_report() {
         "the trigger holds from the start"
     );
     assert_eq!(out.report.safety_first_responses, 1);
+    // Its ticks are marked, the first `hold` after the takeover.
+    let marked: Vec<usize> = (0..out.ticks.len())
+        .filter(|&i| out.ticks.safety_first_response[i])
+        .collect();
+    let first_manual = out.ticks.manual.iter().position(|&m| m).unwrap();
+    assert_eq!(
+        marked,
+        (first_manual..first_manual + 20).collect::<Vec<_>>()
+    );
+    let csv = out.ticks.to_csv();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = head
+        .iter()
+        .position(|&c| c == "safety_first_response")
+        .expect("a safety_first_response column");
+    let ones = csv
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(col) == Some("1"))
+        .count();
+    assert_eq!(ones, 20);
 }

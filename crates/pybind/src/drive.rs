@@ -44,6 +44,11 @@ pub(crate) fn ticks_dict(py: Python<'_>, t: TickLog) -> PyResult<Bound<'_, PyDic
     d.set_item("odd_total", t.odd_total.into_pyarray(py))?;
     d.set_item("triggered", t.triggered.into_pyarray(py))?;
     d.set_item("manual", t.manual.into_pyarray(py))?;
+    d.set_item("safety_fallback", t.safety_fallback.into_pyarray(py))?;
+    d.set_item(
+        "safety_first_response",
+        t.safety_first_response.into_pyarray(py),
+    )?;
     Ok(d)
 }
 

@@ -45,6 +45,10 @@ pub struct TickLog {
     /// Whether the safety driver's fallback steered this tick (the MPC's
     /// solve failed and its PID stood in).
     pub safety_fallback: Vec<bool>,
+    /// Whether the safety driver's first response steered this tick (the
+    /// MPC's fixed steer after a takeover whose first plan would have left
+    /// the track).
+    pub safety_first_response: Vec<bool>,
     /// The ensemble's disagreement: the population std of its members'
     /// outputs (NaN for the other kinds, or an impossible scan).
     pub disagreement: Vec<f64>,
@@ -93,7 +97,7 @@ impl TickLog {
         let every = every.max(1);
         let mut out = String::from(
             "tick,time_s,s,x,y,track_pos,speed_mps,steer,mean,std,cov,risk,odd_count,odd_total,triggered,manual,safety_fallback,\
-             disagreement,mutual_information,novelty_mahalanobis,novelty_knn\n",
+             safety_first_response,disagreement,mutual_information,novelty_mahalanobis,novelty_knn\n",
         );
         let n = self.len();
         for i in 0..n {
@@ -102,7 +106,7 @@ impl TickLog {
                 continue;
             }
             out.push_str(&format!(
-                "{},{:.3},{:.3},{:.3},{:.3},{:.5},{:.3},{:.5},{:.6},{:.6},{:.3},{:.5},{},{},{},{},{},\
+                "{},{:.3},{:.3},{:.3},{:.3},{:.5},{:.3},{:.5},{:.6},{:.6},{:.3},{:.5},{},{},{},{},{},{},\
                  {:.6},{:.6},{:.4},{:.4}\n",
                 self.tick[i],
                 self.time[i],
@@ -121,6 +125,7 @@ impl TickLog {
                 u8::from(self.triggered[i]),
                 u8::from(self.manual[i]),
                 u8::from(self.safety_fallback[i]),
+                u8::from(self.safety_first_response[i]),
                 self.disagreement[i],
                 self.mutual_information[i],
                 self.novelty_mahalanobis[i],
@@ -164,6 +169,7 @@ mod tests {
             t.triggered.push(false);
             t.manual.push(manual.contains(&i));
             t.safety_fallback.push(false);
+            t.safety_first_response.push(false);
         }
         t
     }

@@ -493,6 +493,7 @@ impl DriveSession {
             tl.triggered.push(out.triggered);
             tl.manual.push(manual);
             tl.safety_fallback.push(fell_back);
+            tl.safety_first_response.push(responding);
             // none where the estimator gives none (or the network was not
             // asked: no prediction, no signals)
             let signal = |v: Option<f32>| v.map_or(f64::NAN, |v| unmeasured(f64::from(v)));
