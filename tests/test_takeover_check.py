@@ -31,7 +31,9 @@ def test_the_summary_counts_what_states_csv_holds(model: str, tmp_path) -> None:
         assert sum(r["recovered"] == "true" for r in mine) == d["recovered"]
         assert d["recovered_fraction"] == pytest.approx(d["recovered"] / d["states"])
         beyond = [r["beyond_grip"] == "true" for r in mine]
-        assert beyond == [float(r["room_needed"]) > 1.0 for r in mine]
+        # beyond grip where the stop needs more than the room (rounded to 4 decimals)
+        need = [float(r["room_needed"]) for r in mine]
+        assert all(b == (x > 1.0) for b, x in zip(beyond, need, strict=True) if abs(x - 1.0) > 1e-4)
         assert sum(beyond) == d["beyond_grip_states"]
         assert sum(r["first_response"] == "true" for r in mine) == d["first_responses"]
         assert d["recovered_within_grip"] == sum(

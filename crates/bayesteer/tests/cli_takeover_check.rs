@@ -100,10 +100,13 @@ fn the_summary_agrees_with_its_states_and_a_state_rerun_by_hand() {
         }
         // Beyond grip, and the recovered share of the rest, from the rows.
         let beyond = mine.iter().filter(|r| r[18] == "true").count();
-        // Beyond grip where the stop needs more than the room.
+        // Beyond grip where the stop needs more than the room (the column
+        // is rounded to 4 decimals).
         for r in &mine {
             let need: f64 = r[19].parse().unwrap();
-            assert_eq!(r[18] == "true", need > 1.0, "{r:?}");
+            if (need - 1.0).abs() > 1e-4 {
+                assert_eq!(r[18] == "true", need > 1.0, "{r:?}");
+            }
         }
         assert_eq!(d["beyond_grip_states"].as_u64().unwrap() as usize, beyond);
         let within_ok = mine
