@@ -276,6 +276,38 @@ fn perturbation_runs_record_recoveries_off_the_racing_line() {
 }
 
 #[test]
+fn dagger_perturb_nudges_its_laps_and_is_refused_beside_a_config() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("dagger");
+    let out = out.to_str().unwrap();
+    let run = [
+        "dagger",
+        "--track",
+        "oakfield",
+        "--iterations",
+        "2",
+        "--kind",
+        "dnn",
+    ];
+    let small = [
+        "--hidden", "8", "--epochs", "2", "--speeds", "50", "--every", "20",
+    ];
+    ok(&[&run[..], &small[..], &["--perturb", "--out", out][..]].concat());
+    let job: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("dagger/job.json")).unwrap())
+            .unwrap();
+    let perturb = &job["collect"]["perturb"];
+    assert!(perturb["max_steer"].as_f64().unwrap() > 0.0, "{job}");
+    let table = std::fs::read_to_string(dir.path().join("dagger/dagger.csv")).unwrap();
+    assert_eq!(table.lines().count(), 3, "a header and two iterations: {table}");
+    // A config holds the whole job: the flag is not applied on top of it.
+    fails(
+        &["dagger", "--config", "job.toml", "--perturb", "--out", out],
+        &["--perturb"],
+    );
+}
+
+#[test]
 fn outputs_are_never_overwritten_without_force() {
     let before = std::fs::read(path("d.mcap")).unwrap();
     fails(
