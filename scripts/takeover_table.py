@@ -193,10 +193,17 @@ def main():
             fix = "; no manoeuvre of the search recovers it"
         elif r["manoeuvre"]:
             fix = f"; a fixed manoeuvre recovers it: {r['manoeuvre']}"
+        # columns of newer runs: the room the grip bound's stop needs, and
+        # whether the MPC's first response drove
+        extra = ""
+        if "room_needed" in r:
+            extra += f"; needs {float(r['room_needed']):.2f} of the room"
+        if r.get("first_response") == "true":
+            extra += "; first response driven"
         print(
             f"- {s['track']} {s['cruise_mph']:.0f} mph, {r['origin']} state at s {float(r['s_m']):.0f} m: "
             f"trackPos {float(r['track_pos']):+.2f}, heading {float(r['heading_error_rad']):+.3f} rad, "
-            f"{float(r['speed_mps']):.1f} m/s, yaw {float(r['yaw_rate_radps']):+.3f} rad/s; {how} "
+            f"{float(r['speed_mps']):.1f} m/s, yaw {float(r['yaw_rate_radps']):+.3f} rad/s{extra}; {how} "
             f"{float(r['fail_after_s']):.1f} s after the handover{fix}"
         )
 
