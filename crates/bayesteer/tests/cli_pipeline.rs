@@ -299,7 +299,11 @@ fn dagger_perturb_nudges_its_laps_and_is_refused_beside_a_config() {
     let perturb = &job["collect"]["perturb"];
     assert!(perturb["max_steer"].as_f64().unwrap() > 0.0, "{job}");
     let table = std::fs::read_to_string(dir.path().join("dagger/dagger.csv")).unwrap();
-    assert_eq!(table.lines().count(), 3, "a header and two iterations: {table}");
+    assert_eq!(
+        table.lines().count(),
+        3,
+        "a header and two iterations: {table}"
+    );
     // A config holds the whole job: the flag is not applied on top of it.
     fails(
         &["dagger", "--config", "job.toml", "--perturb", "--out", out],

@@ -86,8 +86,15 @@ impl TakeoverCheckArgs {
             }
         })?;
         for d in &out.summary.drivers {
+            // Only a driver with a first response makes any; none is said
+            // for one that made none.
+            let responses = if d.first_responses > 0 {
+                format!("; a first response at {} of them", d.first_responses)
+            } else {
+                String::new()
+            };
             println!(
-                "{}: recovered {} of {} states ({:.1} %), {} of the network's own {}{}",
+                "{}: recovered {} of {} states ({:.1} %), {} of the network's own {}{responses}{}",
                 d.driver,
                 d.recovered,
                 d.states,
