@@ -32,8 +32,10 @@
 //! and brake (as the rollouts brake), before the MPC plans again. When none
 //! does, the plan is followed.
 //!
-//! The model is the car's own force law without load transfer or drag:
-//! the check is only as good as that model. Handed adder-pass's car
+//! The model is the car's own force law (`crate::car::bicycle`) but for
+//! drag and rolling, with small-angle slips and the takeover's braking taken from
+//! both axles in proportion to their loads (the car brakes 60/40): the
+//! check is only as good as that model. Handed adder-pass's car
 //! spinning at 12 m/s (yaw rate -1.15 rad/s, takeover-check's validation
 //! state at s 1214 m), it says the plan stays on the track, and the car
 //! leaves it 0.7 s later (docs/takeover-check/first-response).
