@@ -207,16 +207,13 @@ impl DaggerSource {
     pub fn job(&self, seed: u64, world: WorldParams, samples: usize, out: PathBuf) -> DaggerJob {
         let defaults = DaggerJob::default();
         DaggerJob {
+            // The laps of its training fields (DAgger ignores their `out`
+            // and `force`: each iteration writes its own dataset).
             collect: CollectJob {
-                track: self.track.clone(),
-                width_scales: self.width_scales.clone(),
-                mirror: self.mirror,
-                speeds_mph: self.speeds_mph.clone(),
-                every: self.every,
-                perturb: self.perturb,
-                seed,
-                world,
-                ..defaults.collect.clone()
+                force: defaults.collect.force,
+                ..self
+                    .train_source()
+                    .collect_job(seed, world, defaults.collect.out.clone())
             },
             iterations: self.iterations,
             beta_decay: self.beta_decay,
